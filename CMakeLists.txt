@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.22)
+project(mmt VERSION 0.1.0 LANGUAGES CXX)
+
+# Model-Mediated Teleoperation: controlled domain (depth camera -> tracking -> DDS) and master domain
+# (DDS -> Bullet local model -> 1 kHz haptic proxy -> device). See README.md and ../shared/DESIGN.md.
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(MMT_BUILD_TESTS "Build unit, integration and benchmark tests" ON)
+
+find_package(Threads REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+
+# Warnings live in one INTERFACE target that every first-party target links PRIVATE.
+add_library(mmt_warnings INTERFACE)
+target_compile_options(mmt_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+  -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wconversion -Wno-sign-conversion)
+add_library(mmt::warnings ALIAS mmt_warnings)
+
+# Where the executables look for the default QoS file when neither --qos nor the env var is given.
+set(MMT_DEFAULT_QOS_FILE "${CMAKE_CURRENT_SOURCE_DIR}/qos/mmt.xml")
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(domains/controlled)
+add_subdirectory(domains/master)
+
+if(MMT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

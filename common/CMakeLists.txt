@@ -1,0 +1,11 @@
+# mmt::common — what both domains use: DDS facade, time and rate loops, lock-free hand-offs, histograms,
+# geometry and the environment frame, CLI parsing, summaries, logging.
+add_library(mmt_common STATIC
+  cli.cpp error.cpp geometry.cpp histogram.cpp log.cpp main_support.cpp rate_loop.cpp signals.cpp summary.cpp
+  thread.cpp time.cpp
+  dds/participant.cpp)
+add_library(mmt::common ALIAS mmt_common)
+target_include_directories(mmt_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mmt_common PUBLIC mmt::idl Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
+                                 PRIVATE mmt::warnings)
+target_compile_definitions(mmt_common PUBLIC MMT_DEFAULT_QOS_FILE="${MMT_DEFAULT_QOS_FILE}")

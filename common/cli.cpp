@@ -1,0 +1,144 @@
+#include "common/cli.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <sstream>
+
+#include "common/error.hpp"
+
+namespace mmt {
+namespace {
+
+template <typename T>
+T parse_number(std::string_view name, std::string_view text) {
+  T value{};
+  const char* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || text.empty())
+    throw ConfigError("--" + std::string(name) + ": '" + std::string(text) + "' is not a number");
+  if constexpr (std::is_floating_point_v<T>) {
+    if (!std::isfinite(value)) throw ConfigError("--" + std::string(name) + ": the value must be finite");
+  }
+  return value;
+}
+
+template <typename T>
+std::string range_text(T min, T max) {
+  std::ostringstream s;
+  s << "[" << min << ", " << max << "]";
+  return s.str();
+}
+
+}  // namespace
+
+CliParser::CliParser(std::string program, std::string description)
+    : program_(std::move(program)), description_(std::move(description)) {}
+
+void CliParser::flag(std::string name, bool* out, std::string help) {
+  options_.push_back({std::move(name), "", std::move(help), [out](std::string_view) { *out = true; }});
+}
+
+void CliParser::option(std::string name, std::string metavar, std::string* out, std::string help) {
+  custom(std::move(name), std::move(metavar), [out](std::string_view v) { *out = std::string(v); }, std::move(help));
+}
+
+void CliParser::option(std::string name, std::string metavar, double* out, std::string help, double min, double max) {
+  const std::string n = name;
+  custom(std::move(name), std::move(metavar), [n, out, min, max](std::string_view v) {
+    const double x = parse_number<double>(n, v);
+    if (x < min || x > max)
+      throw ConfigError("--" + n + ": " + std::string(v) + " is out of range " + range_text(min, max));
+    *out = x;
+  }, std::move(help) + " " + range_text(min, max));
+}
+
+void CliParser::option(std::string name, std::string metavar, int* out, std::string help, int min, int max) {
+  const std::string n = name;
+  custom(std::move(name), std::move(metavar), [n, out, min, max](std::string_view v) {
+    const int x = parse_number<int>(n, v);
+    if (x < min || x > max)
+      throw ConfigError("--" + n + ": " + std::string(v) + " is out of range " + range_text(min, max));
+    *out = x;
+  }, std::move(help) + " " + range_text(min, max));
+}
+
+void CliParser::choice(std::string name, std::string* out, std::vector<std::string> choices, std::string help) {
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : "|") + c;
+  const std::string n = name;
+  custom(std::move(name), list, [n, out, choices, list](std::string_view v) {
+    for (const auto& c : choices) {
+      if (c == v) {
+        *out = c;
+        return;
+      }
+    }
+    throw ConfigError("--" + n + ": unknown value '" + std::string(v) + "'; use one of " + list);
+  }, std::move(help));
+}
+
+void CliParser::custom(std::string name, std::string metavar, std::function<void(std::string_view)> set,
+                       std::string help) {
+  options_.push_back({std::move(name), std::move(metavar), std::move(help), std::move(set)});
+}
+
+const CliParser::Option* CliParser::find(std::string_view name) const {
+  for (const auto& o : options_)
+    if (o.name == name) return &o;
+  return nullptr;
+}
+
+bool CliParser::parse(int argc, const char* const* argv) {
+  for (int i = 1; i < argc; ++i) {
+    std::string_view arg = argv[i];
+    if (arg == "-h" || arg == "--help") return false;
+    if (arg.substr(0, 2) != "--")
+      throw ConfigError("unexpected argument '" + std::string(arg) + "'; see " + program_ + " --help");
+    arg.remove_prefix(2);
+    std::string_view value;
+    bool has_value = false;
+    if (const auto eq = arg.find('='); eq != std::string_view::npos) {
+      value = arg.substr(eq + 1);
+      arg = arg.substr(0, eq);
+      has_value = true;
+    }
+    const Option* o = find(arg);
+    if (o == nullptr) throw ConfigError("unknown option --" + std::string(arg) + "; see " + program_ + " --help");
+    if (o->metavar.empty()) {
+      if (has_value) throw ConfigError("--" + std::string(arg) + " takes no value");
+      o->set({});
+      continue;
+    }
+    if (!has_value) {
+      if (i + 1 >= argc) throw ConfigError("--" + std::string(arg) + " needs a value (" + o->metavar + ")");
+      value = argv[++i];
+    }
+    o->set(value);
+  }
+  return true;
+}
+
+std::string CliParser::help() const {
+  std::ostringstream s;
+  s << "usage: " << program_ << " [options]\n" << description_ << "\n\noptions:\n";
+  for (const auto& o : options_) {
+    std::string left = "  --" + o.name + (o.metavar.empty() ? "" : " " + o.metavar);
+    s << left;
+    if (left.size() < 30) s << std::string(30 - left.size(), ' ');
+    else s << "\n" << std::string(30, ' ');
+    s << o.help << "\n";
+  }
+  s << "  -h, --help                  show this help\n"
+    << "\nexit codes: 0 ok, 2 bad usage or configuration, 1 runtime failure\n";
+  return s.str();
+}
+
+void add_common_options(CliParser& cli, CommonOptions& o) {
+  cli.option("duration", "S", &o.duration_s, "run for S seconds; 0 runs until Ctrl-C", 0.0, 86400.0 * 365);
+  cli.option("qos", "FILE", &o.qos_file,
+             "Fast DDS XML profiles (default: $FASTRTPS_DEFAULT_PROFILES_FILE, else the repo's qos/mmt.xml)");
+  cli.option("domain", "N", &o.domain, "DDS domain id (default: the participant profile's)", 0, 232);
+  cli.option("summary-json", "FILE", &o.summary_json, "write a machine-readable summary to FILE at exit");
+}
+
+}  // namespace mmt

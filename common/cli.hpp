@@ -1,0 +1,53 @@
+#pragma once
+// Command-line parsing into plain config structs. Each option writes into a caller-owned field and validates
+// its value once, here at the boundary; a bad value throws ConfigError naming the option and the fix. The
+// parser never exits: main() turns errors into exit code 2 and --help into the help text.
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mmt {
+
+class CliParser {
+ public:
+  CliParser(std::string program, std::string description);
+
+  void flag(std::string name, bool* out, std::string help);
+  void option(std::string name, std::string metavar, std::string* out, std::string help);
+  void option(std::string name, std::string metavar, double* out, std::string help, double min, double max);
+  void option(std::string name, std::string metavar, int* out, std::string help, int min, int max);
+  //! A string option restricted to `choices`.
+  void choice(std::string name, std::string* out, std::vector<std::string> choices, std::string help);
+  //! Custom option: `set` parses the value and throws ConfigError when it is bad.
+  void custom(std::string name, std::string metavar, std::function<void(std::string_view)> set, std::string help);
+
+  //! Parses argv. Returns false when -h/--help was given (print help()); throws ConfigError on bad usage.
+  bool parse(int argc, const char* const* argv);
+  std::string help() const;
+
+ private:
+  struct Option {
+    std::string name;
+    std::string metavar;  // empty for flags
+    std::string help;
+    std::function<void(std::string_view)> set;
+  };
+  const Option* find(std::string_view name) const;
+
+  std::string program_;
+  std::string description_;
+  std::vector<Option> options_;
+};
+
+//! Options every mmt executable takes.
+struct CommonOptions {
+  double duration_s = 0.0;      //!< run time, s; 0 = until SIGINT/SIGTERM (or the end of the input)
+  std::string qos_file;         //!< empty = FASTRTPS_DEFAULT_PROFILES_FILE, else the repo's qos/mmt.xml
+  int domain = -1;              //!< DDS domain id; -1 = the participant profile's
+  std::string summary_json;     //!< write the machine-readable summary here at exit (empty = don't)
+};
+
+void add_common_options(CliParser& cli, CommonOptions& options);
+
+}  // namespace mmt

@@ -1,0 +1,29 @@
+#pragma once
+// Topic and QoS profile names: the one place code names what qos/*.xml defines. Every profile file must
+// provide all of these profiles (see qos/mmt.xml).
+namespace mmt::dds {
+
+namespace topic {
+inline constexpr const char* kScene = "mmt/scene";
+inline constexpr const char* kObjects = "mmt/objects";
+inline constexpr const char* kPoses = "mmt/poses";
+inline constexpr const char* kGroundTruth = "mmt/ground_truth";
+inline constexpr const char* kOperator = "mmt/operator";
+inline constexpr const char* kStatus = "mmt/status";
+}  // namespace topic
+
+namespace profile {
+inline constexpr const char* kParticipant = "mmt_participant";
+inline constexpr const char* kSceneWriter = "scene_writer";
+inline constexpr const char* kSceneReader = "scene_reader";
+inline constexpr const char* kObjectsWriter = "objects_writer";
+inline constexpr const char* kObjectsReader = "objects_reader";
+inline constexpr const char* kPosesWriter = "poses_writer";  // also mmt/ground_truth
+inline constexpr const char* kPosesReader = "poses_reader";
+inline constexpr const char* kOperatorWriter = "operator_writer";
+inline constexpr const char* kOperatorReader = "operator_reader";
+inline constexpr const char* kStatusWriter = "status_writer";
+inline constexpr const char* kStatusReader = "status_reader";
+}  // namespace profile
+
+}  // namespace mmt::dds

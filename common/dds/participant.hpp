@@ -1,0 +1,143 @@
+#pragma once
+// RAII facade over a Fast DDS DomainParticipant and its endpoints, in mmt vocabulary: one participant per
+// process, QoS only from XML profiles (named in common/dds/names.hpp), typed writers and readers for the IDL
+// types. Construction errors are ConfigError (bad file, unknown profile: exit 2) or RuntimeError.
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "mmt_types.h"
+#include "mmt_typesPubSubTypes.h"
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+class DataWriter;
+class DataReader;
+class StatusCondition;
+class WaitSet;
+}  // namespace eprosima::fastdds::dds
+
+namespace mmt::dds {
+
+//! Which XML file to load: `cli_value` if given, else $FASTRTPS_DEFAULT_PROFILES_FILE, else `fallback`.
+//! Clears that variable (and disables DEFAULT_FASTRTPS_PROFILES.xml) so Fast DDS never loads a file twice.
+std::string resolve_qos_file(const std::string& cli_value, const std::string& fallback);
+
+//! Loads a profiles file once per process; ConfigError naming the file when it is missing or malformed.
+void load_qos_profiles(const std::string& path);
+
+template <typename T> struct TypeTraits;
+#define MMT_DDS_TYPE(T) \
+  template <> struct TypeTraits<mmt::msg::T> { using PubSub = mmt::msg::T##PubSubType; }
+MMT_DDS_TYPE(SceneInfo);
+MMT_DDS_TYPE(ObjectDescriptor);
+MMT_DDS_TYPE(ObjectPose);
+MMT_DDS_TYPE(OperatorState);
+MMT_DDS_TYPE(NodeStatus);
+#undef MMT_DDS_TYPE
+
+class Participant;
+
+//! Untyped core of Writer<T>/Reader<T>; owns its endpoint and deletes it with the participant alive.
+class Endpoint {
+ public:
+  Endpoint(const Endpoint&) = delete;
+  Endpoint& operator=(const Endpoint&) = delete;
+  //! Number of currently matched remote endpoints.
+  int matched() const;
+
+ protected:
+  Endpoint(Participant& p, eprosima::fastdds::dds::DataWriter* w, eprosima::fastdds::dds::DataReader* r);
+  ~Endpoint();
+  Participant* participant_;
+  eprosima::fastdds::dds::DataWriter* writer_;
+  eprosima::fastdds::dds::DataReader* reader_;
+};
+
+template <typename T>
+class Writer final : public Endpoint {
+ public:
+  //! Best-effort writers never block; a reliable writer may block up to its max_blocking_time. Returns false
+  //! when the middleware refused the sample.
+  bool write(const T& sample);
+ private:
+  friend class Participant;
+  using Endpoint::Endpoint;
+};
+
+template <typename T>
+class Reader final : public Endpoint {
+ public:
+  //! Takes the next unread valid sample; false when there is none.
+  bool take(T& out);
+  eprosima::fastdds::dds::StatusCondition& data_available_condition();
+ private:
+  friend class Participant;
+  using Endpoint::Endpoint;
+};
+
+class Participant {
+ public:
+  //! Creates the participant from profile kParticipant in the loaded profiles; domain >= 0 overrides the profile's.
+  Participant(const std::string& qos_file, int domain);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <typename T>
+  std::unique_ptr<Writer<T>> make_writer(const std::string& topic, const std::string& profile) {
+    return std::unique_ptr<Writer<T>>(
+        new Writer<T>(*this, create_writer(topic, register_type<T>(), profile), nullptr));
+  }
+  template <typename T>
+  std::unique_ptr<Reader<T>> make_reader(const std::string& topic, const std::string& profile) {
+    return std::unique_ptr<Reader<T>>(
+        new Reader<T>(*this, nullptr, create_reader(topic, register_type<T>(), profile)));
+  }
+
+  int domain_id() const;
+  const std::string& qos_file() const { return qos_file_; }
+
+ private:
+  friend class Endpoint;
+  template <typename T> std::string register_type() {
+    using PubSub = typename TypeTraits<T>::PubSub;
+    return register_type_support(new PubSub());
+  }
+  std::string register_type_support(eprosima::fastdds::dds::TopicDataType* type);
+  eprosima::fastdds::dds::Topic* topic_for(const std::string& name, const std::string& type);
+  eprosima::fastdds::dds::DataWriter* create_writer(const std::string& topic, const std::string& type,
+                                                    const std::string& profile);
+  eprosima::fastdds::dds::DataReader* create_reader(const std::string& topic, const std::string& type,
+                                                    const std::string& profile);
+  void destroy(eprosima::fastdds::dds::DataWriter* w, eprosima::fastdds::dds::DataReader* r);
+
+  std::string qos_file_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::vector<eprosima::fastdds::dds::Topic*> topics_;
+};
+
+//! Waits on several readers' data-available conditions at once (a Fast DDS WaitSet), so one thread we own
+//! handles all incoming data instead of middleware listener threads.
+class ReadySet {
+ public:
+  ReadySet();
+  ~ReadySet();
+  ReadySet(const ReadySet&) = delete;
+  ReadySet& operator=(const ReadySet&) = delete;
+  template <typename T> void attach(Reader<T>& r) { attach_condition(r.data_available_condition()); }
+  //! Blocks until some attached reader has data or the timeout passes; true when data is available.
+  bool wait(double timeout_s);
+
+ private:
+  void attach_condition(eprosima::fastdds::dds::StatusCondition& c);
+  std::unique_ptr<eprosima::fastdds::dds::WaitSet> waitset_;
+};
+
+}  // namespace mmt::dds

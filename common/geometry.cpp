@@ -1,0 +1,92 @@
+#include "common/geometry.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "common/error.hpp"
+
+namespace mmt {
+
+Pose Pose::from_isometry(const Eigen::Isometry3d& t) {
+  Pose p;
+  p.position = t.translation();
+  p.orientation = Eigen::Quaterniond(t.rotation()).normalized();
+  return p;
+}
+
+Eigen::Isometry3d Pose::isometry() const {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = orientation.toRotationMatrix();
+  t.translation() = position;
+  return t;
+}
+
+Pose Pose::inverse() const {
+  Pose p;
+  p.orientation = orientation.conjugate();
+  p.position = -(p.orientation * position);
+  return p;
+}
+
+Pose Pose::operator*(const Pose& rhs) const {
+  Pose p;
+  p.orientation = (orientation * rhs.orientation).normalized();
+  p.position = orientation * rhs.position + position;
+  return p;
+}
+
+double translation_distance(const Pose& a, const Pose& b) { return (a.position - b.position).norm(); }
+
+double rotation_angle(const Pose& a, const Pose& b) {
+  const double c = std::abs(a.orientation.normalized().dot(b.orientation.normalized()));
+  return 2.0 * std::acos(std::clamp(c, 0.0, 1.0));
+}
+
+double box_rotation_angle(const Pose& a, const Pose& b) {
+  static const std::array<Eigen::Quaterniond, 4> kSymmetries = {
+      Eigen::Quaterniond::Identity(), Eigen::Quaterniond(0, 1, 0, 0), Eigen::Quaterniond(0, 0, 1, 0),
+      Eigen::Quaterniond(0, 0, 0, 1)};
+  double best = M_PI;
+  for (const auto& s : kSymmetries) {
+    Pose bs = b;
+    bs.orientation = b.orientation * s;
+    best = std::min(best, rotation_angle(a, bs));
+  }
+  return best;
+}
+
+Plane Plane::facing(const Eigen::Vector3d& viewpoint) const {
+  if (signed_distance(viewpoint) >= 0.0) return *this;
+  return Plane{-normal, -d};
+}
+
+Pose environment_from_floor(const Plane& floor_in_sensor, const std::optional<Eigen::Vector3d>& origin_in_sensor) {
+  MMT_THROW_UNLESS(std::abs(floor_in_sensor.normal.norm() - 1.0) < 1e-6, "floor plane normal must be unit length");
+  const Plane floor = floor_in_sensor.facing(Eigen::Vector3d::Zero());
+  const Eigen::Vector3d z = floor.normal;
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(z) * z;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ().dot(z) * z;  // looking straight down x
+  x.normalize();
+  const Eigen::Vector3d y = z.cross(x);
+
+  Eigen::Vector3d origin;
+  if (origin_in_sensor) {
+    origin = *origin_in_sensor - floor.signed_distance(*origin_in_sensor) * z;
+  } else if (z.z() < -1e-3) {  // the optical axis points down into the floor
+    origin = Eigen::Vector3d::UnitZ() * (-floor.d / z.z());
+  } else {
+    origin = -floor.d * z;
+  }
+
+  Eigen::Matrix3d r_env_sensor;
+  r_env_sensor.row(0) = x.transpose();
+  r_env_sensor.row(1) = y.transpose();
+  r_env_sensor.row(2) = z.transpose();
+  Pose p;
+  p.orientation = Eigen::Quaterniond(r_env_sensor).normalized();
+  p.position = -(r_env_sensor * origin);
+  return p;
+}
+
+}  // namespace mmt

@@ -1,0 +1,45 @@
+#pragma once
+// Rigid poses and the environment frame (thesis §3.5.5).
+// Sensor (camera) frame: x right, y down, z forward along the optical axis (OpenNI/PCL convention), metres.
+// Environment frame: origin on the floor, z up along the floor normal, x the camera's x axis projected onto the
+// floor, y = z × x. A Pose "a_in_b" maps coordinates in frame a to frame b: p_b = pose * p_a.
+#include <Eigen/Geometry>
+#include <optional>
+
+namespace mmt {
+
+struct Pose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();                //!< m
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();   //!< unit
+
+  static Pose from_isometry(const Eigen::Isometry3d& t);
+  Eigen::Isometry3d isometry() const;
+  Pose inverse() const;
+  Pose operator*(const Pose& rhs) const;
+  Eigen::Vector3d operator*(const Eigen::Vector3d& p) const { return orientation * p + position; }
+};
+
+//! Euclidean distance between the positions, m.
+double translation_distance(const Pose& a, const Pose& b);
+//! Geodesic angle between the orientations, rad, in [0, pi].
+double rotation_angle(const Pose& a, const Pose& b);
+//! Geodesic angle minimised over the proper symmetries of a box with distinct edges (identity and 180° about
+//! each axis), rad: a box's pose is only defined up to these.
+double box_rotation_angle(const Pose& a, const Pose& b);
+
+//! Plane n·p + d = 0, |n| = 1.
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double d = 0.0;  //!< m
+  double signed_distance(const Eigen::Vector3d& p) const { return normal.dot(p) + d; }
+  //! The same plane with the normal flipped, if needed, so that `viewpoint` lies on its positive side.
+  Plane facing(const Eigen::Vector3d& viewpoint) const;
+};
+
+//! The environment frame from the floor plane seen by the sensor: returns sensor_in_environment (T_env<-sensor).
+//! The floor normal is oriented towards the sensor. The origin is `origin_in_sensor` projected onto the floor, or,
+//! when not given, where the optical axis meets the floor (the foot of the sensor when the axis is parallel to it).
+Pose environment_from_floor(const Plane& floor_in_sensor,
+                            const std::optional<Eigen::Vector3d>& origin_in_sensor = std::nullopt);
+
+}  // namespace mmt

@@ -1,0 +1,36 @@
+#pragma once
+// What a depth source hands to the pipeline: one organized cloud in the sensor frame (x right, y down, z forward,
+// metres; invalid pixels are NaN) with its capture stamp and, when the source knows it, the true object pose.
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "common/geometry.hpp"
+#include "common/time.hpp"
+
+namespace mmt::controlled {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+//! Pinhole intrinsics of the depth camera; Kinect v1 defaults.
+struct Intrinsics {
+  int width = 640;       //!< px
+  int height = 480;      //!< px
+  double fx = 525.0;     //!< px
+  double fy = 525.0;     //!< px
+  double cx = 319.5;     //!< px
+  double cy = 239.5;     //!< px
+  double fps = 30.0;     //!< Hz
+};
+
+struct Frame {
+  std::uint64_t seq = 0;                 //!< frame number from 0, as the source numbers them
+  Nanos capture_ns = 0;                  //!< system-clock capture stamp
+  Cloud::Ptr cloud;                      //!< organized width x height, sensor frame
+  std::optional<Pose> truth_in_sensor;   //!< object pose (box centre frame) in the sensor frame, when known
+};
+
+}  // namespace mmt::controlled

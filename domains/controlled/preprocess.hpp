@@ -1,0 +1,86 @@
+#pragma once
+// Per-frame preprocessing (thesis §3.5): fixed-width voxel downsampling (the centroid of the points in each
+// leaf) and floor removal — RANSAC once, on the first frame, for the floor plane, then on every frame a cheap
+// height cut along its normal at the height of the floor's highest inliers. All buffers are reused across
+// frames, so after the first frames nothing here allocates. Deterministic for a given seed.
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "common/geometry.hpp"
+#include "domains/controlled/frame.hpp"
+
+namespace mmt::controlled {
+
+//! Hash-grid voxel downsampling: one output point per occupied leaf, at the centroid of its input points.
+//! NaN/inf points are ignored. Output order is deterministic for a given input.
+class VoxelGrid {
+ public:
+  explicit VoxelGrid(double leaf_m, std::size_t expected_voxels = 1 << 15);
+  //! Downsamples `in` into `out` (cleared first; unorganized).
+  void filter(const Cloud& in, Cloud& out);
+  //! Downsamples the points of `in` selected by `keep` (one flag per point).
+  void filter(const Cloud& in, const std::vector<std::uint8_t>& keep, Cloud& out);
+  double leaf_m() const { return leaf_; }
+
+ private:
+  struct Cell {
+    std::uint64_t key;
+    float sx, sy, sz;
+    std::uint32_t n;
+  };
+  void clear();
+  void add(const pcl::PointXYZ& p);
+  void emit(Cloud& out) const;
+  void grow();
+
+  double leaf_;
+  float inv_leaf_;
+  std::vector<Cell> cells_;
+  std::vector<std::uint32_t> used_;  // slots in insertion order, for deterministic output
+};
+
+struct PlaneFitConfig {
+  double inlier_distance_m = 0.01;  //!< RANSAC inlier threshold
+  int iterations = 1000;
+  std::uint64_t seed = 1;
+};
+
+struct PlaneFit {
+  Plane plane;
+  std::size_t inliers = 0;
+};
+
+//! Seeded RANSAC plane fit with a least-squares refit on the inliers. Returns nothing when `cloud` has fewer
+//! than 3 finite points or no plane has at least `min_inlier_fraction` of them.
+std::optional<PlaneFit> fit_plane_ransac(const Cloud& cloud, const PlaneFitConfig& config,
+                                         double min_inlier_fraction = 0.2);
+
+struct FloorRemovalConfig {
+  PlaneFitConfig ransac;
+  double cut_quantile = 0.98;       //!< height of the floor's "highest point", robust to outliers
+  double cut_margin_m = 0.004;      //!< extra height above it that still counts as floor
+};
+
+//! Learns the floor from the first frame, then removes it from every frame by a height cut along its normal.
+class FloorRemoval {
+ public:
+  explicit FloorRemoval(const FloorRemovalConfig& config);
+  //! Fits the floor (RANSAC) on `downsampled_first_frame`; false when no floor plane was found.
+  bool learn(const Cloud& downsampled_first_frame);
+  bool learned() const { return floor_.has_value(); }
+  //! The floor plane in the sensor frame, normal towards the sensor.
+  const Plane& floor() const { return *floor_; }
+  //! Height above the floor plane below which a point counts as floor, m.
+  double cut_height_m() const { return cut_height_; }
+  //! Flags the points of `cloud` that lie above the cut (1) and are finite; returns how many.
+  std::size_t mark_above(const Cloud& cloud, std::vector<std::uint8_t>& keep) const;
+
+ private:
+  FloorRemovalConfig config_;
+  std::optional<Plane> floor_;
+  double cut_height_ = 0.0;
+};
+
+}  // namespace mmt::controlled

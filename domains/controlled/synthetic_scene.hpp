@@ -1,0 +1,61 @@
+#pragma once
+// Built-in Kinect-v1-like scene: a box resting on a floor, seen by a static depth camera, rendered by ray casting
+// each pixel. Noise model: axial σ(z) = 1.5 mm + 2.85e-3·z² (z in m), disparity quantisation to 1/8 px
+// (baseline 7.5 cm), random dropouts, and no return outside the Kinect range. Everything is seeded: frame i of a
+// scene with a given config is always the same. render() does not read clocks; the caller stamps frames.
+// World frame: floor z = 0, z up; the camera looks along +y, pitched down, its optical axis meeting the floor at
+// the origin, so the environment frame estimated from the floor coincides with this world frame.
+#include <Eigen/Core>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "domains/controlled/frame.hpp"
+
+namespace mmt::controlled {
+
+enum class Scenario { Static, Translate, Rotate };
+Scenario parse_scenario(const std::string& name);  //!< ConfigError listing the valid names when unknown
+const char* scenario_name(Scenario s);
+
+struct SyntheticConfig {
+  Intrinsics intrinsics;                                    //!< Kinect v1
+  double camera_height_m = 0.70;                            //!< above the floor
+  double camera_pitch_deg = 40.0;                           //!< optical axis below the horizon
+  Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};             //!< full edges: x longest, z shortest (height)
+  Eigen::Vector3d box_start_m{-0.125, 0.0, 0.0};            //!< box centre on the floor (z is set to half height)
+  double box_start_yaw_deg = 15.0;                          //!< about the floor normal
+  Scenario scenario = Scenario::Static;
+  double move_distance_m = 0.25;                            //!< translate: along world x
+  double move_angle_deg = 25.0;                             //!< rotate: about the floor normal
+  double hold_s = 1.0;                                      //!< still time before each movement
+  double move_s = 3.0;                                      //!< duration of each movement (there and back)
+  double noise_scale = 1.0;                                 //!< 0 disables the depth noise
+  double dropout_probability = 0.005;                       //!< per pixel
+  double min_range_m = 0.45;                                //!< Kinect v1 near limit
+  double max_range_m = 4.0;                                 //!< Kinect v1 far limit
+  bool quantize_disparity = true;
+  std::uint64_t seed = 1;
+};
+
+class SyntheticScene {
+ public:
+  explicit SyntheticScene(const SyntheticConfig& config);
+
+  //! Renders frame `index` (time index / fps): organized cloud plus the true box pose in the sensor frame.
+  Frame render(std::uint64_t index) const;
+
+  //! True box pose in the world frame at time t (s): the scenario's motion, smooth (cosine) profile, periodic.
+  Pose box_in_world(double t_s) const;
+  //! True camera pose in the world frame (T_world<-sensor).
+  const Pose& sensor_in_world() const { return sensor_in_world_; }
+  const SyntheticConfig& config() const { return config_; }
+
+ private:
+  SyntheticConfig config_;
+  Pose sensor_in_world_;
+  std::vector<Eigen::Vector3d> rays_;  // per pixel, sensor frame, z = 1
+};
+
+}  // namespace mmt::controlled

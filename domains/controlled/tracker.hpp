@@ -1,0 +1,36 @@
+#pragma once
+// The tracking seam: a tracker follows one known object's 6-DoF pose from frame to frame, given the points left
+// after preprocessing (sensor frame). Implementations: PclKldTracker (PCL's KLDAdaptiveParticleFilterOMPTracker,
+// the thesis's own baseline) now; the project's own particle-filter family plugs in here.
+#include <memory>
+#include <string>
+
+#include "common/geometry.hpp"
+#include "domains/controlled/frame.hpp"
+
+namespace mmt::controlled {
+
+struct TrackResult {
+  Pose pose_in_sensor;   //!< object centre frame in the sensor frame
+  double quality = 0.0;  //!< fraction of the input points within 1 cm of the object's surface at the estimate
+  int particles = 0;     //!< particles used in this update
+};
+
+class Tracker {
+ public:
+  virtual ~Tracker() = default;
+  //! Starts tracking from `initial_in_sensor`.
+  virtual void reset(const Pose& initial_in_sensor) = 0;
+  //! One update with the preprocessed points (floor removed, downsampled) of a new frame.
+  virtual TrackResult update(const Cloud& object_points) = 0;
+  virtual std::string name() const = 0;
+};
+
+//! Fraction of `points` within `tolerance_m` of the surface of a box (full edges `size_m`) at `pose_in_sensor`.
+double box_surface_fit(const Cloud& points, const Eigen::Vector3d& size_m, const Pose& pose_in_sensor,
+                       double tolerance_m = 0.01);
+
+//! Points on all six faces of a box (full edges `size_m`), centred on the box frame, spaced about `spacing_m`.
+Cloud::Ptr sample_box_surface(const Eigen::Vector3d& size_m, double spacing_m);
+
+}  // namespace mmt::controlled

@@ -1,0 +1,103 @@
+#include "domains/master/haptic_loop.hpp"
+
+#include "common/error.hpp"
+#include "common/thread.hpp"
+
+namespace mmt::master {
+namespace {
+std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+}  // namespace
+
+void validate(const WorkspaceMapping& m, const ProxyConfig& proxy, const DeviceSpec& spec) {
+  MMT_THROW_UNLESS(m.scale > 0.0 && m.scale <= 100.0, "workspace scale must be in (0, 100]");
+  MMT_THROW_UNLESS(std::abs(m.rotation.norm() - 1.0) < 1e-6, "workspace rotation must be a unit quaternion");
+  const double felt = proxy.stiffness_n_per_m * m.scale;
+  if (felt > spec.max_stiffness_n_per_m)
+    throw ConfigError("stiffness " + std::to_string(proxy.stiffness_n_per_m) + " N/m at workspace scale " +
+                      std::to_string(m.scale) + " is felt as " + std::to_string(felt) + " N/m, above the " +
+                      spec.name + "'s maximum of " + std::to_string(spec.max_stiffness_n_per_m) +
+                      " N/m; lower --stiffness or --workspace-scale");
+  if (proxy.max_force_n > spec.max_force_n)
+    throw ConfigError("--max-force " + std::to_string(proxy.max_force_n) + " N exceeds the " + spec.name +
+                      "'s maximum of " + std::to_string(spec.max_force_n) + " N");
+}
+
+HapticLoop::HapticLoop(PhysicsWorld& world, GodObjectProxy& proxy, HapticDevice& device, ModelMailbox& mailbox,
+                       const WorkspaceMapping& mapping)
+    : world_(world), proxy_(proxy), device_(device), mailbox_(mailbox), mapping_(mapping) {
+  body_of_slot_.fill(-1);
+}
+
+bool HapticLoop::tick(Nanos now_ns) {
+  // Structural changes first: bodies were built off this thread, inserting them is cheap.
+  while (auto nb = mailbox_.take_new_body()) {
+    body_of_slot_[static_cast<std::size_t>(nb->slot)] = world_.add(std::move(nb->body));
+    slots_ = std::max(slots_, nb->slot + 1);
+  }
+  for (int s = 0; s < slots_; ++s) {
+    const int body = body_of_slot_[static_cast<std::size_t>(s)];
+    if (body < 0) continue;
+    auto& target = mailbox_.target(s);
+    const std::uint64_t version = target.version();
+    if (version != applied_version_[static_cast<std::size_t>(s)]) {
+      if (const auto t = target.load()) {
+        world_.set_target(body, t->pose(), t->velocity(), t->spin());
+        ++stats_.corrections_applied;
+      }
+      applied_version_[static_cast<std::size_t>(s)] = version;
+    }
+  }
+
+  const bool ok = device_.read(state_);
+  if (!ok) {
+    ++stats_.device_faults;
+    device_.write(Eigen::Vector3d::Zero());
+    return false;
+  }
+  if (slots_ > 0 && body_of_slot_[0] >= 0)
+    device_.show_target(mapping_.to_device(world_.body_pose(body_of_slot_[0]).position));
+
+  const Eigen::Vector3d device_env = mapping_.to_environment(state_.position);
+  const ProxyOutput out = proxy_.update(world_, device_env);
+  if (!device_.write(mapping_.force_to_device(out.force))) ++stats_.device_faults;
+  world_.step();
+
+  for (int s = 0; s < slots_; ++s) {
+    const int body = body_of_slot_[static_cast<std::size_t>(s)];
+    if (body >= 0) mailbox_.model(s).store(PoseSample::from(world_.body_pose(body)));
+  }
+
+  ++stats_.ticks;
+  const double f = out.force.norm();
+  if (out.in_contact) ++stats_.contact_ticks;
+  stats_.max_force_n = std::max(stats_.max_force_n, f);
+  TelemetrySample t;
+  t.tick = stats_.ticks;
+  t.stamp_ns = now_ns;
+  t.device = arr(device_env);
+  t.proxy = arr(out.proxy_position);
+  t.force = arr(out.force);
+  t.contact_id = out.contact_id;
+  t.buttons = state_.buttons;
+  if (!telemetry_.push(t)) ++stats_.telemetry_dropped;
+  return true;
+}
+
+void HapticLoop::run(double rate_hz, int rt_priority, const std::atomic<bool>& stop) {
+  set_thread_name("mmt-haptic");
+  realtime_status_ = rt_priority > 0 ? try_realtime_priority(rt_priority) : "disabled by configuration";
+  MonotonicClock clock;
+  RateLoop loop(clock, from_seconds(1.0 / rate_hz));
+  loop.start();
+  while (!stop.load(std::memory_order_relaxed)) {
+    if (!tick(wall_now_ns())) {
+      // A faulty device gets zero force and the loop stops cleanly rather than rendering blind.
+      break;
+    }
+    loop.wait();
+  }
+  device_.write(Eigen::Vector3d::Zero());
+  loop_stats_ = loop.stats();
+}
+
+}  // namespace mmt::master

@@ -1,0 +1,92 @@
+#pragma once
+// The master's 1 kHz haptic loop (thesis §3.2). One tick: take newly discovered bodies and pose corrections from
+// the mailbox → read the device → map its position into the environment frame → god-object proxy against the
+// local model → F = k·(x_proxy − x_device), saturated → write the force to the device (mapped back) and the
+// reaction to the body → step Bullet by one period → publish the model poses and a telemetry sample.
+// tick() never allocates, locks, sleeps or touches DDS (a unit test counts allocations); run() owns the timing
+// (absolute deadlines, SCHED_FIFO when permitted). Telemetry leaves through a lock-free ring.
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "common/lockfree.hpp"
+#include "common/rate_loop.hpp"
+#include "domains/master/haptic_device.hpp"
+#include "domains/master/haptic_proxy.hpp"
+#include "domains/master/model_mailbox.hpp"
+#include "domains/master/physics_world.hpp"
+
+namespace mmt::master {
+
+//! Device frame → environment frame: x_env = offset + scale · R · x_device. Forces map back with Rᵀ only, so the
+//! stiffness the hand feels is k·scale (checked against the device's maximum stiffness).
+struct WorkspaceMapping {
+  double scale = 3.0;                                            //!< environment metres per device metre
+  Eigen::Vector3d offset_m{0.0, 0.0, 0.075};                     //!< environment position of the device origin
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  //!< device axes in the environment frame
+
+  Eigen::Vector3d to_environment(const Eigen::Vector3d& device) const { return offset_m + scale * (rotation * device); }
+  Eigen::Vector3d to_device(const Eigen::Vector3d& env) const { return rotation.conjugate() * ((env - offset_m) / scale); }
+  Eigen::Vector3d force_to_device(const Eigen::Vector3d& f_env) const { return rotation.conjugate() * f_env; }
+};
+
+//! Throws ConfigError when the mapping or the stiffness do not suit the device.
+void validate(const WorkspaceMapping& mapping, const ProxyConfig& proxy, const DeviceSpec& spec);
+
+//! One tick's worth of telemetry (plain data for the lock-free ring).
+struct TelemetrySample {
+  std::uint64_t tick = 0;
+  Nanos stamp_ns = 0;  //!< system clock
+  std::array<double, 3> device{};
+  std::array<double, 3> proxy{};
+  std::array<double, 3> force{};
+  std::int32_t contact_id = -1;
+  std::uint32_t buttons = 0;
+};
+
+struct HapticStats {
+  std::uint64_t ticks = 0;
+  std::uint64_t contact_ticks = 0;
+  std::uint64_t device_faults = 0;
+  std::uint64_t telemetry_dropped = 0;
+  std::uint64_t corrections_applied = 0;
+  double max_force_n = 0.0;
+};
+
+class HapticLoop {
+ public:
+  HapticLoop(PhysicsWorld& world, GodObjectProxy& proxy, HapticDevice& device, ModelMailbox& mailbox,
+             const WorkspaceMapping& mapping);
+
+  //! One haptic cycle; `now_ns` is the system-clock stamp for telemetry. Returns false on a device fault (the
+  //! force has then been set to zero).
+  bool tick(Nanos now_ns);
+
+  //! Runs tick() at `rate_hz` on absolute deadlines until `stop` becomes true; sets its thread's scheduling
+  //! first (see realtime_status()).
+  void run(double rate_hz, int rt_priority, const std::atomic<bool>& stop);
+
+  const HapticStats& stats() const { return stats_; }
+  //! Valid after run(): period and compute statistics of the loop.
+  const RateLoopStats& loop_stats() const { return loop_stats_; }
+  //! Empty when SCHED_FIFO was granted, else why not.
+  const std::string& realtime_status() const { return realtime_status_; }
+  SpscRing<TelemetrySample, 4096>& telemetry() { return telemetry_; }
+
+ private:
+  PhysicsWorld& world_;
+  GodObjectProxy& proxy_;
+  HapticDevice& device_;
+  ModelMailbox& mailbox_;
+  WorkspaceMapping mapping_;
+  std::array<int, ModelMailbox::kMaxObjects> body_of_slot_{};
+  std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
+  int slots_ = 0;
+  DeviceState state_{};
+  HapticStats stats_;
+  RateLoopStats loop_stats_;
+  std::string realtime_status_ = "not started";
+  SpscRing<TelemetrySample, 4096> telemetry_;
+};
+
+}  // namespace mmt::master

@@ -1,0 +1,272 @@
+#include "domains/master/master_node.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include "common/dds/convert.hpp"
+#include "common/dds/names.hpp"
+#include "common/dds/participant.hpp"
+#include "common/error.hpp"
+#include "common/log.hpp"
+#include "common/rate_loop.hpp"
+#include "common/signals.hpp"
+#include "common/summary.hpp"
+#include "common/thread.hpp"
+
+namespace mmt::master {
+namespace {
+
+bool finite(const mmt::msg::Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+// A pose from the network is used only when every number is finite and the quaternion is unit (±1 %).
+bool valid(const mmt::msg::ObjectPose& s) {
+  const auto& q = s.pose().orientation();
+  const double n2 = q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z();
+  return finite(s.pose().position()) && finite(s.linear_velocity()) && finite(s.angular_velocity()) &&
+         std::isfinite(n2) && std::abs(n2 - 1.0) < 0.02;
+}
+
+struct NetworkCounters {
+  std::atomic<std::uint64_t> poses_received{0};
+  std::atomic<std::uint64_t> poses_rejected{0};
+  std::atomic<std::uint64_t> poses_unknown_object{0};
+  std::atomic<std::uint64_t> truth_received{0};
+  std::atomic<std::uint64_t> objects_rejected{0};
+  std::atomic<bool> scene_received{false};
+};
+
+// All DDS input on one thread we own: discovery builds bodies, poses and truth go to the mailbox.
+class NetworkThread {
+ public:
+  NetworkThread(dds::Participant& participant, const MasterConfig& config, ModelMailbox& mailbox,
+                NetworkCounters& counters)
+      : config_(config), mailbox_(mailbox), counters_(counters),
+        scene_(participant.make_reader<mmt::msg::SceneInfo>(dds::topic::kScene, dds::profile::kSceneReader)),
+        objects_(participant.make_reader<mmt::msg::ObjectDescriptor>(dds::topic::kObjects,
+                                                                     dds::profile::kObjectsReader)),
+        poses_(participant.make_reader<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesReader)),
+        truth_(participant.make_reader<mmt::msg::ObjectPose>(dds::topic::kGroundTruth, dds::profile::kPosesReader)) {
+    ready_.attach(*scene_);
+    ready_.attach(*objects_);
+    ready_.attach(*poses_);
+    ready_.attach(*truth_);
+  }
+
+  void run(const std::atomic<bool>& stop) {
+    set_thread_name("mmt-network");
+    while (!stop.load()) {
+      ready_.wait(0.02);
+      drain();
+    }
+  }
+
+ private:
+  void drain() {
+    mmt::msg::SceneInfo scene;
+    while (scene_->take(scene)) {
+      if (!counters_.scene_received.exchange(true))
+        log::info("scene from %s (run %s)", scene.source().c_str(), scene.run_id().c_str());
+    }
+    mmt::msg::ObjectDescriptor d;
+    while (objects_->take(d)) on_object(d);
+    mmt::msg::ObjectPose p;
+    while (poses_->take(p)) on_pose(p, false);
+    while (truth_->take(p)) on_pose(p, true);
+  }
+
+  void on_object(const mmt::msg::ObjectDescriptor& d) {
+    if (mailbox_.slot_of(d.object_id())) return;  // a repeat (e.g. after a reconnect): already modelled
+    const Eigen::Vector3d size = dds::from_wire(d.box_size());
+    const bool ok = d.shape() == mmt::msg::SHAPE_BOX && finite(d.box_size()) && (size.array() > 0.0).all() &&
+                    (size.array() < 10.0).all() && std::isfinite(d.mass()) && d.mass() > 0.0 &&
+                    finite(d.initial_pose().position());
+    if (!ok) {
+      ++counters_.objects_rejected;
+      log::warn("object %u '%s' rejected: only finite, positive boxes are modelled", d.object_id(), d.name().c_str());
+      return;
+    }
+    auto body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
+                                          dds::from_wire(d.initial_pose()));
+    if (!mailbox_.add_object(d.object_id(), std::move(body))) {
+      ++counters_.objects_rejected;
+      log::warn("object %u rejected: the model holds at most %d objects", d.object_id(), ModelMailbox::kMaxObjects);
+      return;
+    }
+    log::info("discovered object %u '%s' (%.3f x %.3f x %.3f m, %.2f kg)", d.object_id(), d.name().c_str(),
+              size.x(), size.y(), size.z(), d.mass());
+  }
+
+  void on_pose(const mmt::msg::ObjectPose& s, bool truth) {
+    if (!truth) ++counters_.poses_received;
+    else ++counters_.truth_received;
+    if (!valid(s)) {
+      ++counters_.poses_rejected;
+      return;
+    }
+    const auto slot = mailbox_.slot_of(s.object_id());
+    if (!slot) {
+      ++counters_.poses_unknown_object;
+      return;
+    }
+    const auto sample = PoseSample::from(dds::from_wire(s.pose()), dds::from_wire(s.linear_velocity()),
+                                         dds::from_wire(s.angular_velocity()), s.capture_stamp_ns(), s.frame_seq());
+    (truth ? mailbox_.truth(*slot) : mailbox_.target(*slot)).store(sample);
+  }
+
+  const MasterConfig& config_;
+  ModelMailbox& mailbox_;
+  NetworkCounters& counters_;
+  std::unique_ptr<dds::Reader<mmt::msg::SceneInfo>> scene_;
+  std::unique_ptr<dds::Reader<mmt::msg::ObjectDescriptor>> objects_;
+  std::unique_ptr<dds::Reader<mmt::msg::ObjectPose>> poses_;
+  std::unique_ptr<dds::Reader<mmt::msg::ObjectPose>> truth_;
+  dds::ReadySet ready_;
+};
+
+std::unique_ptr<HapticDevice> make_device(const MasterConfig& c) {
+  if (c.device == "sim") return std::make_unique<SimOperatorDevice>(c.sim, DeviceSpec{});
+  throw ConfigError("unknown device '" + c.device + "'; use sim");
+}
+
+}  // namespace
+
+std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv) {
+  MasterConfig c;
+  int seed = 1;
+  CliParser cli("mmt-master",
+                "Master domain of mmt: DDS -> Bullet local model -> god-object haptic proxy at 1 kHz -> device.");
+  add_common_options(cli, c.common);
+  cli.choice("device", &c.device, {"sim"}, "haptic device (default sim: seeded scripted operator)");
+  cli.option("rate", "HZ", &c.rate_hz, "haptic loop rate", 100.0, 10000.0);
+  cli.option("stiffness", "N/M", &c.proxy.stiffness_n_per_m, "proxy spring k of F = k(x_proxy - x_device)", 1.0,
+             10000.0);
+  cli.option("max-force", "N", &c.proxy.max_force_n, "force saturation", 0.1, 100.0);
+  cli.option("proxy-radius", "M", &c.proxy.radius_m, "sphere proxy radius", 0.0005, 0.05);
+  cli.option("workspace-scale", "S", &c.mapping.scale, "environment metres per device metre", 0.1, 100.0);
+  cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
+  cli.option("seed", "N", &seed, "seed of the simulated operator", 0, 2147483647);
+  if (!cli.parse(argc, argv)) {
+    std::fputs(cli.help().c_str(), stdout);
+    return std::nullopt;
+  }
+  c.sim.seed = static_cast<std::uint64_t>(seed);
+  c.physics.step_s = 1.0 / c.rate_hz;
+  c.sim.tick_s = 1.0 / c.rate_hz;
+  c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
+  return c;
+}
+
+nlohmann::json run_master(const MasterConfig& c) {
+  auto device = make_device(c);
+  validate(c.mapping, c.proxy, device->spec());
+  dds::Participant participant(c.common.qos_file, c.common.domain);
+  auto operator_writer =
+      participant.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorWriter);
+  auto status_writer = participant.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus, dds::profile::kStatusWriter);
+
+  ModelMailbox mailbox;
+  NetworkCounters counters;
+  NetworkThread network(participant, c, mailbox, counters);
+  PhysicsWorld world(c.physics);
+  GodObjectProxy proxy(c.proxy);
+  HapticLoop loop(world, proxy, *device, mailbox, c.mapping);
+
+  std::atomic<bool> stop{false};
+  const Nanos start = mono_now_ns();
+  std::thread net_thread([&] { network.run(stop); });
+  std::thread haptic_thread([&] { loop.run(c.rate_hz, c.rt_priority, stop); });
+
+  // Telemetry on this thread: operator state out, model error vs ground truth, status, and the stop condition.
+  Histogram model_error_um, pose_age_us;
+  std::uint64_t operator_published = 0, status_seq = 0;
+  {
+    set_thread_name("mmt-telemetry");
+    MonotonicClock clock;
+    RateLoop tel(clock, from_seconds(1.0 / c.telemetry_rate_hz));
+    tel.start();
+    const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
+    Nanos next_status = start;
+    std::optional<TelemetrySample> latest;
+    while (!stop_requested() && (end == 0 || mono_now_ns() < end)) {
+      while (auto t = loop.telemetry().pop()) latest = t;
+      if (latest) {
+        mmt::msg::OperatorState s;
+        s.seq(latest->tick);
+        s.stamp_ns(latest->stamp_ns);
+        s.device_position(dds::to_wire(Eigen::Vector3d(latest->device.data())));
+        s.proxy_position(dds::to_wire(Eigen::Vector3d(latest->proxy.data())));
+        s.force(dds::to_wire(Eigen::Vector3d(latest->force.data())));
+        s.contact_object_id(latest->contact_id);
+        s.buttons(latest->buttons);
+        if (operator_writer->write(s)) ++operator_published;
+        latest.reset();
+      }
+      for (int slot = 0; slot < mailbox.object_count(); ++slot) {
+        const auto truth = mailbox.truth(slot).load();
+        const auto model = mailbox.model(slot).load();
+        if (truth && model)
+          model_error_um.record(static_cast<std::int64_t>(translation_distance(truth->pose(), model->pose()) * 1e6));
+        if (const auto target = mailbox.target(slot).load())
+          pose_age_us.record((wall_now_ns() - target->capture_ns) / 1000);
+      }
+      if (mono_now_ns() >= next_status) {
+        next_status += kNanosPerSecond;
+        mmt::msg::NodeStatus s;
+        s.node("master");
+        s.seq(status_seq++);
+        s.stamp_ns(wall_now_ns());
+        s.uptime_s(to_seconds(mono_now_ns() - start));
+        s.health(loop.stats().device_faults == 0 ? mmt::msg::HEALTH_OK : mmt::msg::HEALTH_FAULT);
+        s.samples_in(counters.poses_received.load());
+        s.samples_out(operator_published);
+        s.samples_rejected(counters.poses_rejected.load());
+        status_writer->write(s);
+      }
+      tel.wait();
+    }
+  }
+  stop = true;
+  haptic_thread.join();
+  net_thread.join();
+
+  const HapticStats& hs = loop.stats();
+  const RateLoopStats& ls = loop.loop_stats();
+  nlohmann::json j;
+  j["node"] = "master";
+  j["device"] = c.device;
+  j["duration_s"] = to_seconds(mono_now_ns() - start);
+  j["scene_received"] = counters.scene_received.load();
+  j["objects"] = mailbox.object_count();
+  j["objects_rejected"] = counters.objects_rejected.load();
+  j["poses_received"] = counters.poses_received.load();
+  j["poses_rejected"] = counters.poses_rejected.load();
+  j["poses_unknown_object"] = counters.poses_unknown_object.load();
+  j["ground_truth_received"] = counters.truth_received.load();
+  j["corrections_applied"] = hs.corrections_applied;
+  nlohmann::json period = stats_json(ls.wake_late_ns, 1e-3);
+  j["haptic"] = {{"ticks", hs.ticks},
+                 {"rate_hz", ls.rate_hz()},
+                 {"target_rate_hz", c.rate_hz},
+                 {"period_error_us", period},
+                 {"compute_us", stats_json(ls.compute_ns, 1e-3)},
+                 {"overruns", ls.overruns},
+                 {"skipped", ls.skipped},
+                 {"realtime", loop.realtime_status().empty()},
+                 {"realtime_note", loop.realtime_status().empty() ? "SCHED_FIFO" : loop.realtime_status()},
+                 {"dropped_substeps", world.dropped_substeps()},
+                 {"device_faults", hs.device_faults},
+                 {"telemetry_dropped", hs.telemetry_dropped}};
+  if (model_error_um.count() > 0) j["model_error_mm"] = stats_json(model_error_um, 1e-3);
+  if (pose_age_us.count() > 0) j["pose_age_ms"] = stats_json(pose_age_us, 1e-3);
+  j["max_force_n"] = hs.max_force_n;
+  j["contact_ticks"] = hs.contact_ticks;
+  j["operator_published"] = operator_published;
+  j["dds"] = {{"domain", participant.domain_id()}, {"qos_file", participant.qos_file()}};
+  if (hs.device_faults > 0) {
+    j["error"] = "the haptic device reported a fault; the force was zeroed and the loop stopped";
+  }
+  return j;
+}
+
+}  // namespace mmt::master

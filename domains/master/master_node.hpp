@@ -1,0 +1,32 @@
+#pragma once
+// The master domain (mmt-master): DDS → Bullet local model G' → god-object proxy at 1 kHz → haptic device.
+// Three threads: the network thread (all DDS input, on one WaitSet), the haptic thread (HapticLoop, real time)
+// and the telemetry thread (operator state and status out, model-error monitoring, at a low rate).
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "common/cli.hpp"
+#include "domains/master/haptic_loop.hpp"
+#include "domains/master/sim_device.hpp"
+
+namespace mmt::master {
+
+struct MasterConfig {
+  CommonOptions common;
+  std::string device = "sim";
+  double rate_hz = 1000.0;         //!< haptic loop rate
+  int rt_priority = 80;            //!< SCHED_FIFO priority of the haptic thread; 0 = normal scheduling
+  double telemetry_rate_hz = 100;  //!< OperatorState publishing and model-error sampling rate
+  ProxyConfig proxy;
+  PhysicsConfig physics;
+  SimOperatorConfig sim;
+  WorkspaceMapping mapping;
+};
+
+std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv);
+
+//! Runs until the duration or a stop signal; returns the summary (see README "Summary JSON").
+nlohmann::json run_master(const MasterConfig& config);
+
+}  // namespace mmt::master

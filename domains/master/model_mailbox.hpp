@@ -1,0 +1,71 @@
+#pragma once
+// The hand-off between the master's network thread (DDS) and its haptic thread, lock-free both ways:
+//  - new bodies: the network thread builds a Bullet body off the real-time path and queues it (SpscRing);
+//  - per object slot, three SeqLocks: the latest tracked pose (network → haptic), the latest ground truth
+//    (network → telemetry) and the local model's pose (haptic → telemetry).
+// Slots are handed out in discovery order by the network thread, which alone owns the object-id → slot map.
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "common/geometry.hpp"
+#include "common/lockfree.hpp"
+#include "common/time.hpp"
+#include "domains/master/physics_world.hpp"
+
+namespace mmt::master {
+
+//! A pose sample as plain data (SeqLock needs trivially copyable types; Eigen's are not formally so).
+struct PoseSample {
+  std::array<double, 3> position{};
+  std::array<double, 4> orientation{1, 0, 0, 0};  //!< w, x, y, z
+  std::array<double, 3> linear_velocity{};
+  std::array<double, 3> angular_velocity{};
+  Nanos capture_ns = 0;
+  std::uint64_t seq = 0;
+
+  static PoseSample from(const Pose& p, const Eigen::Vector3d& v = Eigen::Vector3d::Zero(),
+                         const Eigen::Vector3d& w = Eigen::Vector3d::Zero(), Nanos capture_ns = 0,
+                         std::uint64_t seq = 0);
+  Pose pose() const;
+  Eigen::Vector3d velocity() const { return {linear_velocity[0], linear_velocity[1], linear_velocity[2]}; }
+  Eigen::Vector3d spin() const { return {angular_velocity[0], angular_velocity[1], angular_velocity[2]}; }
+};
+
+struct NewBody {
+  int slot = -1;
+  std::unique_ptr<PreparedBody> body;
+};
+
+class ModelMailbox {
+ public:
+  static constexpr int kMaxObjects = 64;
+
+  // --- network thread ---
+  //! The slot of a known object, or nothing.
+  std::optional<int> slot_of(std::uint32_t object_id) const;
+  //! Registers a new object and queues its body for the haptic thread; nothing when the table is full.
+  std::optional<int> add_object(std::uint32_t object_id, std::unique_ptr<PreparedBody> body);
+
+  // --- haptic thread ---
+  std::optional<NewBody> take_new_body() { return new_bodies_.pop(); }
+
+  // --- any thread ---
+  int object_count() const { return count_.load(std::memory_order_acquire); }
+  std::uint32_t object_id(int slot) const { return ids_[static_cast<std::size_t>(slot)]; }
+  SeqLock<PoseSample>& target(int slot) { return target_[static_cast<std::size_t>(slot)]; }
+  SeqLock<PoseSample>& truth(int slot) { return truth_[static_cast<std::size_t>(slot)]; }
+  SeqLock<PoseSample>& model(int slot) { return model_[static_cast<std::size_t>(slot)]; }
+
+ private:
+  std::array<std::uint32_t, kMaxObjects> ids_{};
+  std::atomic<int> count_{0};
+  SpscRing<NewBody, kMaxObjects> new_bodies_;
+  std::array<SeqLock<PoseSample>, kMaxObjects> target_;
+  std::array<SeqLock<PoseSample>, kMaxObjects> truth_;
+  std::array<SeqLock<PoseSample>, kMaxObjects> model_;
+};
+
+}  // namespace mmt::master

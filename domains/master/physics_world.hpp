@@ -1,0 +1,154 @@
+#pragma once
+// PhysicsWorld: the master's local model, a RAII facade over a Bullet btDiscreteDynamicsWorld (no Bullet type
+// leaks out of this header). World = environment frame: z up, the floor is the plane z = 0, SI units throughout.
+//
+// Contents: a static floor (a thin box whose top face is z = 0) and up to max_bodies tracked boxes. In this first
+// version tracked boxes are kinematic: pose corrections (set_target) steer them, and each step() moves a body by a
+// first-order blend toward its target (dead-reckoned by the target's velocity), so a correction never teleports a
+// body under the haptic proxy.
+//
+// Contact ids, used by every query here and by GodObjectProxy:
+//   kNoContact (-1) nothing was hit, kFloorContact (0) the floor, otherwise the body's object_id (>= 1).
+//
+// Real time: prepare_box() allocates and must run off the haptic thread; add(), step(), the queries and
+// apply_force() never grow our containers. Bullet itself allocates with malloc (btAlignedAlloc), which
+// test::AllocationCounter cannot see; bullet_allocation_count() counts those. Measured: step() and the queries
+// make no Bullet allocation after warm-up; add() makes a few (a broadphase node), so add bodies before contact.
+// Not thread-safe: one thread owns the world (the queries reuse a shared sphere).
+//
+// Bullet here is the Debian single-precision build (btScalar = float): poses are kept in double on our side and
+// rounded when handed to Bullet (~4e-9 m at 5 cm). The floor is 2 m wide by default because GJK on a huge box
+// in float tilts the reported normals by ~1e-4 rad (10 m floor) instead of ~1e-5 (2 m floor).
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "common/geometry.hpp"
+
+namespace mmt::master {
+
+inline constexpr int kNoContact = -1;
+inline constexpr int kFloorContact = 0;
+
+struct PhysicsConfig {
+  double step_s = 0.001;                     //!< fixed Bullet step = the haptic period, s (> 0)
+  double collision_margin_m = 0.0005;        //!< convex margin of every shape, m (Bullet's default is 0.04)
+  double gravity = -9.81;                    //!< along z, m/s²
+  double correction_time_constant_s = 0.03;  //!< time constant of the blend toward a target, s (> 0)
+  double floor_friction = 0.5;               //!< Coulomb coefficient of the floor, >= 0
+  double floor_half_extent_m = 1.0;          //!< floor is (2h × 2h × 0.1) m, top face at z = 0
+  int max_bodies = 64;                       //!< capacity reserved in the constructor (>= 1)
+};
+
+//! A box built off the real-time thread by PhysicsWorld::prepare_box(), inserted later by PhysicsWorld::add().
+class PreparedBody {
+ public:
+  ~PreparedBody();
+  PreparedBody(const PreparedBody&) = delete;
+  PreparedBody& operator=(const PreparedBody&) = delete;
+
+  std::uint32_t object_id() const;
+
+ private:
+  friend class PhysicsWorld;
+  struct Impl;
+  explicit PreparedBody(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+//! Result of a swept-sphere query.
+struct SweepHit {
+  bool hit = false;
+  double fraction = 1.0;                                //!< in [0, 1] along from → to where the sphere stops
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();      //!< on the surface, world, m
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();    //!< unit, out of the surface toward the sphere
+  int contact_id = kNoContact;
+};
+
+//! Deepest overlap of a sphere with the world (depth 0 and kNoContact when it overlaps nothing).
+struct Penetration {
+  double depth_m = 0.0;                                 //!< > 0 when overlapping, m
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ(); //!< unit; moving the sphere by depth along it separates it
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();      //!< deepest point on the surface, world, m
+  int contact_id = kNoContact;
+};
+
+class PhysicsWorld {
+ public:
+  //! Throws ConfigError on an invalid config. Builds the floor and reserves room for max_bodies.
+  explicit PhysicsWorld(const PhysicsConfig& config = {});
+  ~PhysicsWorld();
+  PhysicsWorld(const PhysicsWorld&) = delete;
+  PhysicsWorld& operator=(const PhysicsWorld&) = delete;
+
+  //! Builds a box (allocates: call off the real-time thread). object_id in [1, INT32_MAX] (0 is the floor);
+  //! size_m = full edge lengths, each > 0 (and > 2·margin, checked by add()); mass_kg > 0 (kept for dynamic
+  //! bodies: tracked bodies are kinematic for now); friction >= 0; restitution in [0, 1]. Throws ConfigError.
+  static std::unique_ptr<PreparedBody> prepare_box(std::uint32_t object_id, const Eigen::Vector3d& size_m,
+                                                   double mass_kg, double friction, double restitution,
+                                                   const Pose& initial);
+  //! Inserts a prepared body and returns its index (0, 1, … in insertion order); sets the box's margin to this
+  //! world's. Throws ConfigError on a null body, a duplicate object_id, an edge <= 2·margin, or when full.
+  //! Index arguments below throw ConfigError when out of range.
+  int add(std::unique_ptr<PreparedBody> body);
+
+  int body_count() const;
+  int capacity() const;
+  //! Index of the body with this object id, or -1.
+  int find(std::uint32_t object_id) const;
+  std::uint32_t object_id(int index) const;
+  //! Current pose (the one Bullet collides with, kept in double here).
+  Pose body_pose(int index) const;
+  //! Full edge lengths, m.
+  Eigen::Vector3d body_size(int index) const;
+
+  //! A pose correction: from the next step() on, the body blends toward `target`, which is itself extrapolated
+  //! by the velocities (world frame, m/s and rad/s) from now on. Before the first target a body stays put.
+  void set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
+                  const Eigen::Vector3d& angular_velocity);
+  bool has_target(int index) const;
+
+  //! One fixed step: advances the targets, blends the kinematic bodies, then stepSimulation(step_s, 1, step_s).
+  //! Returns the substeps Bullet dropped this call (its unclamped count above maxSubSteps = 1).
+  int step();
+  std::uint64_t steps() const { return steps_; }
+  std::uint64_t dropped_substeps() const { return dropped_substeps_; }
+  //! The fixed substep Bullet last integrated with, s (its solver info); 0 before the first step.
+  double bullet_substep_s() const;
+  const PhysicsConfig& config() const { return config_; }
+
+  //! Sphere of `radius` swept from → to; the closest hit (btClosestConvexResultCallback). Bodies whose contact
+  //! id is in `ignore` are skipped. Bullet's conservative advancement stops within 1 mm of a surface: a sweep
+  //! that starts closer than that and moves toward the surface reports fraction 0 (see sweep_sphere_all).
+  SweepHit sweep_sphere(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                        std::span<const int> ignore = {}) const;
+  //! Like sweep_sphere but returns every body hit (each with its own earliest fraction) in `out`, closest
+  //! first; returns how many were written (extra hits beyond out.size() are dropped, farthest first).
+  int sweep_sphere_all(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                       std::span<const int> ignore, std::span<SweepHit> out) const;
+  //! Deepest overlap of a sphere at `center` (btCollisionWorld::contactTest), so a proxy can be pushed out
+  //! after a correction moved a body into it.
+  Penetration penetration(double radius, const Eigen::Vector3d& center) const;
+
+  //! Records a force (world, N) applied at `at` (world, m) on the body with this contact id. The floor and
+  //! kNoContact are ignored. Kinematic bodies are not moved by it yet: it is stored for the dynamic version
+  //! and for logging (applied_force()).
+  void apply_force(int contact_id, const Eigen::Vector3d& force_n, const Eigen::Vector3d& at);
+  //! The last force recorded on body `index` and its point of application (zero before any).
+  Eigen::Vector3d applied_force(int index) const;
+  Eigen::Vector3d applied_force_point(int index) const;
+
+  //! Heap allocations made through Bullet's btAlignedAlloc since the first PhysicsWorld, all threads.
+  static std::uint64_t bullet_allocation_count();
+
+ private:
+  struct Impl;
+  PhysicsConfig config_;
+  std::unique_ptr<Impl> impl_;
+  std::uint64_t steps_ = 0;
+  std::uint64_t dropped_substeps_ = 0;
+};
+
+}  // namespace mmt::master

@@ -1,0 +1,21 @@
+#pragma once
+// Counts heap allocations made by the calling thread while a guard is alive (global operator new is replaced in
+// alloc_counter.cpp, linked into every unit-test binary). Used to prove that real-time paths do not allocate.
+#include <cstdint>
+
+namespace mmt::test {
+
+class AllocationCounter {
+ public:
+  AllocationCounter();
+  ~AllocationCounter();
+  AllocationCounter(const AllocationCounter&) = delete;
+  AllocationCounter& operator=(const AllocationCounter&) = delete;
+  //! Allocations made on this thread since construction.
+  std::uint64_t count() const;
+
+ private:
+  std::uint64_t start_;
+};
+
+}  // namespace mmt::test

@@ -1,0 +1,75 @@
+#include "common/cli.hpp"
+
+#include <gtest/gtest.h>
+
+#include "common/error.hpp"
+
+namespace mmt {
+namespace {
+
+struct Parsed {
+  CommonOptions common;
+  std::string mode = "a";
+  int count = 3;
+  bool verbose = false;
+};
+
+bool parse(Parsed& p, std::vector<const char*> args) {
+  args.insert(args.begin(), "prog");
+  CliParser cli("prog", "test program");
+  add_common_options(cli, p.common);
+  cli.choice("mode", &p.mode, {"a", "b"}, "mode");
+  cli.option("count", "N", &p.count, "count", 1, 10);
+  cli.flag("verbose", &p.verbose, "talk");
+  return cli.parse(static_cast<int>(args.size()), args.data());
+}
+
+TEST(CliParser, ParsesBothValueForms) {
+  Parsed p;
+  ASSERT_TRUE(parse(p, {"--duration", "2.5", "--count=7", "--mode", "b", "--verbose", "--qos", "x.xml"}));
+  EXPECT_DOUBLE_EQ(p.common.duration_s, 2.5);
+  EXPECT_EQ(p.count, 7);
+  EXPECT_EQ(p.mode, "b");
+  EXPECT_TRUE(p.verbose);
+  EXPECT_EQ(p.common.qos_file, "x.xml");
+}
+
+TEST(CliParser, HelpReturnsFalseAndListsOptions) {
+  Parsed p;
+  EXPECT_FALSE(parse(p, {"--help"}));
+  CliParser cli("prog", "desc");
+  add_common_options(cli, p.common);
+  EXPECT_NE(cli.help().find("--summary-json FILE"), std::string::npos);
+  EXPECT_NE(cli.help().find("exit codes"), std::string::npos);
+}
+
+void expect_error(std::vector<const char*> args, const std::string& fragment) {
+  Parsed p;
+  try {
+    parse(p, args);
+    FAIL() << "expected a ConfigError containing '" << fragment << "'";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(CliParser, BadInputNamesTheOptionAndTheFix) {
+  expect_error({"--count", "11"}, "--count: 11 is out of range [1, 10]");
+  expect_error({"--count", "3x"}, "'3x' is not a number");
+  expect_error({"--duration", "-1"}, "--duration");
+  expect_error({"--duration", "nan"}, "--duration");
+  expect_error({"--mode", "c"}, "use one of a|b");
+  expect_error({"--bogus"}, "unknown option --bogus");
+  expect_error({"--count"}, "needs a value");
+  expect_error({"stray"}, "unexpected argument 'stray'");
+  expect_error({"--verbose=1"}, "takes no value");
+}
+
+TEST(CliParser, BadValueLeavesTheFieldUntouched) {
+  Parsed p;
+  EXPECT_THROW(parse(p, {"--count", "42"}), ConfigError);
+  EXPECT_EQ(p.count, 3);
+}
+
+}  // namespace
+}  // namespace mmt

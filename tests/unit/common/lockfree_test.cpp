@@ -1,0 +1,79 @@
+#include "common/lockfree.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "tests/support/alloc_counter.hpp"
+
+namespace mmt {
+namespace {
+
+struct Triple {
+  std::uint64_t a, b, c;  // always written as (n, 2n, 3n)
+};
+
+TEST(SeqLock, EmptyUntilFirstStore) {
+  SeqLock<Triple> s;
+  EXPECT_FALSE(s.load().has_value());
+  s.store({1, 2, 3});
+  ASSERT_TRUE(s.load().has_value());
+  EXPECT_EQ(s.load()->c, 3u);
+  EXPECT_EQ(s.version(), 1u);
+}
+
+TEST(SeqLock, ReaderNeverSeesATornValue) {
+  SeqLock<Triple> s;
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (std::uint64_t n = 1; n < 300000; ++n) s.store({n, 2 * n, 3 * n});
+    done = true;
+  });
+  std::uint64_t checked = 0, torn = 0;
+  while (!done) {
+    if (auto v = s.load()) {
+      ++checked;
+      torn += (v->b != 2 * v->a || v->c != 3 * v->a);
+    }
+  }
+  writer.join();
+  EXPECT_GT(checked, 0u);
+  EXPECT_EQ(torn, 0u);
+}
+
+TEST(SpscRing, FifoOrderAndFullRefusal) {
+  SpscRing<int, 4> r;
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(r.push(i));
+  EXPECT_FALSE(r.push(99));  // full: the producer is told, never blocked
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(r.pop(), i);
+  EXPECT_FALSE(r.pop().has_value());
+}
+
+TEST(SpscRing, TransfersEverythingAcrossThreadsInOrder) {
+  auto r = std::make_unique<SpscRing<std::uint64_t, 1024>>();
+  constexpr std::uint64_t kN = 200000;
+  std::thread producer([&] {
+    for (std::uint64_t i = 0; i < kN;)
+      if (r->push(i)) ++i;
+  });
+  std::uint64_t expected = 0;
+  bool in_order = true;
+  while (expected < kN)
+    if (auto v = r->pop()) in_order &= (*v == expected++);
+  producer.join();
+  EXPECT_TRUE(in_order);
+}
+
+TEST(SpscRing, PushAndPopDoNotAllocate) {
+  auto r = std::make_unique<SpscRing<Triple, 64>>();
+  test::AllocationCounter allocations;
+  for (std::uint64_t i = 0; i < 1000; ++i) {
+    r->push({i, i, i});
+    r->pop();
+  }
+  EXPECT_EQ(allocations.count(), 0u);
+}
+
+}  // namespace
+}  // namespace mmt

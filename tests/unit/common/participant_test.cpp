@@ -1,0 +1,117 @@
+#include "common/dds/participant.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <set>
+#include <unistd.h>
+#include <fstream>
+#include <thread>
+
+#include "common/dds/names.hpp"
+#include "common/error.hpp"
+
+namespace mmt::dds {
+namespace {
+
+constexpr int kTestDomain = 91;  // away from the executables' default domain
+const std::string kRepoQos = std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml";
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("mmt_qos_test_" + std::to_string(::getpid()) + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+void expect_config_error(const std::function<void()>& f, const std::string& fragment) {
+  try {
+    f();
+    FAIL() << "expected ConfigError containing '" << fragment << "'";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(QosLoading, MissingFileIsAConfigErrorNamingTheFile) {
+  expect_config_error([] { load_qos_profiles("/nonexistent/mmt.xml"); }, "'/nonexistent/mmt.xml' does not exist");
+}
+
+TEST(QosLoading, MalformedFileIsAConfigError) {
+  const auto path = write_temp("bad.xml", "<dds><profiles><participant profile_name=\"x\"><rtps>");
+  expect_config_error([&] { load_qos_profiles(path); }, "is not valid Fast DDS 2.9 XML");
+}
+
+TEST(QosLoading, UnknownElementRejectsTheFile) {
+  // Fast DDS 2.9 wants history under <topic>; under <qos> it is an error (reference/fastdds-2.9-facts.md).
+  const auto path = write_temp("history.xml",
+                               "<dds><profiles><data_writer profile_name=\"hw\"><qos><history><kind>KEEP_LAST</kind>"
+                               "</history></qos></data_writer></profiles></dds>");
+  expect_config_error([&] { load_qos_profiles(path); }, "is not valid");
+}
+
+TEST(QosLoading, FileWithoutTheParticipantProfileIsAConfigError) {
+  const auto path = write_temp("noparticipant.xml",
+                               "<dds><profiles><data_writer profile_name=\"only_a_writer\"><qos><reliability><kind>"
+                               "BEST_EFFORT</kind></reliability></qos></data_writer></profiles></dds>");
+  expect_config_error([&] { Participant p(path, kTestDomain); }, "has no participant profile 'mmt_participant'");
+}
+
+TEST(QosLoading, UnknownEndpointProfileIsAConfigError) {
+  Participant p(kRepoQos, kTestDomain);
+  expect_config_error([&] { p.make_writer<mmt::msg::ObjectPose>(topic::kPoses, "no_such_writer"); },
+                      "no data_writer profile 'no_such_writer'");
+  expect_config_error([&] { p.make_reader<mmt::msg::ObjectPose>(topic::kPoses, "no_such_reader"); },
+                      "no data_reader profile 'no_such_reader'");
+}
+
+TEST(QosLoading, ResolveOrderIsCliThenEnvironmentThenFallback) {
+  setenv("FASTRTPS_DEFAULT_PROFILES_FILE", "/from/env.xml", 1);
+  EXPECT_EQ(resolve_qos_file("/from/cli.xml", "/fallback.xml"), "/from/cli.xml");
+  EXPECT_EQ(std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"), nullptr);  // cleared: Fast DDS must not load it too
+  setenv("FASTRTPS_DEFAULT_PROFILES_FILE", "/from/env.xml", 1);
+  EXPECT_EQ(resolve_qos_file("", "/fallback.xml"), "/from/env.xml");
+  EXPECT_EQ(resolve_qos_file("", "/fallback.xml"), "/fallback.xml");
+}
+
+TEST(Participant, RepoProfilesProvideEveryNamedEndpoint) {
+  Participant p(kRepoQos, kTestDomain);
+  EXPECT_EQ(p.domain_id(), kTestDomain);
+  EXPECT_NO_THROW({
+    auto a = p.make_writer<mmt::msg::SceneInfo>(topic::kScene, profile::kSceneWriter);
+    auto b = p.make_reader<mmt::msg::SceneInfo>(topic::kScene, profile::kSceneReader);
+    auto c = p.make_writer<mmt::msg::ObjectDescriptor>(topic::kObjects, profile::kObjectsWriter);
+    auto d = p.make_reader<mmt::msg::ObjectDescriptor>(topic::kObjects, profile::kObjectsReader);
+    auto e = p.make_writer<mmt::msg::ObjectPose>(topic::kPoses, profile::kPosesWriter);
+    auto f = p.make_reader<mmt::msg::ObjectPose>(topic::kPoses, profile::kPosesReader);
+    auto g = p.make_writer<mmt::msg::OperatorState>(topic::kOperator, profile::kOperatorWriter);
+    auto h = p.make_reader<mmt::msg::OperatorState>(topic::kOperator, profile::kOperatorReader);
+    auto i = p.make_writer<mmt::msg::NodeStatus>(topic::kStatus, profile::kStatusWriter);
+    auto j = p.make_reader<mmt::msg::NodeStatus>(topic::kStatus, profile::kStatusReader);
+  });
+}
+
+TEST(Participant, TransientLocalObjectsReachALateReaderPerKey) {
+  Participant pub(kRepoQos, kTestDomain);
+  Participant sub(kRepoQos, kTestDomain);
+  auto w = pub.make_writer<mmt::msg::ObjectDescriptor>(topic::kObjects, profile::kObjectsWriter);
+  for (std::uint32_t id = 1; id <= 20; ++id) {  // more than Fast DDS's default max_instances of 10
+    mmt::msg::ObjectDescriptor d;
+    d.object_id(id);
+    d.name("box" + std::to_string(id));
+    ASSERT_TRUE(w->write(d));
+  }
+  auto r = sub.make_reader<mmt::msg::ObjectDescriptor>(topic::kObjects, profile::kObjectsReader);
+  std::set<std::uint32_t> seen;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  mmt::msg::ObjectDescriptor d;
+  while (seen.size() < 20 && std::chrono::steady_clock::now() < deadline) {
+    while (r->take(d)) seen.insert(d.object_id());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(seen.size(), 20u);
+}
+
+}  // namespace
+}  // namespace mmt::dds

@@ -1,7 +1,7 @@
 # mmt::common — what both domains use: DDS facade, time and rate loops, lock-free hand-offs, histograms,
 # geometry and the environment frame, CLI parsing, summaries, logging.
 add_library(mmt_common STATIC
-  cli.cpp error.cpp geometry.cpp histogram.cpp log.cpp main_support.cpp rate_loop.cpp signals.cpp summary.cpp
+  cli.cpp csv_log.cpp error.cpp geometry.cpp histogram.cpp log.cpp main_support.cpp rate_loop.cpp signals.cpp summary.cpp
   thread.cpp time.cpp
   dds/participant.cpp)
 add_library(mmt::common ALIAS mmt_common)

@@ -139,6 +139,7 @@ void add_common_options(CliParser& cli, CommonOptions& o) {
              "Fast DDS XML profiles (default: $FASTRTPS_DEFAULT_PROFILES_FILE, else the repo's qos/mmt.xml)");
   cli.option("domain", "N", &o.domain, "DDS domain id (default: the participant profile's)", 0, 232);
   cli.option("summary-json", "FILE", &o.summary_json, "write a machine-readable summary to FILE at exit");
+  cli.option("log", "DIR", &o.log_dir, "write CSV streams (per frame / per tick) into DIR");
 }
 
 }  // namespace mmt

@@ -46,6 +46,7 @@ struct CommonOptions {
   std::string qos_file;         //!< empty = FASTRTPS_DEFAULT_PROFILES_FILE, else the repo's qos/mmt.xml
   int domain = -1;              //!< DDS domain id; -1 = the participant profile's
   std::string summary_json;     //!< write the machine-readable summary here at exit (empty = don't)
+  std::string log_dir;          //!< write CSV streams here (empty = don't)
 };
 
 void add_common_options(CliParser& cli, CommonOptions& options);

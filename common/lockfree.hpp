@@ -55,7 +55,7 @@ class SeqLock {
   void copy_out(T& v) const {
     std::array<std::uint64_t, kWords> tmp{};
     for (std::size_t i = 0; i < kWords; ++i) tmp[i] = words_[i].load(std::memory_order_relaxed);
-    std::memcpy(&v, tmp.data(), sizeof(T));
+    std::memcpy(static_cast<void*>(&v), tmp.data(), sizeof(T));
   }
 
   std::atomic<std::uint64_t> seq_{0};

@@ -3,7 +3,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(mmt_test_support STATIC support/alloc_counter.cpp)
+add_library(mmt_test_support STATIC support/alloc_counter.cpp support/process.cpp)
 target_include_directories(mmt_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mmt_test_support PUBLIC GTest::gtest GTest::gtest_main PRIVATE mmt::warnings)
 

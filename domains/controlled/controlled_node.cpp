@@ -29,9 +29,11 @@ struct Prepared {
   std::optional<Pose> truth_in_sensor;
 };
 
-// Finite-difference velocity of the tracked pose between capture stamps, lightly smoothed.
+// Finite-difference velocity of a pose between capture stamps, exponentially smoothed with weight `alpha` on the
+// newest difference (1 = no smoothing).
 class VelocityEstimator {
  public:
+  explicit VelocityEstimator(double alpha) : alpha_(alpha) {}
   void update(const Pose& pose, Nanos stamp) {
     if (has_last_ && stamp > last_stamp_) {
       const double dt = to_seconds(stamp - last_stamp_);
@@ -39,8 +41,8 @@ class VelocityEstimator {
       const Eigen::AngleAxisd aa(pose.orientation * last_.orientation.conjugate());
       Eigen::Vector3d w = aa.axis() * aa.angle() / dt;
       if (aa.angle() > M_PI) w = aa.axis() * (aa.angle() - 2 * M_PI) / dt;
-      linear_ = kAlpha * v + (1 - kAlpha) * linear_;
-      angular_ = kAlpha * w + (1 - kAlpha) * angular_;
+      linear_ = alpha_ * v + (1 - alpha_) * linear_;
+      angular_ = alpha_ * w + (1 - alpha_) * angular_;
     }
     last_ = pose;
     last_stamp_ = stamp;
@@ -50,7 +52,7 @@ class VelocityEstimator {
   const Eigen::Vector3d& angular() const { return angular_; }
 
  private:
-  static constexpr double kAlpha = 0.5;
+  double alpha_;
   Pose last_;
   Nanos last_stamp_ = 0;
   bool has_last_ = false;
@@ -235,7 +237,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
 
   Histogram track_ns, error_um, error_udeg, particles;
   std::uint64_t published = 0, tracked = 0, status_seq = 0;
-  VelocityEstimator velocity;
+  VelocityEstimator velocity(0.5), truth_velocity(1.0);
   Nanos next_status = mono_now_ns();
   while (true) {
     auto item = slot.take(std::chrono::milliseconds(100));
@@ -255,8 +257,9 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
       ++published;
     if (item->truth_in_sensor) {
       const Pose truth_env = env_from_sensor * *item->truth_in_sensor;
-      truth_writer->write(make_pose_sample(item->seq, item->capture_ns, truth_env, Eigen::Vector3d::Zero(),
-                                           Eigen::Vector3d::Zero(), 1.0));
+      truth_velocity.update(truth_env, item->capture_ns);
+      truth_writer->write(make_pose_sample(item->seq, item->capture_ns, truth_env, truth_velocity.linear(),
+                                           truth_velocity.angular(), 1.0));
       error_um.record(static_cast<std::int64_t>(translation_distance(pose_env, truth_env) * 1e6));
       error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
     }

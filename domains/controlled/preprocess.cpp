@@ -157,6 +157,9 @@ std::optional<PlaneFit> fit_plane_ransac(const Cloud& cloud, const PlaneFitConfi
 FloorRemoval::FloorRemoval(const FloorRemovalConfig& config) : config_(config) {
   MMT_THROW_UNLESS(config.cut_quantile > 0.5 && config.cut_quantile <= 1.0, "floor cut quantile in (0.5, 1]");
   MMT_THROW_UNLESS(config.cut_margin_m >= 0.0, "floor cut margin must be >= 0");
+  MMT_THROW_UNLESS(config.noise_sigmas >= 0.0 && config.axial_noise_a_m >= 0.0 &&
+                       config.axial_noise_b_per_m >= 0.0 && config.quantization_per_m >= 0.0,
+                   "floor noise model: sigmas, a, b and quantization must be >= 0");
   MMT_THROW_UNLESS(config.ransac.inlier_distance_m > 0.0 && config.ransac.iterations > 0,
                    "floor RANSAC: positive threshold and iterations");
 }
@@ -184,10 +187,25 @@ std::size_t FloorRemoval::mark_above(const Cloud& cloud, std::vector<std::uint8_
   const Eigen::Vector3f n = floor_->normal.cast<float>();
   const auto d = static_cast<float>(floor_->d);
   const auto cut = static_cast<float>(cut_height_);
+  const auto k = static_cast<float>(config_.noise_sigmas);
+  const auto a = static_cast<float>(config_.axial_noise_a_m);
+  const auto b = static_cast<float>(config_.axial_noise_b_per_m);
+  const auto q = static_cast<float>(config_.quantization_per_m / std::sqrt(12.0));  // σ of a uniform step
   std::size_t kept = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& p = cloud[i];
-    const bool above = finite(p) && (n.x() * p.x + n.y() * p.y + n.z() * p.z + d) > cut;
+    if (!finite(p)) {
+      keep[i] = 0;
+      continue;
+    }
+    const float along_normal = n.x() * p.x + n.y() * p.y + n.z() * p.z;
+    const float height = along_normal + d;
+    const float range = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+    // Axial noise and quantisation (along the ray) seen as height: σ(z)·|cos(ray, normal)|.
+    const float z2 = p.z * p.z;
+    const float sigma = std::sqrt((a + b * z2) * (a + b * z2) + (q * z2) * (q * z2));
+    const float noise_cut = k * sigma * std::abs(along_normal) / std::max(range, 1e-6f);
+    const bool above = height > std::max(cut, noise_cut);
     keep[i] = above;
     kept += above;
   }

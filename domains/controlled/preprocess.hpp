@@ -61,6 +61,13 @@ struct FloorRemovalConfig {
   PlaneFitConfig ransac;
   double cut_quantile = 0.98;       //!< height of the floor's "highest point", robust to outliers
   double cut_margin_m = 0.004;      //!< extra height above it that still counts as floor
+  //! Depth noise grows with range (σ(z) = a + b·z²), so far floor points scatter above a fixed cut. The cut at a
+  //! point is therefore max(fixed cut, noise_sigmas · σ(z) projected on the floor normal) — near the object it is
+  //! the thesis's fixed cut, at the back of the room it follows the sensor's noise.
+  double noise_sigmas = 4.0;
+  double axial_noise_a_m = 1.5e-3;       //!< Kinect v1
+  double axial_noise_b_per_m = 2.85e-3;  //!< Kinect v1, σ in m = a + b·z² with z in m
+  double quantization_per_m = 3.17e-3;   //!< Kinect v1 depth step q·z² (1/8 px disparity, f 525 px, 7.5 cm baseline)
 };
 
 //! Learns the floor from the first frame, then removes it from every frame by a height cut along its normal.
@@ -74,7 +81,7 @@ class FloorRemoval {
   const Plane& floor() const { return *floor_; }
   //! Height above the floor plane below which a point counts as floor, m.
   double cut_height_m() const { return cut_height_; }
-  //! Flags the points of `cloud` that lie above the cut (1) and are finite; returns how many.
+  //! Flags the points of `cloud` that lie above the (range-aware) cut and are finite; returns how many.
   std::size_t mark_above(const Cloud& cloud, std::vector<std::uint8_t>& keep) const;
 
  private:

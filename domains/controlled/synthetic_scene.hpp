@@ -55,7 +55,10 @@ class SyntheticScene {
  private:
   SyntheticConfig config_;
   Pose sensor_in_world_;
-  std::vector<Eigen::Vector3d> rays_;  // per pixel, sensor frame, z = 1
+  std::vector<Eigen::Vector3d> rays_;        // per pixel, sensor frame, z = 1
+  std::vector<Eigen::Vector3d> rays_world_;  // the same directions in the world frame
+  std::vector<float> floor_depth_;           // per pixel depth of the (static) floor, +inf when not seen
+  std::vector<float> normal_table_;          // standard-normal quantiles: fast seeded Gaussian noise
 };
 
 }  // namespace mmt::controlled

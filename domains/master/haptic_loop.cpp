@@ -58,8 +58,10 @@ bool HapticLoop::tick(Nanos now_ns) {
     device_.show_target(mapping_.to_device(world_.body_pose(body_of_slot_[0]).position));
 
   const Eigen::Vector3d device_env = mapping_.to_environment(state_.position);
-  const ProxyOutput out = proxy_.update(world_, device_env);
+  const Eigen::Vector3d device_velocity_env = mapping_.scale * (mapping_.rotation * state_.velocity);
+  const ProxyOutput out = proxy_.update(world_, device_env, device_velocity_env);
   if (!device_.write(mapping_.force_to_device(out.force))) ++stats_.device_faults;
+  if (out.in_contact) world_.apply_force(out.contact_id, -out.force, out.contact_point);  // the reaction on the body
   world_.step();
 
   for (int s = 0; s < slots_; ++s) {
@@ -74,6 +76,8 @@ bool HapticLoop::tick(Nanos now_ns) {
   TelemetrySample t;
   t.tick = stats_.ticks;
   t.stamp_ns = now_ns;
+  t.gap_ns = last_tick_ns_ > 0 ? now_ns - last_tick_ns_ : 0;
+  last_tick_ns_ = now_ns;
   t.device = arr(device_env);
   t.proxy = arr(out.proxy_position);
   t.force = arr(out.force);

@@ -37,6 +37,7 @@ void validate(const WorkspaceMapping& mapping, const ProxyConfig& proxy, const D
 struct TelemetrySample {
   std::uint64_t tick = 0;
   Nanos stamp_ns = 0;  //!< system clock
+  Nanos gap_ns = 0;    //!< since the previous tick
   std::array<double, 3> device{};
   std::array<double, 3> proxy{};
   std::array<double, 3> force{};
@@ -83,6 +84,7 @@ class HapticLoop {
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
   int slots_ = 0;
   DeviceState state_{};
+  Nanos last_tick_ns_ = 0;
   HapticStats stats_;
   RateLoopStats loop_stats_;
   std::string realtime_status_ = "not started";

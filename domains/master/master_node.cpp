@@ -4,6 +4,7 @@
 #include <cmath>
 #include <thread>
 
+#include "common/csv_log.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/names.hpp"
 #include "common/dds/participant.hpp"
@@ -124,6 +125,9 @@ class NetworkThread {
   dds::ReadySet ready_;
 };
 
+// Model error is measured against ground truth no older than this (a few frames at 30 Hz).
+constexpr double kMaxTruthAgeS = 0.2;
+
 std::unique_ptr<HapticDevice> make_device(const MasterConfig& c) {
   if (c.device == "sim") return std::make_unique<SimOperatorDevice>(c.sim, DeviceSpec{});
   throw ConfigError("unknown device '" + c.device + "'; use sim");
@@ -179,6 +183,7 @@ nlohmann::json run_master(const MasterConfig& c) {
 
   // Telemetry on this thread: operator state out, model error vs ground truth, status, and the stop condition.
   Histogram model_error_um, pose_age_us;
+  std::uint64_t model_error_stale = 0;
   std::uint64_t operator_published = 0, status_seq = 0;
   {
     set_thread_name("mmt-telemetry");
@@ -188,8 +193,20 @@ nlohmann::json run_master(const MasterConfig& c) {
     const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
     Nanos next_status = start;
     std::optional<TelemetrySample> latest;
+    CsvLog haptic_log(c.common.log_dir, "haptic",
+                      "tick,stamp_ns,gap_us,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,"
+                      "force_z,contact_id");
+    CsvLog model_log(c.common.log_dir, "model",
+                     "stamp_ns,object_id,model_x,model_y,model_z,truth_x,truth_y,truth_z,error_mm,pose_age_ms");
     while (!stop_requested() && (end == 0 || mono_now_ns() < end)) {
-      while (auto t = loop.telemetry().pop()) latest = t;
+      while (auto t = loop.telemetry().pop()) {
+        if (haptic_log.enabled())
+          haptic_log.row("%llu,%lld,%.1f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%d",
+                         static_cast<unsigned long long>(t->tick), static_cast<long long>(t->stamp_ns),
+                         to_micros(t->gap_ns), t->device[0], t->device[1], t->device[2], t->proxy[0], t->proxy[1],
+                         t->proxy[2], t->force[0], t->force[1], t->force[2], t->contact_id);
+        latest = t;
+      }
       if (latest) {
         mmt::msg::OperatorState s;
         s.seq(latest->tick);
@@ -202,13 +219,28 @@ nlohmann::json run_master(const MasterConfig& c) {
         if (operator_writer->write(s)) ++operator_published;
         latest.reset();
       }
+      const Nanos now = wall_now_ns();
       for (int slot = 0; slot < mailbox.object_count(); ++slot) {
         const auto truth = mailbox.truth(slot).load();
         const auto model = mailbox.model(slot).load();
-        if (truth && model)
-          model_error_um.record(static_cast<std::int64_t>(translation_distance(truth->pose(), model->pose()) * 1e6));
-        if (const auto target = mailbox.target(slot).load())
-          pose_age_us.record((wall_now_ns() - target->capture_ns) / 1000);
+        const auto target = mailbox.target(slot).load();
+        const double age_ms = target ? to_millis(now - target->capture_ns) : -1.0;
+        if (target) pose_age_us.record((now - target->capture_ns) / 1000);
+        if (!truth || !model) continue;
+        // The truth was captured a while ago: carry it to now with its own velocity, and only judge the model
+        // while the truth is fresh (once the truth stream stops nobody knows where the real object is).
+        const double truth_age_s = to_seconds(now - truth->capture_ns);
+        if (truth_age_s > kMaxTruthAgeS) {
+          ++model_error_stale;
+          continue;
+        }
+        Pose truth_now = truth->pose();
+        truth_now.position += truth->velocity() * truth_age_s;
+        const double err = translation_distance(truth_now, model->pose());
+        model_error_um.record(static_cast<std::int64_t>(err * 1e6));
+        model_log.row("%lld,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.2f", static_cast<long long>(now),
+                      mailbox.object_id(slot), model->position[0], model->position[1], model->position[2],
+                      truth_now.position.x(), truth_now.position.y(), truth_now.position.z(), err * 1e3, age_ms);
       }
       if (mono_now_ns() >= next_status) {
         next_status += kNanosPerSecond;
@@ -258,6 +290,7 @@ nlohmann::json run_master(const MasterConfig& c) {
                  {"device_faults", hs.device_faults},
                  {"telemetry_dropped", hs.telemetry_dropped}};
   if (model_error_um.count() > 0) j["model_error_mm"] = stats_json(model_error_um, 1e-3);
+  j["model_error_skipped_stale_truth"] = model_error_stale;
   if (pose_age_us.count() > 0) j["pose_age_ms"] = stats_json(pose_age_us, 1e-3);
   j["max_force_n"] = hs.max_force_n;
   j["contact_ticks"] = hs.contact_ticks;

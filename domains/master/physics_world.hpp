@@ -13,12 +13,12 @@
 // Real time: prepare_box() allocates and must run off the haptic thread; add(), step(), the queries and
 // apply_force() never grow our containers. Bullet itself allocates with malloc (btAlignedAlloc), which
 // test::AllocationCounter cannot see; bullet_allocation_count() counts those. Measured: step() and the queries
-// make no Bullet allocation after warm-up; add() makes a few (a broadphase node), so add bodies before contact.
+// make no Bullet allocation after warm-up; add() makes 3 (broadphase proxy and tree node), so a new body costs
+// a few malloc calls on the haptic thread.
 // Not thread-safe: one thread owns the world (the queries reuse a shared sphere).
 //
-// Bullet here is the Debian single-precision build (btScalar = float): poses are kept in double on our side and
-// rounded when handed to Bullet (~4e-9 m at 5 cm). The floor is 2 m wide by default because GJK on a huge box
-// in float tilts the reported normals by ~1e-4 rad (10 m floor) instead of ~1e-5 (2 m floor).
+// Bullet is linked in double precision (Debian's libBullet*-float64, see CMakeLists.txt): in float its GJK
+// mis-resolves sphere-vs-box sweeps near faces and tilts floor normals by ~1e-4 rad.
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
@@ -37,8 +37,9 @@ struct PhysicsConfig {
   double collision_margin_m = 0.0005;        //!< convex margin of every shape, m (Bullet's default is 0.04)
   double gravity = -9.81;                    //!< along z, m/s²
   double correction_time_constant_s = 0.03;  //!< time constant of the blend toward a target, s (> 0)
+  double max_extrapolation_s = 0.2;          //!< dead-reckon a target with its velocity at most this long, s (>= 0)
   double floor_friction = 0.5;               //!< Coulomb coefficient of the floor, >= 0
-  double floor_half_extent_m = 1.0;          //!< floor is (2h × 2h × 0.1) m, top face at z = 0
+  double floor_half_extent_m = 5.0;          //!< floor is (2h × 2h × 0.1) m, top face at z = 0
   int max_bodies = 64;                       //!< capacity reserved in the constructor (>= 1)
 };
 
@@ -99,7 +100,7 @@ class PhysicsWorld {
   //! Index of the body with this object id, or -1.
   int find(std::uint32_t object_id) const;
   std::uint32_t object_id(int index) const;
-  //! Current pose (the one Bullet collides with, kept in double here).
+  //! Current pose (the one Bullet collides with).
   Pose body_pose(int index) const;
   //! Full edge lengths, m.
   Eigen::Vector3d body_size(int index) const;
@@ -119,9 +120,12 @@ class PhysicsWorld {
   double bullet_substep_s() const;
   const PhysicsConfig& config() const { return config_; }
 
-  //! Sphere of `radius` swept from → to; the closest hit (btClosestConvexResultCallback). Bodies whose contact
-  //! id is in `ignore` are skipped. Bullet's conservative advancement stops within 1 mm of a surface: a sweep
-  //! that starts closer than that and moves toward the surface reports fraction 0 (see sweep_sphere_all).
+  //! Sphere of `radius` swept from → to (btCollisionWorld::convexSweepTest); the closest hit
+  //! (ClosestConvexResultCallback). Bodies whose contact id is in `ignore` are skipped. Bullet reports a hit only
+  //! when the sphere reaches a surface within the segment, but its conservative advancement stops as soon as it
+  //! is within 1 mm, so `fraction` can be early by up to 1 mm of travel (0 when the sweep starts that close):
+  //! the hit point is on the surface with its normal, the fraction is only conservative. GodObjectProxy
+  //! therefore refines each hit on its tangent plane.
   SweepHit sweep_sphere(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                         std::span<const int> ignore = {}) const;
   //! Like sweep_sphere but returns every body hit (each with its own earliest fraction) in `out`, closest

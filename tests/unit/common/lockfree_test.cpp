@@ -27,18 +27,20 @@ TEST(SeqLock, ReaderNeverSeesATornValue) {
   SeqLock<Triple> s;
   std::atomic<bool> done{false};
   std::thread writer([&] {
-    for (std::uint64_t n = 1; n < 300000; ++n) s.store({n, 2 * n, 3 * n});
-    done = true;
+    for (std::uint64_t n = 1; !done; ++n) s.store({n, 2 * n, 3 * n});
   });
-  std::uint64_t checked = 0, torn = 0;
-  while (!done) {
+  std::uint64_t torn = 0, distinct = 0, last = 0;
+  // Read until many different values were seen, so the reads really overlapped the writes.
+  for (std::uint64_t reads = 0; distinct < 10000 && reads < 500'000'000; ++reads) {
     if (auto v = s.load()) {
-      ++checked;
       torn += (v->b != 2 * v->a || v->c != 3 * v->a);
+      distinct += v->a != last;
+      last = v->a;
     }
   }
+  done = true;
   writer.join();
-  EXPECT_GT(checked, 0u);
+  EXPECT_GE(distinct, 10000u);
   EXPECT_EQ(torn, 0u);
 }
 

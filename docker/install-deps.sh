@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages mmt needs to build and test, skipping those already present.
+# Used by the README's commands and by docker/Dockerfile. Needs root (or sudo) only when something is missing.
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  cmake g++ ninja-build pkg-config ccache
+  # DDS: Fast DDS + Fast CDR, the IDL compiler and the `fastdds` CLI (shm clean)
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  # math, point clouds, physics
+  libeigen3-dev libpcl-dev libbullet-dev
+  # sensors and devices
+  libopenni2-dev libfreenect-dev libhidapi-dev
+  # configuration and summaries
+  libyaml-cpp-dev nlohmann-json3-dev
+  # tests
+  libgtest-dev python3
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  # dpkg-query prints "install ok installed" only for fully installed packages
+  if [ "$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null)" != "install ok installed" ]; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages are present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "install-deps: run as root or install sudo" >&2; exit 1; }
+  SUDO="sudo"
+fi
+$SUDO apt-get update
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"

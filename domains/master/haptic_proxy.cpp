@@ -1,0 +1,226 @@
+#include "domains/master/haptic_proxy.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <span>
+
+#include "common/error.hpp"
+
+namespace mmt::master {
+namespace {
+
+constexpr int kMaxSweeps = 3;
+constexpr int kMaxPushOuts = 4;
+constexpr int kMaxHitsPerSweep = 8;
+constexpr double kParallel = 1e-6;  // |n0 × n1| (or |det|) below this: the planes do not constrain independently
+
+// Half-space n·y >= offset for the proxy centre (offset = surface plane + radius + epsilon).
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;
+  int contact_id = kNoContact;
+};
+
+// At most three planes constrain the proxy; bodies whose plane duplicates one of them are only skipped.
+struct ActiveSet {
+  std::array<Plane, 3> planes;
+  std::size_t count = 0;
+  std::array<int, 6> ignore{};  // contact ids skipped by the sweeps: the planes' ids, then redundant ones
+  std::size_t ignored = 0;
+  std::array<int, 3> redundant{};
+  std::size_t redundant_count = 0;
+
+  const Plane& operator[](std::size_t i) const { return planes[i]; }
+  std::span<const int> ignore_list() const { return {ignore.data(), ignored}; }
+  void remove(std::size_t i) {
+    for (std::size_t j = i; j + 1 < count; ++j) planes[j] = planes[j + 1];
+    --count;
+    redundant_count = 0;  // they shadowed a plane that may be the one released; the sweeps find them again
+    rebuild_ignore();
+  }
+  void rebuild_ignore() {
+    ignored = 0;
+    for (std::size_t i = 0; i < count; ++i) ignore[ignored++] = planes[i].contact_id;
+    for (std::size_t i = 0; i < redundant_count; ++i) ignore[ignored++] = redundant[i];
+  }
+};
+
+// Lagrange multipliers of the active planes for the goal x, all planes taken through p (the force on the device
+// is k·Σ μ_i n_i). Returns false when the normals are dependent (then mu holds the single-plane values).
+bool multipliers(const ActiveSet& s, const Eigen::Vector3d& p, const Eigen::Vector3d& x, std::array<double, 3>& mu) {
+  const Eigen::Vector3d e = x - p;
+  for (std::size_t i = 0; i < s.count; ++i) mu[i] = -s[i].normal.dot(e);
+  if (s.count == 2) {
+    const double c = s[0].normal.dot(s[1].normal);
+    const double det = 1.0 - c * c;
+    if (det < kParallel * kParallel) return false;
+    const double b0 = mu[0];
+    const double b1 = mu[1];
+    mu[0] = (b0 - c * b1) / det;
+    mu[1] = (b1 - c * b0) / det;
+  } else if (s.count == 3) {
+    Eigen::Matrix3d n;
+    n << s[0].normal, s[1].normal, s[2].normal;  // columns
+    if (std::abs(n.determinant()) < kParallel) return false;
+    const Eigen::Vector3d m = -(n.inverse() * e);  // x = p − N·μ with p fixed on all three planes
+    mu = {m[0], m[1], m[2]};
+  }
+  return true;
+}
+
+// Drops planes with a negative multiplier (most negative first) and returns the goal: x projected onto the
+// intersection of the remaining planes through p.
+Eigen::Vector3d release_and_project(ActiveSet& s, const Eigen::Vector3d& p, const Eigen::Vector3d& x,
+                                    std::array<double, 3>& mu) {
+  for (;;) {
+    if (s.count == 0) return x;
+    multipliers(s, p, x, mu);
+    std::size_t worst = 0;
+    for (std::size_t i = 1; i < s.count; ++i) {
+      if (mu[i] < mu[worst]) worst = i;
+    }
+    if (mu[worst] >= 0.0) break;
+    s.remove(worst);
+  }
+  const Eigen::Vector3d e = x - p;
+  if (s.count == 1) return x - s[0].normal * s[0].normal.dot(e);
+  if (s.count == 2) {
+    const Eigen::Vector3d u = s[0].normal.cross(s[1].normal);
+    const double len = u.norm();
+    if (len < kParallel) return x - s[0].normal * s[0].normal.dot(e);  // opposite faces: slide in their plane
+    const Eigen::Vector3d dir = u / len;
+    return p + dir * dir.dot(e);
+  }
+  return p;  // three independent planes: fixed
+}
+
+// Adds the plane of a new hit, or records its body as redundant when the plane adds no independent constraint.
+void add_plane(ActiveSet& s, const Plane& plane) {
+  bool independent = true;
+  for (std::size_t i = 0; i < s.count; ++i) {
+    // Same plane again (another body flush with the first): moving within one stays within the other.
+    if (s[i].normal.cross(plane.normal).norm() < kParallel && s[i].normal.dot(plane.normal) > 0.0) independent = false;
+  }
+  if (independent && s.count == 2) {
+    Eigen::Matrix3d n;
+    n << s[0].normal, s[1].normal, plane.normal;
+    // A third normal coplanar with the first two is perpendicular to their line: sliding along it is allowed.
+    if (std::abs(n.determinant()) < kParallel) independent = false;
+  }
+  if (independent && s.count < s.planes.size()) {
+    s.planes[s.count++] = plane;
+  } else if (s.redundant_count < s.redundant.size()) {
+    s.redundant[s.redundant_count++] = plane.contact_id;
+  }
+  s.rebuild_ignore();
+}
+
+}  // namespace
+
+GodObjectProxy::GodObjectProxy(const ProxyConfig& config) : config_(config) {
+  MMT_THROW_UNLESS(config.radius_m > 0.0 && std::isfinite(config.radius_m), "ProxyConfig.radius_m must be > 0");
+  MMT_THROW_UNLESS(config.stiffness_n_per_m > 0.0 && std::isfinite(config.stiffness_n_per_m),
+                   "ProxyConfig.stiffness_n_per_m must be > 0");
+  MMT_THROW_UNLESS(config.max_force_n > 0.0 && std::isfinite(config.max_force_n),
+                   "ProxyConfig.max_force_n must be > 0");
+  MMT_THROW_UNLESS(config.damping_n_s_per_m >= 0.0 && std::isfinite(config.damping_n_s_per_m),
+                   "ProxyConfig.damping_n_s_per_m must be >= 0");
+  MMT_THROW_UNLESS(config.epsilon_m > 0.0 && config.epsilon_m < config.radius_m,
+                   "ProxyConfig.epsilon_m must be in (0, radius_m)");
+}
+
+ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vector3d& device_pos,
+                                   const Eigen::Vector3d& device_velocity) {
+  ProxyOutput out;
+  out.device_position = device_pos;
+  if (!device_pos.allFinite()) {
+    out.proxy_position = proxy_;
+    return out;
+  }
+  const double r = config_.radius_m;
+  const double eps = config_.epsilon_m;
+  if (!initialized_) {
+    proxy_ = device_pos;
+    initialized_ = true;
+  }
+
+  // 1. A body that moved into the proxy pushes it out (deepest contact first).
+  const Eigen::Vector3d before_push = proxy_;
+  for (int i = 0; i < kMaxPushOuts; ++i) {
+    const Penetration pen = world.penetration(r, proxy_);
+    if (pen.depth_m <= 0.0) break;
+    proxy_ += pen.direction * (pen.depth_m + eps);
+  }
+  out.push_out_m = (proxy_ - before_push).norm();
+
+  // 2. Up to three sweeps toward the goal, each hit adding a constraint plane.
+  const Eigen::Vector3d& x = device_pos;
+  ActiveSet active;
+  std::array<double, 3> mu{};
+  std::array<SweepHit, kMaxHitsPerSweep> hits;
+  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+    const Eigen::Vector3d goal = release_and_project(active, proxy_, x, mu);
+    const Eigen::Vector3d d = goal - proxy_;
+    if (d.squaredNorm() < 1e-24) break;
+    ++out.sweeps;
+    // The swept sphere includes the ε skin: Bullet reports a hit only where the segment really reaches contact.
+    const int n = world.sweep_sphere_all(r + eps, proxy_, goal, active.ignore_list(), hits);
+    // Earliest contact along the sweep, measured on each hit's tangent plane: exact on faces, and never past
+    // the body, since a convex body lies behind its tangent plane.
+    double best_t = 1.0;
+    Plane best;
+    for (int i = 0; i < n; ++i) {
+      const SweepHit& h = hits[static_cast<std::size_t>(i)];
+      const double approach = h.normal.dot(d);
+      if (approach >= 0.0) continue;  // not moving toward this surface
+      const double offset = h.normal.dot(h.point) + r + eps;  // h.point is on the real surface
+      const double t = std::max(0.0, (offset - h.normal.dot(proxy_)) / approach);
+      if (t < best_t) {
+        best_t = t;
+        best = Plane{h.normal, offset, h.contact_id};
+      }
+    }
+    if (best.contact_id == kNoContact) {
+      proxy_ = goal;
+      break;
+    }
+    proxy_ += best_t * d;
+    add_plane(active, best);
+    if (active.count == 3) break;
+  }
+  release_and_project(active, proxy_, x, mu);  // final multipliers: which planes still push
+
+  // 3. Force on the operator.
+  const double k = config_.stiffness_n_per_m;
+  Eigen::Vector3d force = k * (proxy_ - x);
+  out.constraints = static_cast<int>(active.count);
+  out.in_contact = active.count > 0;
+  if (out.in_contact) {
+    std::size_t primary = 0;
+    for (std::size_t i = 1; i < active.count; ++i) {
+      if (mu[i] > mu[primary]) primary = i;
+    }
+    out.contact_id = active[primary].contact_id;
+    const double magnitude = force.norm();
+    out.contact_normal = magnitude > 0.0 ? Eigen::Vector3d(force / magnitude) : active[primary].normal;
+    out.contact_point = proxy_ - active[primary].normal * (r + eps);
+    if (config_.damping_n_s_per_m > 0.0 && device_velocity.allFinite()) {
+      // Damps the approach velocity along the force; never turns the force into a pull.
+      const double along = magnitude - config_.damping_n_s_per_m * out.contact_normal.dot(device_velocity);
+      force = out.contact_normal * std::max(0.0, along);
+    }
+  }
+  const double magnitude = force.norm();
+  if (magnitude > config_.max_force_n) {
+    force *= config_.max_force_n / magnitude;
+    out.saturated = true;
+    ++saturations_;
+  }
+  out.force = force;
+  out.proxy_position = proxy_;
+  return out;
+}
+
+}  // namespace mmt::master

@@ -1,0 +1,428 @@
+#include "domains/master/physics_world.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <mutex>
+
+#include "common/error.hpp"
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wcast-align"
+#pragma GCC diagnostic ignored "-Woverloaded-virtual"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include <btBulletCollisionCommon.h>
+#include <btBulletDynamicsCommon.h>
+#pragma GCC diagnostic pop
+
+namespace mmt::master {
+namespace {
+
+std::atomic<std::uint64_t> g_bullet_allocations{0};
+
+void* counting_alloc(std::size_t size) {
+  g_bullet_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(size);
+}
+void counting_free(void* block) { std::free(block); }
+
+// Bullet's default allocator is malloc/free too, so blocks from before the switch are freed correctly.
+void install_counting_allocator() {
+  static std::once_flag once;
+  std::call_once(once, [] { btAlignedAllocSetCustom(counting_alloc, counting_free); });
+}
+
+btVector3 to_bt(const Eigen::Vector3d& v) {
+  return {static_cast<btScalar>(v.x()), static_cast<btScalar>(v.y()), static_cast<btScalar>(v.z())};
+}
+Eigen::Vector3d from_bt(const btVector3& v) {
+  return {static_cast<double>(v.x()), static_cast<double>(v.y()), static_cast<double>(v.z())};
+}
+btTransform to_bt(const Pose& p) {
+  const Eigen::Quaterniond q = p.orientation.normalized();
+  return btTransform(btQuaternion(static_cast<btScalar>(q.x()), static_cast<btScalar>(q.y()),
+                                  static_cast<btScalar>(q.z()), static_cast<btScalar>(q.w())),
+                     to_bt(p.position));
+}
+btTransform translation(const Eigen::Vector3d& p) { return btTransform(btQuaternion::getIdentity(), to_bt(p)); }
+
+bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+bool valid_pose(const Pose& p) {
+  return p.position.allFinite() && p.orientation.coeffs().allFinite() && p.orientation.norm() > 1e-9;
+}
+
+bool ignored(std::span<const int> ignore, int id) {
+  return std::find(ignore.begin(), ignore.end(), id) != ignore.end();
+}
+int contact_id_of(const btCollisionObject* obj) { return obj->getUserIndex(); }
+
+// Rotation by angular velocity w over dt (world frame), as a unit quaternion.
+Eigen::Quaterniond rotation_increment(const Eigen::Vector3d& w, double dt) {
+  const double angle = w.norm() * dt;
+  if (angle < 1e-15) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, w.normalized()));
+}
+
+// Exposes the protected arrays so the constructor can reserve them (no reallocation when bodies are added).
+class ReservingWorld final : public btDiscreteDynamicsWorld {
+ public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  void reserve(int bodies) {
+    m_nonStaticRigidBodies.reserve(bodies);
+    m_collisionObjects.reserve(bodies + 1);
+  }
+};
+
+// Closest hit, skipping ignored contact ids.
+class ClosestSweep final : public btCollisionWorld::ClosestConvexResultCallback {
+ public:
+  ClosestSweep(const btVector3& from, const btVector3& to, std::span<const int> ignore)
+      : ClosestConvexResultCallback(from, to), ignore_(ignore) {}
+  bool needsCollision(btBroadphaseProxy* proxy) const override {
+    return ClosestConvexResultCallback::needsCollision(proxy) &&
+           !ignored(ignore_, contact_id_of(static_cast<const btCollisionObject*>(proxy->m_clientObject)));
+  }
+
+ private:
+  std::span<const int> ignore_;
+};
+
+// Every body's hit, kept sorted by fraction in a caller-owned span. m_closestHitFraction stays at 1 so Bullet
+// reports each body rather than only those closer than the best so far.
+class AllSweep final : public btCollisionWorld::ConvexResultCallback {
+ public:
+  AllSweep(std::span<const int> ignore, std::span<SweepHit> out) : ignore_(ignore), out_(out) {}
+  bool needsCollision(btBroadphaseProxy* proxy) const override {
+    return ConvexResultCallback::needsCollision(proxy) &&
+           !ignored(ignore_, contact_id_of(static_cast<const btCollisionObject*>(proxy->m_clientObject)));
+  }
+  btScalar addSingleResult(btCollisionWorld::LocalConvexResult& r, bool normal_in_world) override {
+    SweepHit h;
+    h.hit = true;
+    h.fraction = static_cast<double>(r.m_hitFraction);
+    const btVector3 n = normal_in_world
+                            ? r.m_hitNormalLocal
+                            : r.m_hitCollisionObject->getWorldTransform().getBasis() * r.m_hitNormalLocal;
+    h.normal = from_bt(n).normalized();
+    h.point = from_bt(r.m_hitPointLocal);
+    h.contact_id = contact_id_of(r.m_hitCollisionObject);
+    std::size_t pos = count_;
+    if (count_ < out_.size()) {
+      ++count_;
+    } else if (count_ == 0 || h.fraction >= out_[count_ - 1].fraction) {
+      return r.m_hitFraction;  // full, and farther than everything kept
+    } else {
+      pos = count_ - 1;
+    }
+    while (pos > 0 && out_[pos - 1].fraction > h.fraction) {
+      out_[pos] = out_[pos - 1];
+      --pos;
+    }
+    out_[pos] = h;
+    return r.m_hitFraction;
+  }
+  int count() const { return static_cast<int>(count_); }
+
+ private:
+  std::span<const int> ignore_;
+  std::span<SweepHit> out_;
+  std::size_t count_ = 0;
+};
+
+// Deepest penetrating contact of the query object with anything else.
+class DeepestContact final : public btCollisionWorld::ContactResultCallback {
+ public:
+  explicit DeepestContact(const btCollisionObject* self) : self_(self) {}
+  btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper* a, int, int,
+                           const btCollisionObjectWrapper* b, int, int) override {
+    const double distance = static_cast<double>(cp.getDistance());
+    if (distance >= 0.0 || -distance <= result.depth_m) return 0;
+    // m_normalWorldOnB points from B toward A.
+    const bool self_is_a = a->getCollisionObject() == self_;
+    result.depth_m = -distance;
+    result.direction = (self_is_a ? 1.0 : -1.0) * from_bt(cp.m_normalWorldOnB).normalized();
+    result.point = from_bt(self_is_a ? cp.getPositionWorldOnB() : cp.getPositionWorldOnA());
+    result.contact_id = contact_id_of(self_is_a ? b->getCollisionObject() : a->getCollisionObject());
+    return 0;
+  }
+  Penetration result;
+
+ private:
+  const btCollisionObject* self_;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------------------
+
+struct PreparedBody::Impl {
+  std::uint32_t object_id = 0;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  double mass_kg = 0.0;
+  // Destroyed in reverse: body, then motion state, then shape.
+  std::unique_ptr<btBoxShape> shape;
+  std::unique_ptr<btDefaultMotionState> motion_state;
+  std::unique_ptr<btRigidBody> body;
+  // Tracking state.
+  Pose pose;
+  bool has_target = false;
+  double target_age_s = 0.0;  // since the latest set_target()
+  Pose target;
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force_point = Eigen::Vector3d::Zero();
+};
+
+PreparedBody::PreparedBody(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PreparedBody::~PreparedBody() = default;
+std::uint32_t PreparedBody::object_id() const { return impl_->object_id; }
+
+struct PhysicsWorld::Impl {
+  // Construction order; ~Impl takes every body out of the world before the members go in reverse order.
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<ReservingWorld> world;
+  std::unique_ptr<btBoxShape> floor_shape;
+  std::unique_ptr<btRigidBody> floor_body;
+  std::unique_ptr<btSphereShape> query_sphere;  // radius set per query; never in the world
+  std::unique_ptr<btCollisionObject> query_object;
+  std::vector<std::unique_ptr<PreparedBody>> bodies;
+  double blend = 0.0;  // fraction of the remaining error removed per step, 1 − exp(−dt/τ)
+
+  ~Impl() {
+    if (!world) return;
+    for (auto& b : bodies) world->removeRigidBody(b->impl_->body.get());
+    if (floor_body) world->removeRigidBody(floor_body.get());
+  }
+
+  PreparedBody::Impl& body(int index) const {
+    MMT_THROW_UNLESS(index >= 0 && index < static_cast<int>(bodies.size()), "PhysicsWorld: body index out of range");
+    return *bodies[static_cast<std::size_t>(index)]->impl_;
+  }
+};
+
+PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_(std::make_unique<Impl>()) {
+  MMT_THROW_UNLESS(config.step_s > 0.0 && std::isfinite(config.step_s), "PhysicsConfig.step_s must be > 0");
+  MMT_THROW_UNLESS(config.collision_margin_m > 0.0 && config.collision_margin_m < 0.01,
+                   "PhysicsConfig.collision_margin_m must be in (0, 0.01) m");
+  MMT_THROW_UNLESS(std::isfinite(config.gravity), "PhysicsConfig.gravity must be finite");
+  MMT_THROW_UNLESS(config.correction_time_constant_s > 0.0 && std::isfinite(config.correction_time_constant_s),
+                   "PhysicsConfig.correction_time_constant_s must be > 0");
+  MMT_THROW_UNLESS(config.max_extrapolation_s >= 0.0 && std::isfinite(config.max_extrapolation_s),
+                   "PhysicsConfig.max_extrapolation_s must be >= 0");
+  MMT_THROW_UNLESS(config.floor_friction >= 0.0 && std::isfinite(config.floor_friction),
+                   "PhysicsConfig.floor_friction must be >= 0");
+  MMT_THROW_UNLESS(config.floor_half_extent_m > 0.0 && std::isfinite(config.floor_half_extent_m),
+                   "PhysicsConfig.floor_half_extent_m must be > 0");
+  MMT_THROW_UNLESS(config.max_bodies >= 1, "PhysicsConfig.max_bodies must be >= 1");
+  install_counting_allocator();
+
+  Impl& w = *impl_;
+  w.blend = 1.0 - std::exp(-config.step_s / config.correction_time_constant_s);
+  w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
+  w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
+  w.broadphase = std::make_unique<btDbvtBroadphase>();
+  w.solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+  w.world = std::make_unique<ReservingWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
+                                             w.collision_config.get());
+  w.world->setGravity(btVector3(0, 0, static_cast<btScalar>(config.gravity)));
+  // The floor is static and tracked bodies never deactivate, so only active objects need new AABBs.
+  w.world->setForceUpdateAllAabbs(false);
+  w.world->reserve(config.max_bodies);
+  w.bodies.reserve(static_cast<std::size_t>(config.max_bodies));
+
+  constexpr double kFloorHalfThickness = 0.05;
+  const auto h = static_cast<btScalar>(config.floor_half_extent_m);
+  w.floor_shape = std::make_unique<btBoxShape>(btVector3(h, h, static_cast<btScalar>(kFloorHalfThickness)));
+  w.floor_shape->setMargin(static_cast<btScalar>(config.collision_margin_m));
+  btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, w.floor_shape.get());
+  info.m_startWorldTransform = translation(Eigen::Vector3d(0, 0, -kFloorHalfThickness));
+  info.m_friction = static_cast<btScalar>(config.floor_friction);
+  w.floor_body = std::make_unique<btRigidBody>(info);
+  w.floor_body->setUserIndex(kFloorContact);
+  w.world->addRigidBody(w.floor_body.get());
+
+  w.query_sphere = std::make_unique<btSphereShape>(btScalar(0.005));
+  w.query_object = std::make_unique<btCollisionObject>();
+  w.query_object->setCollisionShape(w.query_sphere.get());
+  w.query_object->setUserIndex(kNoContact);
+}
+
+PhysicsWorld::~PhysicsWorld() = default;
+
+std::unique_ptr<PreparedBody> PhysicsWorld::prepare_box(std::uint32_t object_id, const Eigen::Vector3d& size_m,
+                                                        double mass_kg, double friction, double restitution,
+                                                        const Pose& initial) {
+  MMT_THROW_UNLESS(object_id >= 1 && object_id <= static_cast<std::uint32_t>(std::numeric_limits<int>::max()),
+                   "prepare_box: object_id must be in [1, INT32_MAX] (0 is the floor)");
+  MMT_THROW_UNLESS(finite(size_m) && size_m.minCoeff() > 0.0, "prepare_box: box edges must be > 0");
+  MMT_THROW_UNLESS(mass_kg > 0.0 && std::isfinite(mass_kg), "prepare_box: mass_kg must be > 0");
+  MMT_THROW_UNLESS(friction >= 0.0 && std::isfinite(friction), "prepare_box: friction must be >= 0");
+  MMT_THROW_UNLESS(restitution >= 0.0 && restitution <= 1.0, "prepare_box: restitution must be in [0, 1]");
+  MMT_THROW_UNLESS(valid_pose(initial), "prepare_box: initial pose must be finite");
+
+  auto impl = std::make_unique<PreparedBody::Impl>();
+  impl->object_id = object_id;
+  impl->size = size_m;
+  impl->mass_kg = mass_kg;
+  impl->pose.position = initial.position;
+  impl->pose.orientation = initial.orientation.normalized();
+  impl->shape = std::make_unique<btBoxShape>(to_bt(0.5 * size_m));
+  impl->motion_state = std::make_unique<btDefaultMotionState>(to_bt(impl->pose));
+  // Kinematic: zero inverse mass, moved only through its motion state.
+  btRigidBody::btRigidBodyConstructionInfo info(0, impl->motion_state.get(), impl->shape.get());
+  info.m_friction = static_cast<btScalar>(friction);
+  info.m_restitution = static_cast<btScalar>(restitution);
+  impl->body = std::make_unique<btRigidBody>(info);
+  impl->body->setCollisionFlags(impl->body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+  impl->body->setActivationState(DISABLE_DEACTIVATION);
+  impl->body->setUserIndex(static_cast<int>(object_id));
+  return std::unique_ptr<PreparedBody>(new PreparedBody(std::move(impl)));
+}
+
+int PhysicsWorld::add(std::unique_ptr<PreparedBody> body) {
+  MMT_THROW_UNLESS(body != nullptr, "PhysicsWorld::add: null body");
+  Impl& w = *impl_;
+  MMT_THROW_UNLESS(body_count() < config_.max_bodies, "PhysicsWorld::add: world is full (PhysicsConfig.max_bodies)");
+  MMT_THROW_UNLESS(find(body->object_id()) < 0, "PhysicsWorld::add: duplicate object_id");
+  PreparedBody::Impl& b = *body->impl_;
+  MMT_THROW_UNLESS(b.size.minCoeff() > 2.0 * config_.collision_margin_m,
+                   "PhysicsWorld::add: box edges must exceed twice the collision margin");
+  b.shape->setMargin(static_cast<btScalar>(config_.collision_margin_m));
+  w.world->addRigidBody(b.body.get());
+  w.bodies.push_back(std::move(body));
+  return body_count() - 1;
+}
+
+int PhysicsWorld::body_count() const { return static_cast<int>(impl_->bodies.size()); }
+int PhysicsWorld::capacity() const { return config_.max_bodies; }
+
+int PhysicsWorld::find(std::uint32_t object_id) const {
+  const auto& bodies = impl_->bodies;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    if (bodies[i]->impl_->object_id == object_id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+std::uint32_t PhysicsWorld::object_id(int index) const { return impl_->body(index).object_id; }
+Pose PhysicsWorld::body_pose(int index) const { return impl_->body(index).pose; }
+Eigen::Vector3d PhysicsWorld::body_size(int index) const { return impl_->body(index).size; }
+
+void PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
+                              const Eigen::Vector3d& angular_velocity) {
+  PreparedBody::Impl& b = impl_->body(index);
+  MMT_THROW_UNLESS(valid_pose(target) && finite(linear_velocity) && finite(angular_velocity),
+                   "PhysicsWorld::set_target: target and velocities must be finite");
+  b.target.position = target.position;
+  b.target.orientation = target.orientation.normalized();
+  b.linear_velocity = linear_velocity;
+  b.angular_velocity = angular_velocity;
+  b.has_target = true;
+  b.target_age_s = 0.0;
+}
+
+bool PhysicsWorld::has_target(int index) const { return impl_->body(index).has_target; }
+
+int PhysicsWorld::step() {
+  Impl& w = *impl_;
+  const double dt = config_.step_s;
+  for (auto& body : w.bodies) {
+    PreparedBody::Impl& b = *body->impl_;
+    if (!b.has_target) continue;
+    // Dead-reckon the target, carry the body along with the same velocity (so steady motion has no lag), then
+    // remove a fixed fraction of the remaining error: a first-order blend that never jumps. Dead reckoning stops
+    // after max_extrapolation_s without a new target, so a stalled stream freezes the body instead of sending
+    // it drifting away.
+    if (b.target_age_s < config_.max_extrapolation_s) {
+      const Eigen::Quaterniond dq = rotation_increment(b.angular_velocity, dt);
+      b.target.position += b.linear_velocity * dt;
+      b.target.orientation = (dq * b.target.orientation).normalized();
+      b.pose.position += b.linear_velocity * dt;
+      b.pose.orientation = (dq * b.pose.orientation).normalized();
+    }
+    b.target_age_s += dt;
+    b.pose.position += w.blend * (b.target.position - b.pose.position);
+    b.pose.orientation = b.pose.orientation.slerp(w.blend, b.target.orientation).normalized();
+    // Bullet reads a kinematic body's motion state in saveKinematicState() and derives its velocities from the
+    // previous interpolation transform, so transform, interpolation transform and velocities stay consistent.
+    b.motion_state->setWorldTransform(to_bt(b.pose));
+  }
+  const auto h = static_cast<btScalar>(dt);
+  const int substeps = w.world->stepSimulation(h, 1, h);
+  const int dropped = std::max(0, substeps - 1);
+  dropped_substeps_ += static_cast<std::uint64_t>(dropped);
+  ++steps_;
+  return dropped;
+}
+
+double PhysicsWorld::bullet_substep_s() const {
+  return steps_ == 0 ? 0.0 : static_cast<double>(impl_->world->getSolverInfo().m_timeStep);
+}
+
+SweepHit PhysicsWorld::sweep_sphere(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                                    std::span<const int> ignore) const {
+  MMT_THROW_UNLESS(radius > 0.0, "sweep_sphere: radius must be > 0");
+  SweepHit result;
+  if ((to - from).squaredNorm() < 1e-24) return result;  // Bullet divides by the sweep length
+  Impl& w = *impl_;
+  w.query_sphere->setUnscaledRadius(static_cast<btScalar>(radius));
+  const btVector3 a = to_bt(from);
+  const btVector3 b = to_bt(to);
+  ClosestSweep cb(a, b, ignore);
+  w.world->convexSweepTest(w.query_sphere.get(), translation(from), translation(to), cb);
+  if (!cb.hasHit()) return result;
+  result.hit = true;
+  result.fraction = static_cast<double>(cb.m_closestHitFraction);
+  result.point = from_bt(cb.m_hitPointWorld);
+  result.normal = from_bt(cb.m_hitNormalWorld).normalized();
+  result.contact_id = contact_id_of(cb.m_hitCollisionObject);
+  return result;
+}
+
+int PhysicsWorld::sweep_sphere_all(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                                   std::span<const int> ignore, std::span<SweepHit> out) const {
+  MMT_THROW_UNLESS(radius > 0.0, "sweep_sphere_all: radius must be > 0");
+  if (out.empty() || (to - from).squaredNorm() < 1e-24) return 0;
+  Impl& w = *impl_;
+  w.query_sphere->setUnscaledRadius(static_cast<btScalar>(radius));
+  AllSweep cb(ignore, out);
+  w.world->convexSweepTest(w.query_sphere.get(), translation(from), translation(to), cb);
+  return cb.count();
+}
+
+Penetration PhysicsWorld::penetration(double radius, const Eigen::Vector3d& center) const {
+  MMT_THROW_UNLESS(radius > 0.0, "penetration: radius must be > 0");
+  Impl& w = *impl_;
+  w.query_sphere->setUnscaledRadius(static_cast<btScalar>(radius));
+  w.query_object->setWorldTransform(translation(center));
+  DeepestContact cb(w.query_object.get());
+  w.world->contactTest(w.query_object.get(), cb);
+  return cb.result;
+}
+
+void PhysicsWorld::apply_force(int contact_id, const Eigen::Vector3d& force_n, const Eigen::Vector3d& at) {
+  if (contact_id <= kFloorContact) return;
+  const int index = find(static_cast<std::uint32_t>(contact_id));
+  if (index < 0) return;
+  PreparedBody::Impl& b = impl_->body(index);
+  b.force = force_n;
+  b.force_point = at;
+}
+
+Eigen::Vector3d PhysicsWorld::applied_force(int index) const { return impl_->body(index).force; }
+Eigen::Vector3d PhysicsWorld::applied_force_point(int index) const { return impl_->body(index).force_point; }
+
+std::uint64_t PhysicsWorld::bullet_allocation_count() {
+  return g_bullet_allocations.load(std::memory_order_relaxed);
+}
+
+}  // namespace mmt::master

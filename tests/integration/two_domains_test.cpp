@@ -1,0 +1,69 @@
+// The two domains as separate processes over DDS on the translate scenario: discovery, pose streaming, the local
+// model following the tracked box, the 1 kHz haptic loop, and the simulated operator touching the box.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "tests/support/process.hpp"
+
+namespace mmt::test {
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return {};
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+TEST(TwoDomains, TranslateScenarioEndToEnd) {
+  const std::string dir = make_temp_dir("e2e");
+  const std::string domain = "61";
+  Process master({MMT_MASTER_BIN, "--duration", "12", "--domain", domain, "--summary-json", dir + "/master.json"});
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "10", "--scenario", "translate", "--domain", domain,
+                              "--summary-json", dir + "/controlled.json"},
+                             60);
+  const auto m = master.wait(60);
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  const auto cj = read_json(dir + "/controlled.json");
+  const auto mj = read_json(dir + "/master.json");
+  ASSERT_TRUE(cj.is_object()) << c.output;
+  ASSERT_TRUE(mj.is_object()) << m.output;
+
+  const double published = cj["poses_published"].get<double>();
+  EXPECT_GT(published, 200);  // ~30 Hz for 10 s
+  EXPECT_EQ(mj["objects"].get<int>(), 1);
+  EXPECT_GE(mj["poses_received"].get<double>(), 0.9 * published);
+  ASSERT_TRUE(mj.contains("model_error_mm"));
+  EXPECT_LT(mj["model_error_mm"]["max"].get<double>(), 20.0);
+  EXPECT_NEAR(mj["haptic"]["rate_hz"].get<double>(), 1000.0, 20.0);
+  EXPECT_GT(mj["contact_ticks"].get<double>(), 0);
+  EXPECT_GT(mj["max_force_n"].get<double>(), 0.5);
+  EXPECT_TRUE(mj["scene_received"].get<bool>());
+  ASSERT_TRUE(cj.contains("error_mm"));
+  EXPECT_LT(cj["error_mm"]["mean"].get<double>(), 10.0);
+}
+
+TEST(TwoDomains, LateMasterStillDiscoversTheSceneAndTheObject) {
+  const std::string dir = make_temp_dir("late");
+  const std::string domain = "62";
+  Process controlled({MMT_CONTROLLED_BIN, "--duration", "6", "--domain", domain, "--summary-json",
+                      dir + "/controlled.json"});
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // discovery samples were written long before
+  const auto m = run_process({MMT_MASTER_BIN, "--duration", "2", "--domain", domain, "--summary-json",
+                              dir + "/master.json"},
+                             30);
+  const auto c = controlled.wait(30);
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const auto mj = read_json(dir + "/master.json");
+  EXPECT_EQ(mj["objects"].get<int>(), 1);
+  EXPECT_TRUE(mj["scene_received"].get<bool>());
+  EXPECT_GT(mj["poses_received"].get<double>(), 20);
+}
+
+}  // namespace
+}  // namespace mmt::test

@@ -1,0 +1,36 @@
+#pragma once
+// Runs the real executables as child processes for integration tests: output captured to a file, exit code
+// returned, a hard timeout (SIGKILL) so a hung child cannot hang the suite.
+#include <string>
+#include <vector>
+
+namespace mmt::test {
+
+struct ProcessResult {
+  int exit_code = -1;  //!< the child's exit status; 128 + signal when killed
+  std::string output;  //!< stdout and stderr, interleaved
+  bool timed_out = false;
+};
+
+class Process {
+ public:
+  //! Starts `argv` (argv[0] is the executable path) with extra environment entries "NAME=value".
+  explicit Process(std::vector<std::string> argv, std::vector<std::string> env = {});
+  ~Process();
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+  //! Waits up to `timeout_s`, then kills the child.
+  ProcessResult wait(double timeout_s);
+
+ private:
+  int pid_ = -1;
+  std::string log_path_;
+};
+
+//! Starts and waits.
+ProcessResult run_process(std::vector<std::string> argv, double timeout_s, std::vector<std::string> env = {});
+
+//! A fresh temporary directory for a test's files.
+std::string make_temp_dir(const std::string& tag);
+
+}  // namespace mmt::test

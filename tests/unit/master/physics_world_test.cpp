@@ -1,0 +1,312 @@
+// PhysicsWorld: floor geometry, fixed stepping, smooth kinematic corrections, the proxy queries, and the
+// no-allocation contract of the real-time calls.
+#include "domains/master/physics_world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+#include "common/error.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace mmt::master {
+namespace {
+
+constexpr double kR = 0.005;
+
+Pose at(double x, double y, double z) {
+  Pose p;
+  p.position = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+int add_box(PhysicsWorld& w, std::uint32_t id, const Eigen::Vector3d& size, const Pose& pose) {
+  return w.add(PhysicsWorld::prepare_box(id, size, 0.5, 0.5, 0.0, pose));
+}
+
+TEST(PhysicsWorld, FloorTopIsAtZero) {
+  PhysicsWorld world;
+  const Eigen::Vector3d from(0.01, 0.02, 0.05);
+  const Eigen::Vector3d to(0.01, 0.02, -0.01);
+  const SweepHit hit = world.sweep_sphere(kR, from, to);
+  ASSERT_TRUE(hit.hit);
+  EXPECT_EQ(hit.contact_id, kFloorContact);
+  const Eigen::Vector3d centre = from + hit.fraction * (to - from);
+  EXPECT_NEAR(centre.z(), kR, 1e-6);  // sphere rests with its centre one radius above z = 0
+  EXPECT_NEAR(hit.point.z(), 0.0, 1e-6);
+  EXPECT_GT(hit.normal.dot(Eigen::Vector3d::UnitZ()), 1.0 - 1e-8);  // out of the floor, toward the sphere
+}
+
+TEST(PhysicsWorld, FloorIsHitAtZeroFromAnyHeightAndAngle) {
+  PhysicsWorld world;
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector3d from(-0.3 + 0.03 * i, 0.01 * i, 0.01 + 0.02 * i);
+    const Eigen::Vector3d to = from + Eigen::Vector3d(0.05, -0.02, -(from.z() + 0.01));
+    const SweepHit hit = world.sweep_sphere(kR, from, to);
+    ASSERT_TRUE(hit.hit) << i;
+    EXPECT_NEAR((from + hit.fraction * (to - from)).z(), kR, 2e-6) << i;
+  }
+}
+
+// Characterises Bullet's sweep (the proxy relies on it): a hit needs the segment to reach the surface, and the
+// reported fraction never lies past the contact but may be early by up to 1 mm of travel.
+TEST(PhysicsWorld, SweepHitNeedsContactAndItsFractionIsConservative) {
+  PhysicsWorld world;
+  for (const double gap : {0.002, 0.0009, 0.0004, 0.0001, 0.00001}) {
+    const Eigen::Vector3d from(0.0, 0.0, kR + gap);
+    EXPECT_FALSE(world.sweep_sphere(kR, from, from - Eigen::Vector3d(0, 0, 0.9 * gap)).hit) << gap;
+    const Eigen::Vector3d to = from - Eigen::Vector3d(0, 0, gap + 0.003);
+    const SweepHit hit = world.sweep_sphere(kR, from, to);
+    ASSERT_TRUE(hit.hit) << gap;
+    const double centre_z = (from + hit.fraction * (to - from)).z();
+    EXPECT_GE(centre_z, kR - 1e-9) << gap;
+    EXPECT_LE(centre_z, kR + 1e-3) << gap;
+    EXPECT_NEAR(hit.point.z(), 0.0, 1e-9) << gap;
+    EXPECT_GT(hit.normal.z(), 1.0 - 1e-9) << gap;
+  }
+}
+
+TEST(PhysicsWorld, StepPassesAllThreeArgumentsAndCountsNoDropsAtNominalRate) {
+  for (const double step : {0.001, 0.0005}) {
+    PhysicsConfig cfg;
+    cfg.step_s = step;
+    cfg.max_extrapolation_s = 2.0;  // dead-reckon through the whole run
+    PhysicsWorld world(cfg);
+    const int box = add_box(world, 1, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.0, 0.0, 0.02));
+    world.set_target(box, at(0.0, 0.0, 0.02), Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d::Zero());
+    EXPECT_EQ(world.bullet_substep_s(), 0.0);
+    for (int i = 0; i < 1000; ++i) {
+      ASSERT_EQ(world.step(), 0);
+      // Bullet integrated exactly one substep of step_s: with its default fixed step (1/60 s) it would run
+      // none for most calls and the box it collides with would lag behind.
+      ASSERT_NEAR(world.bullet_substep_s(), step, 1e-9);
+      const double face = world.body_pose(box).position.x() + 0.02;
+      const Eigen::Vector3d from(face + 0.02, 0.0, 0.02);
+      const SweepHit hit = world.sweep_sphere(kR, from, from - Eigen::Vector3d(0.04, 0, 0));
+      ASSERT_TRUE(hit.hit);
+      ASSERT_NEAR(hit.point.x(), face, 1e-5) << "step " << i;
+    }
+    EXPECT_EQ(world.steps(), 1000u);
+    EXPECT_EQ(world.dropped_substeps(), 0u);
+    EXPECT_NEAR(world.body_pose(box).position.x(), 0.1 * 1000 * step, 1e-9);
+  }
+}
+
+TEST(PhysicsWorld, BodyStaysAtInitialPoseBeforeFirstTarget) {
+  PhysicsWorld world;
+  Pose initial = at(0.1, -0.05, 0.02);
+  initial.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  const int box = add_box(world, 3, Eigen::Vector3d(0.04, 0.03, 0.04), initial);
+  for (int i = 0; i < 100; ++i) world.step();
+  EXPECT_FALSE(world.has_target(box));
+  EXPECT_EQ(world.body_pose(box).position, initial.position);
+  EXPECT_LT(rotation_angle(world.body_pose(box), initial), 1e-12);
+}
+
+TEST(PhysicsWorld, CorrectionMovesBodySmoothlyTowardTarget) {
+  PhysicsWorld world;
+  const double dt = world.config().step_s;
+  const double tau = world.config().correction_time_constant_s;
+  const int box = add_box(world, 1, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.0, 0.0, 0.02));
+  Pose target = at(0.02, -0.01, 0.02);
+  target.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(10.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+  world.set_target(box, target, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  const double e0 = translation_distance(world.body_pose(box), target);
+  const double a0 = rotation_angle(world.body_pose(box), target);
+  const double blend = 1.0 - std::exp(-dt / tau);
+  Pose previous = world.body_pose(box);
+  for (int i = 1; i <= 300; ++i) {
+    world.step();
+    const Pose now = world.body_pose(box);
+    // No step moves more than the blend fraction of the initial error: a 22 mm correction moves ≤ 0.74 mm/ms.
+    ASSERT_LE(translation_distance(now, previous), blend * e0 + 1e-12) << i;
+    ASSERT_LE(rotation_angle(now, previous), blend * a0 + 1e-7) << i;  // acos resolution
+    // First-order decay: error(t) = e0·exp(−t/τ).
+    const double decay = std::exp(-i * dt / tau);
+    ASSERT_NEAR(translation_distance(now, target), e0 * decay, 1e-9) << i;
+    ASSERT_NEAR(rotation_angle(now, target), a0 * decay, 1e-6) << i;
+    previous = now;
+  }
+  EXPECT_LT(translation_distance(world.body_pose(box), target), 1e-4 * e0);  // converged after 10 τ
+}
+
+TEST(PhysicsWorld, TargetVelocityIsTrackedWithoutLag) {
+  PhysicsConfig config;
+  config.max_extrapolation_s = 1.0;  // longer than the run: pure dead reckoning
+  PhysicsWorld world(config);
+  const int box = add_box(world, 1, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.0, 0.0, 0.02));
+  const Eigen::Vector3d v(0.05, -0.02, 0.0);
+  const Eigen::Vector3d w(0.0, 0.0, 0.5);
+  world.set_target(box, at(0.0, 0.0, 0.02), v, w);
+  for (int i = 0; i < 500; ++i) world.step();
+  const double t = 500 * world.config().step_s;
+  EXPECT_NEAR((world.body_pose(box).position - (Eigen::Vector3d(0, 0, 0.02) + v * t)).norm(), 0.0, 1e-12);
+  Pose expected;
+  expected.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * t, Eigen::Vector3d::UnitZ()));
+  EXPECT_LT(rotation_angle(world.body_pose(box), expected), 1e-9);
+}
+
+TEST(PhysicsWorld, DeadReckoningStopsWhenTargetsStopArriving) {
+  PhysicsConfig config;
+  config.max_extrapolation_s = 0.1;
+  PhysicsWorld world(config);
+  const int box = add_box(world, 1, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.0, 0.0, 0.02));
+  world.set_target(box, at(0.0, 0.0, 0.02), Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d::Zero());
+  for (int i = 0; i < 2000; ++i) world.step();  // 2 s with no new target
+  // The body went 0.1 s × 0.1 m/s = 1 cm and then stopped, instead of 20 cm.
+  EXPECT_NEAR(world.body_pose(box).position.x(), 0.01, 1e-3);
+  const double x = world.body_pose(box).position.x();
+  for (int i = 0; i < 100; ++i) world.step();
+  EXPECT_NEAR(world.body_pose(box).position.x(), x, 1e-9);
+  // A fresh target restarts dead reckoning.
+  world.set_target(box, at(0.01, 0.0, 0.02), Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d::Zero());
+  for (int i = 0; i < 50; ++i) world.step();
+  EXPECT_GT(world.body_pose(box).position.x(), x + 0.004);
+}
+
+TEST(PhysicsWorld, SweepReportsObjectIdAndOutwardNormal) {
+  PhysicsWorld world;
+  add_box(world, 7, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.1, 0.0, 0.02));
+  const Eigen::Vector3d from(0.0, 0.0, 0.02);
+  const Eigen::Vector3d to(0.2, 0.0, 0.02);
+  const SweepHit hit = world.sweep_sphere(kR, from, to);
+  ASSERT_TRUE(hit.hit);
+  EXPECT_EQ(hit.contact_id, 7);
+  EXPECT_NEAR((from + hit.fraction * (to - from)).x(), 0.08 - kR, 1e-6);
+  EXPECT_NEAR(hit.point.x(), 0.08, 1e-6);
+  EXPECT_GT(hit.normal.dot(-Eigen::Vector3d::UnitX()), 1.0 - 1e-8);
+  EXPECT_FALSE(world.sweep_sphere(kR, Eigen::Vector3d(0, 0, 0.02), Eigen::Vector3d(0, 0.05, 0.02)).hit);
+}
+
+TEST(PhysicsWorld, SweepAllReturnsEveryBodyClosestFirstAndHonoursIgnore) {
+  PhysicsWorld world;
+  add_box(world, 2, Eigen::Vector3d(0.02, 0.02, 0.02), at(0.20, 0.0, 0.05));
+  add_box(world, 1, Eigen::Vector3d(0.02, 0.02, 0.02), at(0.10, 0.0, 0.05));
+  const Eigen::Vector3d from(0.0, 0.0, 0.05);
+  const Eigen::Vector3d to(0.3, 0.0, 0.05);
+  std::array<SweepHit, 4> hits;
+  ASSERT_EQ(world.sweep_sphere_all(kR, from, to, {}, hits), 2);
+  EXPECT_EQ(hits[0].contact_id, 1);
+  EXPECT_EQ(hits[1].contact_id, 2);
+  EXPECT_LT(hits[0].fraction, hits[1].fraction);
+  const std::array<int, 1> skip_first{1};
+  ASSERT_EQ(world.sweep_sphere_all(kR, from, to, skip_first, hits), 1);
+  EXPECT_EQ(hits[0].contact_id, 2);
+  EXPECT_EQ(world.sweep_sphere(kR, from, to, skip_first).contact_id, 2);
+  // A one-element buffer keeps the closest.
+  ASSERT_EQ(world.sweep_sphere_all(kR, from, to, {}, std::span<SweepHit>(hits.data(), 1)), 1);
+  EXPECT_EQ(hits[0].contact_id, 1);
+}
+
+TEST(PhysicsWorld, PenetrationReportsDepthAndOutwardDirection) {
+  PhysicsWorld world;
+  add_box(world, 5, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.1, 0.0, 0.02));
+  const Penetration floor = world.penetration(kR, Eigen::Vector3d(-0.1, 0.0, 0.003));
+  EXPECT_EQ(floor.contact_id, kFloorContact);
+  EXPECT_NEAR(floor.depth_m, kR - 0.003, 1e-6);
+  EXPECT_GT(floor.direction.z(), 1.0 - 1e-8);
+  // Overlapping the box's −x face by 1.5 mm, well away from its other faces.
+  const Penetration box = world.penetration(kR, Eigen::Vector3d(0.08 - kR + 0.0015, 0.0, 0.02));
+  EXPECT_EQ(box.contact_id, 5);
+  EXPECT_NEAR(box.depth_m, 0.0015, 1e-6);
+  EXPECT_GT(box.direction.dot(-Eigen::Vector3d::UnitX()), 1.0 - 1e-6);
+  const Penetration none = world.penetration(kR, Eigen::Vector3d(-0.1, 0.0, kR + 1e-4));
+  EXPECT_EQ(none.contact_id, kNoContact);
+  EXPECT_EQ(none.depth_m, 0.0);
+}
+
+TEST(PhysicsWorld, ApplyForceIsStoredForBodiesAndIgnoredForFloor) {
+  PhysicsWorld world;
+  const int box = add_box(world, 9, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.1, 0.0, 0.02));
+  world.apply_force(kFloorContact, Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Zero());
+  world.apply_force(kNoContact, Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Zero());
+  EXPECT_EQ(world.applied_force(box), Eigen::Vector3d::Zero());
+  world.apply_force(9, Eigen::Vector3d(0, 0, -2), Eigen::Vector3d(0.1, 0, 0.04));
+  EXPECT_EQ(world.applied_force(box), Eigen::Vector3d(0, 0, -2));
+  EXPECT_EQ(world.applied_force_point(box), Eigen::Vector3d(0.1, 0, 0.04));
+  world.step();
+  EXPECT_EQ(world.body_pose(box).position, Eigen::Vector3d(0.1, 0, 0.02));  // kinematic: not moved by it
+}
+
+TEST(PhysicsWorld, AddRejectsMisuseAndHonoursCapacity) {
+  PhysicsConfig cfg;
+  cfg.max_bodies = 2;
+  PhysicsWorld world(cfg);
+  EXPECT_EQ(add_box(world, 1, Eigen::Vector3d::Constant(0.02), at(0, 0, 0.01)), 0);
+  EXPECT_THROW(add_box(world, 1, Eigen::Vector3d::Constant(0.02), at(0, 0, 0.01)), ConfigError);  // duplicate
+  EXPECT_THROW(world.add(nullptr), ConfigError);
+  EXPECT_THROW(add_box(world, 4, Eigen::Vector3d(0.02, 0.02, 0.0008), at(0, 0, 0.01)), ConfigError);  // < 2·margin
+  EXPECT_EQ(add_box(world, 2, Eigen::Vector3d::Constant(0.02), at(0, 0, 0.01)), 1);
+  EXPECT_THROW(add_box(world, 3, Eigen::Vector3d::Constant(0.02), at(0, 0, 0.01)), ConfigError);  // full
+  EXPECT_EQ(world.body_count(), 2);
+  EXPECT_EQ(world.find(2), 1);
+  EXPECT_EQ(world.find(3), -1);
+  EXPECT_EQ(world.object_id(1), 2u);
+  EXPECT_THROW(world.body_pose(2), ConfigError);
+  EXPECT_THROW(world.set_target(-1, Pose{}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), ConfigError);
+}
+
+TEST(PhysicsWorld, PrepareBoxAndConfigRejectBadValues) {
+  const Eigen::Vector3d s = Eigen::Vector3d::Constant(0.02);
+  EXPECT_THROW(PhysicsWorld::prepare_box(0, s, 1.0, 0.5, 0.0, Pose{}), ConfigError);  // 0 is the floor
+  EXPECT_THROW(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.02, -0.01, 0.02), 1.0, 0.5, 0.0, Pose{}), ConfigError);
+  EXPECT_THROW(PhysicsWorld::prepare_box(1, s, 0.0, 0.5, 0.0, Pose{}), ConfigError);
+  EXPECT_THROW(PhysicsWorld::prepare_box(1, s, 1.0, -0.1, 0.0, Pose{}), ConfigError);
+  EXPECT_THROW(PhysicsWorld::prepare_box(1, s, 1.0, 0.5, 1.5, Pose{}), ConfigError);
+  EXPECT_THROW(PhysicsWorld::prepare_box(1u << 31, s, 1.0, 0.5, 0.0, Pose{}), ConfigError);
+  PhysicsConfig bad;
+  bad.step_s = 0.0;
+  EXPECT_THROW(PhysicsWorld{bad}, ConfigError);
+  bad = {};
+  bad.collision_margin_m = 0.04;
+  EXPECT_THROW(PhysicsWorld{bad}, ConfigError);
+  bad = {};
+  bad.correction_time_constant_s = -1.0;
+  EXPECT_THROW(PhysicsWorld{bad}, ConfigError);
+  bad = {};
+  bad.max_bodies = 0;
+  EXPECT_THROW(PhysicsWorld{bad}, ConfigError);
+}
+
+TEST(PhysicsWorld, AddDoesNotGrowOurContainers) {
+  PhysicsWorld world;
+  std::vector<std::unique_ptr<PreparedBody>> prepared;
+  for (std::uint32_t id = 1; id <= 64; ++id)
+    prepared.push_back(PhysicsWorld::prepare_box(id, Eigen::Vector3d::Constant(0.02), 0.1, 0.5, 0.0,
+                                                 at(0.03 * id, 0.0, 0.01)));
+  const std::uint64_t bullet_before = PhysicsWorld::bullet_allocation_count();
+  test::AllocationCounter counter;
+  for (auto& body : prepared) world.add(std::move(body));
+  EXPECT_EQ(counter.count(), 0u);
+  // Bullet allocates a broadphase node per insertion (reported, not asserted: it is Bullet's business).
+  RecordProperty("bullet_allocations_per_add",
+                 std::to_string((PhysicsWorld::bullet_allocation_count() - bullet_before) / 64));
+  EXPECT_EQ(world.body_count(), 64);
+}
+
+TEST(PhysicsWorld, StepAndQueriesDoNotAllocateAfterWarmUp) {
+  PhysicsWorld world;
+  const int moving = add_box(world, 1, Eigen::Vector3d::Constant(0.04), at(0.0, 0.0, 0.02));
+  add_box(world, 2, Eigen::Vector3d::Constant(0.04), at(0.1, 0.0, 0.02));
+  world.set_target(moving, at(0.0, 0.0, 0.02), Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d(0, 0, 0.2));
+  std::array<SweepHit, 8> hits;
+  const std::array<int, 1> ignore{2};
+  auto tick = [&](int i) {
+    const Eigen::Vector3d p(0.05 * std::sin(0.01 * i), 0.0, 0.01 + 0.005 * std::cos(0.013 * i));
+    (void)world.sweep_sphere(kR, p + Eigen::Vector3d(0, 0, 0.03), p);
+    (void)world.sweep_sphere_all(kR, p + Eigen::Vector3d(0.03, 0, 0.0), p, ignore, hits);
+    (void)world.penetration(kR, p);
+    world.apply_force(1, Eigen::Vector3d(0, 0, -1), p);
+    world.step();
+  };
+  for (int i = 0; i < 200; ++i) tick(i);
+  const std::uint64_t bullet_before = PhysicsWorld::bullet_allocation_count();
+  test::AllocationCounter counter;
+  for (int i = 200; i < 1200; ++i) tick(i);
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(PhysicsWorld::bullet_allocation_count() - bullet_before, 0u);
+}
+
+}  // namespace
+}  // namespace mmt::master

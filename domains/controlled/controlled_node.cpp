@@ -16,6 +16,7 @@
 #include "common/signals.hpp"
 #include "common/summary.hpp"
 #include "common/thread.hpp"
+#include "domains/controlled/synthetic_source.hpp"
 
 namespace mmt::controlled {
 namespace {
@@ -82,6 +83,13 @@ std::string format_box(const Eigen::Vector3d& s) {
 
 }  // namespace
 
+std::unique_ptr<FrameSource> make_source(const ControlledConfig& c) {
+  if (c.source == "synthetic") return std::make_unique<SyntheticSource>(c.synthetic);
+  throw ConfigError("unknown source '" + c.source + "'; use synthetic");
+}
+
+std::unique_ptr<Tracker> make_tracker(const ControlledConfig& c) { return std::make_unique<PclKldTracker>(c.tracker); }
+
 Eigen::Vector3d parse_box_object(const std::string& spec) {
   const std::string fix = "; use box:LxWxH in metres, e.g. box:0.21x0.09x0.06";
   if (spec.rfind("box:", 0) != 0) throw ConfigError("--object '" + spec + "': unknown object" + fix);
@@ -145,14 +153,17 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   auto truth_writer = participant.make_writer<mmt::msg::ObjectPose>(dds::topic::kGroundTruth, dds::profile::kPosesWriter);
   auto status_writer = participant.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus, dds::profile::kStatusWriter);
 
-  SyntheticScene scene(c.synthetic);
-  const Intrinsics& in = c.synthetic.intrinsics;
+  std::unique_ptr<FrameSource> source = make_source(c);
+  const Intrinsics in = source->intrinsics();
   VoxelGrid grid(c.tracker.leaf_m);
   FloorRemoval floor(c.floor);
-  PclKldTracker tracker(c.tracker);
+  std::unique_ptr<Tracker> tracker_ptr = make_tracker(c);
+  Tracker& tracker = *tracker_ptr;
 
   // First frame: learn the floor (RANSAC), fix the environment frame, announce the scene and the object.
-  const Frame first = scene.render(0);
+  std::optional<Frame> first_frame = source->next();
+  if (!first_frame) throw RuntimeError("the source " + source->description() + " delivered no frame");
+  const Frame& first = *first_frame;
   {
     Cloud down;
     grid.filter(*first.cloud, down);
@@ -165,7 +176,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   {
     mmt::msg::SceneInfo info;
     info.run_id(run_id);
-    info.source(c.source + ":" + scenario_name(c.synthetic.scenario));
+    info.source(source->description());
     info.stamp_ns(wall_now_ns());
     info.floor_in_sensor(dds::to_wire(floor.floor()));
     info.sensor_in_environment(dds::to_wire(env_from_sensor));
@@ -207,19 +218,13 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   std::thread acquisition([&] {
     set_thread_name("mmt-acquire");
     try {
-      MonotonicClock clock;
-      RateLoop loop(clock, from_seconds(1.0 / in.fps));
-      loop.start();
       std::vector<std::uint8_t> keep;
-      for (std::uint64_t i = 0; !stop_requested(); ++i) {
-        if (c.frames > 0 && i >= c.frames) break;
-        if (end > 0 && mono_now_ns() >= end) break;
-        const Nanos captured = wall_now_ns();
-        Frame frame = scene.render(i);
+      auto process = [&](Frame& frame) {
+        if (frame.capture_ns == 0) frame.capture_ns = wall_now_ns();
         const Nanos t0 = mono_now_ns();
         Prepared p;
         p.seq = frame.seq;
-        p.capture_ns = captured;
+        p.capture_ns = frame.capture_ns;
         p.truth_in_sensor = frame.truth_in_sensor;
         p.object = std::make_shared<Cloud>();
         floor.mark_above(*frame.cloud, keep);
@@ -227,7 +232,18 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
         preprocess_ns.record(mono_now_ns() - t0);
         frames_acquired.fetch_add(1);
         if (slot.put(std::move(p))) frames_dropped.fetch_add(1);
-        loop.wait();
+      };
+      MonotonicClock clock;
+      RateLoop loop(clock, from_seconds(1.0 / in.fps));
+      loop.start();
+      process(*first_frame);
+      for (std::uint64_t i = 1; !stop_requested(); ++i) {
+        if (!source->self_paced()) loop.wait();
+        if (c.frames > 0 && i >= c.frames) break;
+        if (end > 0 && mono_now_ns() >= end) break;
+        std::optional<Frame> frame = source->next();
+        if (!frame) break;  // a recording ended
+        process(*frame);
       }
     } catch (...) {
       acquisition_error = std::current_exception();
@@ -286,7 +302,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   const double elapsed = to_seconds(mono_now_ns() - start);
   nlohmann::json j;
   j["node"] = "controlled";
-  j["source"] = c.source;
+  j["source"] = source->description();
   j["scenario"] = scenario_name(c.synthetic.scenario);
   j["object"] = format_box(c.box_size_m);
   j["tracker"] = tracker.name();

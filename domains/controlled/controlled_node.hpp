@@ -10,6 +10,7 @@
 #include "common/cli.hpp"
 #include "domains/controlled/pcl_tracker.hpp"
 #include "domains/controlled/preprocess.hpp"
+#include "domains/controlled/source.hpp"
 #include "domains/controlled/synthetic_scene.hpp"
 
 namespace mmt::controlled {
@@ -25,6 +26,11 @@ struct ControlledConfig {
   PclKldConfig tracker;
   double status_period_s = 1.0;
 };
+
+//! The source named by config.source.
+std::unique_ptr<FrameSource> make_source(const ControlledConfig& config);
+//! The tracker selected by the config.
+std::unique_ptr<Tracker> make_tracker(const ControlledConfig& config);
 
 //! Parses argv into a validated config; nothing when --help was asked (the help text is printed).
 std::optional<ControlledConfig> parse_controlled_args(int argc, const char* const* argv);

@@ -1,0 +1,25 @@
+#pragma once
+// FrameSource over the built-in synthetic Kinect scene: frame i is SyntheticScene::render(i), endless (or up to
+// `frames`); stamps are left to the caller.
+#include "domains/controlled/source.hpp"
+#include "domains/controlled/synthetic_scene.hpp"
+
+namespace mmt::controlled {
+
+class SyntheticSource final : public FrameSource {
+ public:
+  explicit SyntheticSource(const SyntheticConfig& config) : scene_(config) {}
+  std::optional<Frame> next() override { return scene_.render(index_++); }
+  const Intrinsics& intrinsics() const override { return scene_.config().intrinsics; }
+  bool self_paced() const override { return false; }
+  std::string description() const override {
+    return std::string("synthetic:") + scenario_name(scene_.config().scenario);
+  }
+  const SyntheticScene& scene() const { return scene_; }
+
+ private:
+  SyntheticScene scene_;
+  std::uint64_t index_ = 0;
+};
+
+}  // namespace mmt::controlled

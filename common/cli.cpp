@@ -140,6 +140,9 @@ void add_common_options(CliParser& cli, CommonOptions& o) {
   cli.option("domain", "N", &o.domain, "DDS domain id (default: the participant profile's)", 0, 232);
   cli.option("summary-json", "FILE", &o.summary_json, "write a machine-readable summary to FILE at exit");
   cli.option("log", "DIR", &o.log_dir, "write CSV streams (per frame / per tick) into DIR");
+  cli.custom("netem", "SPEC", [&o](std::string_view v) { o.netem = netem::parse_netem_spec(v); },
+             "emulate the network on what this node receives, tc-netem syntax, e.g. \"delay 50ms 5ms loss 1%\" "
+             "(loopback UDP only while set)");
 }
 
 }  // namespace mmt

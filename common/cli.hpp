@@ -3,9 +3,12 @@
 // its value once, here at the boundary; a bad value throws ConfigError naming the option and the fix. The
 // parser never exits: main() turns errors into exit code 2 and --help into the help text.
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "common/netem/netem_spec.hpp"
 
 namespace mmt {
 
@@ -47,6 +50,7 @@ struct CommonOptions {
   int domain = -1;              //!< DDS domain id; -1 = the participant profile's
   std::string summary_json;     //!< write the machine-readable summary here at exit (empty = don't)
   std::string log_dir;          //!< write CSV streams here (empty = don't)
+  std::optional<netem::NetemSpec> netem;  //!< emulate this link on everything the participant receives
 };
 
 void add_common_options(CliParser& cli, CommonOptions& options);

@@ -11,7 +11,7 @@ PACKAGES=(
   # math, point clouds, physics
   libeigen3-dev libpcl-dev libbullet-dev
   # sensors and devices
-  libopenni2-dev libfreenect-dev libhidapi-dev
+  libopenni2-dev libfreenect-dev libhidapi-dev libusb-1.0-0-dev
   # configuration and summaries
   libyaml-cpp-dev nlohmann-json3-dev
   # tests

@@ -116,6 +116,16 @@
         <!-- Non-default (writer default is transient-local): a late joiner wants the next pose, not an old one. -->
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <!-- Non-default (infinite): a tracker that stops publishing (30 Hz, p99 ~30 ms) is counted within 200 ms.
+             Must be <= the reader's deadline, or the pair never matches. -->
+        <deadline><period><nanosec>200000000</nanosec></period></deadline>
+        <!-- Non-default (infinite lease): a frozen or cut-off controlled node is seen as not alive after 1 s,
+             well before the 3 s participant lease; announced every 250 ms so one lost announcement is harmless. -->
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec></lease_duration>
+          <announcement_period><nanosec>250000000</nanosec></announcement_period>
+        </liveliness>
       </qos>
     </data_writer>
     <data_reader profile_name="poses_reader">
@@ -128,6 +138,14 @@
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <!-- Non-default: a pose gap over 250 ms (several lost frames, a stalled tracker or a paused link) counts as
+             a missed deadline in the master's status and summary; >= the writer's 200 ms so they match. -->
+        <deadline><period><nanosec>250000000</nanosec></period></deadline>
+        <!-- Non-default: accept the writer's 1 s automatic liveliness (a reader lease must be >= the writer's). -->
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec></lease_duration>
+        </liveliness>
       </qos>
     </data_reader>
 

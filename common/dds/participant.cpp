@@ -8,11 +8,16 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <filesystem>
+#include <atomic>
 #include <fstream>
 #include <mutex>
 #include <set>
@@ -26,7 +31,49 @@ namespace mmt::dds {
 namespace {
 constexpr const char* kProfilesEnv = "FASTRTPS_DEFAULT_PROFILES_FILE";
 const char* kFix = "pass --qos with a valid Fast DDS profiles file (the default is the repo's qos/mmt.xml)";
+
+// Replaces the profile's transports as `options` ask, loopback only. Multicast on `lo` is not guaranteed, so
+// UDP participants also find each other by unicast on 127.0.0.1 (Fast DDS probes the first few participant ports).
+void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& options,
+                     std::shared_ptr<netem::NetemStats>& netem_stats) {
+  auto& t = qos.transport();
+  t.use_builtin_transports = false;
+  t.user_transports.clear();
+  bool udp = true;
+  if (options.netem) {
+    netem_stats = std::make_shared<netem::NetemStats>();
+    t.user_transports.push_back(netem::make_netem_transport(*options.netem, netem_stats));
+  } else if (options.transport == Transport::kUdpLoopback) {
+    auto d = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    d->interfaceWhiteList = {"127.0.0.1"};
+    t.user_transports.push_back(d);
+  } else {
+    t.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    udp = false;
+  }
+  if (udp) {
+    eprosima::fastrtps::rtps::Locator_t peer;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+    qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+  }
+}
+
+int profile_domain(const std::string& qos_file) {
+  eprosima::fastrtps::ParticipantAttributes attr;
+  if (eprosima::fastrtps::xmlparser::XMLProfileManager::fillParticipantAttributes(profile::kParticipant, attr) !=
+      eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK)
+    throw ConfigError("QoS file '" + qos_file + "' has no participant profile '" + profile::kParticipant + "'; " +
+                      kFix);
+  return static_cast<int>(attr.domainId);
+}
 }  // namespace
+
+struct Endpoint::LivenessListener final : fdds::DataReaderListener {
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    if (s.not_alive_count_change > 0) lost.fetch_add(static_cast<std::uint64_t>(s.not_alive_count_change));
+  }
+  std::atomic<std::uint64_t> lost{0};
+};
 
 std::string resolve_qos_file(const std::string& cli_value, const std::string& fallback) {
   std::string chosen = cli_value;
@@ -56,9 +103,36 @@ void load_qos_profiles(const std::string& path) {
 }
 
 Endpoint::Endpoint(Participant& p, fdds::DataWriter* w, fdds::DataReader* r)
-    : participant_(&p), writer_(w), reader_(r) {}
+    : participant_(&p), writer_(w), reader_(r) {
+  if (reader_ != nullptr) {
+    listener_ = std::make_unique<LivenessListener>();
+    // Only liveliness: data-available stays with the reader's StatusCondition (ReadySet).
+    reader_->set_listener(listener_.get(), fdds::StatusMask::liveliness_changed());
+  }
+}
 
 Endpoint::~Endpoint() { participant_->destroy(writer_, reader_); }
+
+EndpointHealth Endpoint::health() const {
+  EndpointHealth h;
+  if (writer_ != nullptr) {
+    fdds::OfferedDeadlineMissedStatus d;
+    writer_->get_offered_deadline_missed_status(d);
+    fdds::LivelinessLostStatus l;
+    writer_->get_liveliness_lost_status(l);
+    h.deadline_missed = static_cast<std::uint64_t>(d.total_count);
+    h.liveliness_lost = static_cast<std::uint64_t>(l.total_count);
+    return h;
+  }
+  fdds::RequestedDeadlineMissedStatus d;
+  reader_->get_requested_deadline_missed_status(d);
+  fdds::LivelinessChangedStatus l;
+  reader_->get_liveliness_changed_status(l);
+  h.deadline_missed = static_cast<std::uint64_t>(d.total_count);
+  h.liveliness_lost = listener_->lost.load();
+  h.writers_alive = l.alive_count;
+  return h;
+}
 
 int Endpoint::matched() const {
   if (writer_ != nullptr) {
@@ -102,17 +176,28 @@ MMT_DDS_INSTANTIATE(mmt::msg::OperatorState);
 MMT_DDS_INSTANTIATE(mmt::msg::NodeStatus);
 #undef MMT_DDS_INSTANTIATE
 
-Participant::Participant(const std::string& qos_file, int domain) : qos_file_(qos_file) {
+Participant::Participant(const std::string& qos_file, int domain, const ParticipantOptions& options)
+    : qos_file_(qos_file), bypasses_closed_(options.netem || options.transport != Transport::kProfile) {
   load_qos_profiles(qos_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(profile::kParticipant, qos) != ReturnCode_t::RETCODE_OK)
     throw ConfigError("QoS file '" + qos_file + "' has no participant profile '" + profile::kParticipant + "'; " +
                       kFix);
-  participant_ = domain >= 0
-                     ? factory->create_participant_with_profile(static_cast<fdds::DomainId_t>(domain),
-                                                                profile::kParticipant)
-                     : factory->create_participant_with_profile(profile::kParticipant);
+  if (bypasses_closed_) {
+    // Intraprocess delivery is a process-wide setting; turning it off only costs same-process peers a copy.
+    auto lib = eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
+    lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+    eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+    apply_transport(qos, options, netem_stats_);
+    participant_ = factory->create_participant(
+        static_cast<fdds::DomainId_t>(domain >= 0 ? domain : profile_domain(qos_file)), qos);
+  } else {
+    participant_ = domain >= 0
+                       ? factory->create_participant_with_profile(static_cast<fdds::DomainId_t>(domain),
+                                                                  profile::kParticipant)
+                       : factory->create_participant_with_profile(profile::kParticipant);
+  }
   if (participant_ == nullptr)
     throw RuntimeError("could not create the DDS participant from profile '" + std::string(profile::kParticipant) +
                        "' in '" + qos_file + "' (see the Fast DDS message above)");
@@ -150,10 +235,11 @@ fdds::Topic* Participant::topic_for(const std::string& name, const std::string& 
 
 fdds::DataWriter* Participant::create_writer(const std::string& topic, const std::string& type,
                                              const std::string& profile) {
-  fdds::DataWriterQos probe;
-  if (publisher_->get_datawriter_qos_from_profile(profile, probe) != ReturnCode_t::RETCODE_OK)
+  fdds::DataWriterQos qos;
+  if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw ConfigError("QoS file '" + qos_file_ + "' has no data_writer profile '" + profile + "'; " + kFix);
-  auto* w = publisher_->create_datawriter_with_profile(topic_for(topic, type), profile);
+  if (bypasses_closed_) qos.data_sharing().off();
+  auto* w = publisher_->create_datawriter(topic_for(topic, type), qos);
   if (w == nullptr)
     throw ConfigError("could not create the writer for " + topic + " from profile '" + profile + "' in '" +
                       qos_file_ + "' (inconsistent QoS?)");
@@ -162,10 +248,11 @@ fdds::DataWriter* Participant::create_writer(const std::string& topic, const std
 
 fdds::DataReader* Participant::create_reader(const std::string& topic, const std::string& type,
                                              const std::string& profile) {
-  fdds::DataReaderQos probe;
-  if (subscriber_->get_datareader_qos_from_profile(profile, probe) != ReturnCode_t::RETCODE_OK)
+  fdds::DataReaderQos qos;
+  if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw ConfigError("QoS file '" + qos_file_ + "' has no data_reader profile '" + profile + "'; " + kFix);
-  auto* r = subscriber_->create_datareader_with_profile(topic_for(topic, type), profile);
+  if (bypasses_closed_) qos.data_sharing().off();
+  auto* r = subscriber_->create_datareader(topic_for(topic, type), qos);
   if (r == nullptr)
     throw ConfigError("could not create the reader for " + topic + " from profile '" + profile + "' in '" +
                       qos_file_ + "' (inconsistent QoS?)");

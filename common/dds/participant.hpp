@@ -2,11 +2,17 @@
 // RAII facade over a Fast DDS DomainParticipant and its endpoints, in mmt vocabulary: one participant per
 // process, QoS only from XML profiles (named in common/dds/names.hpp), typed writers and readers for the IDL
 // types. Construction errors are ConfigError (bad file, unknown profile: exit 2) or RuntimeError.
+// ParticipantOptions may replace the profile's transports (the network emulator, the latency benchmark); every
+// such participant also closes the paths that would bypass its transport: data-sharing and intraprocess delivery.
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
 
+#include "common/netem/netem_spec.hpp"
+#include "common/netem/netem_transport.hpp"
 #include "mmt_types.h"
 #include "mmt_typesPubSubTypes.h"
 
@@ -42,6 +48,27 @@ MMT_DDS_TYPE(NodeStatus);
 
 class Participant;
 
+//! Which transports a participant uses; anything but kProfile is loopback-only whatever the profile says.
+enum class Transport {
+  kProfile,      //!< the participant profile's transports
+  kUdpLoopback,  //!< UDPv4 on 127.0.0.1 only
+  kShm,          //!< shared memory only
+};
+
+struct ParticipantOptions {
+  Transport transport = Transport::kProfile;
+  //! Receive through the in-process network emulator (--netem): UDPv4 on 127.0.0.1 through it and nothing else
+  //! (overrides `transport`), so every datagram this participant receives is delayed, dropped or duplicated.
+  std::optional<netem::NetemSpec> netem;
+};
+
+//! QoS health of an endpoint since it was created.
+struct EndpointHealth {
+  std::uint64_t deadline_missed = 0;  //!< deadline periods missed: offered (writer) or requested (reader)
+  std::uint64_t liveliness_lost = 0;  //!< reader: times a matched writer lost liveliness; writer: its own losses
+  int writers_alive = 0;              //!< reader: matched writers currently alive
+};
+
 //! Untyped core of Writer<T>/Reader<T>; owns its endpoint and deletes it with the participant alive.
 class Endpoint {
  public:
@@ -49,6 +76,8 @@ class Endpoint {
   Endpoint& operator=(const Endpoint&) = delete;
   //! Number of currently matched remote endpoints.
   int matched() const;
+  //! Deadline and liveliness counters (the deadline and liveliness QoS come from the profile).
+  EndpointHealth health() const;
 
  protected:
   Endpoint(Participant& p, eprosima::fastdds::dds::DataWriter* w, eprosima::fastdds::dds::DataReader* r);
@@ -56,6 +85,8 @@ class Endpoint {
   Participant* participant_;
   eprosima::fastdds::dds::DataWriter* writer_;
   eprosima::fastdds::dds::DataReader* reader_;
+  struct LivenessListener;  // counts every alive -> not-alive change, which polling could miss
+  std::unique_ptr<LivenessListener> listener_;
 };
 
 template <typename T>
@@ -83,7 +114,7 @@ class Reader final : public Endpoint {
 class Participant {
  public:
   //! Creates the participant from profile kParticipant in the loaded profiles; domain >= 0 overrides the profile's.
-  Participant(const std::string& qos_file, int domain);
+  Participant(const std::string& qos_file, int domain, const ParticipantOptions& options = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -101,6 +132,8 @@ class Participant {
 
   int domain_id() const;
   const std::string& qos_file() const { return qos_file_; }
+  //! The emulator's counters, or nullptr without --netem.
+  const netem::NetemStats* netem_stats() const { return netem_stats_.get(); }
 
  private:
   friend class Endpoint;
@@ -117,6 +150,8 @@ class Participant {
   void destroy(eprosima::fastdds::dds::DataWriter* w, eprosima::fastdds::dds::DataReader* r);
 
   std::string qos_file_;
+  bool bypasses_closed_ = false;  // data-sharing forced off on every endpoint
+  std::shared_ptr<netem::NetemStats> netem_stats_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -16,6 +16,9 @@
 #include "common/signals.hpp"
 #include "common/summary.hpp"
 #include "common/thread.hpp"
+#include "domains/controlled/sources/freenect_source.hpp"
+#include "domains/controlled/sources/openni_source.hpp"
+#include "domains/controlled/sources/pcd_sequence.hpp"
 #include "domains/controlled/synthetic_source.hpp"
 
 namespace mmt::controlled {
@@ -26,6 +29,7 @@ constexpr std::uint32_t kObjectId = 1;
 struct Prepared {
   std::uint64_t seq = 0;
   Nanos capture_ns = 0;
+  Cloud::Ptr frame;   // the organized frame, for trackers' visibility tests
   Cloud::Ptr object;
   std::optional<Pose> truth_in_sensor;
 };
@@ -84,11 +88,15 @@ std::string format_box(const Eigen::Vector3d& s) {
 }  // namespace
 
 std::unique_ptr<FrameSource> make_source(const ControlledConfig& c) {
+  const auto after = [&](const char* prefix) { return c.source.substr(std::string(prefix).size()); };
   if (c.source == "synthetic") return std::make_unique<SyntheticSource>(c.synthetic);
-  throw ConfigError("unknown source '" + c.source + "'; use synthetic");
+  if (c.source.rfind("pcd:", 0) == 0 && c.source.size() > 4)
+    return std::make_unique<PcdSource>(PcdSourceConfig{after("pcd:")});
+  if (c.source == "openni") return std::make_unique<OpenNiSource>(OpenNiConfig{});
+  if (c.source.rfind("openni:", 0) == 0) return std::make_unique<OpenNiSource>(OpenNiConfig{after("openni:")});
+  if (c.source == "freenect") return std::make_unique<FreenectSource>(FreenectConfig{});
+  throw ConfigError("unknown source '" + c.source + "'; use synthetic, pcd:DIR, openni[:URI] or freenect");
 }
-
-std::unique_ptr<Tracker> make_tracker(const ControlledConfig& c) { return std::make_unique<PclKldTracker>(c.tracker); }
 
 Eigen::Vector3d parse_box_object(const std::string& spec) {
   const std::string fix = "; use box:LxWxH in metres, e.g. box:0.21x0.09x0.06";
@@ -116,22 +124,56 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   int seed = 1;
   int frames = 0;
   double leaf_mm = c.tracker.leaf_m * 1e3;
+  std::string init = "auto", roi, env_origin;
   CliParser cli("mmt-controlled",
                 "Controlled domain of mmt: depth camera -> preprocessing -> 6-DoF tracking -> DDS (environment frame).");
   add_common_options(cli, c.common);
-  cli.choice("source", &c.source, {"synthetic"}, "depth source (default synthetic: built-in Kinect v1 scene)");
-  cli.choice("scenario", &scenario, {"static", "translate", "rotate"}, "synthetic scenario (default static)");
-  cli.option("object", "SPEC", &c.object, "object to track: box:LxWxH in metres (default box:0.21x0.09x0.06)");
+  cli.option("source", "SRC", &c.source,
+             "depth source: synthetic (default, built-in Kinect v1 scene), pcd:DIR, openni[:URI|FILE.oni], freenect");
+  cli.choice("scenario", &scenario, {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects"},
+             "synthetic scenario (default static)");
+  cli.option("object", "SPEC", &c.object,
+             "object to track: an object-library NAME or box:LxWxH in metres (default box:0.21x0.09x0.06)");
+  cli.option("objects", "FILE", &c.objects_file, "object library (default domains/controlled/objects.yaml)");
+  cli.flag("fast", &c.fast, "pcd source: replay as fast as the pipeline goes (no 30 Hz pacing, no dropped frames)");
+  cli.option("record", "DIR", &c.record_dir, "write every acquired frame (and the truth) to DIR, replayable as pcd:DIR");
+  cli.choice("init", &init, {"auto", "truth", "detect"},
+             "initial pose: truth, detect, or auto (truth when the source knows it, else detect)");
+  cli.option("roi", "BOX", &roi, "crop XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX (m, sensor frame) before preprocessing");
+  cli.option("env-origin", "X,Y,Z", &env_origin,
+             "environment origin (m, sensor frame, projected onto the floor; default: where the optical axis meets it)");
   cli.option("frames", "N", &frames, "stop after N frames (0 = no limit)", 0, 100000000);
   cli.option("seed", "N", &seed, "seed of the synthetic scene", 0, 2147483647);
   cli.option("leaf-mm", "MM", &leaf_mm, "voxel leaf for the scene and the model, mm", 2.0, 50.0);
-  cli.option("particles", "N", &c.tracker.max_particles, "maximum particles of the KLD filter", 10, 100000);
-  cli.option("tracker-threads", "N", &c.tracker.threads, "OpenMP threads of the tracker", 1, 64);
+  double covariance_mm = c.tracker.covariance_m * 1e3;
+  cli.choice("filter", &c.tracker.filter, {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"},
+             "tracker (default kalman; pcl-kld is PCL's KLD tracker, the thesis's baseline)");
+  cli.option("particles", "N", &c.tracker.particles, "particles (the maximum for the KLD filters)", 10, 100000);
+  cli.option("covariance-mm", "MM", &covariance_mm, "sampling sigma of the position per axis, mm", 0.1, 200.0);
+  cli.option("refine", "N", &c.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate (0 = off)",
+             0, 100);
+  cli.option("tracker-threads", "N", &c.tracker.threads, "threads of the tracker", 1, 64);
   if (!cli.parse(argc, argv)) {
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
   }
-  c.box_size_m = parse_box_object(c.object);
+  if (c.object.rfind("box:", 0) == 0) {
+    c.object_entry.name = c.object;
+    c.object_entry.dimensions_m = parse_box_object(c.object);
+  } else {
+    c.object_entry = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(c.object);
+  }
+  c.box_size_m = c.object_entry.dimensions_m;
+  c.init = init == "truth" ? InitMode::Truth : init == "detect" ? InitMode::Detect : InitMode::Auto;
+  if (!roi.empty()) c.roi = parse_roi(roi);
+  if (!env_origin.empty()) {
+    Eigen::Vector3d o;
+    char tail = 0;
+    if (std::sscanf(env_origin.c_str(), "%lf,%lf,%lf%c", &o.x(), &o.y(), &o.z(), &tail) != 3 || !o.allFinite())
+      throw ConfigError("--env-origin '" + env_origin + "': use X,Y,Z in metres (sensor frame), e.g. 0,0.2,1.0");
+    c.env_origin_in_sensor = o;
+  }
+  if (c.fast && c.source.rfind("pcd:", 0) != 0) throw ConfigError("--fast: only for --source pcd:DIR");
   c.frames = static_cast<std::uint64_t>(frames);
   c.synthetic.scenario = parse_scenario(scenario);
   c.synthetic.seed = static_cast<std::uint64_t>(seed);
@@ -139,13 +181,16 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.floor.ransac.seed = static_cast<std::uint64_t>(seed);
   c.tracker.box_size_m = c.box_size_m;
   c.tracker.leaf_m = leaf_mm * 1e-3;
-  c.tracker.initial_particles = std::min(c.tracker.initial_particles, c.tracker.max_particles);
+  c.tracker.covariance_m = covariance_mm * 1e-3;
+  c.tracker.seed = static_cast<std::uint64_t>(seed);
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
   return c;
 }
 
 nlohmann::json run_controlled(const ControlledConfig& c) {
-  dds::Participant participant(c.common.qos_file, c.common.domain);
+  // The source first: a missing device or recording is a configuration error, reported before DDS starts.
+  std::unique_ptr<FrameSource> source = make_source(c);
+  dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
   auto scene_writer = participant.make_writer<mmt::msg::SceneInfo>(dds::topic::kScene, dds::profile::kSceneWriter);
   auto object_writer =
       participant.make_writer<mmt::msg::ObjectDescriptor>(dds::topic::kObjects, dds::profile::kObjectsWriter);
@@ -153,25 +198,45 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   auto truth_writer = participant.make_writer<mmt::msg::ObjectPose>(dds::topic::kGroundTruth, dds::profile::kPosesWriter);
   auto status_writer = participant.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus, dds::profile::kStatusWriter);
 
-  std::unique_ptr<FrameSource> source = make_source(c);
   const Intrinsics in = source->intrinsics();
-  VoxelGrid grid(c.tracker.leaf_m);
-  FloorRemoval floor(c.floor);
-  std::unique_ptr<Tracker> tracker_ptr = make_tracker(c);
+  Preprocessor pre(PreprocessConfig{c.tracker.leaf_m, c.roi, c.floor});
+  const FloorRemoval& floor = pre.floor();
+  std::unique_ptr<Recorder> recorder;
+  if (!c.record_dir.empty()) recorder = std::make_unique<Recorder>(c.record_dir, in);
+  std::unique_ptr<Tracker> tracker_ptr = make_tracker(c.tracker);
   Tracker& tracker = *tracker_ptr;
 
   // First frame: learn the floor (RANSAC), fix the environment frame, announce the scene and the object.
   std::optional<Frame> first_frame = source->next();
   if (!first_frame) throw RuntimeError("the source " + source->description() + " delivered no frame");
   const Frame& first = *first_frame;
-  {
-    Cloud down;
-    grid.filter(*first.cloud, down);
-    if (!floor.learn(down)) throw RuntimeError("no floor plane found in the first frame; the floor must be visible");
+  if (!pre.learn(*first.cloud)) throw RuntimeError("no floor plane found in the first frame; the floor must be visible");
+  const Pose env_from_sensor = environment_from_floor(floor.floor(), c.env_origin_in_sensor);
+  // Initial pose (§3.4): the source's truth, or detection against the library entry's size.
+  if (c.init == InitMode::Truth && !first.truth_in_sensor)
+    throw ConfigError("--init truth: the source " + source->description() + " gives no truth; use --init detect");
+  nlohmann::json detection_json;
+  Pose initial = first.truth_in_sensor.value_or(Pose{});
+  if (c.init == InitMode::Detect || !first.truth_in_sensor) {
+    DetectionConfig dc = c.detection;
+    dc.expected_size = c.box_size_m;
+    const std::optional<Detection> det = detect_box(*first.cloud, floor.floor(), floor.cut_height_m(), dc);
+    if (!det) throw RuntimeError("detection found no object above the floor in the first frame");
+    log::info("detected %s", det->describe().c_str());
+    if (!det->size_matches)
+      log::warn("detected size differs from '%s' by %.1f mm (tolerance %.1f mm)", c.object_entry.name.c_str(),
+                det->size_error_m * 1e3, dc.size_tolerance_m * 1e3);
+    initial = det->box.pose;
+    detection_json = {{"size_m", {det->box.size.x(), det->box.size.y(), det->box.size.z()}},
+                      {"size_error_mm", det->size_error_m * 1e3},
+                      {"size_matches", det->size_matches},
+                      {"clusters", det->candidates}};
+    if (first.truth_in_sensor) {
+      detection_json["position_error_mm"] = translation_distance(initial, *first.truth_in_sensor) * 1e3;
+      detection_json["rotation_error_deg"] = box_rotation_angle(initial, *first.truth_in_sensor) * 180.0 / M_PI;
+    }
   }
-  const Pose env_from_sensor = environment_from_floor(floor.floor());
-  if (!first.truth_in_sensor) throw RuntimeError("the source gives no initial pose for the object");
-  tracker.reset(*first.truth_in_sensor);
+  tracker.reset(initial);
   const std::string run_id = std::to_string(wall_now_ns());
   {
     mmt::msg::SceneInfo info;
@@ -194,23 +259,34 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
 
     mmt::msg::ObjectDescriptor d;
     d.object_id(kObjectId);
-    d.name(format_box(c.box_size_m));
+    d.name(c.object_entry.name);
     d.shape(mmt::msg::SHAPE_BOX);
     d.box_size(dds::to_wire(c.box_size_m));
-    d.mass(0.3);
-    d.friction(0.5);
-    d.restitution(0.1);
-    d.initial_pose(dds::to_wire(env_from_sensor * *first.truth_in_sensor));
+    d.mass(c.object_entry.mass_kg);
+    d.friction(c.object_entry.friction);
+    d.restitution(c.object_entry.restitution);
+    d.initial_pose(dds::to_wire(env_from_sensor * initial));
     d.stamp_ns(wall_now_ns());
     object_writer->write(d);
+    // two-objects: the second synthetic box is announced (with its true pose) so the master models it too.
+    const auto* synthetic = dynamic_cast<const SyntheticSource*>(source.get());
+    if (const auto second = synthetic ? synthetic->scene().second_box_in_world() : std::nullopt) {
+      const Pose second_in_sensor = synthetic->scene().sensor_in_world().inverse() * *second;
+      d.object_id(kObjectId + 1);
+      d.name(format_box(c.synthetic.second_box_size_m));
+      d.box_size(dds::to_wire(c.synthetic.second_box_size_m));
+      d.initial_pose(dds::to_wire(env_from_sensor * second_in_sensor));
+      object_writer->write(d);
+    }
   }
   log::info("floor normal (sensor) = [%.3f %.3f %.3f], cut at %.1f mm; tracking %s with %s",
             floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z(),
-            floor.cut_height_m() * 1e3, format_box(c.box_size_m).c_str(), tracker.name().c_str());
+            floor.cut_height_m() * 1e3, c.object_entry.name.c_str(), tracker.name().c_str());
 
   LatestSlot<Prepared> slot;
   std::atomic<std::uint64_t> frames_acquired{0}, frames_dropped{0};
-  Histogram preprocess_ns;  // written by the acquisition thread only, read after join
+  Histogram preprocess_ns, roi_ns, floor_ns, voxel_ns;  // written by the acquisition thread only, read after join
+  std::atomic<std::uint64_t> frames_taken{0};           // --fast: the acquisition waits for the tracker
   std::exception_ptr acquisition_error;
   const Nanos start = mono_now_ns();
   const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
@@ -218,18 +294,22 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   std::thread acquisition([&] {
     set_thread_name("mmt-acquire");
     try {
-      std::vector<std::uint8_t> keep;
       auto process = [&](Frame& frame) {
         if (frame.capture_ns == 0) frame.capture_ns = wall_now_ns();
+        if (recorder) recorder->write(frame);
         const Nanos t0 = mono_now_ns();
         Prepared p;
         p.seq = frame.seq;
         p.capture_ns = frame.capture_ns;
         p.truth_in_sensor = frame.truth_in_sensor;
+        p.frame = frame.cloud;
         p.object = std::make_shared<Cloud>();
-        floor.mark_above(*frame.cloud, keep);
-        grid.filter(*frame.cloud, keep, *p.object);
+        StageTimes stages;
+        pre.process(*frame.cloud, *p.object, stages);
         preprocess_ns.record(mono_now_ns() - t0);
+        roi_ns.record(stages.roi_ns);
+        floor_ns.record(stages.floor_ns);
+        voxel_ns.record(stages.voxel_ns);
         frames_acquired.fetch_add(1);
         if (slot.put(std::move(p))) frames_dropped.fetch_add(1);
       };
@@ -238,7 +318,12 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
       loop.start();
       process(*first_frame);
       for (std::uint64_t i = 1; !stop_requested(); ++i) {
-        if (!source->self_paced()) loop.wait();
+        if (c.fast) {
+          while (frames_taken.load() < frames_acquired.load() && !stop_requested())
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
+        } else if (!source->self_paced()) {
+          loop.wait();
+        }
         if (c.frames > 0 && i >= c.frames) break;
         if (end > 0 && mono_now_ns() >= end) break;
         std::optional<Frame> frame = source->next();
@@ -261,8 +346,9 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
       if (slot.closed()) break;
       continue;
     }
+    frames_taken.fetch_add(1);
     const Nanos t0 = mono_now_ns();
-    const TrackResult r = tracker.update(*item->object);
+    const TrackResult r = tracker.update(TrackerInput{*item->object, item->frame.get(), &in, item->capture_ns});
     track_ns.record(mono_now_ns() - t0);
     ++tracked;
     particles.record(r.particles);
@@ -293,18 +379,20 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
       s.samples_in(frames_acquired.load());
       s.samples_out(published);
       s.samples_rejected(frames_dropped.load());
+      s.deadline_misses(pose_writer->health().deadline_missed);
       status_writer->write(s);
     }
   }
   acquisition.join();
   if (acquisition_error) std::rethrow_exception(acquisition_error);
+  if (recorder) recorder->flush();
 
   const double elapsed = to_seconds(mono_now_ns() - start);
   nlohmann::json j;
   j["node"] = "controlled";
   j["source"] = source->description();
   j["scenario"] = scenario_name(c.synthetic.scenario);
-  j["object"] = format_box(c.box_size_m);
+  j["object"] = c.object_entry.name;
   j["tracker"] = tracker.name();
   j["duration_s"] = elapsed;
   j["frames"] = frames_acquired.load();
@@ -314,6 +402,11 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   j["tracking_rate_hz"] = static_cast<double>(tracked) / std::max(elapsed, 1e-9);
   j["tracking_ms"] = stats_json(track_ns, 1e-6);
   j["preprocess_ms"] = stats_json(preprocess_ns, 1e-6);
+  j["preprocess_stages_ms"] = {{"roi", stats_json(roi_ns, 1e-6)},
+                               {"floor", stats_json(floor_ns, 1e-6)},
+                               {"voxel", stats_json(voxel_ns, 1e-6)}};
+  if (!detection_json.is_null()) j["detection"] = detection_json;
+  if (recorder) j["recorded"] = {{"dir", c.record_dir}, {"frames", recorder->frames_written()}};
   j["particles"] = stats_json(particles, 1.0);
   if (error_um.count() > 0) {
     j["error_mm"] = stats_json(error_um, 1e-3);
@@ -324,6 +417,8 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
                 {"cut_height_mm", floor.cut_height_m() * 1e3}};
   j["dds"] = {{"domain", participant.domain_id()}, {"qos_file", participant.qos_file()},
               {"pose_subscribers", pose_writer->matched()}};
+  j["poses_deadline_missed"] = pose_writer->health().deadline_missed;
+  if (c.common.netem) j["netem"] = netem::netem_json(*c.common.netem, *participant.netem_stats());
   return j;
 }
 

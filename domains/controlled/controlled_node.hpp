@@ -8,12 +8,17 @@
 #include <string>
 
 #include "common/cli.hpp"
-#include "domains/controlled/pcl_tracker.hpp"
+#include "domains/controlled/tracker_factory.hpp"
+#include "domains/controlled/detection.hpp"
+#include "domains/controlled/object_library.hpp"
 #include "domains/controlled/preprocess.hpp"
 #include "domains/controlled/source.hpp"
 #include "domains/controlled/synthetic_scene.hpp"
 
 namespace mmt::controlled {
+
+//! Where the first pose comes from: the source's truth, detection (§3.4), or truth when the source knows it.
+enum class InitMode { Auto, Truth, Detect };
 
 struct ControlledConfig {
   CommonOptions common;
@@ -21,17 +26,22 @@ struct ControlledConfig {
   std::string object = "box:0.21x0.09x0.06";   //!< what to track
   Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< parsed from `object`
   std::uint64_t frames = 0;                      //!< stop after N frames (0 = no limit)
+  ObjectEntry object_entry;                      //!< the library entry (or the box:LxWxH stand-in) tracked
+  std::string objects_file;                      //!< object library; empty = domains/controlled/objects.yaml
+  bool fast = false;                             //!< recorded sources: no 30 Hz pacing, no dropped frames
+  std::string record_dir;                        //!< --record: write every acquired frame here (pcd:DIR layout)
+  InitMode init = InitMode::Auto;
+  DetectionConfig detection;
+  Roi roi;                                       //!< preprocessing crop, sensor frame
+  std::optional<Eigen::Vector3d> env_origin_in_sensor;  //!< environment origin (projected on the floor)
   SyntheticConfig synthetic;
   FloorRemovalConfig floor;
-  PclKldConfig tracker;
+  TrackerSettings tracker;
   double status_period_s = 1.0;
 };
 
 //! The source named by config.source.
 std::unique_ptr<FrameSource> make_source(const ControlledConfig& config);
-//! The tracker selected by the config.
-std::unique_ptr<Tracker> make_tracker(const ControlledConfig& config);
-
 //! Parses argv into a validated config; nothing when --help was asked (the help text is printed).
 std::optional<ControlledConfig> parse_controlled_args(int argc, const char* const* argv);
 

@@ -75,7 +75,8 @@ void PclKldTracker::reset(const Pose& initial) {
   impl_->tracker = tracker;
 }
 
-TrackResult PclKldTracker::update(const Cloud& object_points) {
+TrackResult PclKldTracker::update(const TrackerInput& input) {
+  const Cloud& object_points = input.object_points;
   MMT_DEMAND(impl_->tracker != nullptr, "reset() the tracker before update()");
   TrackResult out;
   if (object_points.empty()) {  // nothing to weigh: keep the last estimate

@@ -31,7 +31,7 @@ class PclKldTracker final : public Tracker {
   explicit PclKldTracker(const PclKldConfig& config);
   ~PclKldTracker() override;
   void reset(const Pose& initial_in_sensor) override;
-  TrackResult update(const Cloud& object_points) override;
+  TrackResult update(const TrackerInput& input) override;
   std::string name() const override { return "pcl-kld"; }
 
  private:

@@ -2,7 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "common/error.hpp"
 
@@ -210,6 +212,64 @@ std::size_t FloorRemoval::mark_above(const Cloud& cloud, std::vector<std::uint8_
     kept += above;
   }
   return kept;
+}
+
+Roi parse_roi(const std::string& spec) {
+  const std::string fix = "; use XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX in metres (sensor frame), e.g. -0.5,0.5,-0.5,0.5,0.4,2";
+  std::istringstream in(spec);
+  std::array<float, 6> v{};
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    std::string part;
+    if (!std::getline(in, part, ',')) throw ConfigError("--roi '" + spec + "': expected six numbers" + fix);
+    char* stop = nullptr;
+    v[i] = std::strtof(part.c_str(), &stop);
+    if (part.empty() || *stop != '\0' || !std::isfinite(v[i]))
+      throw ConfigError("--roi '" + spec + "': '" + part + "' is not a number" + fix);
+  }
+  std::string rest;
+  if (std::getline(in, rest)) throw ConfigError("--roi '" + spec + "': expected six numbers" + fix);
+  Roi roi;
+  roi.min = Eigen::Vector3f(v[0], v[2], v[4]);
+  roi.max = Eigen::Vector3f(v[1], v[3], v[5]);
+  if (!(roi.min.array() < roi.max.array()).all())
+    throw ConfigError("--roi '" + spec + "': each minimum must be below its maximum" + fix);
+  return roi;
+}
+
+Preprocessor::Preprocessor(const PreprocessConfig& config)
+    : config_(config), grid_(config.leaf_m), floor_(config.floor) {
+  MMT_THROW_UNLESS((config.roi.min.array() <= config.roi.max.array()).all(), "ROI: min <= max on every axis");
+}
+
+bool Preprocessor::learn(const Cloud& first_frame) {
+  cropped_.clear();
+  for (const auto& p : first_frame.points)
+    if (config_.roi.contains(p)) cropped_.push_back(p);
+  Cloud down;
+  grid_.filter(cropped_, down);
+  return floor_.learn(down);
+}
+
+void Preprocessor::process(const Cloud& frame, Cloud& out, StageTimes& times) {
+  using Clock = std::chrono::steady_clock;
+  const auto ns = [](Clock::duration d) { return std::chrono::duration_cast<std::chrono::nanoseconds>(d).count(); };
+  const auto t0 = Clock::now();
+  // The crop flags points rather than copying them, so the later stages see the cloud's own layout.
+  const bool crop = (config_.roi.min.array().isFinite() || config_.roi.max.array().isFinite()).any();
+  if (crop) {
+    in_roi_.resize(frame.size());
+    for (std::size_t i = 0; i < frame.size(); ++i) in_roi_[i] = config_.roi.contains(frame[i]);
+  }
+  const auto t1 = Clock::now();
+  floor_.mark_above(frame, keep_);
+  if (crop)
+    for (std::size_t i = 0; i < frame.size(); ++i) keep_[i] &= in_roi_[i];
+  const auto t2 = Clock::now();
+  grid_.filter(frame, keep_, out);
+  const auto t3 = Clock::now();
+  times.roi_ns = ns(t1 - t0);
+  times.floor_ns = ns(t2 - t1);
+  times.voxel_ns = ns(t3 - t2);
 }
 
 }  // namespace mmt::controlled

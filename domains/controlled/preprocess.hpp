@@ -1,11 +1,15 @@
 #pragma once
 // Per-frame preprocessing (thesis §3.5): fixed-width voxel downsampling (the centroid of the points in each
 // leaf) and floor removal — RANSAC once, on the first frame, for the floor plane, then on every frame a cheap
-// height cut along its normal at the height of the floor's highest inliers. All buffers are reused across
-// frames, so after the first frames nothing here allocates. Deterministic for a given seed.
+// height cut along its normal at the height of the floor's highest inliers. An optional region of interest (an
+// axis-aligned box in the sensor frame) is cropped first. Preprocessor chains the three stages and times each.
+// All buffers are reused across frames, so after the first frames nothing here allocates. Deterministic for a
+// given seed.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "common/geometry.hpp"
@@ -88,6 +92,49 @@ class FloorRemoval {
   FloorRemovalConfig config_;
   std::optional<Plane> floor_;
   double cut_height_ = 0.0;
+};
+
+//! Axis-aligned crop box in the sensor frame, m; the default keeps everything. Invariant: min <= max per axis.
+struct Roi {
+  Eigen::Vector3f min = Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity());
+  Eigen::Vector3f max = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  bool contains(const pcl::PointXYZ& p) const {
+    return p.x >= min.x() && p.x <= max.x() && p.y >= min.y() && p.y <= max.y() && p.z >= min.z() && p.z <= max.z();
+  }
+};
+//! "XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX" (m, sensor frame) → Roi; ConfigError naming the fix.
+Roi parse_roi(const std::string& spec);
+
+struct PreprocessConfig {
+  double leaf_m = 0.015;  //!< voxel leaf
+  Roi roi;
+  FloorRemovalConfig floor;
+};
+
+//! Wall time of each stage of one Preprocessor::process() call, ns.
+struct StageTimes {
+  std::int64_t roi_ns = 0;
+  std::int64_t floor_ns = 0;
+  std::int64_t voxel_ns = 0;
+};
+
+//! ROI crop → floor height cut → voxel grid. learn() fits the floor on the (cropped, downsampled) first frame.
+class Preprocessor {
+ public:
+  explicit Preprocessor(const PreprocessConfig& config);
+  //! False when no floor plane was found in `first_frame`.
+  bool learn(const Cloud& first_frame);
+  //! The object points of `frame` (floor removed, downsampled) into `out`; the time of each stage into `times`.
+  void process(const Cloud& frame, Cloud& out, StageTimes& times);
+  const FloorRemoval& floor() const { return floor_; }
+  const PreprocessConfig& config() const { return config_; }
+
+ private:
+  PreprocessConfig config_;
+  VoxelGrid grid_;
+  FloorRemoval floor_;
+  std::vector<std::uint8_t> in_roi_, keep_;
+  Cloud cropped_;  // first frame only
 };
 
 }  // namespace mmt::controlled

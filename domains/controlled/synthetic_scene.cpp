@@ -52,13 +52,26 @@ double inverse_erf(double y) {
 // 0 -> 1 with zero velocity at both ends.
 double smooth_step(double u) { return 0.5 * (1.0 - std::cos(M_PI * std::clamp(u, 0.0, 1.0))); }
 
+
+constexpr Scenario kScenarios[] = {Scenario::Static,   Scenario::Translate, Scenario::Rotate,    Scenario::Combined,
+                                   Scenario::Fast,     Scenario::Occlusion, Scenario::TwoObjects};
+
+// A box to ray-cast this frame, in the world frame.
+struct SceneBox {
+  Pose pose;
+  Eigen::Vector3d size;
+};
+
 }  // namespace
 
 Scenario parse_scenario(const std::string& name) {
-  if (name == "static") return Scenario::Static;
-  if (name == "translate") return Scenario::Translate;
-  if (name == "rotate") return Scenario::Rotate;
-  throw ConfigError("unknown scenario '" + name + "'; use one of static|translate|rotate");
+  std::string names;
+  for (Scenario s : kScenarios) {
+    if (name == scenario_name(s)) return s;
+    if (!names.empty()) names += '|';
+    names += scenario_name(s);
+  }
+  throw ConfigError("unknown scenario '" + name + "'; use one of " + names);
 }
 
 const char* scenario_name(Scenario s) {
@@ -66,6 +79,10 @@ const char* scenario_name(Scenario s) {
     case Scenario::Static: return "static";
     case Scenario::Translate: return "translate";
     case Scenario::Rotate: return "rotate";
+    case Scenario::Combined: return "combined";
+    case Scenario::Fast: return "fast";
+    case Scenario::Occlusion: return "occlusion";
+    case Scenario::TwoObjects: return "two-objects";
   }
   return "?";
 }
@@ -78,7 +95,11 @@ SyntheticScene::SyntheticScene(const SyntheticConfig& config) : config_(config) 
   MMT_THROW_UNLESS(config_.camera_pitch_deg > 5.0 && config_.camera_pitch_deg < 90.0,
                    "synthetic scene: camera pitch must be in (5, 90) degrees");
   MMT_THROW_UNLESS((config_.box_size_m.array() > 0.0).all(), "synthetic scene: box edges must be positive");
-  MMT_THROW_UNLESS(config_.hold_s >= 0.0 && config_.move_s > 0.0, "synthetic scene: hold >= 0 and move > 0");
+  MMT_THROW_UNLESS(config_.hold_s >= 0.0 && config_.move_s > 0.0 && config_.fast_move_s > 0.0,
+                   "synthetic scene: hold >= 0 and move > 0");
+  MMT_THROW_UNLESS((config_.occluder_size_m.array() > 0.0).all() && (config_.second_box_size_m.array() > 0.0).all(),
+                   "synthetic scene: occluder and second box edges must be positive");
+  MMT_THROW_UNLESS(config_.edge_hole_jump_m >= 0.0, "synthetic scene: edge hole jump must be >= 0");
   MMT_THROW_UNLESS(config_.dropout_probability >= 0.0 && config_.dropout_probability < 1.0,
                    "synthetic scene: dropout probability in [0, 1)");
 
@@ -113,63 +134,112 @@ SyntheticScene::SyntheticScene(const SyntheticConfig& config) : config_(config) 
   }
 }
 
-Pose SyntheticScene::box_in_world(double t) const {
-  const auto& c = config_;
-  const double period = 2.0 * (c.hold_s + c.move_s);
-  const double tau = std::fmod(std::max(t, 0.0), period);
-  double s = 0.0;  // 0 at the start pose, 1 at the far pose
-  if (tau < c.hold_s) s = 0.0;
-  else if (tau < c.hold_s + c.move_s) s = smooth_step((tau - c.hold_s) / c.move_s);
-  else if (tau < 2 * c.hold_s + c.move_s) s = 1.0;
-  else s = 1.0 - smooth_step((tau - 2 * c.hold_s - c.move_s) / c.move_s);
-  if (c.scenario == Scenario::Static) s = 0.0;
+namespace {
+// 0 at the start pose, 1 at the far pose: hold, move (smooth), hold, move back; periodic.
+double motion_profile(double t, double hold_s, double move_s) {
+  const double tau = std::fmod(std::max(t, 0.0), 2.0 * (hold_s + move_s));
+  if (tau < hold_s) return 0.0;
+  if (tau < hold_s + move_s) return smooth_step((tau - hold_s) / move_s);
+  if (tau < 2 * hold_s + move_s) return 1.0;
+  return 1.0 - smooth_step((tau - 2 * hold_s - move_s) / move_s);
+}
 
-  double yaw = c.box_start_yaw_deg * kDeg;
-  Eigen::Vector3d pos(c.box_start_m.x(), c.box_start_m.y(), 0.5 * c.box_size_m.z());
-  if (c.scenario == Scenario::Translate) pos.x() += s * c.move_distance_m;
-  if (c.scenario == Scenario::Rotate) yaw += s * c.move_angle_deg * kDeg;
+Pose on_floor(double x, double y, double height, double yaw) {
   Pose pose;
-  pose.position = pos;
+  pose.position = Eigen::Vector3d(x, y, 0.5 * height);
   pose.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   return pose;
+}
+}  // namespace
+
+Pose SyntheticScene::box_in_world(double t) const {
+  const auto& c = config_;
+  const bool fast = c.scenario == Scenario::Fast;
+  const double s = motion_profile(t, c.hold_s, fast ? c.fast_move_s : c.move_s);
+  double x = c.box_start_m.x(), yaw = c.box_start_yaw_deg * kDeg;
+  switch (c.scenario) {
+    case Scenario::Translate:
+    case Scenario::TwoObjects: x += s * c.move_distance_m; break;
+    case Scenario::Rotate: yaw += s * c.move_angle_deg * kDeg; break;
+    case Scenario::Combined:
+      x += s * c.combined_distance_m;
+      yaw += s * c.combined_angle_deg * kDeg;
+      break;
+    case Scenario::Fast: x += s * c.fast_distance_m; break;
+    case Scenario::Static:
+    case Scenario::Occlusion: break;
+  }
+  return on_floor(x, c.box_start_m.y(), c.box_size_m.z(), yaw);
+}
+
+std::optional<Pose> SyntheticScene::second_box_in_world() const {
+  const auto& c = config_;
+  if (c.scenario != Scenario::TwoObjects) return std::nullopt;
+  return on_floor(c.second_box_start_m.x(), c.second_box_start_m.y(), c.second_box_size_m.z(),
+                  c.second_box_yaw_deg * kDeg);
+}
+
+std::optional<Pose> SyntheticScene::occluder_in_world(double t) const {
+  const auto& c = config_;
+  if (c.scenario != Scenario::Occlusion) return std::nullopt;
+  const double s = motion_profile(t, c.hold_s, c.move_s);
+  return on_floor(c.box_start_m.x() + (s - 0.5) * c.occluder_sweep_m, c.occluder_y_m, c.occluder_size_m.z(), 0.0);
 }
 
 Frame SyntheticScene::render(std::uint64_t index) const {
   const auto& in = config_.intrinsics;
   const double t = static_cast<double>(index) / in.fps;
   const Pose box = box_in_world(t);
-  const Pose world_to_box = box.inverse();
-  const Eigen::Vector3d o_box = world_to_box * sensor_in_world_.position;
-  const Eigen::Matrix3d r_bw = world_to_box.orientation.toRotationMatrix();
-  const Eigen::Vector3d half = 0.5 * config_.box_size_m;
+  std::vector<SceneBox> boxes{{box, config_.box_size_m}};
+  if (auto second = second_box_in_world()) boxes.push_back({*second, config_.second_box_size_m});
+  if (auto bar = occluder_in_world(t)) boxes.push_back({*bar, config_.occluder_size_m});
 
-  // Only pixels inside the box's projected bounding rectangle can see it; the rest see the precomputed floor.
-  const Pose box_in_sensor = sensor_in_world_.inverse() * box;
-  int u0 = in.width, u1 = -1, v0 = in.height, v1 = -1;
-  for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d corner(c & 1 ? half.x() : -half.x(), c & 2 ? half.y() : -half.y(),
-                                 c & 4 ? half.z() : -half.z());
-    const Eigen::Vector3d p = box_in_sensor * corner;
-    if (p.z() <= 1e-3) {  // behind or at the camera: test every pixel
-      u0 = v0 = 0;
-      u1 = in.width - 1;
-      v1 = in.height - 1;
-      break;
+  // Pass 1, noiseless depth: the static floor, then each box over the pixels of its projected bounding rectangle.
+  std::vector<float> depth = floor_depth_;
+  for (const SceneBox& b : boxes) {
+    const Pose world_to_box = b.pose.inverse();
+    const Eigen::Vector3d o_box = world_to_box * sensor_in_world_.position;
+    const Eigen::Matrix3d r_bw = world_to_box.orientation.toRotationMatrix();
+    const Eigen::Vector3d half = 0.5 * b.size;
+    const Pose box_in_sensor = sensor_in_world_.inverse() * b.pose;
+    int u0 = in.width, u1 = -1, v0 = in.height, v1 = -1;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner(c & 1 ? half.x() : -half.x(), c & 2 ? half.y() : -half.y(),
+                                   c & 4 ? half.z() : -half.z());
+      const Eigen::Vector3d p = box_in_sensor * corner;
+      if (p.z() <= 1e-3) {  // behind or at the camera: test every pixel
+        u0 = v0 = 0;
+        u1 = in.width - 1;
+        v1 = in.height - 1;
+        break;
+      }
+      const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
+      u0 = std::min(u0, static_cast<int>(std::floor(u)) - 1);
+      u1 = std::max(u1, static_cast<int>(std::ceil(u)) + 1);
+      v0 = std::min(v0, static_cast<int>(std::floor(v)) - 1);
+      v1 = std::max(v1, static_cast<int>(std::ceil(v)) + 1);
     }
-    const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
-    u0 = std::min(u0, static_cast<int>(std::floor(u)) - 1);
-    u1 = std::max(u1, static_cast<int>(std::ceil(u)) + 1);
-    v0 = std::min(v0, static_cast<int>(std::floor(v)) - 1);
-    v1 = std::max(v1, static_cast<int>(std::ceil(v)) + 1);
+    for (int v = std::max(v0, 0); v <= std::min(v1, in.height - 1); ++v)
+      for (int u = std::max(u0, 0); u <= std::min(u1, in.width - 1); ++u) {
+        const auto i = static_cast<std::size_t>(v * in.width + u);
+        depth[i] = std::min(depth[i], static_cast<float>(ray_box(o_box, r_bw * rays_world_[i], half)));
+      }
   }
-  u0 = std::max(u0, 0);
-  v0 = std::max(v0, 0);
-  u1 = std::min(u1, in.width - 1);
-  v1 = std::min(v1, in.height - 1);
 
   std::uint64_t rng_state = splitmix(config_.seed ^ splitmix(index));
   const auto dropout_threshold = static_cast<std::uint32_t>(config_.dropout_probability * 65536.0);
   const double quant_k = kDisparityStepPx / (in.fx * kBaselineM);  // Δz = k·z² per disparity step
+  const auto jump = static_cast<float>(config_.edge_hole_jump_m);
+  // The farther side of a depth step of more than max(jump, 2 % of z) to a 4-neighbour returns nothing.
+  const auto edge_hole = [&](int u, int v, float z) {
+    if (jump <= 0.0f) return false;
+    const float limit = std::max(jump, 0.02f * z);
+    const auto deeper_than = [&](int uu, int vv) {
+      if (uu < 0 || vv < 0 || uu >= in.width || vv >= in.height) return false;
+      return z - depth[static_cast<std::size_t>(vv * in.width + uu)] > limit;
+    };
+    return deeper_than(u - 1, v) || deeper_than(u + 1, v) || deeper_than(u, v - 1) || deeper_than(u, v + 1);
+  };
 
   Frame frame;
   frame.seq = index;
@@ -177,18 +247,16 @@ Frame SyntheticScene::render(std::uint64_t index) const {
   frame.cloud->is_dense = false;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int v = 0; v < in.height; ++v) {
-    const bool row_in_box = v >= v0 && v <= v1;
     for (int u = 0; u < in.width; ++u) {
       const auto i = static_cast<std::size_t>(v * in.width + u);
-      double z = floor_depth_[i];
-      if (row_in_box && u >= u0 && u <= u1) z = std::min(z, ray_box(o_box, r_bw * rays_world_[i], half));
+      double z = depth[i];
       // One 64-bit draw per pixel: 16 bits for the dropout, 16 for the noise quantile.
       rng_state = splitmix(rng_state);
       const auto dropout_bits = static_cast<std::uint32_t>(rng_state & 0xFFFF);
       const auto noise_bits = static_cast<std::size_t>((rng_state >> 16) & 0xFFFF);
       pcl::PointXYZ& pt = (*frame.cloud)[i];
       if (!std::isfinite(z) || z < config_.min_range_m || z > config_.max_range_m ||
-          dropout_bits < dropout_threshold) {
+          dropout_bits < dropout_threshold || edge_hole(u, v, depth[i])) {
         pt.x = pt.y = pt.z = nan;
         continue;
       }
@@ -203,7 +271,7 @@ Frame SyntheticScene::render(std::uint64_t index) const {
       pt.z = static_cast<float>(z);
     }
   }
-  frame.truth_in_sensor = box_in_sensor;
+  frame.truth_in_sensor = sensor_in_world_.inverse() * box;
   return frame;
 }
 

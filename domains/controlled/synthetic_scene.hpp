@@ -1,12 +1,16 @@
 #pragma once
 // Built-in Kinect-v1-like scene: a box resting on a floor, seen by a static depth camera, rendered by ray casting
 // each pixel. Noise model: axial σ(z) = 1.5 mm + 2.85e-3·z² (z in m), disparity quantisation to 1/8 px
-// (baseline 7.5 cm), random dropouts, and no return outside the Kinect range. Everything is seeded: frame i of a
+// (baseline 7.5 cm), random dropouts, no return outside the Kinect range, and edge holes: at a depth
+// discontinuity the farther pixel returns nothing (the structured-light pattern is shadowed or smeared there).
+// Scenarios move the box (translate, rotate, combined, fast), sweep an occluding bar in front of it
+// (occlusion), or add a second, static box (two-objects). Everything is seeded: frame i of a
 // scene with a given config is always the same. render() does not read clocks; the caller stamps frames.
 // World frame: floor z = 0, z up; the camera looks along +y, pitched down, its optical axis meeting the floor at
 // the origin, so the environment frame estimated from the floor coincides with this world frame.
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -15,7 +19,7 @@
 
 namespace mmt::controlled {
 
-enum class Scenario { Static, Translate, Rotate };
+enum class Scenario { Static, Translate, Rotate, Combined, Fast, Occlusion, TwoObjects };
 Scenario parse_scenario(const std::string& name);  //!< ConfigError listing the valid names when unknown
 const char* scenario_name(Scenario s);
 
@@ -29,8 +33,22 @@ struct SyntheticConfig {
   Scenario scenario = Scenario::Static;
   double move_distance_m = 0.25;                            //!< translate: along world x
   double move_angle_deg = 25.0;                             //!< rotate: about the floor normal
+  double combined_distance_m = 0.15;                        //!< combined: along world x while yawing
+  double combined_angle_deg = 40.0;                         //!< combined: about the floor normal
+  double fast_distance_m = 0.30;                            //!< fast: along world x in fast_move_s
+  double fast_move_s = 0.5;
   double hold_s = 1.0;                                      //!< still time before each movement
   double move_s = 3.0;                                      //!< duration of each movement (there and back)
+  //! occlusion: a vertical bar standing on the floor between camera and box, swept along world x across the
+  //! box's line of sight (hiding up to ~40 % of it) with the same hold/move profile.
+  Eigen::Vector3d occluder_size_m{0.035, 0.035, 0.45};
+  double occluder_y_m = -0.40;                              //!< world y of the bar (camera at y ≈ −0.83)
+  double occluder_sweep_m = 0.50;                           //!< bar travel, centred on the box
+  //! two-objects: a second, static box beside the first (announced as a second object).
+  Eigen::Vector3d second_box_size_m{0.12, 0.08, 0.05};
+  Eigen::Vector3d second_box_start_m{0.15, 0.22, 0.0};
+  double second_box_yaw_deg = -30.0;
+  double edge_hole_jump_m = 0.02;                           //!< depth step (m, or 2 % of z if larger) that makes a hole; 0 = none
   double noise_scale = 1.0;                                 //!< 0 disables the depth noise
   double dropout_probability = 0.005;                       //!< per pixel
   double min_range_m = 0.45;                                //!< Kinect v1 near limit
@@ -48,6 +66,10 @@ class SyntheticScene {
 
   //! True box pose in the world frame at time t (s): the scenario's motion, smooth (cosine) profile, periodic.
   Pose box_in_world(double t_s) const;
+  //! The second box's pose in the world frame (two-objects scenario only).
+  std::optional<Pose> second_box_in_world() const;
+  //! The occluding bar's pose in the world frame at time t (occlusion scenario only).
+  std::optional<Pose> occluder_in_world(double t_s) const;
   //! True camera pose in the world frame (T_world<-sensor).
   const Pose& sensor_in_world() const { return sensor_in_world_; }
   const SyntheticConfig& config() const { return config_; }

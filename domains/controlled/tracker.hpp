@@ -10,6 +10,14 @@
 
 namespace mmt::controlled {
 
+//! What a tracker sees of one frame.
+struct TrackerInput {
+  const Cloud& object_points;        //!< preprocessed points (floor removed, downsampled), sensor frame
+  const Cloud* frame = nullptr;      //!< the full organized frame (for visibility tests), when available
+  const Intrinsics* intrinsics = nullptr;
+  Nanos capture_ns = 0;              //!< capture stamp (motion models use the time between frames)
+};
+
 struct TrackResult {
   Pose pose_in_sensor;   //!< object centre frame in the sensor frame
   double quality = 0.0;  //!< fraction of the input points within 1 cm of the object's surface at the estimate
@@ -21,8 +29,8 @@ class Tracker {
   virtual ~Tracker() = default;
   //! Starts tracking from `initial_in_sensor`.
   virtual void reset(const Pose& initial_in_sensor) = 0;
-  //! One update with the preprocessed points (floor removed, downsampled) of a new frame.
-  virtual TrackResult update(const Cloud& object_points) = 0;
+  //! One update with a new frame.
+  virtual TrackResult update(const TrackerInput& input) = 0;
   virtual std::string name() const = 0;
 };
 

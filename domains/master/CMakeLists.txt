@@ -1,5 +1,6 @@
 # mmt::master — the operator side: Bullet local model (PhysicsWorld), god-object sphere proxy, haptic device
-# interface and the simulated operator. Bullet stays PRIVATE: no public header here includes it.
+# interface, the simulated operator and the SpaceMouse and Falcon drivers. Bullet, hidapi and libusb stay
+# PRIVATE: no public header here includes them.
 find_package(Bullet REQUIRED MODULE)  # MODULE, not CONFIG: Debian's BulletConfig.cmake is broken
 
 # Double-precision Bullet (Debian ships it beside the float build as libBullet*-float64). In float, GJK
@@ -15,13 +16,20 @@ if(NOT MMT_BULLET_DYNAMICS_F64 OR NOT MMT_BULLET_COLLISION_F64 OR NOT MMT_BULLET
 endif()
 set(MMT_BULLET_LIBRARIES ${MMT_BULLET_DYNAMICS_F64} ${MMT_BULLET_COLLISION_F64} ${MMT_BULLET_MATH_F64})
 
+# Device drivers: hidapi (hidraw backend) for the SpaceMouse, libusb-1.0 for the Falcon's FTDI chip.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+
 set(MMT_MASTER_SOURCES
+  falcon.cpp
   haptic_loop.cpp
   haptic_proxy.cpp
   master_node.cpp
   model_mailbox.cpp
   physics_world.cpp
-  sim_device.cpp)
+  sim_device.cpp
+  spacemouse.cpp)
 
 add_library(mmt_master STATIC ${MMT_MASTER_SOURCES})
 add_library(mmt::master ALIAS mmt_master)
@@ -30,7 +38,7 @@ target_include_directories(mmt_master SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 target_compile_definitions(mmt_master PRIVATE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(mmt_master
   PUBLIC mmt::common
-  PRIVATE mmt::warnings ${MMT_BULLET_LIBRARIES})
+  PRIVATE mmt::warnings ${MMT_BULLET_LIBRARIES} PkgConfig::HIDAPI PkgConfig::LIBUSB)
 
 add_executable(mmt-master main.cpp)
 target_link_libraries(mmt-master PRIVATE mmt::master mmt::warnings)

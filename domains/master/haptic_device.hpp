@@ -3,6 +3,8 @@
 // Device frame, SI units: positions in m, velocities in m/s, forces in N. The loop is the one clocked owner of the
 // IO: it calls read() then write() once per tick; neither call blocks for long, allocates or throws. A false
 // return means a device fault (the loop decides what to do, e.g. command zero force and stop).
+// Drivers: SimOperatorDevice (sim_device.hpp), SpaceMouseDevice (spacemouse.hpp, input only) and FalconDevice
+// (falcon.hpp); master_node.cpp picks one by the --device name.
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
@@ -16,6 +18,7 @@ struct DeviceSpec {
   Eigen::Vector3d workspace_min = Eigen::Vector3d::Constant(-0.05);  //!< device frame, m
   Eigen::Vector3d workspace_max = Eigen::Vector3d::Constant(0.05);   //!< device frame, m
   double position_resolution_m = 6.4e-5;                             //!< encoder quantum (≈ 400 dpi), m; 0: exact
+  bool force_output = true;                                          //!< false: input only, write() renders nothing
   std::string name = "falcon-like";
 };
 

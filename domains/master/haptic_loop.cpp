@@ -1,5 +1,9 @@
 #include "domains/master/haptic_loop.hpp"
 
+#include <sys/mman.h>
+
+#include <cmath>
+
 #include "common/error.hpp"
 #include "common/thread.hpp"
 
@@ -11,6 +15,8 @@ std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z(
 void validate(const WorkspaceMapping& m, const ProxyConfig& proxy, const DeviceSpec& spec) {
   MMT_THROW_UNLESS(m.scale > 0.0 && m.scale <= 100.0, "workspace scale must be in (0, 100]");
   MMT_THROW_UNLESS(std::abs(m.rotation.norm() - 1.0) < 1e-6, "workspace rotation must be a unit quaternion");
+  MMT_THROW_UNLESS(m.offset_m.allFinite(), "workspace offset must be finite");
+  if (!spec.force_output) return;  // an input-only device renders nothing: its stiffness limits do not apply
   const double felt = proxy.stiffness_n_per_m * m.scale;
   if (felt > spec.max_stiffness_n_per_m)
     throw ConfigError("stiffness " + std::to_string(proxy.stiffness_n_per_m) + " N/m at workspace scale " +
@@ -41,7 +47,8 @@ bool HapticLoop::tick(Nanos now_ns) {
     const std::uint64_t version = target.version();
     if (version != applied_version_[static_cast<std::size_t>(s)]) {
       if (const auto t = target.load()) {
-        world_.set_target(body, t->pose(), t->velocity(), t->spin());
+        const double age_s = t->capture_ns > 0 ? to_seconds(now_ns - t->capture_ns) : 0.0;
+        world_.set_target(body, t->pose(), t->velocity(), t->spin(), age_s);
         ++stats_.corrections_applied;
       }
       applied_version_[static_cast<std::size_t>(s)] = version;
@@ -64,19 +71,31 @@ bool HapticLoop::tick(Nanos now_ns) {
   if (out.in_contact) world_.apply_force(out.contact_id, -out.force, out.contact_point);  // the reaction on the body
   world_.step();
 
+  int stale = 0;
   for (int s = 0; s < slots_; ++s) {
-    const int body = body_of_slot_[static_cast<std::size_t>(s)];
-    if (body >= 0) mailbox_.model(s).store(PoseSample::from(world_.body_pose(body)));
+    const auto i = static_cast<std::size_t>(s);
+    const int body = body_of_slot_[i];
+    if (body < 0) continue;
+    mailbox_.model(s).store(PoseSample::from(world_.body_pose(body)));
+    const bool now_stale = world_.stale(body);
+    if (now_stale && !stale_[i]) ++stats_.stale_events;
+    stale_[i] = now_stale;
+    stale += now_stale ? 1 : 0;
   }
+  stale_count_.store(stale, std::memory_order_relaxed);
 
   ++stats_.ticks;
   const double f = out.force.norm();
   if (out.in_contact) ++stats_.contact_ticks;
+  if (out.slipping) ++stats_.slip_ticks;
   stats_.max_force_n = std::max(stats_.max_force_n, f);
+  stats_.max_force_step_n = std::max(stats_.max_force_step_n, (out.force - last_force_).norm());
+  last_force_ = out.force;
   TelemetrySample t;
   t.tick = stats_.ticks;
   t.stamp_ns = now_ns;
   t.gap_ns = last_tick_ns_ > 0 ? now_ns - last_tick_ns_ : 0;
+  if (t.gap_ns > 0) stats_.period_ns.record(t.gap_ns);
   last_tick_ns_ = now_ns;
   t.device = arr(device_env);
   t.proxy = arr(out.proxy_position);
@@ -88,13 +107,23 @@ bool HapticLoop::tick(Nanos now_ns) {
 }
 
 void HapticLoop::run(double rate_hz, int rt_priority, const std::atomic<bool>& stop) {
+  MonotonicClock clock;
+  run(clock, wall_now_ns() - clock.now_ns(), rate_hz, rt_priority, stop);
+}
+
+void HapticLoop::run(Clock& clock, Nanos wall_offset_ns, double rate_hz, int rt_priority,
+                     const std::atomic<bool>& stop) {
+  MMT_THROW_UNLESS(rate_hz > 0.0 && std::isfinite(rate_hz), "HapticLoop::run: rate_hz must be > 0");
   set_thread_name("mmt-haptic");
   realtime_status_ = rt_priority > 0 ? try_realtime_priority(rt_priority) : "disabled by configuration";
-  MonotonicClock clock;
+  // Resident memory: a first touch of a page (the telemetry ring, the histograms) would fault, and a fault waits
+  // while another thread maps memory (Fast DDS maps a shared-memory segment per discovered peer): measured
+  // 100 ms stalls without this.
+  memory_locked_ = rt_priority > 0 && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
   RateLoop loop(clock, from_seconds(1.0 / rate_hz));
   loop.start();
   while (!stop.load(std::memory_order_relaxed)) {
-    if (!tick(wall_now_ns())) {
+    if (!tick(clock.now_ns() + wall_offset_ns)) {
       // A faulty device gets zero force and the loop stops cleanly rather than rendering blind.
       break;
     }

@@ -3,12 +3,15 @@
 // the mailbox → read the device → map its position into the environment frame → god-object proxy against the
 // local model → F = k·(x_proxy − x_device), saturated → write the force to the device (mapped back) and the
 // reaction to the body → step Bullet by one period → publish the model poses and a telemetry sample.
+// Pose corrections carry their capture stamp: tick() hands PhysicsWorld the age (now − capture, system clock)
+// so the model extrapolates the delayed pose to the present, and counts bodies whose poses stopped (stale).
 // tick() never allocates, locks, sleeps or touches DDS (a unit test counts allocations); run() owns the timing
 // (absolute deadlines, SCHED_FIFO when permitted). Telemetry leaves through a lock-free ring.
 #include <atomic>
 #include <cstdint>
 #include <string>
 
+#include "common/histogram.hpp"
 #include "common/lockfree.hpp"
 #include "common/rate_loop.hpp"
 #include "domains/master/haptic_device.hpp"
@@ -30,7 +33,8 @@ struct WorkspaceMapping {
   Eigen::Vector3d force_to_device(const Eigen::Vector3d& f_env) const { return rotation.conjugate() * f_env; }
 };
 
-//! Throws ConfigError when the mapping or the stiffness do not suit the device.
+//! Throws ConfigError when the mapping or the stiffness do not suit the device (a device without force output
+//! only needs a valid mapping).
 void validate(const WorkspaceMapping& mapping, const ProxyConfig& proxy, const DeviceSpec& spec);
 
 //! One tick's worth of telemetry (plain data for the lock-free ring).
@@ -47,11 +51,15 @@ struct TelemetrySample {
 
 struct HapticStats {
   std::uint64_t ticks = 0;
+  Histogram period_ns;                 //!< time between consecutive ticks (system-clock stamps), ns
   std::uint64_t contact_ticks = 0;
   std::uint64_t device_faults = 0;
   std::uint64_t telemetry_dropped = 0;
   std::uint64_t corrections_applied = 0;
+  std::uint64_t stale_events = 0;      //!< times a body went stale (its poses stopped arriving)
+  std::uint64_t slip_ticks = 0;        //!< contact ticks with the proxy sliding (dynamic friction)
   double max_force_n = 0.0;
+  double max_force_step_n = 0.0;       //!< largest |F(t) − F(t−1)| between consecutive ticks, N
 };
 
 class HapticLoop {
@@ -63,16 +71,24 @@ class HapticLoop {
   //! force has then been set to zero).
   bool tick(Nanos now_ns);
 
-  //! Runs tick() at `rate_hz` on absolute deadlines until `stop` becomes true; sets its thread's scheduling
-  //! first (see realtime_status()).
+  //! Runs tick() at `rate_hz` on absolute deadlines of CLOCK_MONOTONIC until `stop` becomes true; sets its
+  //! thread's scheduling first (see realtime_status()).
   void run(double rate_hz, int rt_priority, const std::atomic<bool>& stop);
+  //! The same on any clock; tick stamps are clock time + wall_offset_ns (the system clock for a real clock).
+  void run(Clock& clock, Nanos wall_offset_ns, double rate_hz, int rt_priority, const std::atomic<bool>& stop);
 
   const HapticStats& stats() const { return stats_; }
   //! Valid after run(): period and compute statistics of the loop.
   const RateLoopStats& loop_stats() const { return loop_stats_; }
   //! Empty when SCHED_FIFO was granted, else why not.
   const std::string& realtime_status() const { return realtime_status_; }
+  //! Valid after run() started: the process memory was locked resident (mlockall), as real time asks.
+  bool memory_locked() const { return memory_locked_; }
   SpscRing<TelemetrySample, 4096>& telemetry() { return telemetry_; }
+  //! Bodies currently stale (any thread).
+  int stale_objects() const { return stale_count_.load(std::memory_order_relaxed); }
+  //! Whether the body in this mailbox slot is stale (the haptic thread, or after run()).
+  bool slot_stale(int slot) const { return stale_[static_cast<std::size_t>(slot)]; }
 
  private:
   PhysicsWorld& world_;
@@ -82,12 +98,16 @@ class HapticLoop {
   WorkspaceMapping mapping_;
   std::array<int, ModelMailbox::kMaxObjects> body_of_slot_{};
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
+  std::array<bool, ModelMailbox::kMaxObjects> stale_{};
+  std::atomic<int> stale_count_{0};
+  Eigen::Vector3d last_force_ = Eigen::Vector3d::Zero();
   int slots_ = 0;
   DeviceState state_{};
   Nanos last_tick_ns_ = 0;
   HapticStats stats_;
   RateLoopStats loop_stats_;
   std::string realtime_status_ = "not started";
+  bool memory_locked_ = false;
   SpscRing<TelemetrySample, 4096> telemetry_;
 };
 

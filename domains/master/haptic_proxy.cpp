@@ -70,6 +70,34 @@ bool multipliers(const ActiveSet& s, const Eigen::Vector3d& p, const Eigen::Vect
   return true;
 }
 
+// `point` projected onto the intersection of the active planes taken through `through`.
+Eigen::Vector3d project(const ActiveSet& s, const Eigen::Vector3d& through, const Eigen::Vector3d& point) {
+  const Eigen::Vector3d e = point - through;
+  if (s.count == 0) return point;
+  if (s.count == 1) return point - s[0].normal * s[0].normal.dot(e);
+  if (s.count == 2) {
+    const Eigen::Vector3d u = s[0].normal.cross(s[1].normal);
+    const double len = u.norm();
+    if (len < kParallel) return point - s[0].normal * s[0].normal.dot(e);  // opposite faces: slide in their plane
+    const Eigen::Vector3d dir = u / len;
+    return through + dir * dir.dot(e);
+  }
+  return through;  // three independent planes: fixed
+}
+
+// The friction cone on the frictionless goal g (see the header): returns the goal with friction and updates
+// `slipping` (true on entry: the proxy was slipping, so the dynamic cone decides when it sticks again).
+Eigen::Vector3d apply_friction(const ActiveSet& s, const Eigen::Vector3d& g, const Eigen::Vector3d& x,
+                               const Eigen::Vector3d& anchor, double mu_static, double mu_dynamic, bool& slipping) {
+  const Eigen::Vector3d held = project(s, g, anchor);  // sticking keeps the proxy where it was
+  const Eigen::Vector3d tangential = held - g;
+  const double offset = tangential.norm();
+  const double depth = (g - x).norm();
+  slipping = offset > (slipping ? mu_dynamic : mu_static) * depth;
+  if (!slipping) return held;
+  return g + tangential * (mu_dynamic * depth / offset);
+}
+
 // Drops planes with a negative multiplier (most negative first) and returns the goal: x projected onto the
 // intersection of the remaining planes through p.
 Eigen::Vector3d release_and_project(ActiveSet& s, const Eigen::Vector3d& p, const Eigen::Vector3d& x,
@@ -84,16 +112,7 @@ Eigen::Vector3d release_and_project(ActiveSet& s, const Eigen::Vector3d& p, cons
     if (mu[worst] >= 0.0) break;
     s.remove(worst);
   }
-  const Eigen::Vector3d e = x - p;
-  if (s.count == 1) return x - s[0].normal * s[0].normal.dot(e);
-  if (s.count == 2) {
-    const Eigen::Vector3d u = s[0].normal.cross(s[1].normal);
-    const double len = u.norm();
-    if (len < kParallel) return x - s[0].normal * s[0].normal.dot(e);  // opposite faces: slide in their plane
-    const Eigen::Vector3d dir = u / len;
-    return p + dir * dir.dot(e);
-  }
-  return p;  // three independent planes: fixed
+  return project(s, p, x);
 }
 
 // Adds the plane of a new hit, or records its body as redundant when the plane adds no independent constraint.
@@ -129,6 +148,9 @@ GodObjectProxy::GodObjectProxy(const ProxyConfig& config) : config_(config) {
                    "ProxyConfig.damping_n_s_per_m must be >= 0");
   MMT_THROW_UNLESS(config.epsilon_m > 0.0 && config.epsilon_m < config.radius_m,
                    "ProxyConfig.epsilon_m must be in (0, radius_m)");
+  MMT_THROW_UNLESS(config.dynamic_friction >= 0.0 && config.static_friction >= config.dynamic_friction &&
+                       std::isfinite(config.static_friction),
+                   "ProxyConfig friction must satisfy 0 <= dynamic_friction <= static_friction");
 }
 
 ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vector3d& device_pos,
@@ -146,7 +168,14 @@ ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vecto
     initialized_ = true;
   }
 
-  // 1. A body that moved into the proxy pushes it out (deepest contact first).
+  // 1. The body touched last tick carries the proxy along.
+  if (last_contact_ != kNoContact) {
+    const Eigen::Vector3d carried = world.carried(last_contact_, proxy_);
+    out.carried_m = (carried - proxy_).norm();
+    proxy_ = carried;
+  }
+
+  // 2. A body that moved into the proxy pushes it out (deepest contact first).
   const Eigen::Vector3d before_push = proxy_;
   for (int i = 0; i < kMaxPushOuts; ++i) {
     const Penetration pen = world.penetration(r, proxy_);
@@ -155,13 +184,20 @@ ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vecto
   }
   out.push_out_m = (proxy_ - before_push).norm();
 
-  // 2. Up to three sweeps toward the goal, each hit adding a constraint plane.
+  // 3. Up to three sweeps toward the goal, each hit adding a constraint plane; 4. friction on the goal.
   const Eigen::Vector3d& x = device_pos;
+  // Friction holds the proxy where it was in contact: last tick's position, or where it lands this tick.
+  Eigen::Vector3d anchor = proxy_;
+  bool anchored = last_contact_ != kNoContact;
   ActiveSet active;
   std::array<double, 3> mu{};
   std::array<SweepHit, kMaxHitsPerSweep> hits;
+  bool slipping = slipping_;
   for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
-    const Eigen::Vector3d goal = release_and_project(active, proxy_, x, mu);
+    Eigen::Vector3d goal = release_and_project(active, proxy_, x, mu);
+    if (active.count > 0 && active.count < 3 && config_.static_friction > 0.0) {
+      goal = apply_friction(active, goal, x, anchor, config_.static_friction, config_.dynamic_friction, slipping);
+    }
     const Eigen::Vector3d d = goal - proxy_;
     if (d.squaredNorm() < 1e-24) break;
     ++out.sweeps;
@@ -188,11 +224,15 @@ ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vecto
     }
     proxy_ += best_t * d;
     add_plane(active, best);
+    if (!anchored) {
+      anchor = proxy_;
+      anchored = true;
+    }
     if (active.count == 3) break;
   }
   release_and_project(active, proxy_, x, mu);  // final multipliers: which planes still push
 
-  // 3. Force on the operator.
+  // 5. Force on the operator.
   const double k = config_.stiffness_n_per_m;
   Eigen::Vector3d force = k * (proxy_ - x);
   out.constraints = static_cast<int>(active.count);
@@ -203,6 +243,7 @@ ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vecto
       if (mu[i] > mu[primary]) primary = i;
     }
     out.contact_id = active[primary].contact_id;
+    out.slipping = slipping;
     const double magnitude = force.norm();
     out.contact_normal = magnitude > 0.0 ? Eigen::Vector3d(force / magnitude) : active[primary].normal;
     out.contact_point = proxy_ - active[primary].normal * (r + eps);
@@ -220,7 +261,10 @@ ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vecto
   }
   out.force = force;
   out.proxy_position = proxy_;
+  last_contact_ = out.contact_id;
+  slipping_ = out.in_contact && slipping;
   return out;
 }
+
 
 }  // namespace mmt::master

@@ -1,7 +1,10 @@
 #include "domains/master/master_node.hpp"
 
+#include <Eigen/Geometry>
+#include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <thread>
 
 #include "common/csv_log.hpp"
@@ -53,6 +56,9 @@ class NetworkThread {
     ready_.attach(*poses_);
     ready_.attach(*truth_);
   }
+
+  //! Deadline misses and liveliness losses of the pose stream (QoS in the poses profiles).
+  dds::EndpointHealth pose_health() const { return poses_->health(); }
 
   void run(const std::atomic<bool>& stop) {
     set_thread_name("mmt-network");
@@ -125,12 +131,35 @@ class NetworkThread {
   dds::ReadySet ready_;
 };
 
-// Model error is measured against ground truth no older than this (a few frames at 30 Hz).
+// Model error is measured against ground truth no older than this (a few frames at 30 Hz) plus the emulated
+// one-way delay (--netem), and only while the truth keeps arriving (a new sample within kMaxTruthGapS), so the
+// truth is never carried forward far past a stall or the end of its stream.
 constexpr double kMaxTruthAgeS = 0.2;
+constexpr double kMaxTruthGapS = 0.1;
 
 std::unique_ptr<HapticDevice> make_device(const MasterConfig& c) {
   if (c.device == "sim") return std::make_unique<SimOperatorDevice>(c.sim, DeviceSpec{});
-  throw ConfigError("unknown device '" + c.device + "'; use sim");
+  if (c.device == "hid") return std::make_unique<SpaceMouseDevice>(c.hid);
+  if (c.device == "falcon") return std::make_unique<FalconDevice>(c.falcon);
+  throw ConfigError("unknown device '" + c.device + "'; use sim, hid or falcon");
+}
+
+// "X,Y,Z" → three finite numbers.
+Eigen::Vector3d parse_triple(std::string_view option, std::string_view text) {
+  Eigen::Vector3d v;
+  std::string rest(text);
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t comma = rest.find(',');
+    if ((i < 2) != (comma != std::string::npos))
+      throw ConfigError("--" + std::string(option) + ": '" + std::string(text) + "' is not X,Y,Z");
+    const std::string item = rest.substr(0, comma);
+    char* end = nullptr;
+    v[i] = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v[i]))
+      throw ConfigError("--" + std::string(option) + ": '" + item + "' is not a number");
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+  }
+  return v;
 }
 
 }  // namespace
@@ -141,13 +170,40 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   CliParser cli("mmt-master",
                 "Master domain of mmt: DDS -> Bullet local model -> god-object haptic proxy at 1 kHz -> device.");
   add_common_options(cli, c.common);
-  cli.choice("device", &c.device, {"sim"}, "haptic device (default sim: seeded scripted operator)");
+  cli.choice("device", &c.device, {"sim", "hid", "falcon"},
+             "haptic device: sim (seeded scripted operator, default), hid (3Dconnexion SpaceMouse, no force), "
+             "falcon (Novint Falcon over USB)");
+  cli.option("falcon-firmware", "FILE", &c.falcon.firmware_file, "Novint Falcon firmware image (--device falcon)");
+  std::string hid_mode = "position";
+  cli.choice("hid-mode", &hid_mode, {"position", "rate"}, "SpaceMouse control: position (default) or rate");
   cli.option("rate", "HZ", &c.rate_hz, "haptic loop rate", 100.0, 10000.0);
   cli.option("stiffness", "N/M", &c.proxy.stiffness_n_per_m, "proxy spring k of F = k(x_proxy - x_device)", 1.0,
              10000.0);
   cli.option("max-force", "N", &c.proxy.max_force_n, "force saturation", 0.1, 100.0);
   cli.option("proxy-radius", "M", &c.proxy.radius_m, "sphere proxy radius", 0.0005, 0.05);
+  cli.option("damping", "NS/M", &c.proxy.damping_n_s_per_m, "proxy damping along the contact normal", 0.0, 100.0);
+  cli.option("static-friction", "MU", &c.proxy.static_friction, "static friction of the proxy (>= dynamic)", 0.0, 5.0);
+  cli.option("dynamic-friction", "MU", &c.proxy.dynamic_friction, "dynamic friction of the proxy", 0.0, 5.0);
   cli.option("workspace-scale", "S", &c.mapping.scale, "environment metres per device metre", 0.1, 100.0);
+  cli.custom("workspace-offset", "X,Y,Z", [&c](std::string_view v) { c.mapping.offset_m = parse_triple("workspace-offset", v); },
+             "environment position of the device origin, m (default 0,0,0.075)");
+  cli.custom("workspace-rotation", "RX,RY,RZ",
+             [&c](std::string_view v) {
+               const Eigen::Vector3d deg = parse_triple("workspace-rotation", v) * (M_PI / 180.0);
+               c.mapping.rotation = Eigen::AngleAxisd(deg.z(), Eigen::Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(deg.y(), Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(deg.x(), Eigen::Vector3d::UnitX());
+             },
+             "device axes in the environment: roll, pitch, yaw in degrees (default 0,0,0)");
+  cli.option("correction-time-constant", "S", &c.physics.correction_time_constant_s,
+             "time constant of the blend toward a tracked pose", 0.001, 10.0);
+  cli.option("correction-force-rate", "N/S", &c.correction_force_rate_n_per_s,
+             "in contact, corrections change the force at most this fast", 0.1, 10000.0);
+  cli.option("max-extrapolation", "S", &c.physics.max_extrapolation_s,
+             "dead-reckon a tracked pose with its velocity at most this long", 0.0, 10.0);
+  cli.option("stale-after", "S", &c.physics.stale_after_s, "a body without poses for this long is stale", 0.01, 60.0);
+  bool no_push = false;
+  cli.flag("no-push", &no_push, "the operator cannot push bodies in the local model");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
   cli.option("seed", "N", &seed, "seed of the simulated operator", 0, 2147483647);
   if (!cli.parse(argc, argv)) {
@@ -156,7 +212,14 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   }
   c.sim.seed = static_cast<std::uint64_t>(seed);
   c.physics.step_s = 1.0 / c.rate_hz;
+  c.physics.pushable = !no_push;
+  c.physics.contact_correction_speed_m_s = c.correction_force_rate_n_per_s / c.proxy.stiffness_n_per_m;
   c.sim.tick_s = 1.0 / c.rate_hz;
+  c.hid.tick_s = 1.0 / c.rate_hz;
+  c.hid.rate_control = hid_mode == "rate";
+  c.falcon.tick_s = 1.0 / c.rate_hz;
+  if (c.proxy.static_friction < c.proxy.dynamic_friction)
+    throw ConfigError("--static-friction must be >= --dynamic-friction (stick/slip hysteresis)");
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
   return c;
 }
@@ -164,7 +227,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
 nlohmann::json run_master(const MasterConfig& c) {
   auto device = make_device(c);
   validate(c.mapping, c.proxy, device->spec());
-  dds::Participant participant(c.common.qos_file, c.common.domain);
+  dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
   auto operator_writer =
       participant.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorWriter);
   auto status_writer = participant.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus, dds::profile::kStatusWriter);
@@ -184,6 +247,10 @@ nlohmann::json run_master(const MasterConfig& c) {
   // Telemetry on this thread: operator state out, model error vs ground truth, status, and the stop condition.
   Histogram model_error_um, pose_age_us;
   std::uint64_t model_error_stale = 0;
+  std::array<std::uint64_t, ModelMailbox::kMaxObjects> truth_seq{};  // per slot: latest truth seen, and when
+  std::array<Nanos, ModelMailbox::kMaxObjects> truth_seen_ns{};
+  const double max_truth_age_s =
+      kMaxTruthAgeS + (c.common.netem ? to_seconds(c.common.netem->delay_ns + 3 * c.common.netem->jitter_ns) : 0.0);
   std::uint64_t operator_published = 0, status_seq = 0;
   {
     set_thread_name("mmt-telemetry");
@@ -228,9 +295,14 @@ nlohmann::json run_master(const MasterConfig& c) {
         if (target) pose_age_us.record((now - target->capture_ns) / 1000);
         if (!truth || !model) continue;
         // The truth was captured a while ago: carry it to now with its own velocity, and only judge the model
-        // while the truth is fresh (once the truth stream stops nobody knows where the real object is).
+        // while the truth stream is live (once it stops nobody knows where the real object is).
+        const auto i = static_cast<std::size_t>(slot);
+        if (truth->seq != truth_seq[i]) {
+          truth_seq[i] = truth->seq;
+          truth_seen_ns[i] = now;
+        }
         const double truth_age_s = to_seconds(now - truth->capture_ns);
-        if (truth_age_s > kMaxTruthAgeS) {
+        if (to_seconds(now - truth_seen_ns[i]) > kMaxTruthGapS || truth_age_s > max_truth_age_s) {
           ++model_error_stale;
           continue;
         }
@@ -249,10 +321,19 @@ nlohmann::json run_master(const MasterConfig& c) {
         s.seq(status_seq++);
         s.stamp_ns(wall_now_ns());
         s.uptime_s(to_seconds(mono_now_ns() - start));
-        s.health(loop.stats().device_faults == 0 ? mmt::msg::HEALTH_OK : mmt::msg::HEALTH_FAULT);
+        const int stale = loop.stale_objects();
+        s.health(loop.stats().device_faults != 0 ? mmt::msg::HEALTH_FAULT
+                 : stale > 0                     ? mmt::msg::HEALTH_DEGRADED
+                                                 : mmt::msg::HEALTH_OK);
         s.samples_in(counters.poses_received.load());
         s.samples_out(operator_published);
         s.samples_rejected(counters.poses_rejected.load());
+        const dds::EndpointHealth ph = network.pose_health();
+        s.deadline_misses(ph.deadline_missed);
+        std::string note;
+        if (ph.liveliness_lost > 0) note = "pose stream lost liveliness " + std::to_string(ph.liveliness_lost) + " times";
+        if (stale > 0) note += (note.empty() ? "" : "; ") + std::to_string(stale) + " objects stale (no poses)";
+        if (!note.empty()) s.message(note);
         status_writer->write(s);
       }
       tel.wait();
@@ -280,12 +361,14 @@ nlohmann::json run_master(const MasterConfig& c) {
   j["haptic"] = {{"ticks", hs.ticks},
                  {"rate_hz", ls.rate_hz()},
                  {"target_rate_hz", c.rate_hz},
+                 {"period_us", stats_json(hs.period_ns, 1e-3)},
                  {"period_error_us", period},
                  {"compute_us", stats_json(ls.compute_ns, 1e-3)},
                  {"overruns", ls.overruns},
                  {"skipped", ls.skipped},
                  {"realtime", loop.realtime_status().empty()},
                  {"realtime_note", loop.realtime_status().empty() ? "SCHED_FIFO" : loop.realtime_status()},
+                 {"memory_locked", loop.memory_locked()},
                  {"dropped_substeps", world.dropped_substeps()},
                  {"device_faults", hs.device_faults},
                  {"telemetry_dropped", hs.telemetry_dropped}};
@@ -293,8 +376,26 @@ nlohmann::json run_master(const MasterConfig& c) {
   j["model_error_skipped_stale_truth"] = model_error_stale;
   if (pose_age_us.count() > 0) j["pose_age_ms"] = stats_json(pose_age_us, 1e-3);
   j["max_force_n"] = hs.max_force_n;
+  j["max_force_step_n"] = hs.max_force_step_n;
   j["contact_ticks"] = hs.contact_ticks;
+  j["slip_ticks"] = hs.slip_ticks;
+  nlohmann::json stale_ids = nlohmann::json::array();
+  for (int slot = 0; slot < mailbox.object_count(); ++slot) {
+    if (loop.slot_stale(slot)) stale_ids.push_back(mailbox.object_id(slot));
+  }
+  j["stale"] = !stale_ids.empty();
+  j["stale_objects"] = stale_ids;
+  j["stale_events"] = hs.stale_events;
+  j["correction"] = {{"time_constant_s", c.physics.correction_time_constant_s},
+                     {"contact_force_rate_n_per_s", c.correction_force_rate_n_per_s},
+                     {"max_extrapolation_s", c.physics.max_extrapolation_s},
+                     {"stale_after_s", c.physics.stale_after_s},
+                     {"pushable", c.physics.pushable}};
   j["operator_published"] = operator_published;
+  const dds::EndpointHealth ph = network.pose_health();
+  j["poses_deadline_missed"] = ph.deadline_missed;
+  j["poses_liveliness_lost"] = ph.liveliness_lost;
+  if (c.common.netem) j["netem"] = netem::netem_json(*c.common.netem, *participant.netem_stats());
   j["dds"] = {{"domain", participant.domain_id()}, {"qos_file", participant.qos_file()}};
   if (hs.device_faults > 0) {
     j["error"] = "the haptic device reported a fault; the force was zeroed and the loop stopped";

@@ -7,20 +7,25 @@
 #include <string>
 
 #include "common/cli.hpp"
+#include "domains/master/falcon.hpp"
 #include "domains/master/haptic_loop.hpp"
 #include "domains/master/sim_device.hpp"
+#include "domains/master/spacemouse.hpp"
 
 namespace mmt::master {
 
 struct MasterConfig {
   CommonOptions common;
-  std::string device = "sim";
+  std::string device = "sim";      //!< sim | hid | falcon
   double rate_hz = 1000.0;         //!< haptic loop rate
   int rt_priority = 80;            //!< SCHED_FIFO priority of the haptic thread; 0 = normal scheduling
   double telemetry_rate_hz = 100;  //!< OperatorState publishing and model-error sampling rate
-  ProxyConfig proxy;
+  double correction_force_rate_n_per_s = 50.0;  //!< in contact a correction changes the force at most this fast
+  ProxyConfig proxy{.static_friction = 0.3, .dynamic_friction = 0.2};
   PhysicsConfig physics;
   SimOperatorConfig sim;
+  SpaceMouseConfig hid;
+  FalconConfig falcon;
   WorkspaceMapping mapping;
 };
 

@@ -164,12 +164,14 @@ struct PreparedBody::Impl {
   std::uint32_t object_id = 0;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
   double mass_kg = 0.0;
+  double friction = 0.0;
   // Destroyed in reverse: body, then motion state, then shape.
   std::unique_ptr<btBoxShape> shape;
   std::unique_ptr<btDefaultMotionState> motion_state;
   std::unique_ptr<btRigidBody> body;
   // Tracking state.
   Pose pose;
+  Pose previous_pose;  // before the latest step(), for carried()
   bool has_target = false;
   double target_age_s = 0.0;  // since the latest set_target()
   Pose target;
@@ -177,6 +179,7 @@ struct PreparedBody::Impl {
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   Eigen::Vector3d force_point = Eigen::Vector3d::Zero();
+  bool touched = false;  // apply_force() since the latest step()
 };
 
 PreparedBody::PreparedBody(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -216,6 +219,12 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
   MMT_THROW_UNLESS(std::isfinite(config.gravity), "PhysicsConfig.gravity must be finite");
   MMT_THROW_UNLESS(config.correction_time_constant_s > 0.0 && std::isfinite(config.correction_time_constant_s),
                    "PhysicsConfig.correction_time_constant_s must be > 0");
+  MMT_THROW_UNLESS(config.contact_correction_speed_m_s > 0.0 && std::isfinite(config.contact_correction_speed_m_s),
+                   "PhysicsConfig.contact_correction_speed_m_s must be > 0");
+  MMT_THROW_UNLESS(config.stale_after_s > 0.0 && std::isfinite(config.stale_after_s),
+                   "PhysicsConfig.stale_after_s must be > 0");
+  MMT_THROW_UNLESS(config.push_damping_n_s_per_m > 0.0 && std::isfinite(config.push_damping_n_s_per_m),
+                   "PhysicsConfig.push_damping_n_s_per_m must be > 0");
   MMT_THROW_UNLESS(config.max_extrapolation_s >= 0.0 && std::isfinite(config.max_extrapolation_s),
                    "PhysicsConfig.max_extrapolation_s must be >= 0");
   MMT_THROW_UNLESS(config.floor_friction >= 0.0 && std::isfinite(config.floor_friction),
@@ -273,8 +282,10 @@ std::unique_ptr<PreparedBody> PhysicsWorld::prepare_box(std::uint32_t object_id,
   impl->object_id = object_id;
   impl->size = size_m;
   impl->mass_kg = mass_kg;
+  impl->friction = friction;
   impl->pose.position = initial.position;
   impl->pose.orientation = initial.orientation.normalized();
+  impl->previous_pose = impl->pose;
   impl->shape = std::make_unique<btBoxShape>(to_bt(0.5 * size_m));
   impl->motion_state = std::make_unique<btDefaultMotionState>(to_bt(impl->pose));
   // Kinematic: zero inverse mass, moved only through its motion state.
@@ -318,40 +329,91 @@ Pose PhysicsWorld::body_pose(int index) const { return impl_->body(index).pose; 
 Eigen::Vector3d PhysicsWorld::body_size(int index) const { return impl_->body(index).size; }
 
 void PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
-                              const Eigen::Vector3d& angular_velocity) {
+                              const Eigen::Vector3d& angular_velocity, double age_s) {
   PreparedBody::Impl& b = impl_->body(index);
-  MMT_THROW_UNLESS(valid_pose(target) && finite(linear_velocity) && finite(angular_velocity),
-                   "PhysicsWorld::set_target: target and velocities must be finite");
-  b.target.position = target.position;
-  b.target.orientation = target.orientation.normalized();
+  MMT_THROW_UNLESS(valid_pose(target) && finite(linear_velocity) && finite(angular_velocity) && std::isfinite(age_s),
+                   "PhysicsWorld::set_target: target, velocities and age must be finite");
+  const double age = std::max(0.0, age_s);
+  const double ahead = std::min(age, config_.max_extrapolation_s);  // the pose as it is now, not at capture
+  b.target.position = target.position + linear_velocity * ahead;
+  b.target.orientation = (rotation_increment(angular_velocity, ahead) * target.orientation.normalized()).normalized();
   b.linear_velocity = linear_velocity;
   b.angular_velocity = angular_velocity;
   b.has_target = true;
-  b.target_age_s = 0.0;
+  b.target_age_s = age;
 }
 
 bool PhysicsWorld::has_target(int index) const { return impl_->body(index).has_target; }
+double PhysicsWorld::target_age_s(int index) const { return impl_->body(index).target_age_s; }
+bool PhysicsWorld::stale(int index) const {
+  const PreparedBody::Impl& b = impl_->body(index);
+  return b.has_target && b.target_age_s > config_.stale_after_s;
+}
+
+Eigen::Vector3d PhysicsWorld::carried(int contact_id, const Eigen::Vector3d& point) const {
+  if (contact_id <= kFloorContact) return point;
+  const int index = find(static_cast<std::uint32_t>(contact_id));
+  if (index < 0) return point;
+  const PreparedBody::Impl& b = impl_->body(index);
+  return b.pose.position + b.pose.orientation * (b.previous_pose.orientation.conjugate() *
+                                                 (point - b.previous_pose.position));
+}
+
+namespace {
+// Where the body-fixed point c goes when the body moves from pose a to pose b.
+Eigen::Vector3d moved_point(const Pose& a, const Pose& b, const Eigen::Vector3d& c) {
+  return b.position + b.orientation * (a.orientation.conjugate() * (c - a.position));
+}
+}  // namespace
 
 int PhysicsWorld::step() {
   Impl& w = *impl_;
   const double dt = config_.step_s;
+  const double g = std::abs(config_.gravity);
   for (auto& body : w.bodies) {
     PreparedBody::Impl& b = *body->impl_;
-    if (!b.has_target) continue;
-    // Dead-reckon the target, carry the body along with the same velocity (so steady motion has no lag), then
-    // remove a fixed fraction of the remaining error: a first-order blend that never jumps. Dead reckoning stops
-    // after max_extrapolation_s without a new target, so a stalled stream freezes the body instead of sending
-    // it drifting away.
-    if (b.target_age_s < config_.max_extrapolation_s) {
-      const Eigen::Quaterniond dq = rotation_increment(b.angular_velocity, dt);
-      b.target.position += b.linear_velocity * dt;
-      b.target.orientation = (dq * b.target.orientation).normalized();
-      b.pose.position += b.linear_velocity * dt;
-      b.pose.orientation = (dq * b.pose.orientation).normalized();
+    b.previous_pose = b.pose;
+    const bool touched = b.touched;
+    b.touched = false;
+    if (b.has_target) {
+      // 1. Dead-reckon the target and carry the body along with it (steady motion has no lag); after
+      //    max_extrapolation_s without a pose the body freezes instead of drifting away.
+      if (b.target_age_s < config_.max_extrapolation_s) {
+        const Eigen::Quaterniond dq = rotation_increment(b.angular_velocity, dt);
+        b.target.position += b.linear_velocity * dt;
+        b.target.orientation = (dq * b.target.orientation).normalized();
+        b.pose.position += b.linear_velocity * dt;
+        b.pose.orientation = (dq * b.pose.orientation).normalized();
+      }
+      b.target_age_s += dt;
+      // 2. Remove a fixed fraction of the remaining error; in contact, no faster than the touched point may move.
+      double fraction = w.blend;
+      Pose next;
+      next.position = b.pose.position + fraction * (b.target.position - b.pose.position);
+      next.orientation = b.pose.orientation.slerp(fraction, b.target.orientation).normalized();
+      if (touched) {
+        const double moved = (moved_point(b.pose, next, b.force_point) - b.force_point).norm();
+        const double allowed = config_.contact_correction_speed_m_s * dt;
+        if (moved > allowed) {
+          fraction *= allowed / moved;  // the blend's motion is linear in the fraction for such small steps
+          next.position = b.pose.position + fraction * (b.target.position - b.pose.position);
+          next.orientation = b.pose.orientation.slerp(fraction, b.target.orientation).normalized();
+        }
+      }
+      b.pose = next;
     }
-    b.target_age_s += dt;
-    b.pose.position += w.blend * (b.target.position - b.pose.position);
-    b.pose.orientation = b.pose.orientation.slerp(w.blend, b.target.orientation).normalized();
+    // 3. Quasi-static pushing on the floor: only force beyond static friction moves the box.
+    if (touched && config_.pushable) {
+      const Eigen::Vector2d tangential = b.force.head<2>();
+      const double load = b.mass_kg * g + std::max(0.0, -b.force.z());
+      const double excess = tangential.norm() - b.friction * config_.floor_friction * load;
+      if (excess > 0.0) {
+        Eigen::Vector3d push = Eigen::Vector3d::Zero();
+        push.head<2>() = tangential.normalized() * (excess / config_.push_damping_n_s_per_m * dt);
+        b.pose.position += push;
+        b.target.position += push;
+      }
+    }
     // Bullet reads a kinematic body's motion state in saveKinematicState() and derives its velocities from the
     // previous interpolation transform, so transform, interpolation transform and velocities stay consistent.
     b.motion_state->setWorldTransform(to_bt(b.pose));
@@ -414,8 +476,10 @@ void PhysicsWorld::apply_force(int contact_id, const Eigen::Vector3d& force_n, c
   const int index = find(static_cast<std::uint32_t>(contact_id));
   if (index < 0) return;
   PreparedBody::Impl& b = impl_->body(index);
+  if (!force_n.allFinite() || !at.allFinite()) return;
   b.force = force_n;
   b.force_point = at;
+  b.touched = true;
 }
 
 Eigen::Vector3d PhysicsWorld::applied_force(int index) const { return impl_->body(index).force; }

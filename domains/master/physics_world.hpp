@@ -2,10 +2,19 @@
 // PhysicsWorld: the master's local model, a RAII facade over a Bullet btDiscreteDynamicsWorld (no Bullet type
 // leaks out of this header). World = environment frame: z up, the floor is the plane z = 0, SI units throughout.
 //
-// Contents: a static floor (a thin box whose top face is z = 0) and up to max_bodies tracked boxes. In this first
-// version tracked boxes are kinematic: pose corrections (set_target) steer them, and each step() moves a body by a
-// first-order blend toward its target (dead-reckoned by the target's velocity), so a correction never teleports a
-// body under the haptic proxy.
+// Contents: a static floor (a thin box whose top face is z = 0) and up to max_bodies tracked boxes. Tracked boxes
+// are kinematic: the remote tracker is the authority on where they are, and only what it cannot know (the
+// operator's push, the delay) is predicted locally. Each step() moves a body by
+//   1. dead reckoning: the target and the body advance with the target's velocities (at most
+//      max_extrapolation_s after the latest pose, counted from its capture stamp, so delay is compensated);
+//   2. correction: a first-order blend toward the target (time constant correction_time_constant_s). While the
+//      proxy touches the body (apply_force() this tick) the blend is slowed so that the touched point moves at
+//      most contact_correction_speed_m_s: with proxy stiffness k the rendered force then changes by at most
+//      k·speed·step_s per tick, however large the correction. The rest of the correction waits for release;
+//   3. pushing: the operator's reaction force slides the box on the floor (quasi-static Coulomb model): the
+//      horizontal force beyond μ·(m·g + downward push) moves it at excess / push_damping. The push moves the
+//      target as well (the remote robot is expected to push the real box alike); the next tracked pose rules.
+// A body whose poses stopped arriving for stale_after_s is stale(): it stays where dead reckoning left it.
 //
 // Contact ids, used by every query here and by GodObjectProxy:
 //   kNoContact (-1) nothing was hit, kFloorContact (0) the floor, otherwise the body's object_id (>= 1).
@@ -37,7 +46,11 @@ struct PhysicsConfig {
   double collision_margin_m = 0.0005;        //!< convex margin of every shape, m (Bullet's default is 0.04)
   double gravity = -9.81;                    //!< along z, m/s²
   double correction_time_constant_s = 0.03;  //!< time constant of the blend toward a target, s (> 0)
+  double contact_correction_speed_m_s = 0.1; //!< in contact: fastest correction motion of the touched point, m/s (> 0)
   double max_extrapolation_s = 0.2;          //!< dead-reckon a target with its velocity at most this long, s (>= 0)
+  double stale_after_s = 0.5;                //!< a body with no pose for this long is stale, s (> 0)
+  bool pushable = true;                      //!< the operator's reaction force slides boxes on the floor
+  double push_damping_n_s_per_m = 10.0;      //!< sliding speed per N of force beyond friction, N·s/m (> 0)
   double floor_friction = 0.5;               //!< Coulomb coefficient of the floor, >= 0
   double floor_half_extent_m = 5.0;          //!< floor is (2h × 2h × 0.1) m, top face at z = 0
   int max_bodies = 64;                       //!< capacity reserved in the constructor (>= 1)
@@ -85,8 +98,9 @@ class PhysicsWorld {
   PhysicsWorld& operator=(const PhysicsWorld&) = delete;
 
   //! Builds a box (allocates: call off the real-time thread). object_id in [1, INT32_MAX] (0 is the floor);
-  //! size_m = full edge lengths, each > 0 (and > 2·margin, checked by add()); mass_kg > 0 (kept for dynamic
-  //! bodies: tracked bodies are kinematic for now); friction >= 0; restitution in [0, 1]. Throws ConfigError.
+  //! size_m = full edge lengths, each > 0 (and > 2·margin, checked by add()); mass_kg > 0 (its weight resists
+  //! pushing); friction >= 0 (against the floor: μ = friction · floor_friction, Bullet's rule); restitution in
+  //! [0, 1]. Throws ConfigError.
   static std::unique_ptr<PreparedBody> prepare_box(std::uint32_t object_id, const Eigen::Vector3d& size_m,
                                                    double mass_kg, double friction, double restitution,
                                                    const Pose& initial);
@@ -105,13 +119,21 @@ class PhysicsWorld {
   //! Full edge lengths, m.
   Eigen::Vector3d body_size(int index) const;
 
-  //! A pose correction: from the next step() on, the body blends toward `target`, which is itself extrapolated
-  //! by the velocities (world frame, m/s and rad/s) from now on. Before the first target a body stays put.
+  //! A pose correction: from the next step() on, the body blends toward `target`, which is extrapolated by the
+  //! velocities (world frame, m/s and rad/s), starting with `age_s` (capture to now, s; negative counts as 0) so
+  //! a delayed pose is carried to the present. Before the first target a body stays put.
   void set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
-                  const Eigen::Vector3d& angular_velocity);
+                  const Eigen::Vector3d& angular_velocity, double age_s = 0.0);
   bool has_target(int index) const;
+  //! Seconds since the capture of the latest target (0 before any).
+  double target_age_s(int index) const;
+  //! It had targets, and none for longer than stale_after_s.
+  bool stale(int index) const;
+  //! Where a point fixed to the body with this contact id (world, m) was carried by the latest step(); the
+  //! floor, kNoContact and unknown ids leave it in place.
+  Eigen::Vector3d carried(int contact_id, const Eigen::Vector3d& point) const;
 
-  //! One fixed step: advances the targets, blends the kinematic bodies, then stepSimulation(step_s, 1, step_s).
+  //! One fixed step: dead reckoning, correction and pushing (see above), then stepSimulation(step_s, 1, step_s).
   //! Returns the substeps Bullet dropped this call (its unclamped count above maxSubSteps = 1).
   int step();
   std::uint64_t steps() const { return steps_; }
@@ -136,9 +158,9 @@ class PhysicsWorld {
   //! after a correction moved a body into it.
   Penetration penetration(double radius, const Eigen::Vector3d& center) const;
 
-  //! Records a force (world, N) applied at `at` (world, m) on the body with this contact id. The floor and
-  //! kNoContact are ignored. Kinematic bodies are not moved by it yet: it is stored for the dynamic version
-  //! and for logging (applied_force()).
+  //! The operator's reaction force (world, N) at `at` (world, m) on the body with this contact id, for the next
+  //! step() only: it marks the body as touched (slowed corrections) and pushes it. The floor and kNoContact are
+  //! ignored. The latest one stays readable (applied_force()).
   void apply_force(int contact_id, const Eigen::Vector3d& force_n, const Eigen::Vector3d& at);
   //! The last force recorded on body `index` and its point of application (zero before any).
   Eigen::Vector3d applied_force(int index) const;

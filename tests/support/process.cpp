@@ -52,6 +52,8 @@ Process::~Process() {
   std::remove(log_path_.c_str());
 }
 
+bool Process::signal(int sig) { return pid_ > 0 && kill(pid_, sig) == 0; }
+
 ProcessResult Process::wait(double timeout_s) {
   ProcessResult r;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);

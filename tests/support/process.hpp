@@ -21,6 +21,8 @@ class Process {
   Process& operator=(const Process&) = delete;
   //! Waits up to `timeout_s`, then kills the child.
   ProcessResult wait(double timeout_s);
+  //! Sends `sig` to the running child (e.g. SIGSTOP/SIGCONT to freeze a node); false when it is not running.
+  bool signal(int sig);
 
  private:
   int pid_ = -1;

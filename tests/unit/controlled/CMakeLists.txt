@@ -1,3 +1,13 @@
 mmt_unit_test(controlled_unit_tests
   SOURCES preprocess_test.cpp synthetic_scene_test.cpp tracker_test.cpp
   LIBS mmt::controlled)
+
+mmt_unit_test(controlled_tracker_tests
+  SOURCES particle_filter_test.cpp
+  LIBS mmt::controlled)
+
+# Sources, recording, object library, detection and preprocessing; the real-data tests skip without ../shared/data.
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree sample_consensus)
+mmt_unit_test(controlled_sensing_tests
+  SOURCES detection_test.cpp object_library_test.cpp sensing_test.cpp sources_test.cpp
+  LIBS mmt::controlled pcl_kdtree pcl_sample_consensus ${PCL_IO_LIBRARY} ${PCL_SEGMENTATION_LIBRARY} ${CMAKE_DL_LIBS})

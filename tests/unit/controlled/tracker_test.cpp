@@ -55,7 +55,7 @@ TEST(PclKldTracker, FollowsTheTranslatingBox) {
     floor.mark_above(*f.cloud, keep);
     Cloud obj;
     grid.filter(*f.cloud, keep, obj);
-    const TrackResult r = tracker.update(obj);
+    const TrackResult r = tracker.update(TrackerInput{obj, f.cloud.get(), &sc.intrinsics, 0});
     const double e = translation_distance(r.pose_in_sensor, *f.truth_in_sensor);
     sum += e;
     worst = std::max(worst, e);

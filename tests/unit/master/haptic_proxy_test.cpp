@@ -313,10 +313,15 @@ TEST(HapticProxy, ConfigIsValidated) {
   c = {};
   c.damping_n_s_per_m = -0.1;
   EXPECT_THROW(GodObjectProxy{c}, ConfigError);
+  c = ProxyConfig{};
+  c.static_friction = 0.2;
+  c.dynamic_friction = 0.3;  // μd > μs: no hysteresis possible
+  EXPECT_THROW(GodObjectProxy{c}, ConfigError);
 }
 
 // Seeded random device paths through a cluttered scene with a box that corrections keep moving: after every
-// update the proxy overlaps nothing (beyond 20 µm) and the force is always the coupling spring, saturated.
+// update the proxy overlaps nothing (beyond 20 µm) and the force is always the coupling spring, saturated. The
+// moving box displaces the proxy by carrying it (while touched) or pushing it out (when it moves into it).
 TEST(HapticProxy, RandomTrajectoriesNeverPenetrate) {
   PhysicsWorld world;
   // Gaps between boxes stay wider than the proxy (2·(r + ε)) wherever box 1 moves, so the scene is always
@@ -351,7 +356,7 @@ TEST(HapticProxy, RandomTrajectoriesNeverPenetrate) {
       }
       const ProxyOutput out = proxy.update(world, x);
       if (out.contact_id >= 0) ++contact_ticks[static_cast<std::size_t>(out.contact_id)];
-      if (out.push_out_m > 0.0) ++pushed_ticks;
+      if (out.push_out_m > 0.0 || out.carried_m > 0.0) ++pushed_ticks;  // box 1 moved the proxy
       ASSERT_EQ(world.penetration(kR - 2e-5, out.proxy_position).depth_m, 0.0) << "seed " << seed << " tick " << i;
       Eigen::Vector3d spring = kK * (out.proxy_position - x);
       if (spring.norm() > kCfg.max_force_n) spring *= kCfg.max_force_n / spring.norm();
@@ -364,6 +369,100 @@ TEST(HapticProxy, RandomTrajectoriesNeverPenetrate) {
   EXPECT_GT(pushed_ticks, 20);
   RecordProperty("contact_ticks", std::to_string(contact_ticks[0]) + "/" + std::to_string(contact_ticks[1]) + "/" +
                                       std::to_string(contact_ticks[2]) + "/" + std::to_string(contact_ticks[3]));
+}
+
+// Friction cone on the floor: pressing 2 mm deep (1 N), the device moves sideways. The proxy sticks while the
+// tangential offset stays within μs·depth, slips at μd·depth beyond, and sticks again only inside μd (hysteresis).
+TEST(HapticProxy, FrictionSticksThenSlipsOnTheDynamicCone) {
+  PhysicsWorld world;
+  GodObjectProxy proxy(ProxyConfig{.static_friction = 0.5, .dynamic_friction = 0.3});
+  const double z = kR + kEps - 0.002;  // depth 2 mm below the resting proxy
+  move(proxy, world, Eigen::Vector3d(0, 0, 0.02), Eigen::Vector3d(0, 0, z), 500);
+  // Within the static cone (0.9 mm < 0.5 · 2 mm): the proxy stays put, the spring pulls back tangentially.
+  ProxyOutput out = move(proxy, world, Eigen::Vector3d(0, 0, z), Eigen::Vector3d(0.0009, 0, z), 100);
+  EXPECT_NEAR(out.proxy_position.x(), 0.0, 1e-9);
+  EXPECT_FALSE(out.slipping);
+  EXPECT_NEAR(out.force.x(), -kK * 0.0009, 1e-6);
+  // Beyond it: slipping, the proxy trails the device by exactly μd·depth, so |F_t| = μd·|F_n|.
+  out = move(proxy, world, Eigen::Vector3d(0.0009, 0, z), Eigen::Vector3d(0.01, 0, z), 500);
+  EXPECT_TRUE(out.slipping);
+  EXPECT_NEAR(out.device_position.x() - out.proxy_position.x(), 0.3 * 0.002, 1e-7);
+  EXPECT_NEAR(-out.force.x() / out.force.z(), 0.3, 1e-4);
+  expect_force_is_spring(out);
+  // Stopping: the goal is on the dynamic cone, so it sticks at once; moving back a little stays stuck.
+  out = proxy.update(world, Eigen::Vector3d(0.01, 0, z));
+  EXPECT_FALSE(out.slipping);
+  const double stuck_x = out.proxy_position.x();
+  out = move(proxy, world, Eigen::Vector3d(0.01, 0, z), Eigen::Vector3d(0.0095, 0, z), 50);
+  EXPECT_NEAR(out.proxy_position.x(), stuck_x, 1e-9);
+  // Leaving the surface frees the proxy: no friction pulls it along in the air.
+  out = move(proxy, world, Eigen::Vector3d(0.0095, 0, z), Eigen::Vector3d(0.0095, 0, 0.03), 100);
+  EXPECT_FALSE(out.in_contact);
+  EXPECT_LT((out.proxy_position - out.device_position).norm(), 1e-12);
+}
+
+TEST(HapticProxy, FrictionLimitsTangentialForceOnRandomSlides) {
+  PhysicsWorld world;
+  const ProxyConfig config{.static_friction = 0.6, .dynamic_friction = 0.4};
+  GodObjectProxy proxy(config);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> step(-2e-4, 2e-4), depth(0.0005, 0.008);
+  Eigen::Vector3d x(0, 0, kR - 0.002);
+  int slipping = 0;
+  for (int i = 0; i < 20000; ++i) {
+    if (i % 500 == 0) x.z() = kR + kEps - depth(rng);
+    x.x() += step(rng) + 1e-4;  // drift along x, wobble in y
+    x.y() += step(rng);
+    const ProxyOutput out = proxy.update(world, x);
+    ASSERT_TRUE(out.in_contact);
+    const double normal = out.force.z();
+    const double tangential = out.force.head<2>().norm();
+    ASSERT_LE(tangential, config.static_friction * normal * (1 + 1e-9) + 1e-12) << "tick " << i;
+    if (out.slipping) {
+      ++slipping;
+      ASSERT_NEAR(tangential, config.dynamic_friction * normal, 1e-6) << "tick " << i;
+    }
+    ASSERT_NEAR(out.proxy_position.z(), kR + kEps, 1e-6);  // friction never lifts or sinks the proxy
+  }
+  EXPECT_GT(slipping, 1000);
+}
+
+// Force = k·depth on a flat face within 1 %, over seeded random presses at random places on a box top.
+TEST(HapticProxy, ForceIsStiffnessTimesDepthOnBoxFaces) {
+  PhysicsWorld world;
+  add_box(world, 1, Eigen::Vector3d(0.2, 0.1, 0.06), at(0.0, 0.0, 0.03));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> ux(-0.08, 0.08), uy(-0.035, 0.035), ud(0.0005, 0.01);
+  for (int trial = 0; trial < 200; ++trial) {
+    GodObjectProxy proxy;
+    const double px = ux(rng), py = uy(rng), d = ud(rng);
+    const ProxyOutput out = move(proxy, world, Eigen::Vector3d(px, py, 0.09),
+                                 Eigen::Vector3d(px, py, 0.06 + kR + kEps - d), 300);
+    ASSERT_EQ(out.contact_id, 1);
+    EXPECT_NEAR(out.force.norm(), kK * d, 0.01 * kK * d) << "trial " << trial;
+  }
+}
+
+// A box moving sideways under a resting, stuck proxy carries it along (no slide-through, no push-out needed).
+TEST(HapticProxy, MovingBodyCarriesTheTouchingProxy) {
+  PhysicsWorld world;
+  add_box(world, 1, Eigen::Vector3d(0.2, 0.1, 0.06), at(0.0, 0.0, 0.03));
+  world.set_target(0, at(0.0, 0.0, 0.03), Eigen::Vector3d(0.05, 0.0, 0.0), Eigen::Vector3d::Zero());
+  GodObjectProxy proxy(ProxyConfig{.static_friction = 1.0, .dynamic_friction = 0.8});
+  Eigen::Vector3d x(0.0, 0.0, 0.06 + kR + kEps - 0.004);
+  ProxyOutput out = move(proxy, world, Eigen::Vector3d(0.0, 0.0, 0.09), x, 300);
+  const double start_x = out.proxy_position.x();
+  double carried = 0.0;
+  for (int i = 0; i < 100; ++i) {  // the box moves 5 mm; the device follows it (the hand rides along)
+    world.step();
+    x.x() += 0.05e-3;
+    out = proxy.update(world, x);
+    carried += out.carried_m;
+    ASSERT_TRUE(out.in_contact);
+  }
+  EXPECT_NEAR(out.proxy_position.x() - start_x, world.body_pose(0).position.x(), 2e-4);
+  EXPECT_GT(carried, 0.004);
+  EXPECT_NEAR(out.proxy_position.z(), 0.06 + kR + kEps, 1e-5);
 }
 
 TEST(HapticProxy, UpdateDoesNotAllocateAfterWarmUp) {

@@ -310,3 +310,101 @@ TEST(PhysicsWorld, StepAndQueriesDoNotAllocateAfterWarmUp) {
 
 }  // namespace
 }  // namespace mmt::master
+
+namespace mmt::master {
+namespace {
+
+Pose pose_at(double x, double y, double z) {
+  Pose p;
+  p.position = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+// While touched, a 20 mm correction moves the touched point at most contact_correction_speed_m_s; untouched,
+// the same correction blends at the free time constant.
+TEST(PhysicsWorldPolicy, TouchedBodyCorrectsNoFasterThanTheContactSpeed) {
+  PhysicsConfig c;
+  c.contact_correction_speed_m_s = 0.05;
+  c.pushable = false;
+  PhysicsWorld world(c);
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0, pose_at(0, 0, 0.03)));
+  world.set_target(0, pose_at(0.0, 0.0, 0.05), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  const Eigen::Vector3d touch(0.05, 0.0, 0.06);
+  double previous_z = world.body_pose(0).position.z();
+  for (int i = 0; i < 200; ++i) {
+    world.apply_force(1, Eigen::Vector3d(0, 0, -3.0), touch);
+    world.step();
+    const double z = world.body_pose(0).position.z();
+    ASSERT_LE(z - previous_z, 0.05 * c.step_s + 1e-12) << "tick " << i;
+    previous_z = z;
+  }
+  EXPECT_NEAR(world.body_pose(0).position.z(), 0.03 + 0.05 * 0.2, 1e-6);  // 10 of the 20 mm in 200 ms
+  for (int i = 0; i < 300; ++i) world.step();  // released: the rest at the free blend
+  EXPECT_NEAR(world.body_pose(0).position.z(), 0.05, 1e-4);
+}
+
+TEST(PhysicsWorldPolicy, DelayedPoseIsExtrapolatedToThePresent) {
+  PhysicsWorld world;
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.3, 0.5, 0.0, pose_at(0, 0, 0.05)));
+  world.set_target(0, pose_at(0.0, 0.0, 0.05), Eigen::Vector3d(0.2, 0.0, 0.0), Eigen::Vector3d::Zero(), 0.05);
+  EXPECT_NEAR(world.target_age_s(0), 0.05, 1e-12);
+  for (int i = 0; i < 100; ++i) world.step();
+  // Target at 0.2 m/s × (50 ms of delay + 100 ms since); the body tracks it up to the blend residual.
+  EXPECT_NEAR(world.body_pose(0).position.x(), 0.2 * 0.15, 0.01 * std::exp(-100.0 / 30.0) + 1e-6);
+}
+
+TEST(PhysicsWorldPolicy, StaleAfterPosesStop) {
+  PhysicsConfig c;
+  c.stale_after_s = 0.1;
+  PhysicsWorld world(c);
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.3, 0.5, 0.0, pose_at(0, 0, 0.05)));
+  for (int i = 0; i < 200; ++i) world.step();
+  EXPECT_FALSE(world.stale(0));  // never had a pose: unknown, not stale
+  world.set_target(0, pose_at(0, 0, 0.05), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  for (int i = 0; i < 95; ++i) world.step();
+  EXPECT_FALSE(world.stale(0));
+  for (int i = 0; i < 10; ++i) world.step();
+  EXPECT_TRUE(world.stale(0));
+}
+
+// Pushing: below μ·(m·g + press) nothing moves; beyond it the box slides at excess / damping and its target
+// moves along, so the tracking does not pull it straight back.
+TEST(PhysicsWorldPolicy, OperatorPushesBoxOnlyBeyondFloorFriction) {
+  PhysicsConfig c;
+  c.floor_friction = 0.5;
+  c.push_damping_n_s_per_m = 10.0;
+  PhysicsWorld world(c);
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.4, 0.6, 0.0, pose_at(0, 0, 0.05)));
+  world.set_target(0, pose_at(0, 0, 0.05), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  const double mu = 0.6 * 0.5;
+  const double threshold = mu * (0.4 * 9.81 + 2.0);  // with 2 N pressing down
+  for (int i = 0; i < 100; ++i) {
+    world.apply_force(1, Eigen::Vector3d(threshold * 0.99, 0.0, -2.0), Eigen::Vector3d(-0.05, 0, 0.05));
+    world.step();
+  }
+  EXPECT_NEAR(world.body_pose(0).position.x(), 0.0, 1e-12);
+  for (int i = 0; i < 100; ++i) {
+    world.apply_force(1, Eigen::Vector3d(threshold + 1.0, 0.0, -2.0), Eigen::Vector3d(-0.05, 0, 0.05));
+    world.step();
+  }
+  EXPECT_NEAR(world.body_pose(0).position.x(), 1.0 / 10.0 * 0.1, 1e-6);  // 0.1 m/s for 100 ms
+  for (int i = 0; i < 300; ++i) world.step();  // released: it stays where it was pushed
+  EXPECT_NEAR(world.body_pose(0).position.x(), 0.01, 1e-6);
+  EXPECT_NEAR(world.body_pose(0).position.z(), 0.05, 1e-9);
+}
+
+TEST(PhysicsWorldPolicy, CarriedFollowsTheBodysLastStep) {
+  PhysicsWorld world;
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.3, 0.5, 0.0, pose_at(0, 0, 0.05)));
+  world.set_target(0, pose_at(0, 0, 0.05), Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0, 0, 1.0));
+  world.step();
+  const Eigen::Vector3d p(0.05, 0.0, 0.1);
+  const Pose now = world.body_pose(0);
+  const Eigen::Vector3d expected = now.position + now.orientation * (p - Eigen::Vector3d(0, 0, 0.05));
+  EXPECT_LT((world.carried(1, p) - expected).norm(), 1e-12);  // previous pose was the identity at (0, 0, 0.05)
+  EXPECT_EQ(world.carried(kFloorContact, p), p);
+  EXPECT_EQ(world.carried(42, p), p);
+}
+
+}  // namespace
+}  // namespace mmt::master

@@ -1,0 +1,39 @@
+#pragma once
+// The in-process network emulator as a Fast DDS transport: a ChainingTransport over UDPv4 bound to 127.0.0.1,
+// which passes sends straight through and queues every received datagram by its NetemModel fate; one worker
+// thread delivers each to Fast DDS when it is due (in order unless the spec asks for reordering). Installed on one
+// participant it delays what that participant receives, so each direction is set on its receiving side.
+// Closing an input channel purges its queued datagrams first, and delivery runs under the same lock, so a
+// closed (freed) receiver is never called. Only the factory is exposed: Fast DDS's transport headers stay in the
+// .cpp, and the model itself (netem_model.hpp) is what the unit tests exercise.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "common/netem/netem_spec.hpp"
+
+namespace eprosima::fastdds::rtps {
+struct TransportDescriptorInterface;
+}  // namespace eprosima::fastdds::rtps
+
+namespace mmt::netem {
+
+//! Live counters of one emulator; the transport's threads write them, anyone may read them.
+struct NetemStats {
+  std::atomic<std::uint64_t> received{0};    //!< datagrams that reached the emulator
+  std::atomic<std::uint64_t> dropped{0};
+  std::atomic<std::uint64_t> duplicated{0};
+  std::atomic<std::uint64_t> reordered{0};
+  std::atomic<std::uint64_t> delivered{0};   //!< handed to Fast DDS (duplicates count twice)
+  std::atomic<std::uint64_t> purged{0};      //!< queued when their channel closed
+};
+
+//! The summary-JSON object of an emulator: {spec, received, dropped, duplicated, reordered, delivered, purged}.
+nlohmann::json netem_json(const NetemSpec& spec, const NetemStats& stats);
+
+//! A transport descriptor for DomainParticipantQos::transport().user_transports.
+std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> make_netem_transport(
+    const NetemSpec& spec, std::shared_ptr<NetemStats> stats);
+
+}  // namespace mmt::netem

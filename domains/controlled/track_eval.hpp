@@ -1,0 +1,36 @@
+#pragma once
+// Offline tracking experiments (mmt-track-eval, thesis chapter 5 with absolute ground truth): run a tracker over
+// every frame of a source as fast as it goes — the same preprocessing as mmt-controlled (floor learned on the
+// first frame, range-aware height cut, voxel grid) — and score it with metrics.hpp.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common/histogram.hpp"
+#include "domains/controlled/metrics.hpp"
+#include "domains/controlled/preprocess.hpp"
+#include "domains/controlled/source.hpp"
+#include "domains/controlled/tracker_factory.hpp"
+
+namespace mmt::controlled {
+
+struct EvalConfig {
+  TrackerSettings tracker;
+  FloorRemovalConfig floor;
+  int frames = 0;             //!< frames to run (0 = until the source ends)
+  std::string source_name;    //!< for the report
+};
+
+struct EvalRun {
+  std::vector<Pose> estimates;   //!< box in the camera frame, per frame
+  std::vector<Pose> truths;
+  std::vector<Nanos> stamps_ns;
+  TrackingMetrics metrics;
+  Histogram preprocess_ns, track_ns, total_ns, particles;
+  nlohmann::json to_json(const EvalConfig& config) const;
+};
+
+//! Runs the experiment; RuntimeError when the source has no ground truth or no floor is found.
+EvalRun run_eval(FrameSource& source, const EvalConfig& config);
+
+}  // namespace mmt::controlled

@@ -1,0 +1,13 @@
+# Benchmarks: executables that print figures and write JSON; never pass/fail on timing, not registered with ctest.
+
+# One-way DDS latency of poses and operator state over loopback UDP and SHM (issue 6).
+add_executable(mmt-bench-latency latency_bench.cpp)
+target_link_libraries(mmt-bench-latency PRIVATE mmt::common mmt::warnings)
+
+# Haptic loop period and compute, proxy + physics compute, force continuity under corrections, penetration (issue 5).
+add_executable(mmt-bench-haptic haptic_bench.cpp)
+target_link_libraries(mmt-bench-haptic PRIVATE mmt::master mmt::warnings)
+
+# Preprocessing time per stage at 5, 10 and 20 mm leaves, first-frame RANSAC and detection (issue 3).
+add_executable(mmt-bench-preprocess preprocess_bench.cpp)
+target_link_libraries(mmt-bench-preprocess PRIVATE mmt::controlled mmt::warnings)

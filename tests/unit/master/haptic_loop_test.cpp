@@ -1,0 +1,253 @@
+// HapticLoop: no allocation per tick, absolute deadlines on a fake clock, force continuity while a large
+// correction lands under a pressing operator, delay-aware corrections, stale bodies, and the mapping checks.
+#include "domains/master/haptic_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "common/error.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace mmt::master {
+namespace {
+
+constexpr Nanos kPeriod = 1'000'000;
+constexpr Nanos kStart = 1'700'000'000'000'000'000;  // a plausible system-clock stamp
+
+// Holds the device where the test puts it and records the forces it is sent.
+class HeldDevice final : public HapticDevice {
+ public:
+  explicit HeldDevice(DeviceSpec spec = {}) : spec_(spec) {}
+  const DeviceSpec& spec() const override { return spec_; }
+  bool read(DeviceState& state) override {
+    state.position = position;
+    state.velocity.setZero();
+    ++reads;
+    if (on_read) on_read(reads);
+    return true;
+  }
+  bool write(const Eigen::Vector3d& force_n) override {
+    last_force = force_n;
+    return true;
+  }
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d last_force = Eigen::Vector3d::Zero();
+  int reads = 0;
+  std::function<void(int)> on_read;
+
+ private:
+  DeviceSpec spec_;
+};
+
+// Identity mapping: device metres are environment metres.
+WorkspaceMapping identity() {
+  WorkspaceMapping m;
+  m.scale = 1.0;
+  m.offset_m.setZero();
+  return m;
+}
+
+Pose at(double x, double y, double z) {
+  Pose p;
+  p.position = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+// A 20 × 10 × 6 cm box on the floor (top at z = 0.06) behind the mailbox, and a loop on it.
+struct Rig {
+  explicit Rig(ProxyConfig proxy_config = {}, PhysicsConfig physics_config = {})
+      : world(physics_config), proxy(proxy_config) {
+    mailbox.add_object(1, PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0, box_pose));
+  }
+  void correct(const Pose& pose, Nanos capture_ns, const Eigen::Vector3d& v = Eigen::Vector3d::Zero()) {
+    mailbox.target(0).store(PoseSample::from(pose, v, Eigen::Vector3d::Zero(), capture_ns, ++seq));
+  }
+  bool tick() {
+    now += kPeriod;
+    return loop.tick(now);
+  }
+  Pose box_pose = at(0.0, 0.0, 0.03);
+  ModelMailbox mailbox;
+  PhysicsWorld world;
+  GodObjectProxy proxy;
+  HeldDevice device;
+  HapticLoop loop{world, proxy, device, mailbox, identity()};
+  Nanos now = kStart;
+  std::uint64_t seq = 0;
+};
+
+TEST(HapticLoop, TickDoesNotAllocateAfterWarmUp) {
+  Rig rig(ProxyConfig{.static_friction = 0.3, .dynamic_friction = 0.2});
+  const ProxyConfig& pc = rig.proxy.config();
+  rig.device.position = Eigen::Vector3d(0.02, 0.0, 0.06 + pc.radius_m - 0.004);  // pressing into the top
+  auto script = [&rig](int i) {
+    // Corrections every 30 ticks, a slide along x: contact, friction, pushing and blending all run.
+    if (i % 30 == 0) rig.correct(at(0.002 * std::sin(i * 0.01), 0.0, 0.03), rig.now - 50'000'000);
+    rig.device.position.x() = 0.02 + 0.01 * std::sin(i * 0.003);
+    rig.tick();
+  };
+  for (int i = 0; i < 500; ++i) script(i);
+  const std::uint64_t bullet_before = PhysicsWorld::bullet_allocation_count();
+  {
+    test::AllocationCounter allocations;
+    for (int i = 500; i < 2500; ++i) script(i);
+    EXPECT_EQ(allocations.count(), 0u);
+  }
+  EXPECT_EQ(PhysicsWorld::bullet_allocation_count(), bullet_before);
+  EXPECT_GT(rig.loop.stats().contact_ticks, 1500u);
+  EXPECT_GT(rig.loop.stats().corrections_applied, 60u);
+}
+
+// A fake monotonic clock: sleeping jumps to the deadline, the device's read() stands for the tick's work.
+class FakeClock final : public Clock {
+ public:
+  Nanos now_ns() override { return now; }
+  void sleep_until_ns(Nanos deadline) override { now = std::max(now, deadline); }
+  Nanos now = 5'000'000'000;
+};
+
+TEST(HapticLoop, RunKeepsAbsoluteDeadlinesAndCountsOverruns) {
+  Rig rig;
+  FakeClock clock;
+  std::atomic<bool> stop{false};
+  const Nanos start = clock.now;
+  rig.device.position = Eigen::Vector3d(0.0, 0.0, 0.2);
+  rig.device.on_read = [&](int reads) {
+    clock.now += reads == 10 ? 2'500'000 : 200'000;  // tick 10 stalls for 2.5 periods
+    if (reads == 40) stop = true;
+  };
+  rig.loop.run(clock, 0, 1000.0, 0, stop);
+  EXPECT_EQ(rig.loop.stats().ticks, 40u);
+  EXPECT_GE(rig.loop.loop_stats().overruns, 1u);
+  EXPECT_EQ(rig.loop.realtime_status(), "disabled by configuration");
+  // After catching up, every tick starts on the original 1 ms grid: the stall did not shift the schedule.
+  std::vector<Nanos> stamps;
+  while (auto t = rig.loop.telemetry().pop()) stamps.push_back(t->stamp_ns);
+  ASSERT_EQ(stamps.size(), 40u);
+  for (std::size_t i = 0; i < 9; ++i) EXPECT_EQ(stamps[i], start + static_cast<Nanos>(i) * kPeriod) << i;
+  for (std::size_t i = 14; i < stamps.size(); ++i) EXPECT_EQ(stamps[i], start + static_cast<Nanos>(i) * kPeriod) << i;
+  EXPECT_GE(rig.loop.stats().period_ns.max(), 2 * kPeriod);  // the gap is visible in the period statistics
+}
+
+// The continuity target: while pressing at 3 N, a correction moving the box by 20 mm (along x, or up
+// into the device) or 10° changes the rendered force by at most max(0.1 N, 10 % |F|) per tick, never beyond
+// the maximum force, and the correction still completes while the operator keeps pressing.
+struct CorrectionCase {
+  const char* name;
+  Pose target;
+  bool keeps_contact;  // false: the surface moves away from the held device and contact ends
+};
+
+class ForceContinuity : public ::testing::TestWithParam<CorrectionCase> {};
+
+TEST_P(ForceContinuity, PressingAt3NCorrectionChangesForceSmoothly) {
+  // Pushing off, so the box ends where the correction says (pushing has its own tests).
+  Rig rig(ProxyConfig{.static_friction = 0.3, .dynamic_friction = 0.2}, PhysicsConfig{.pushable = false});
+  const ProxyConfig& pc = rig.proxy.config();
+  // 3 N of push-back: the device sits 3/k below the proxy resting on the top face.
+  rig.device.position = Eigen::Vector3d(0.05, 0.0, 0.06 + pc.radius_m + pc.epsilon_m - 3.0 / pc.stiffness_n_per_m);
+  rig.correct(rig.box_pose, rig.now);
+  for (int i = 0; i < 200; ++i) rig.tick();
+  ASSERT_NEAR(rig.device.last_force.norm(), 3.0, 0.01);
+
+  rig.correct(GetParam().target, rig.now);
+  Eigen::Vector3d previous = rig.device.last_force;
+  double worst_excess = -1.0;
+  for (int i = 0; i < 1500; ++i) {
+    rig.tick();
+    const Eigen::Vector3d f = rig.device.last_force;
+    const double allowed = std::max(0.1, 0.1 * previous.norm());
+    worst_excess = std::max(worst_excess, (f - previous).norm() - allowed);
+    ASSERT_LE(f.norm(), pc.max_force_n + 1e-9) << "tick " << i;
+    previous = f;
+  }
+  EXPECT_LT(worst_excess, 0.0) << GetParam().name;
+  // Slowed, not suppressed: the model reached the tracked pose while still touched.
+  const Pose model = rig.world.body_pose(0);
+  EXPECT_LT((model.position - GetParam().target.position).norm(), 1e-3) << GetParam().name;
+  EXPECT_LT(model.orientation.angularDistance(GetParam().target.orientation), 0.01) << GetParam().name;
+  if (GetParam().keeps_contact) {
+    EXPECT_EQ(rig.loop.stats().contact_ticks, 1700u);
+  }
+}
+
+Pose tilted(double degrees) {
+  Pose p = at(0.0, 0.0, 0.03);
+  p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitY()));
+  return p;
+}
+
+INSTANTIATE_TEST_SUITE_P(Corrections, ForceContinuity,
+                         ::testing::Values(CorrectionCase{"20 mm along x", at(0.02, 0.0, 0.03), true},
+                                           CorrectionCase{"20 mm up into the device", at(0.0, 0.0, 0.05), true},
+                                           CorrectionCase{"20 mm down, away from the device", at(0.0, 0.0, 0.01), false},
+                                           CorrectionCase{"10 degrees about y, away", tilted(10.0), false},
+                                           CorrectionCase{"10 degrees about y, into the device", tilted(-10.0), true}),
+                         [](const auto& p) { return "case" + std::to_string(p.index); });
+
+TEST(HapticLoop, CorrectionOutOfContactIsFastAndDelayAware) {
+  Rig rig;
+  rig.device.position = Eigen::Vector3d(0.0, 0.0, 0.3);  // far above: no contact
+  // A pose captured 100 ms ago of a box moving at 0.1 m/s: the model carries it to the present and dead-reckons
+  // on until max_extrapolation_s (0.2 s) after the capture, then holds: it ends 20 mm ahead of the pose.
+  rig.correct(at(0.05, 0.0, 0.03), rig.now - 100'000'000, Eigen::Vector3d(0.1, 0.0, 0.0));
+  rig.tick();
+  EXPECT_GT(rig.world.body_pose(0).position.x(), 0.06 * 0.03);  // the first blend step aims at x = 0.06
+  for (int i = 0; i < 200; ++i) rig.tick();  // 6.7 blend time constants
+  EXPECT_NEAR(rig.world.body_pose(0).position.x(), 0.05 + 0.1 * 0.2, 1e-4);
+}
+
+TEST(HapticLoop, BodyTurnsStaleWhenPosesStopAndRecovers) {
+  Rig rig;
+  rig.device.position = Eigen::Vector3d(0.0, 0.0, 0.3);
+  rig.correct(rig.box_pose, rig.now);
+  for (int i = 0; i < 400; ++i) rig.tick();
+  EXPECT_EQ(rig.loop.stale_objects(), 0);
+  for (int i = 0; i < 200; ++i) rig.tick();  // 600 ms without a pose (stale after 500 ms)
+  EXPECT_EQ(rig.loop.stale_objects(), 1);
+  EXPECT_TRUE(rig.loop.slot_stale(0));
+  rig.correct(rig.box_pose, rig.now);
+  rig.tick();
+  EXPECT_EQ(rig.loop.stale_objects(), 0);
+  EXPECT_EQ(rig.loop.stats().stale_events, 1u);
+}
+
+TEST(HapticLoop, ValidateChecksFeltStiffnessAndForceAgainstTheDevice) {
+  ProxyConfig proxy;
+  WorkspaceMapping m;
+  DeviceSpec falcon;  // 3000 N/m, 8 N
+  proxy.stiffness_n_per_m = 500.0;
+  m.scale = 3.0;
+  EXPECT_NO_THROW(validate(m, proxy, falcon));
+  m.scale = 7.0;  // felt 3500 N/m
+  EXPECT_THROW(validate(m, proxy, falcon), ConfigError);
+  m.scale = 3.0;
+  proxy.max_force_n = 9.0;
+  EXPECT_THROW(validate(m, proxy, falcon), ConfigError);
+  DeviceSpec input_only;
+  input_only.force_output = false;
+  input_only.max_force_n = 0.0;
+  EXPECT_NO_THROW(validate(m, proxy, input_only));  // renders nothing: no stiffness limit
+  m.rotation = Eigen::Quaterniond(2.0, 0.0, 0.0, 0.0);
+  EXPECT_THROW(validate(m, proxy, input_only), ConfigError);
+}
+
+TEST(HapticLoop, MappingRoundTripsAndRotatesForcesBack) {
+  WorkspaceMapping m;
+  m.scale = 2.5;
+  m.offset_m = Eigen::Vector3d(0.1, -0.2, 0.05);
+  m.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  const Eigen::Vector3d d(0.01, -0.02, 0.03);
+  EXPECT_LT((m.to_device(m.to_environment(d)) - d).norm(), 1e-12);
+  const Eigen::Vector3d f(1.0, 2.0, -3.0);
+  // The force is only rotated (never scaled): its magnitude is what the model computed.
+  EXPECT_NEAR(m.force_to_device(f).norm(), f.norm(), 1e-12);
+  EXPECT_LT((m.rotation * m.force_to_device(f) - f).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace mmt::master

@@ -22,7 +22,7 @@ struct BoxLikelihoodConfig {
   double max_distance_m = 0.02;                  //!< distances beyond this count as this
   double visibility_tolerance_m = 0.015;         //!< measured depth this far behind the model surface = free space
   int model_points_per_face = 9;                 //!< negative-evidence samples per face (3 x 3 grid)
-  std::size_t max_scene_points = 256;            //!< particles are weighed on at most this many points (refine uses all)
+  std::size_t max_scene_points = 192;            //!< particles are weighed on at most this many points (refine uses all)
   int roi_margin_px = 80;                        //!< depth image kept around the scene points, px
 };
 

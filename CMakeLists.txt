@@ -19,6 +19,17 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(MMT_BUILD_TESTS "Build unit, integration and benchmark tests" ON)
+# libFuzzer targets for mmt's own parsers (tests/fuzz, ctest label `fuzz`): a separate clang build directory,
+# `cmake -S . -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DMMT_FUZZ=ON`. Everything in that build is
+# instrumented (libFuzzer coverage, ASan, UBSan).
+option(MMT_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(MMT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MMT_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(fastcdr REQUIRED)
@@ -37,10 +48,14 @@ set(MMT_DEFAULT_QOS_FILE "${CMAKE_CURRENT_SOURCE_DIR}/qos/mmt.xml")
 
 add_subdirectory(idl)
 add_subdirectory(common)
+add_subdirectory(common/view)
 add_subdirectory(domains/controlled)
 add_subdirectory(domains/master)
 
 if(MMT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(MMT_FUZZ)
+    add_subdirectory(tests/fuzz)
+  endif()
 endif()

@@ -14,6 +14,8 @@ PACKAGES=(
   libopenni2-dev libfreenect-dev libhidapi-dev libusb-1.0-0-dev
   # configuration and summaries
   libyaml-cpp-dev nlohmann-json3-dev
+  # plots of mmt-track-eval
+  gnuplot-nox
   # tests
   libgtest-dev python3
 )

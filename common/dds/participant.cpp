@@ -42,6 +42,7 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
   bool udp = true;
   if (options.netem) {
     netem_stats = std::make_shared<netem::NetemStats>();
+    netem_stats->tap = options.wire_tap;
     t.user_transports.push_back(netem::make_netem_transport(*options.netem, netem_stats));
   } else if (options.transport == Transport::kUdpLoopback) {
     auto d = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();

@@ -4,7 +4,9 @@
 // types. Construction errors are ConfigError (bad file, unknown profile: exit 2) or RuntimeError.
 // ParticipantOptions may replace the profile's transports (the network emulator, the latency benchmark); every
 // such participant also closes the paths that would bypass its transport: data-sharing and intraprocess delivery.
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -60,6 +62,8 @@ struct ParticipantOptions {
   //! Receive through the in-process network emulator (--netem): UDPv4 on 127.0.0.1 through it and nothing else
   //! (overrides `transport`), so every datagram this participant receives is delayed, dropped or duplicated.
   std::optional<netem::NetemSpec> netem;
+  //! With `netem`: called with every datagram the emulator receives (tests look for plaintext on the wire).
+  std::function<void(const unsigned char* bytes, std::size_t size)> wire_tap{};
 };
 
 //! QoS health of an endpoint since it was created.

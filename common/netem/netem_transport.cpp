@@ -69,6 +69,7 @@ class NetemTransport final : public rtps::ChainingTransport {
                const Locator_t& remote) override {
     auto& stats = *descriptor_.stats;
     stats.received.fetch_add(1, std::memory_order_relaxed);
+    if (stats.tap) stats.tap(buffer, size);
     std::lock_guard q(queue_mutex_);
     if (stop_) return;
     const PacketFate fate = model_.next(steady_now_ns(), size);

@@ -7,7 +7,9 @@
 // closed (freed) receiver is never called. Only the factory is exposed: Fast DDS's transport headers stay in the
 // .cpp, and the model itself (netem_model.hpp) is what the unit tests exercise.
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -27,6 +29,9 @@ struct NetemStats {
   std::atomic<std::uint64_t> reordered{0};
   std::atomic<std::uint64_t> delivered{0};   //!< handed to Fast DDS (duplicates count twice)
   std::atomic<std::uint64_t> purged{0};      //!< queued when their channel closed
+  //! Optional wire tap: sees every received datagram's bytes as they arrived (before any fate), on the receive
+  //! thread. Set before the participant is created and never changed after (the tests' plaintext check).
+  std::function<void(const unsigned char* bytes, std::size_t size)> tap;
 };
 
 //! The summary-JSON object of an emulator: {spec, received, dropped, duplicated, reordered, delivered, purged}.

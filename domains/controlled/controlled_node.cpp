@@ -20,6 +20,7 @@
 #include "domains/controlled/sources/openni_source.hpp"
 #include "domains/controlled/sources/pcd_sequence.hpp"
 #include "domains/controlled/synthetic_source.hpp"
+#include "domains/controlled/view.hpp"
 
 namespace mmt::controlled {
 namespace {
@@ -153,6 +154,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   cli.option("refine", "N", &c.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate (0 = off)",
              0, 100);
   cli.option("tracker-threads", "N", &c.tracker.threads, "threads of the tracker", 1, 64);
+  view::add_view_options(cli, c.view);
   if (!cli.parse(argc, argv)) {
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
@@ -175,6 +177,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   }
   if (c.fast && c.source.rfind("pcd:", 0) != 0) throw ConfigError("--fast: only for --source pcd:DIR");
   c.frames = static_cast<std::uint64_t>(frames);
+  view::validate(c.view, c.common.duration_s > 0 || c.frames > 0);
   c.synthetic.scenario = parse_scenario(scenario);
   c.synthetic.seed = static_cast<std::uint64_t>(seed);
   c.synthetic.box_size_m = c.box_size_m;
@@ -205,6 +208,8 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   if (!c.record_dir.empty()) recorder = std::make_unique<Recorder>(c.record_dir, in);
   std::unique_ptr<Tracker> tracker_ptr = make_tracker(c.tracker);
   Tracker& tracker = *tracker_ptr;
+  std::unique_ptr<ControlledView> view;
+  if (c.view.enabled()) view = std::make_unique<ControlledView>(c.view, in, c.box_size_m, c.tracker.leaf_m);
 
   // First frame: learn the floor (RANSAC), fix the environment frame, announce the scene and the object.
   std::optional<Frame> first_frame = source->next();
@@ -349,7 +354,8 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
     frames_taken.fetch_add(1);
     const Nanos t0 = mono_now_ns();
     const TrackResult r = tracker.update(TrackerInput{*item->object, item->frame.get(), &in, item->capture_ns});
-    track_ns.record(mono_now_ns() - t0);
+    const Nanos track_time = mono_now_ns() - t0;
+    track_ns.record(track_time);
     ++tracked;
     particles.record(r.particles);
     const Pose pose_env = env_from_sensor * r.pose_in_sensor;
@@ -357,14 +363,19 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
     if (pose_writer->write(make_pose_sample(item->seq, item->capture_ns, pose_env, velocity.linear(),
                                             velocity.angular(), r.quality)))
       ++published;
+    std::optional<double> error_mm;
     if (item->truth_in_sensor) {
       const Pose truth_env = env_from_sensor * *item->truth_in_sensor;
       truth_velocity.update(truth_env, item->capture_ns);
       truth_writer->write(make_pose_sample(item->seq, item->capture_ns, truth_env, truth_velocity.linear(),
                                            truth_velocity.angular(), 1.0));
-      error_um.record(static_cast<std::int64_t>(translation_distance(pose_env, truth_env) * 1e6));
+      error_mm = translation_distance(pose_env, truth_env) * 1e3;
+      error_um.record(static_cast<std::int64_t>(*error_mm * 1e3));
       error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
     }
+    if (view)
+      view->offer({item->frame, item->object, r.pose_in_sensor, item->truth_in_sensor, item->capture_ns, tracked,
+                   to_millis(track_time), r.particles, error_mm});
     if (mono_now_ns() >= next_status) {
       next_status += from_seconds(c.status_period_s);
       mmt::msg::NodeStatus s;
@@ -385,6 +396,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   }
   acquisition.join();
   if (acquisition_error) std::rethrow_exception(acquisition_error);
+  const std::optional<view::ViewStats> view_stats = view ? std::optional(view->stop()) : std::nullopt;
   if (recorder) recorder->flush();
 
   const double elapsed = to_seconds(mono_now_ns() - start);
@@ -419,6 +431,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
               {"pose_subscribers", pose_writer->matched()}};
   j["poses_deadline_missed"] = pose_writer->health().deadline_missed;
   if (c.common.netem) j["netem"] = netem::netem_json(*c.common.netem, *participant.netem_stats());
+  if (view_stats) j["view"] = view::view_json(*view_stats);
   return j;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/cli.hpp"
+#include "common/view/scene_view.hpp"
 #include "domains/controlled/tracker_factory.hpp"
 #include "domains/controlled/detection.hpp"
 #include "domains/controlled/object_library.hpp"
@@ -38,6 +39,7 @@ struct ControlledConfig {
   FloorRemovalConfig floor;
   TrackerSettings tracker;
   double status_period_s = 1.0;
+  view::ViewOptions view;                        //!< --view, --screenshot
 };
 
 //! The source named by config.source.

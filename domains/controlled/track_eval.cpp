@@ -1,18 +1,21 @@
 #include "domains/controlled/track_eval.hpp"
 
 #include "common/error.hpp"
+#include "domains/controlled/detection.hpp"
 #include "common/summary.hpp"
 
 namespace mmt::controlled {
 
 EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
   EvalRun run;
-  VoxelGrid grid(config.tracker.leaf_m);
-  FloorRemoval floor(config.floor);
+  PreprocessConfig pc;
+  pc.leaf_m = config.tracker.leaf_m;
+  pc.floor = config.floor;
+  Preprocessor pre(pc);
   auto tracker = make_tracker(config.tracker);
   const Intrinsics in = source.intrinsics();
   Cloud object;
-  std::vector<std::uint8_t> keep;
+  StageTimes stages;
   for (int i = 0; config.frames == 0 || i < config.frames; ++i) {
     std::optional<Frame> frame = source.next();
     if (!frame) break;
@@ -23,14 +26,21 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
     const Nanos stamp = frame->capture_ns != 0 ? frame->capture_ns
                                                : static_cast<Nanos>(static_cast<double>(frame->seq) / in.fps * 1e9);
     if (i == 0) {
-      Cloud down;
-      grid.filter(*frame->cloud, down);
-      if (!floor.learn(down)) throw RuntimeError("no floor plane in the first frame of " + source.description());
-      tracker->reset(*frame->truth_in_sensor);
+      if (!pre.learn(*frame->cloud)) throw RuntimeError("no floor plane in the first frame of " + source.description());
+      Pose initial = *frame->truth_in_sensor;
+      if (config.init_detect) {
+        DetectionConfig dc;
+        dc.expected_size = config.tracker.box_size_m;
+        const auto det = detect_box(*frame->cloud, pre.floor().floor(), pre.floor().cut_height_m(), dc);
+        if (!det) throw RuntimeError("--init detect: no object found in the first frame of " + source.description());
+        initial = det->box.pose;
+        run.detection_error_mm = translation_distance(initial, *frame->truth_in_sensor) * 1e3;
+        run.detection_error_deg = box_rotation_angle(initial, *frame->truth_in_sensor) * 180.0 / M_PI;
+      }
+      tracker->reset(initial);
     }
     const Nanos t0 = mono_now_ns();
-    floor.mark_above(*frame->cloud, keep);
-    grid.filter(*frame->cloud, keep, object);
+    pre.process(*frame->cloud, object, stages);
     const Nanos t1 = mono_now_ns();
     const TrackResult r = tracker->update(TrackerInput{object, frame->cloud.get(), &in, stamp});
     const Nanos t2 = mono_now_ns();
@@ -57,6 +67,7 @@ nlohmann::json EvalRun::to_json(const EvalConfig& c) const {
   j["metrics"] = metrics.to_json();
   j["timing_ms"] = {{"preprocess", timing(preprocess_ns)}, {"track", timing(track_ns)}, {"total", timing(total_ns)}};
   j["particles"] = stats_json(particles, 1.0);
+  if (c.init_detect) j["detection"] = {{"position_error_mm", detection_error_mm}, {"rotation_error_deg", detection_error_deg}};
   j["config"] = {{"source", c.source_name},
                  {"filter", c.tracker.filter},
                  {"particles", c.tracker.particles},
@@ -66,6 +77,7 @@ nlohmann::json EvalRun::to_json(const EvalConfig& c) const {
                  {"seed", c.tracker.seed},
                  {"threads", c.tracker.threads},
                  {"box_size_m", {c.tracker.box_size_m.x(), c.tracker.box_size_m.y(), c.tracker.box_size_m.z()}},
+                 {"init", c.init_detect ? "detect" : "truth"},
                  {"frames", estimates.size()}};
   return j;
 }

@@ -1,7 +1,7 @@
 #pragma once
 // Offline tracking experiments (mmt-track-eval, thesis chapter 5 with absolute ground truth): run a tracker over
 // every frame of a source as fast as it goes — the same preprocessing as mmt-controlled (floor learned on the
-// first frame, range-aware height cut, voxel grid) — and score it with metrics.hpp.
+// first frame, range-aware height cut, voxel grid: the shared Preprocessor) — and score it with metrics.hpp.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -17,6 +17,7 @@ namespace mmt::controlled {
 struct EvalConfig {
   TrackerSettings tracker;
   FloorRemovalConfig floor;
+  bool init_detect = false;   //!< start from detection (§3.4) instead of the first frame's truth
   int frames = 0;             //!< frames to run (0 = until the source ends)
   std::string source_name;    //!< for the report
 };
@@ -27,6 +28,7 @@ struct EvalRun {
   std::vector<Nanos> stamps_ns;
   TrackingMetrics metrics;
   Histogram preprocess_ns, track_ns, total_ns, particles;
+  double detection_error_mm = 0, detection_error_deg = 0;  //!< with init_detect
   nlohmann::json to_json(const EvalConfig& config) const;
 };
 

@@ -56,6 +56,7 @@ mc::EvalRun run_one(const Options& o, const mc::TrackerSettings& t, const std::s
   mc::EvalConfig c;
   c.tracker = t;
   c.frames = default_frames(o);
+  c.init_detect = o.init == "detect";
   c.source_name = source->description();
   return mc::run_eval(*source, c);
 }
@@ -226,7 +227,7 @@ int main(int argc, char** argv) {
     cli.option("seed", "N", &o.seed, "seed of the scene and the filter", 0, 2147483647);
     cli.option("frames", "N", &o.frames, "frames to run (default: one motion cycle, or the whole sequence)", 0,
                10000000);
-    cli.choice("init", &o.init, {"truth"}, "initial pose (truth)");
+    cli.choice("init", &o.init, {"truth", "detect"}, "initial pose: the first frame's truth, or detection");
     cli.option("object", "SPEC", &o.object, "box:LxWxH in metres (default box:0.21x0.09x0.06)");
     cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
     cli.option("json", "FILE", &o.json_out, "write metrics, timing and configuration as JSON");
@@ -255,6 +256,7 @@ int main(int argc, char** argv) {
     const mc::EvalRun run = run_one(o, o.tracker, o.scenario);
     mc::EvalConfig c;
     c.tracker = o.tracker;
+    c.init_detect = o.init == "detect";
     c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
     const nlohmann::json j = run.to_json(c);
     if (!o.json_out.empty()) mmt::write_json_file(o.json_out, j);

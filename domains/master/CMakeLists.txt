@@ -29,7 +29,8 @@ set(MMT_MASTER_SOURCES
   model_mailbox.cpp
   physics_world.cpp
   sim_device.cpp
-  spacemouse.cpp)
+  spacemouse.cpp
+  view.cpp)
 
 add_library(mmt_master STATIC ${MMT_MASTER_SOURCES})
 add_library(mmt::master ALIAS mmt_master)
@@ -37,7 +38,7 @@ target_include_directories(mmt_master PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(mmt_master SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 target_compile_definitions(mmt_master PRIVATE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(mmt_master
-  PUBLIC mmt::common
+  PUBLIC mmt::common mmt::view
   PRIVATE mmt::warnings ${MMT_BULLET_LIBRARIES} PkgConfig::HIDAPI PkgConfig::LIBUSB)
 
 add_executable(mmt-master main.cpp)

@@ -17,6 +17,8 @@
 #include "common/signals.hpp"
 #include "common/summary.hpp"
 #include "common/thread.hpp"
+#include "domains/master/view.hpp"
+#include "domains/master/pose_gate.hpp"
 
 namespace mmt::master {
 namespace {
@@ -35,6 +37,10 @@ struct NetworkCounters {
   std::atomic<std::uint64_t> poses_received{0};
   std::atomic<std::uint64_t> poses_rejected{0};
   std::atomic<std::uint64_t> poses_unknown_object{0};
+  std::atomic<std::uint64_t> poses_duplicate{0};     // frame_seq repeated (PoseGate)
+  std::atomic<std::uint64_t> poses_out_of_order{0};  // capture stamp not newer than the last accepted
+  std::atomic<std::uint64_t> poses_bad_stamp{0};     // capture stamp absurd: <= 0, in the future, too old
+  std::atomic<std::uint64_t> pose_stream_restarts{0};  // frame_seq went back with a newer stamp: a new publisher
   std::atomic<std::uint64_t> truth_received{0};
   std::atomic<std::uint64_t> objects_rejected{0};
   std::atomic<bool> scene_received{false};
@@ -95,7 +101,7 @@ class NetworkThread {
     }
     auto body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
                                           dds::from_wire(d.initial_pose()));
-    if (!mailbox_.add_object(d.object_id(), std::move(body))) {
+    if (!mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()})) {
       ++counters_.objects_rejected;
       log::warn("object %u rejected: the model holds at most %d objects", d.object_id(), ModelMailbox::kMaxObjects);
       return;
@@ -116,6 +122,14 @@ class NetworkThread {
       ++counters_.poses_unknown_object;
       return;
     }
+    PoseGate& gate = truth ? truth_gate_ : pose_gate_;
+    switch (gate.check(s.object_id(), s.frame_seq(), s.capture_stamp_ns(), wall_now_ns())) {
+      case PoseGate::Verdict::kAccept: break;
+      case PoseGate::Verdict::kRestart: ++counters_.pose_stream_restarts; break;
+      case PoseGate::Verdict::kDuplicate: ++counters_.poses_duplicate; return;
+      case PoseGate::Verdict::kOutOfOrder: ++counters_.poses_out_of_order; return;
+      case PoseGate::Verdict::kBadStamp: ++counters_.poses_bad_stamp; return;
+    }
     const auto sample = PoseSample::from(dds::from_wire(s.pose()), dds::from_wire(s.linear_velocity()),
                                          dds::from_wire(s.angular_velocity()), s.capture_stamp_ns(), s.frame_seq());
     (truth ? mailbox_.truth(*slot) : mailbox_.target(*slot)).store(sample);
@@ -129,6 +143,7 @@ class NetworkThread {
   std::unique_ptr<dds::Reader<mmt::msg::ObjectPose>> poses_;
   std::unique_ptr<dds::Reader<mmt::msg::ObjectPose>> truth_;
   dds::ReadySet ready_;
+  PoseGate pose_gate_, truth_gate_;  // network thread only
 };
 
 // Model error is measured against ground truth no older than this (a few frames at 30 Hz) plus the emulated
@@ -206,6 +221,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   cli.flag("no-push", &no_push, "the operator cannot push bodies in the local model");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
   cli.option("seed", "N", &seed, "seed of the simulated operator", 0, 2147483647);
+  view::add_view_options(cli, c.view);
   if (!cli.parse(argc, argv)) {
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
@@ -220,6 +236,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   c.falcon.tick_s = 1.0 / c.rate_hz;
   if (c.proxy.static_friction < c.proxy.dynamic_friction)
     throw ConfigError("--static-friction must be >= --dynamic-friction (stick/slip hysteresis)");
+  view::validate(c.view, c.common.duration_s > 0);
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
   return c;
 }
@@ -238,6 +255,9 @@ nlohmann::json run_master(const MasterConfig& c) {
   PhysicsWorld world(c.physics);
   GodObjectProxy proxy(c.proxy);
   HapticLoop loop(world, proxy, *device, mailbox, c.mapping);
+
+  std::unique_ptr<MasterView> view;
+  if (c.view.enabled()) view = std::make_unique<MasterView>(c.view, c.proxy.radius_m);
 
   std::atomic<bool> stop{false};
   const Nanos start = mono_now_ns();
@@ -260,6 +280,7 @@ nlohmann::json run_master(const MasterConfig& c) {
     const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
     Nanos next_status = start;
     std::optional<TelemetrySample> latest;
+    std::optional<TelemetrySample> view_haptic;  // the newest tick, kept for the view across quiet periods
     CsvLog haptic_log(c.common.log_dir, "haptic",
                       "tick,stamp_ns,gap_us,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,"
                       "force_z,contact_id");
@@ -273,6 +294,10 @@ nlohmann::json run_master(const MasterConfig& c) {
                          to_micros(t->gap_ns), t->device[0], t->device[1], t->device[2], t->proxy[0], t->proxy[1],
                          t->proxy[2], t->force[0], t->force[1], t->force[2], t->contact_id);
         latest = t;
+      }
+      if (view) {
+        if (latest) view_haptic = latest;
+        view->offer(mailbox, view_haptic);
       }
       if (latest) {
         mmt::msg::OperatorState s;
@@ -327,7 +352,8 @@ nlohmann::json run_master(const MasterConfig& c) {
                                                  : mmt::msg::HEALTH_OK);
         s.samples_in(counters.poses_received.load());
         s.samples_out(operator_published);
-        s.samples_rejected(counters.poses_rejected.load());
+        s.samples_rejected(counters.poses_rejected.load() + counters.poses_duplicate.load() +
+                           counters.poses_out_of_order.load() + counters.poses_bad_stamp.load());
         const dds::EndpointHealth ph = network.pose_health();
         s.deadline_misses(ph.deadline_missed);
         std::string note;
@@ -342,6 +368,7 @@ nlohmann::json run_master(const MasterConfig& c) {
   stop = true;
   haptic_thread.join();
   net_thread.join();
+  const std::optional<view::ViewStats> view_stats = view ? std::optional(view->stop()) : std::nullopt;
 
   const HapticStats& hs = loop.stats();
   const RateLoopStats& ls = loop.loop_stats();
@@ -355,6 +382,10 @@ nlohmann::json run_master(const MasterConfig& c) {
   j["poses_received"] = counters.poses_received.load();
   j["poses_rejected"] = counters.poses_rejected.load();
   j["poses_unknown_object"] = counters.poses_unknown_object.load();
+  j["poses_duplicate"] = counters.poses_duplicate.load();
+  j["poses_out_of_order"] = counters.poses_out_of_order.load();
+  j["poses_bad_stamp"] = counters.poses_bad_stamp.load();
+  j["pose_stream_restarts"] = counters.pose_stream_restarts.load();
   j["ground_truth_received"] = counters.truth_received.load();
   j["corrections_applied"] = hs.corrections_applied;
   nlohmann::json period = stats_json(ls.wake_late_ns, 1e-3);
@@ -397,6 +428,7 @@ nlohmann::json run_master(const MasterConfig& c) {
   j["poses_liveliness_lost"] = ph.liveliness_lost;
   if (c.common.netem) j["netem"] = netem::netem_json(*c.common.netem, *participant.netem_stats());
   j["dds"] = {{"domain", participant.domain_id()}, {"qos_file", participant.qos_file()}};
+  if (view_stats) j["view"] = view::view_json(*view_stats);
   if (hs.device_faults > 0) {
     j["error"] = "the haptic device reported a fault; the force was zeroed and the loop stopped";
   }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/cli.hpp"
+#include "common/view/scene_view.hpp"
 #include "domains/master/falcon.hpp"
 #include "domains/master/haptic_loop.hpp"
 #include "domains/master/sim_device.hpp"
@@ -27,6 +28,7 @@ struct MasterConfig {
   SpaceMouseConfig hid;
   FalconConfig falcon;
   WorkspaceMapping mapping;
+  view::ViewOptions view;          //!< --view, --screenshot
 };
 
 std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv);

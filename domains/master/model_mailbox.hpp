@@ -47,7 +47,9 @@ class ModelMailbox {
   //! The slot of a known object, or nothing.
   std::optional<int> slot_of(std::uint32_t object_id) const;
   //! Registers a new object and queues its body for the haptic thread; nothing when the table is full.
-  std::optional<int> add_object(std::uint32_t object_id, std::unique_ptr<PreparedBody> body);
+  //! `box_size` (full edges, m) is only for readers that draw the model (mmt-master --view).
+  std::optional<int> add_object(std::uint32_t object_id, std::unique_ptr<PreparedBody> body,
+                                const std::array<double, 3>& box_size = {});
 
   // --- haptic thread ---
   std::optional<NewBody> take_new_body() { return new_bodies_.pop(); }
@@ -55,12 +57,14 @@ class ModelMailbox {
   // --- any thread ---
   int object_count() const { return count_.load(std::memory_order_acquire); }
   std::uint32_t object_id(int slot) const { return ids_[static_cast<std::size_t>(slot)]; }
+  const std::array<double, 3>& box_size(int slot) const { return sizes_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& target(int slot) { return target_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& truth(int slot) { return truth_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& model(int slot) { return model_[static_cast<std::size_t>(slot)]; }
 
  private:
   std::array<std::uint32_t, kMaxObjects> ids_{};
+  std::array<std::array<double, 3>, kMaxObjects> sizes_{};
   std::atomic<int> count_{0};
   SpscRing<NewBody, kMaxObjects> new_bodies_;
   std::array<SeqLock<PoseSample>, kMaxObjects> target_;

@@ -1,11 +1,29 @@
 # Integration tests: the real executables as separate processes over DDS (loopback profile, one domain id per
 # test). They run one at a time (RUN_SERIAL): they measure a 1 kHz loop on a 2-core machine.
-add_executable(integration_tests exit_codes_test.cpp network_test.cpp two_domains_test.cpp)
+add_executable(integration_tests exit_codes_test.cpp network_test.cpp track_eval_test.cpp two_domains_test.cpp faults_test.cpp)
 target_link_libraries(integration_tests PRIVATE mmt_test_support nlohmann_json::nlohmann_json mmt::warnings)
 target_compile_definitions(integration_tests PRIVATE
   MMT_CONTROLLED_BIN="$<TARGET_FILE:mmt-controlled>" MMT_MASTER_BIN="$<TARGET_FILE:mmt-master>"
-  MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(integration_tests mmt-controlled mmt-master)
+  MMT_TRACK_EVAL_BIN="$<TARGET_FILE:mmt-track-eval>" MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(integration_tests mmt-controlled mmt-master mmt-track-eval)
 set_target_properties(integration_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
+
+# DDS Security: the fixture generates a CA, both participants' certificates and the signed governance and
+# permissions into the build directory (never into the source tree), plus an independent "rogue" CA.
+add_test(NAME security_files
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/make-security.sh ${CMAKE_BINARY_DIR}/security)
+add_test(NAME security_files_rogue
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/make-security.sh ${CMAKE_BINARY_DIR}/security-rogue "rogue CA")
+set_tests_properties(security_files security_files_rogue PROPERTIES FIXTURES_SETUP mmt_security LABELS security)
+add_executable(security_tests security_test.cpp)
+target_link_libraries(security_tests PRIVATE mmt_test_support mmt::common nlohmann_json::nlohmann_json mmt::warnings)
+target_compile_definitions(security_tests PRIVATE
+  MMT_CONTROLLED_BIN="$<TARGET_FILE:mmt-controlled>" MMT_MASTER_BIN="$<TARGET_FILE:mmt-master>"
+  MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MMT_SECURITY_DIR="${CMAKE_BINARY_DIR}/security"
+  MMT_SECURITY_ROGUE_DIR="${CMAKE_BINARY_DIR}/security-rogue")
+add_dependencies(security_tests mmt-controlled mmt-master)
+set_target_properties(security_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(security_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120 FIXTURES_REQUIRED mmt_security)

@@ -1,0 +1,61 @@
+// mmt-track-eval as a user runs it: the JSON carries every metric and timing the thesis's experiments need, the
+// poses CSV has its documented header, a sweep writes its CSV, and bad input exits 2.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/process.hpp"
+
+namespace mmt::test {
+namespace {
+
+TEST(TrackEval, WritesMetricsTimingConfigAndPoses) {
+  const std::string dir = make_temp_dir("eval");
+  const auto r = run_process({MMT_TRACK_EVAL_BIN, "--scenario", "translate", "--frames", "40", "--particles", "300",
+                              "--json", dir + "/run.json", "--poses-out", dir + "/poses.csv"},
+                             120);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir + "/run.json");
+  const auto j = nlohmann::json::parse(in);
+  for (const char* k : {"trans_rms_mm", "rot_rms_deg", "trans_mean_mm", "rot_mean_deg", "adds_auc", "success_rate",
+                        "static_jitter_mm", "static_jitter_deg", "filter_delay_frames"})
+    EXPECT_TRUE(j["metrics"].contains(k)) << k;
+  EXPECT_EQ(j["metrics"]["trans_rms_mm"].size(), 3u);
+  for (const char* t : {"preprocess", "track", "total"})
+    for (const char* s : {"mean", "p50", "p99"}) EXPECT_TRUE(j["timing_ms"][t].contains(s)) << t << "." << s;
+  EXPECT_EQ(j["config"]["filter"], "kalman");
+  EXPECT_EQ(j["config"]["particles"], 300);
+  EXPECT_LT(j["metrics"]["trans_mean_mm"].get<double>(), 10.0);
+  std::ifstream poses(dir + "/poses.csv");
+  std::string header;
+  std::getline(poses, header);
+  EXPECT_EQ(header, "frame,timestamp_ns,x,y,z,qw,qx,qy,qz");
+  int rows = 0;
+  for (std::string line; std::getline(poses, line);) ++rows;
+  EXPECT_EQ(rows, 40);
+}
+
+TEST(TrackEval, SweepWritesOneCsvRowPerValue) {
+  const std::string dir = make_temp_dir("sweep");
+  const auto r = run_process({MMT_TRACK_EVAL_BIN, "--scenario", "static", "--frames", "15", "--sweep",
+                              "filter=basic,kalman", "--json", dir + "/s.json"},
+                             120);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream csv(dir + "/sweep_filter_static.csv");
+  ASSERT_TRUE(csv.good());
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 3);  // header + two filters
+}
+
+TEST(TrackEval, BadInputExitsTwo) {
+  EXPECT_EQ(run_process({MMT_TRACK_EVAL_BIN, "--filter", "magic"}, 20).exit_code, 2);
+  EXPECT_EQ(run_process({MMT_TRACK_EVAL_BIN, "--scenario", "wobble"}, 20).exit_code, 2);
+  EXPECT_EQ(run_process({MMT_TRACK_EVAL_BIN, "--sweep", "particles=ten"}, 20).exit_code, 2);
+  EXPECT_EQ(run_process({MMT_TRACK_EVAL_BIN, "--sequence", "/nonexistent/dir"}, 20).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace mmt::test

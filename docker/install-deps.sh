@@ -16,6 +16,8 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev
   # plots of mmt-track-eval
   gnuplot-nox
+  # views and their screenshots
+  libpng-dev xvfb
   # tests
   libgtest-dev python3
 )

@@ -4,6 +4,10 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/visualization/pcl_visualizer.h>
@@ -106,6 +110,9 @@ ViewStats SceneView::stop() {
 
 void SceneView::run() {
   set_thread_name("mmt-view");
+  // Lowest CPU share for this thread and the renderer's worker threads it spawns (they inherit it): on a small
+  // machine the view must yield to the tracker and the haptic loop, never the other way round.
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
   try {
     auto renderer = vtkSmartPointer<vtkRenderer>::New();
     auto window = vtkSmartPointer<vtkRenderWindow>::New();
@@ -157,7 +164,6 @@ void SceneView::run() {
       stats_.screenshot = config_.options.screenshot;
       log::info("view: wrote %s", config_.options.screenshot.c_str());
     }
-    if (config_.options.window) viz.close();
   } catch (...) {
     error_ = std::current_exception();
   }

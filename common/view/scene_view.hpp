@@ -90,7 +90,7 @@ struct ViewConfig {
   std::string title;
   ViewOptions options;
   int width = 960, height = 720;
-  double rate_hz = 30;
+  double rate_hz = 15;
   Camera camera;
   Rgb background{0.08, 0.09, 0.11};
 };

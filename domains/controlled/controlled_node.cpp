@@ -374,8 +374,8 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
       error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
     }
     if (view)
-      view->offer({item->frame, item->object, r.pose_in_sensor, item->truth_in_sensor, item->capture_ns, tracked,
-                   to_millis(track_time), r.particles, error_mm});
+      view->offer({item->frame, item->object, r.pose_in_sensor, item->truth_in_sensor, item->capture_ns,
+                   static_cast<double>(tracked) / to_seconds(mono_now_ns() - start), to_millis(track_time), r.particles, error_mm});
     if (mono_now_ns() >= next_status) {
       next_status += from_seconds(c.status_period_s);
       mmt::msg::NodeStatus s;
@@ -396,10 +396,11 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   }
   acquisition.join();
   if (acquisition_error) std::rethrow_exception(acquisition_error);
-  const std::optional<view::ViewStats> view_stats = view ? std::optional(view->stop()) : std::nullopt;
   if (recorder) recorder->flush();
 
   const double elapsed = to_seconds(mono_now_ns() - start);
+  // After the run's clock stops: the final render and the PNG are not tracking time.
+  const std::optional<view::ViewStats> view_stats = view ? std::optional(view->stop()) : std::nullopt;
   nlohmann::json j;
   j["node"] = "controlled";
   j["source"] = source->description();

@@ -138,6 +138,8 @@ ObjectLibrary ObjectLibrary::load(const fs::path& path) {
   } catch (const YAML::Exception& e) {
     throw ConfigError("object library " + path.string() + ": " + e.what());
   }
+  // A scalar or sequence root has no keys (operator[] would throw YAML::BadSubscript; found by fuzz_object_library).
+  if (!root.IsMap()) throw ConfigError("object library " + path.string() + ": needs a non-empty 'objects' list");
   const YAML::Node list = root["objects"];
   if (!list || !list.IsSequence() || list.size() == 0)
     throw ConfigError("object library " + path.string() + ": needs a non-empty 'objects' list");

@@ -6,7 +6,7 @@
 namespace mmt::controlled {
 namespace {
 
-constexpr int kFrameStride = 3;  // every third pixel of each row and column: ~34k points of a VGA frame
+constexpr int kFrameStride = 4;  // every fourth pixel of each row and column: ~19k points of a VGA frame
 
 // Points on the six faces of a box centred at the origin, about `spacing` apart.
 std::vector<Eigen::Vector3f> box_surface(const Eigen::Vector3d& size, double spacing) {
@@ -53,12 +53,6 @@ ControlledView::ControlledView(const view::ViewOptions& options, const Intrinsic
 bool ControlledView::fill(view::Scene& scene) {
   std::optional<ControlledViewState> s = latest_.take();
   if (!s) return false;
-  if (last_capture_ns_ != 0 && s->capture_ns > last_capture_ns_) {
-    const double rate = static_cast<double>(s->frames_tracked - last_tracked_) / to_seconds(s->capture_ns - last_capture_ns_);
-    fps_ = fps_ == 0 ? rate : 0.8 * fps_ + 0.2 * rate;
-  }
-  last_capture_ns_ = s->capture_ns;
-  last_tracked_ = s->frames_tracked;
 
   scene = {};
   view::PointLayer frame{"frame", {}, {0.42, 0.45, 0.5}, 2};
@@ -80,7 +74,7 @@ bool ControlledView::fill(view::Scene& scene) {
   scene.marker = s->truth_in_sensor ? s->truth_in_sensor->position : s->pose_in_sensor.position;
 
   char line[160];
-  const int n = std::snprintf(line, sizeof line, "%.1f fps | tracking %.1f ms | %d particles", fps_, s->tracking_ms,
+  const int n = std::snprintf(line, sizeof line, "%.1f fps | tracking %.1f ms | %d particles", s->frame_rate_hz, s->tracking_ms,
                               s->particles);
   if (s->error_mm && n > 0 && n < static_cast<int>(sizeof line))
     std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), " | error %.1f mm", *s->error_mm);

@@ -18,7 +18,7 @@ struct ControlledViewState {
   Pose pose_in_sensor;      //!< tracked
   std::optional<Pose> truth_in_sensor;
   Nanos capture_ns = 0;
-  std::uint64_t frames_tracked = 0;  //!< so far: the view's frame rate is the tracker's
+  double frame_rate_hz = 0;  //!< frames tracked per second so far
   double tracking_ms = 0;
   int particles = 0;
   std::optional<double> error_mm;
@@ -39,9 +39,6 @@ class ControlledView {
   Eigen::Vector3d box_size_m_;
   std::vector<Eigen::Vector3f> model_points_;  // the box surface in its own frame, at the voxel leaf
   view::LatestValue<ControlledViewState> latest_;
-  Nanos last_capture_ns_ = 0;
-  std::uint64_t last_tracked_ = 0;
-  double fps_ = 0;
   view::SceneView view_;  // last: its thread reads the members above
 };
 

@@ -217,8 +217,8 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   cli.option("max-extrapolation", "S", &c.physics.max_extrapolation_s,
              "dead-reckon a tracked pose with its velocity at most this long", 0.0, 10.0);
   cli.option("stale-after", "S", &c.physics.stale_after_s, "a body without poses for this long is stale", 0.01, 60.0);
-  bool no_push = false;
-  cli.flag("no-push", &no_push, "the operator cannot push bodies in the local model");
+  bool push = false;
+  cli.flag("push", &push, "let the operator push bodies in the local model (off: the remote side has no manipulator)");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
   cli.option("seed", "N", &seed, "seed of the simulated operator", 0, 2147483647);
   view::add_view_options(cli, c.view);
@@ -228,7 +228,9 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   }
   c.sim.seed = static_cast<std::uint64_t>(seed);
   c.physics.step_s = 1.0 / c.rate_hz;
-  c.physics.pushable = !no_push;
+  // Off by default: nothing on the controlled side mirrors the operator's push yet, so a pushed local box would
+  // only drift from the tracked one until the corrections pull it back.
+  c.physics.pushable = push;
   c.physics.contact_correction_speed_m_s = c.correction_force_rate_n_per_s / c.proxy.stiffness_n_per_m;
   c.sim.tick_s = 1.0 / c.rate_hz;
   c.hid.tick_s = 1.0 / c.rate_hz;

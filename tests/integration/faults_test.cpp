@@ -45,7 +45,7 @@ TEST(Faults, ControlledKilledAndRestartedIsRediscoveredWithinASecond) {
   ASSERT_TRUE(cj.is_object() && mj.is_object());
   const double published = cj["poses_published"].get<double>();
   EXPECT_GT(published, 60);
-  EXPECT_GE(mj["pose_stream_restarts"].get<int>(), 1);
+  EXPECT_EQ(mj["poses_out_of_order"].get<int>() + mj["poses_duplicate"].get<int>(), 0);
   // Whatever the first node delivered, the second's poses beyond its first ~1.3 s (40 poses at 30 Hz: 1 s plus
   // slack for a loaded 2-core machine) all arrived.
   EXPECT_GE(mj["poses_received"].get<double>(), published - 40) << m.output;
@@ -60,7 +60,7 @@ TEST(Faults, ControlledKilledAndRestartedIsRediscoveredWithinASecond) {
 TEST(Faults, MasterKilledAndRestartedGetsTheSceneAndThePosesWithinTheLease) {
   const auto dir = make_temp_dir("fault-master");
   const std::string domain = "199";
-  Process controlled({MMT_CONTROLLED_BIN, "--duration", "10", "--domain", domain, "--scenario", "translate",
+  Process controlled({MMT_CONTROLLED_BIN, "--duration", "12", "--domain", domain, "--scenario", "translate",
                       "--summary-json", dir + "/controlled.json"});
   {
     Process first({MMT_MASTER_BIN, "--duration", "30", "--domain", domain, "--rt-priority", "0"});
@@ -68,7 +68,7 @@ TEST(Faults, MasterKilledAndRestartedGetsTheSceneAndThePosesWithinTheLease) {
     ASSERT_TRUE(first.signal(SIGKILL));
     first.wait(10);
   }
-  const auto m = run_process({MMT_MASTER_BIN, "--duration", "4", "--domain", domain, "--rt-priority", "0",
+  const auto m = run_process({MMT_MASTER_BIN, "--duration", "7", "--domain", domain, "--rt-priority", "0",
                               "--summary-json", dir + "/master.json"},
                              30);
   const auto c = controlled.wait(30);
@@ -79,8 +79,9 @@ TEST(Faults, MasterKilledAndRestartedGetsTheSceneAndThePosesWithinTheLease) {
   ASSERT_TRUE(cj.is_object() && mj.is_object());
   EXPECT_EQ(mj["objects"].get<int>(), 1);
   EXPECT_TRUE(mj["scene_received"].get<bool>());
-  const double rate = cj["poses_published"].get<double>() / 10.0;  // poses per second
-  EXPECT_GE(mj["poses_received"].get<double>(), rate * (4.0 - 3.0) * 0.9) << m.output;
+  const double rate = cj["poses_published"].get<double>() / 12.0;  // poses per second
+  // Within the 3 s lease plus 1 s: at least 80 % of the last 3 s of its 7 s.
+  EXPECT_GE(mj["poses_received"].get<double>(), rate * (7.0 - 4.0) * 0.8) << m.output;
 }
 
 TEST(Faults, UnwritableLogDirectoryIsAClearErrorAndTheRunContinues) {

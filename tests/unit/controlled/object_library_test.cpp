@@ -69,6 +69,13 @@ TEST(ObjectLibrary, BadEntriesNameTheEntryAndTheField) {
   EXPECT_NE(error_of(write_library("lib-yaml", "objects: [")).find("object library"), std::string::npos);
 }
 
+TEST(ObjectLibrary, RootThatIsNotAMapIsAConfigError) {
+  // fuzz_object_library found that a scalar root escaped as YAML::BadSubscript (exit 1 instead of 2).
+  EXPECT_NE(error_of(write_library("lib-scalar", "# comment\n c -t")).find("'objects' list"),
+            std::string::npos);
+  EXPECT_NE(error_of(write_library("lib-seq", "- a\n- b\n")).find("'objects' list"), std::string::npos);
+}
+
 TEST(ObjectLibrary, BoxModelCloudLiesOnTheBoxSurface) {
   ObjectEntry e;
   e.dimensions_m = {0.21, 0.09, 0.06};

@@ -5,7 +5,7 @@ include(GoogleTest)
 
 add_library(mmt_test_support STATIC support/alloc_counter.cpp support/process.cpp)
 target_include_directories(mmt_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mmt_test_support PUBLIC GTest::gtest GTest::gtest_main PRIVATE mmt::warnings)
+target_link_libraries(mmt_test_support PUBLIC GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json PRIVATE mmt::warnings)
 
 # Directory with the real Kinect frames and meshes; tests skip cleanly when it is absent.
 set(MMT_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Optional real data (skipped when absent)")

@@ -14,12 +14,6 @@
 namespace mmt::test {
 namespace {
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return {};
-  return nlohmann::json::parse(in, nullptr, false);
-}
-
 // The controlled node is killed -9 after 3 s and a new one starts at once: the master sees the new stream as a
 // restart (frame_seq starts again) and receives all of its poses but those of about the first second.
 TEST(Faults, ControlledKilledAndRestartedIsRediscoveredWithinASecond) {

@@ -17,12 +17,6 @@
 namespace mmt::test {
 namespace {
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return {};
-  return nlohmann::json::parse(in, nullptr, false);
-}
-
 struct PairRun {
   ProcessResult controlled, master;
   nlohmann::json cj, mj;
@@ -153,8 +147,9 @@ TEST(Network, HapticLoopIgnoresOneWayDelayWhileTheModelLagsByIt) {
     EXPECT_EQ(row.mj["objects"].get<int>(), 1);
     // A steady delay is not a loss of liveliness — as long as it is well below the 1 s lease: near the lease the
     // controlled side's clean exit (its goodbye arrives a delay late) can be seen as an expiry first.
-    if (row.delay_ms < 500)
+    if (row.delay_ms < 500) {
       EXPECT_EQ(row.mj["poses_liveliness_lost"].get<int>(), 0) << "a steady delay is not a loss of liveliness";
+    }
     // The force is rendered from the local model: the scripted 2 N press is reached at every delay and never
     // exceeds the 8 N saturation (the peak itself depends on where the moving box happens to be).
     EXPECT_GT(row.mj["max_force_n"].get<double>(), 1.5);

@@ -27,12 +27,6 @@ namespace {
 const std::string kSecure = MMT_SECURITY_DIR;
 const std::string kRogue = MMT_SECURITY_ROGUE_DIR;
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return {};
-  return nlohmann::json::parse(in, nullptr, false);
-}
-
 void require_security_files() {
   if (!std::filesystem::exists(kSecure + "/master.xml") || !std::filesystem::exists(kRogue + "/controlled.xml"))
     GTEST_FAIL() << "security files missing: run ctest (fixture mmt_security) or scripts/make-security.sh "

@@ -11,12 +11,6 @@
 namespace mmt::test {
 namespace {
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return {};
-  return nlohmann::json::parse(in, nullptr, false);
-}
-
 TEST(TwoDomains, TranslateScenarioEndToEnd) {
   const std::string dir = make_temp_dir("e2e");
   const std::string domain = "61";

@@ -63,11 +63,6 @@ std::size_t distinct_colours(const Image& img) {
   return colours.size();
 }
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json{};
-}
-
 std::vector<std::string> under_xvfb(std::vector<std::string> argv) {
   argv.insert(argv.begin(), {kXvfbRun, "-a", "-s", "-screen 0 1280x800x24"});
   return argv;

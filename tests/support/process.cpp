@@ -17,6 +17,12 @@ extern char** environ;
 
 namespace mmt::test {
 
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nlohmann::json(nlohmann::json::value_t::discarded);
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
 std::string make_temp_dir(const std::string& tag) {
   std::string tmpl = "/tmp/mmt-test-" + tag + "-XXXXXX";
   if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");

@@ -1,6 +1,7 @@
 #pragma once
 // Runs the real executables as child processes for integration tests: output captured to a file, exit code
 // returned, a hard timeout (SIGKILL) so a hung child cannot hang the suite.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ class Process {
 
 //! Starts and waits.
 ProcessResult run_process(std::vector<std::string> argv, double timeout_s, std::vector<std::string> env = {});
+
+//! The JSON document in `path`; a discarded (is_discarded()) value when missing or malformed.
+nlohmann::json read_json(const std::string& path);
 
 //! A fresh temporary directory for a test's files.
 std::string make_temp_dir(const std::string& tag);

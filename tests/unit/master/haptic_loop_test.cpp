@@ -1,5 +1,6 @@
 // HapticLoop: no allocation per tick, absolute deadlines on a fake clock, force continuity while a large
 // correction lands under a pressing operator, delay-aware corrections, stale bodies, and the mapping checks.
+#include "tests/unit/master/world_helpers.hpp"
 #include "domains/master/haptic_loop.hpp"
 
 #include <gtest/gtest.h>
@@ -51,11 +52,7 @@ WorkspaceMapping identity() {
   return m;
 }
 
-Pose at(double x, double y, double z) {
-  Pose p;
-  p.position = Eigen::Vector3d(x, y, z);
-  return p;
-}
+using fixtures::at;
 
 // A 20 × 10 × 6 cm box on the floor (top at z = 0.06) behind the mailbox, and a loop on it.
 struct Rig {

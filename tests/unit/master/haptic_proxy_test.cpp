@@ -1,5 +1,6 @@
 // GodObjectProxy against a PhysicsWorld: resting, sliding and releasing on the floor, edges and corners, bodies
 // moved into the proxy, saturation, damping, and no allocation on the haptic path.
+#include "tests/unit/master/world_helpers.hpp"
 #include "domains/master/haptic_proxy.hpp"
 
 #include <gtest/gtest.h>
@@ -20,15 +21,8 @@ const double kR = kCfg.radius_m;
 const double kK = kCfg.stiffness_n_per_m;
 const double kEps = kCfg.epsilon_m;
 
-Pose at(double x, double y, double z) {
-  Pose p;
-  p.position = Eigen::Vector3d(x, y, z);
-  return p;
-}
-
-int add_box(PhysicsWorld& w, std::uint32_t id, const Eigen::Vector3d& size, const Pose& pose) {
-  return w.add(PhysicsWorld::prepare_box(id, size, 0.5, 0.5, 0.0, pose));
-}
+using fixtures::add_box;
+using fixtures::at;
 
 // Moves the device in a straight line in `n` equal ticks; returns the last output.
 ProxyOutput move(GodObjectProxy& proxy, const PhysicsWorld& world, const Eigen::Vector3d& from,

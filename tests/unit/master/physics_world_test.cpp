@@ -1,5 +1,6 @@
 // PhysicsWorld: floor geometry, fixed stepping, smooth kinematic corrections, the proxy queries, and the
 // no-allocation contract of the real-time calls.
+#include "tests/unit/master/world_helpers.hpp"
 #include "domains/master/physics_world.hpp"
 
 #include <gtest/gtest.h>
@@ -15,15 +16,8 @@ namespace {
 
 constexpr double kR = 0.005;
 
-Pose at(double x, double y, double z) {
-  Pose p;
-  p.position = Eigen::Vector3d(x, y, z);
-  return p;
-}
-
-int add_box(PhysicsWorld& w, std::uint32_t id, const Eigen::Vector3d& size, const Pose& pose) {
-  return w.add(PhysicsWorld::prepare_box(id, size, 0.5, 0.5, 0.0, pose));
-}
+using fixtures::add_box;
+using fixtures::at;
 
 TEST(PhysicsWorld, FloorTopIsAtZero) {
   PhysicsWorld world;

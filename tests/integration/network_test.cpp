@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/integration/late_master.hpp"
 #include "tests/support/process.hpp"
 
 namespace mmt::test {
@@ -60,22 +61,12 @@ TEST(Network, DiscoveryArrivesAtFivePercentLossAndFiftyMsDelay) {
 }
 
 TEST(Network, LateMasterDiscoversThroughLossAndDelay) {
-  const std::string dir = make_temp_dir("net-late");
-  const std::string domain = "123";
-  const std::string netem = "delay 50ms loss 5% seed 5";
-  Process controlled({MMT_CONTROLLED_BIN, "--duration", "7", "--domain", domain, "--netem", netem,
-                      "--summary-json", dir + "/controlled.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(3));  // the discovery samples were written long before
-  const auto m = run_process({MMT_MASTER_BIN, "--duration", "3", "--domain", domain, "--netem", netem,
-                              "--summary-json", dir + "/master.json"},
-                             30);
-  const auto c = controlled.wait(30);
-  ASSERT_EQ(m.exit_code, 0) << m.output;
-  ASSERT_EQ(c.exit_code, 0) << c.output;
-  const auto mj = read_json(dir + "/master.json");
-  EXPECT_EQ(mj["objects"].get<int>(), 1);
-  EXPECT_TRUE(mj["scene_received"].get<bool>());
-  EXPECT_GT(mj["poses_received"].get<double>(), 3);
+  const auto r = run_late_master(make_temp_dir("net-late"), "123", 7, 3, {"--netem", "delay 50ms loss 5% seed 5"});
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  EXPECT_EQ(r.mj["objects"].get<int>(), 1);
+  EXPECT_TRUE(r.mj["scene_received"].get<bool>());
+  EXPECT_GT(r.mj["poses_received"].get<double>(), 3);
 }
 
 // Freezing the controlled node (SIGSTOP) for 2 s pauses the pose stream: the master's pose reader counts missed

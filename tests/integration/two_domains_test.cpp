@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "tests/integration/late_master.hpp"
 #include "tests/support/process.hpp"
 
 namespace mmt::test {
@@ -42,21 +43,12 @@ TEST(TwoDomains, TranslateScenarioEndToEnd) {
 }
 
 TEST(TwoDomains, LateMasterStillDiscoversTheSceneAndTheObject) {
-  const std::string dir = make_temp_dir("late");
-  const std::string domain = "62";
-  Process controlled({MMT_CONTROLLED_BIN, "--duration", "6", "--domain", domain, "--summary-json",
-                      dir + "/controlled.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(3));  // discovery samples were written long before
-  const auto m = run_process({MMT_MASTER_BIN, "--duration", "2", "--domain", domain, "--summary-json",
-                              dir + "/master.json"},
-                             30);
-  const auto c = controlled.wait(30);
-  ASSERT_EQ(m.exit_code, 0) << m.output;
-  ASSERT_EQ(c.exit_code, 0) << c.output;
-  const auto mj = read_json(dir + "/master.json");
-  EXPECT_EQ(mj["objects"].get<int>(), 1);
-  EXPECT_TRUE(mj["scene_received"].get<bool>());
-  EXPECT_GT(mj["poses_received"].get<double>(), 20);
+  const auto r = run_late_master(make_temp_dir("late"), "62", 6, 2, {});
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  EXPECT_EQ(r.mj["objects"].get<int>(), 1);
+  EXPECT_TRUE(r.mj["scene_received"].get<bool>());
+  EXPECT_GT(r.mj["poses_received"].get<double>(), 20);
 }
 
 }  // namespace

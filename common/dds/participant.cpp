@@ -5,6 +5,7 @@
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -17,13 +18,20 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <filesystem>
+#include <array>
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <fstream>
+#include <functional>
 #include <mutex>
+#include <queue>
 #include <set>
+#include <thread>
 
 #include "common/dds/names.hpp"
 #include "common/error.hpp"
+#include "common/thread.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 
@@ -43,10 +51,12 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
   if (options.netem) {
     netem_stats = std::make_shared<netem::NetemStats>();
     netem_stats->tap = options.wire_tap;
+    netem_stats->drop_if = options.drop_if;
     t.user_transports.push_back(netem::make_netem_transport(*options.netem, netem_stats));
   } else if (options.transport == Transport::kUdpLoopback) {
     auto d = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     d->interfaceWhiteList = {"127.0.0.1"};
+    d->maxInitialPeersRange = netem::kLoopbackPeersRange;
     t.user_transports.push_back(d);
   } else {
     t.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
@@ -68,6 +78,78 @@ int profile_domain(const std::string& qos_file) {
   return static_cast<int>(attr.domainId);
 }
 }  // namespace
+
+// Fast DDS 2.9 repairs a lost endpoint-discovery (SEDP) sample only on a heartbeat fixed at 1 s inside
+// EDPSimple, which no XML reaches: at 10 % loss endpoint matching came 1-3 s late in half the runs. Re-announcing
+// our endpoints (Publisher/Subscriber::set_qos with unchanged QoS sends a fresh DATA(w)/DATA(r) and a heartbeat)
+// makes every remote SEDP reader ask at once for whatever it missed. Done a few times after each newly discovered
+// participant, on a thread of ours, so the middleware's discovery thread never waits on it.
+struct Participant::Reannouncer final : fdds::DomainParticipantListener {
+  using Clock = std::chrono::steady_clock;
+  static constexpr std::array<std::chrono::milliseconds, 4> kAfterDiscovery{
+      std::chrono::milliseconds(200), std::chrono::milliseconds(500), std::chrono::milliseconds(1000),
+      std::chrono::milliseconds(2000)};
+
+  explicit Reannouncer(std::function<void()> reannounce) : reannounce_(std::move(reannounce)) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Reannouncer() override { stop(); }
+
+  //! Called once the publisher and subscriber exist; announcements due before are skipped.
+  void arm() { armed_.store(true); }
+  void stop() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  std::uint64_t count() const { return count_.load(); }
+
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
+    const auto now = Clock::now();
+    {
+      std::lock_guard lock(mutex_);
+      for (const auto after : kAfterDiscovery) due_.push(now + after);
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  void run() {
+    set_thread_name("mmt-dds-announce");
+    std::unique_lock lock(mutex_);
+    while (!stop_) {
+      if (due_.empty()) {
+        cv_.wait(lock);
+        continue;
+      }
+      const auto now = Clock::now();
+      if (now < due_.top()) {
+        cv_.wait_until(lock, due_.top());
+        continue;  // woken early (stop, or an earlier deadline) or on time: look again
+      }
+      while (!due_.empty() && due_.top() <= now) due_.pop();  // one announcement covers all that are due
+      if (!armed_.load()) continue;
+      lock.unlock();
+      reannounce_();
+      count_.fetch_add(1);
+      lock.lock();
+    }
+  }
+
+  std::function<void()> reannounce_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::priority_queue<Clock::time_point, std::vector<Clock::time_point>, std::greater<>> due_;
+  bool stop_ = false;
+  std::atomic<bool> armed_{false};
+  std::atomic<std::uint64_t> count_{0};
+  std::thread thread_;
+};
 
 struct Endpoint::LivenessListener final : fdds::DataReaderListener {
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
@@ -180,6 +262,16 @@ MMT_DDS_INSTANTIATE(mmt::msg::NodeStatus);
 Participant::Participant(const std::string& qos_file, int domain, const ParticipantOptions& options)
     : qos_file_(qos_file), bypasses_closed_(options.netem || options.transport != Transport::kProfile) {
   load_qos_profiles(qos_file);
+  reannouncer_ = std::make_unique<Reannouncer>([this] {
+    // Copies: set_qos must not read the very object it replaces.
+    const fdds::PublisherQos pub = publisher_->get_qos();
+    publisher_->set_qos(pub);
+    const fdds::SubscriberQos sub = subscriber_->get_qos();
+    subscriber_->set_qos(sub);
+  });
+  // Only on_participant_discovery, which no status mask gates; every endpoint status stays with its endpoint.
+  auto* const listener = reannouncer_.get();
+  const auto mask = fdds::StatusMask::none();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(profile::kParticipant, qos) != ReturnCode_t::RETCODE_OK)
@@ -192,12 +284,12 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
     eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
     apply_transport(qos, options, netem_stats_);
     participant_ = factory->create_participant(
-        static_cast<fdds::DomainId_t>(domain >= 0 ? domain : profile_domain(qos_file)), qos);
+        static_cast<fdds::DomainId_t>(domain >= 0 ? domain : profile_domain(qos_file)), qos, listener, mask);
   } else {
     participant_ = domain >= 0
                        ? factory->create_participant_with_profile(static_cast<fdds::DomainId_t>(domain),
-                                                                  profile::kParticipant)
-                       : factory->create_participant_with_profile(profile::kParticipant);
+                                                                  profile::kParticipant, listener, mask)
+                       : factory->create_participant_with_profile(profile::kParticipant, listener, mask);
   }
   if (participant_ == nullptr)
     throw RuntimeError("could not create the DDS participant from profile '" + std::string(profile::kParticipant) +
@@ -209,14 +301,18 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
     factory->delete_participant(participant_);
     throw RuntimeError("could not create the DDS publisher/subscriber");
   }
+  reannouncer_->arm();
 }
 
 Participant::~Participant() {
+  reannouncer_->stop();  // the listener object itself outlives the participant
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
 int Participant::domain_id() const { return static_cast<int>(participant_->get_domain_id()); }
+
+std::uint64_t Participant::reannouncements() const { return reannouncer_->count(); }
 
 std::string Participant::register_type_support(fdds::TopicDataType* type) {
   fdds::TypeSupport support(type);

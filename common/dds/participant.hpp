@@ -64,6 +64,8 @@ struct ParticipantOptions {
   std::optional<netem::NetemSpec> netem;
   //! With `netem`: called with every datagram the emulator receives (tests look for plaintext on the wire).
   std::function<void(const unsigned char* bytes, std::size_t size)> wire_tap{};
+  //! With `netem`: drops every received datagram for which it returns true (tests that lose one message).
+  std::function<bool(const unsigned char* bytes, std::size_t size)> drop_if{};
 };
 
 //! QoS health of an endpoint since it was created.
@@ -135,6 +137,8 @@ class Participant {
   }
 
   int domain_id() const;
+  //! Times this participant re-announced its endpoints to repair lost endpoint discovery (see the .cpp).
+  std::uint64_t reannouncements() const;
   const std::string& qos_file() const { return qos_file_; }
   //! The emulator's counters, or nullptr without --netem.
   const netem::NetemStats* netem_stats() const { return netem_stats_.get(); }
@@ -153,6 +157,8 @@ class Participant {
                                                     const std::string& profile);
   void destroy(eprosima::fastdds::dds::DataWriter* w, eprosima::fastdds::dds::DataReader* r);
 
+  struct Reannouncer;
+
   std::string qos_file_;
   bool bypasses_closed_ = false;  // data-sharing forced off on every endpoint
   std::shared_ptr<netem::NetemStats> netem_stats_;
@@ -160,6 +166,7 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::vector<eprosima::fastdds::dds::Topic*> topics_;
+  std::unique_ptr<Reannouncer> reannouncer_;  // stopped first in the destructor, freed after the participant
 };
 
 //! Waits on several readers' data-available conditions at once (a Fast DDS WaitSet), so one thread we own

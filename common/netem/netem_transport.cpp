@@ -29,6 +29,7 @@ Nanos steady_now_ns() {
 std::shared_ptr<rtps::UDPv4TransportDescriptor> loopback_udp() {
   auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList = {"127.0.0.1"};  // this emulator never sends off the host
+  udp->maxInitialPeersRange = kLoopbackPeersRange;  // a chaining transport takes the peers' ports from here
   return udp;
 }
 
@@ -70,6 +71,10 @@ class NetemTransport final : public rtps::ChainingTransport {
     auto& stats = *descriptor_.stats;
     stats.received.fetch_add(1, std::memory_order_relaxed);
     if (stats.tap) stats.tap(buffer, size);
+    if (stats.drop_if && stats.drop_if(buffer, size)) {
+      stats.dropped.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
     std::lock_guard q(queue_mutex_);
     if (stop_) return;
     const PacketFate fate = model_.next(steady_now_ns(), size);

@@ -21,6 +21,10 @@ struct TransportDescriptorInterface;
 
 namespace mmt::netem {
 
+//! Participant ids probed on 127.0.0.1 by unicast discovery (Fast DDS's default is 4). Ids grow within a process,
+//! and a test process makes many participants.
+inline constexpr std::uint32_t kLoopbackPeersRange = 16;
+
 //! Live counters of one emulator; the transport's threads write them, anyone may read them.
 struct NetemStats {
   std::atomic<std::uint64_t> received{0};    //!< datagrams that reached the emulator
@@ -32,6 +36,9 @@ struct NetemStats {
   //! Optional wire tap: sees every received datagram's bytes as they arrived (before any fate), on the receive
   //! thread. Set before the participant is created and never changed after (the tests' plaintext check).
   std::function<void(const unsigned char* bytes, std::size_t size)> tap;
+  //! Optional: a datagram for which this returns true is dropped whatever the spec says (tests that lose one
+  //! particular RTPS message). Same rules as `tap`.
+  std::function<bool(const unsigned char* bytes, std::size_t size)> drop_if;
 };
 
 //! The summary-JSON object of an emulator: {spec, received, dropped, duplicated, reordered, delivered, purged}.

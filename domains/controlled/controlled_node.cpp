@@ -429,6 +429,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   j["floor"] = {{"normal_in_sensor", {floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z()}},
                 {"cut_height_mm", floor.cut_height_m() * 1e3}};
   j["dds"] = {{"domain", participant.domain_id()}, {"qos_file", participant.qos_file()},
+              {"reannouncements", participant.reannouncements()},
               {"pose_subscribers", pose_writer->matched()}};
   j["poses_deadline_missed"] = pose_writer->health().deadline_missed;
   if (c.common.netem) j["netem"] = netem::netem_json(*c.common.netem, *participant.netem_stats());

@@ -429,7 +429,9 @@ nlohmann::json run_master(const MasterConfig& c) {
   j["poses_deadline_missed"] = ph.deadline_missed;
   j["poses_liveliness_lost"] = ph.liveliness_lost;
   if (c.common.netem) j["netem"] = netem::netem_json(*c.common.netem, *participant.netem_stats());
-  j["dds"] = {{"domain", participant.domain_id()}, {"qos_file", participant.qos_file()}};
+  j["dds"] = {{"domain", participant.domain_id()},
+              {"qos_file", participant.qos_file()},
+              {"reannouncements", participant.reannouncements()}};
   if (view_stats) j["view"] = view::view_json(*view_stats);
   if (hs.device_faults > 0) {
     j["error"] = "the haptic device reported a fault; the force was zeroed and the loop stopped";

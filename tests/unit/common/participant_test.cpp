@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
+#include <cstdint>
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <set>
@@ -111,6 +114,60 @@ TEST(Participant, TransientLocalObjectsReachALateReaderPerKey) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_EQ(seen.size(), 20u);
+}
+
+// True when the datagram carries an RTPS DATA submessage from the writer whose entity id is `writer` with a
+// sequence number <= max_seq (RTPS 2.x wire layout: 20-byte header, then submessages).
+bool carries_data(const unsigned char* b, std::size_t n, const std::array<unsigned char, 4>& writer,
+                  std::int64_t max_seq) {
+  constexpr unsigned char kData = 0x15;
+  for (std::size_t i = 20; i + 4 <= n;) {
+    const bool little = (b[i + 1] & 1) != 0;
+    const auto u16 = [&](std::size_t k) { return little ? b[k] | b[k + 1] << 8 : b[k] << 8 | b[k + 1]; };
+    const auto u32 = [&](std::size_t k) {
+      return little ? std::uint32_t(u16(k)) | std::uint32_t(u16(k + 2)) << 16
+                    : std::uint32_t(u16(k)) << 16 | std::uint32_t(u16(k + 2));
+    };
+    const std::size_t body = i + 4;
+    if (b[i] == kData && body + 20 <= n && std::equal(writer.begin(), writer.end(), b + body + 8)) {
+      const std::int64_t seq = std::int64_t(std::int32_t(u32(body + 12))) << 32 | u32(body + 16);
+      if (seq <= max_seq) return true;
+    }
+    const std::size_t length = static_cast<std::size_t>(u16(i + 2));
+    if (length == 0) break;  // the last submessage runs to the end of the datagram
+    i = body + length;
+  }
+  return false;
+}
+
+bool wait_for(const std::function<bool()>& condition, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+// Fast DDS would resend the reader's first announcement (sequence number 1 of the SEDP subscriptions writer)
+// forever, and the emulator drops it every time: only a fresh announcement can make the writer match.
+TEST(Participant, ReannouncingRepairsAnEndpointAnnouncementThatIsAlwaysLost) {
+  constexpr std::array<unsigned char, 4> kSedpSubscriptionsWriter{0x00, 0x00, 0x04, 0xc2};
+  ParticipantOptions lossy;
+  lossy.netem = netem::parse_netem_spec("delay 0ms");
+  lossy.drop_if = [&](const unsigned char* b, std::size_t n) {
+    return carries_data(b, n, kSedpSubscriptionsWriter, 1);
+  };
+  Participant pub(kRepoQos, kTestDomain + 1, lossy);
+  ParticipantOptions plain;
+  plain.netem = netem::parse_netem_spec("delay 0ms");
+  Participant sub(kRepoQos, kTestDomain + 1, plain);
+  auto w = pub.make_writer<mmt::msg::ObjectPose>(topic::kPoses, profile::kPosesWriter);
+  auto r = sub.make_reader<mmt::msg::ObjectPose>(topic::kPoses, profile::kPosesReader);
+  EXPECT_TRUE(wait_for([&] { return w->matched() == 1; }, std::chrono::seconds(6)));
+  EXPECT_GE(pub.netem_stats()->dropped.load(), 1u) << "the lost announcement never came";
+  EXPECT_GE(sub.reannouncements(), 1u);
+  EXPECT_TRUE(wait_for([&] { return r->matched() == 1; }, std::chrono::seconds(1)));
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   mmt SECURED QoS (DDS Security): qos/mmt.xml plus PKI-DH authentication, Access-Permissions access control and
-  AES-GCM-GMAC encryption. LOOPBACK ONLY, exactly like qos/mmt.xml: the same SHM + UDPv4-on-127.0.0.1 transports.
+  AES-GCM-GMAC encryption. LOOPBACK ONLY, exactly like qos/mmt.xml: the same UDPv4-on-127.0.0.1 transport.
   This file is a TEMPLATE: @SECURITY_DIR@ (absolute directory with the CA, certificates, signed governance and
   permissions) and @IDENTITY@ (controlled or master) are filled in by scripts/make-security.sh, which writes one
   ready file per node: DIR/controlled.xml and DIR/master.xml. Never commit the generated keys.
@@ -17,10 +17,8 @@
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
-      </transport_descriptor>
-      <transport_descriptor>
-        <transport_id>shm</transport_id>
-        <type>SHM</type>
+        <!-- Non-default (4): unicast discovery probes participant ids 0-15 on 127.0.0.1 (see initialPeersList). -->
+        <maxInitialPeersRange>16</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 
@@ -29,15 +27,20 @@
       <domainId>17</domainId>
       <rtps>
         <name>mmt</name>
-        <!-- Non-default: replace the builtin transports (UDPv4 on all interfaces + SHM) with loopback UDP + SHM. -->
+        <!-- Non-default: replace the builtin transports (UDPv4 on all interfaces + SHM) with loopback UDP only.
+             No SHM: after a kill -9 and restart, Fast DDS 2.9's SHM keeps writing into the dead peer's segment for
+             1.3-2.7 s, while UDP reaches the new process at once; at 1 kHz SHM saved only ~15 us (mmt-bench-latency). -->
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>shm</transport_id>
           <transport_id>udp_loopback</transport_id>
         </userTransports>
         <builtin>
+          <!-- Non-default: discovery by unicast on 127.0.0.1 (multicast on `lo` is not guaranteed). -->
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
           <discovery_config>
-            <!-- Non-default (20 s / 3 s): a restarted peer is noticed within 3 s and rediscovered within 0.5 s. -->
+            <!-- Non-default (20 s / 3 s): a killed peer is dropped within 3 s; a restarted one is found at once. -->
             <leaseDuration><sec>3</sec></leaseDuration>
             <leaseAnnouncement><nanosec>500000000</nanosec></leaseAnnouncement>
           </discovery_config>
@@ -67,7 +70,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <!-- Non-default: disable data-sharing so every sample takes the transport path (SHM/UDP) that the
+        <!-- Non-default: disable data-sharing so every sample takes the transport path (UDP) that the
              latency benchmark measures and the network emulator can delay. -->
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>

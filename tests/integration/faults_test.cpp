@@ -1,6 +1,6 @@
 // Faults of the real executables (issue 7): either one killed with SIGKILL mid-run and started again is
-// rediscovered within about a second, with no stale shared memory from the killed process getting in the way; an
-// unwritable --log directory is a clear error while the run goes on.
+// rediscovered within about a second (the loopback profile has no shared memory a killed process could leave
+// stale); an unwritable --log directory is a clear error while the run goes on.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -47,11 +47,9 @@ TEST(Faults, ControlledKilledAndRestartedIsRediscoveredWithinASecond) {
 }
 
 // The master is killed -9 mid-run and a new one starts at once: it gets the scene and the object (reliable,
-// transient-local) and the pose stream resumes. Measured: the poses reach the new master only ~2 s after it starts,
-// when the controlled side's 3 s lease of the killed participant runs out (a new master started 2.4 s after the
-// kill gets them at once) -- rediscovery within 1 s after a kill -9 of the master is not reached yet; the bound
-// here is the lease.
-TEST(Faults, MasterKilledAndRestartedGetsTheSceneAndThePosesWithinTheLease) {
+// transient-local) and the pose stream within about a second. (Over SHM, Fast DDS 2.9 kept writing into the killed
+// master's segment for 1.3-2.7 s; the loopback profile is UDP only for that reason.)
+TEST(Faults, MasterKilledAndRestartedIsRediscoveredWithinASecond) {
   const auto dir = make_temp_dir("fault-master");
   const std::string domain = "199";
   Process controlled({MMT_CONTROLLED_BIN, "--duration", "12", "--domain", domain, "--scenario", "translate",
@@ -74,8 +72,8 @@ TEST(Faults, MasterKilledAndRestartedGetsTheSceneAndThePosesWithinTheLease) {
   EXPECT_EQ(mj["objects"].get<int>(), 1);
   EXPECT_TRUE(mj["scene_received"].get<bool>());
   const double rate = cj["poses_published"].get<double>() / 12.0;  // poses per second
-  // Within the 3 s lease plus 1 s: at least 80 % of the last 3 s of its 7 s.
-  EXPECT_GE(mj["poses_received"].get<double>(), rate * (7.0 - 4.0) * 0.8) << m.output;
+  // All but those of its first ~1.3 s (1 s plus slack for a loaded 2-core machine).
+  EXPECT_GE(mj["poses_received"].get<double>(), rate * (7.0 - 1.3)) << m.output;
 }
 
 TEST(Faults, UnwritableLogDirectoryIsAClearErrorAndTheRunContinues) {

@@ -62,6 +62,9 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
     t.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     udp = false;
   }
+  // The profile's initial peers are for its own transports (qos/mmt.xml's: UDP on 127.0.0.1). SHM-only
+  // participants need Fast DDS's default, the multicast locator that SHM emulates.
+  qos.wire_protocol().builtin.initialPeersList.clear();
   if (udp) {
     eprosima::fastrtps::rtps::Locator_t peer;
     eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
@@ -277,12 +280,15 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
   if (factory->get_participant_qos_from_profile(profile::kParticipant, qos) != ReturnCode_t::RETCODE_OK)
     throw ConfigError("QoS file '" + qos_file + "' has no participant profile '" + profile::kParticipant + "'; " +
                       kFix);
-  if (bypasses_closed_) {
-    // Intraprocess delivery is a process-wide setting; turning it off only costs same-process peers a copy.
-    auto lib = eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
-    lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-    eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
-    apply_transport(qos, options, netem_stats_);
+  if (bypasses_closed_ || !options.properties.empty()) {
+    if (bypasses_closed_) {
+      // Intraprocess delivery is a process-wide setting; turning it off only costs same-process peers a copy.
+      auto lib = eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
+      lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+      eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+      apply_transport(qos, options, netem_stats_);
+    }
+    for (const auto& [name, value] : options.properties) qos.properties().properties().emplace_back(name, value);
     participant_ = factory->create_participant(
         static_cast<fdds::DomainId_t>(domain >= 0 ? domain : profile_domain(qos_file)), qos, listener, mask);
   } else {

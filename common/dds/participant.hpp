@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "common/netem/netem_spec.hpp"
@@ -64,6 +65,8 @@ struct ParticipantOptions {
   std::optional<netem::NetemSpec> netem;
   //! With `netem`: called with every datagram the emulator receives (tests look for plaintext on the wire).
   std::function<void(const unsigned char* bytes, std::size_t size)> wire_tap{};
+  //! Extra participant properties (name, value), appended to the profile's: e.g. DDS Security's dds.sec.*.
+  std::vector<std::pair<std::string, std::string>> properties{};
   //! With `netem`: drops every received datagram for which it returns true (tests that lose one message).
   std::function<bool(const unsigned char* bytes, std::size_t size)> drop_if{};
 };

@@ -125,6 +125,7 @@ void HapticLoop::run(Clock& clock, Nanos wall_offset_ns, double rate_hz, int rt_
   while (!stop.load(std::memory_order_relaxed)) {
     if (!tick(clock.now_ns() + wall_offset_ns)) {
       // A faulty device gets zero force and the loop stops cleanly rather than rendering blind.
+      device_failed_.store(true, std::memory_order_relaxed);
       break;
     }
     loop.wait();

@@ -85,6 +85,8 @@ class HapticLoop {
   //! Valid after run() started: the process memory was locked resident (mlockall), as real time asks.
   bool memory_locked() const { return memory_locked_; }
   SpscRing<TelemetrySample, 4096>& telemetry() { return telemetry_; }
+  //! The device faulted and run() stopped by itself (any thread).
+  bool device_failed() const { return device_failed_.load(std::memory_order_relaxed); }
   //! Bodies currently stale (any thread).
   int stale_objects() const { return stale_count_.load(std::memory_order_relaxed); }
   //! Whether the body in this mailbox slot is stale (the haptic thread, or after run()).
@@ -100,6 +102,7 @@ class HapticLoop {
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
   std::array<bool, ModelMailbox::kMaxObjects> stale_{};
   std::atomic<int> stale_count_{0};
+  std::atomic<bool> device_failed_{false};
   Eigen::Vector3d last_force_ = Eigen::Vector3d::Zero();
   int slots_ = 0;
   DeviceState state_{};

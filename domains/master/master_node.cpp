@@ -221,12 +221,16 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   cli.flag("push", &push, "let the operator push bodies in the local model (off: the remote side has no manipulator)");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
   cli.option("seed", "N", &seed, "seed of the simulated operator", 0, 2147483647);
+  int fault_after = 0;
+  cli.option("sim-fault-after", "TICKS", &fault_after,
+             "fault drill: the sim device fails from this tick on (0 = never)", 0, 2147483647);
   view::add_view_options(cli, c.view);
   if (!cli.parse(argc, argv)) {
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
   }
   c.sim.seed = static_cast<std::uint64_t>(seed);
+  c.sim.fault_at_tick = static_cast<std::uint64_t>(fault_after);
   c.physics.step_s = 1.0 / c.rate_hz;
   // Off by default: nothing on the controlled side mirrors the operator's push yet, so a pushed local box would
   // only drift from the tracked one until the corrections pull it back.
@@ -288,7 +292,7 @@ nlohmann::json run_master(const MasterConfig& c) {
                       "force_z,contact_id");
     CsvLog model_log(c.common.log_dir, "model",
                      "stamp_ns,object_id,model_x,model_y,model_z,truth_x,truth_y,truth_z,error_mm,pose_age_ms");
-    while (!stop_requested() && (end == 0 || mono_now_ns() < end)) {
+    while (!stop_requested() && !loop.device_failed() && (end == 0 || mono_now_ns() < end)) {
       while (auto t = loop.telemetry().pop()) {
         if (haptic_log.enabled())
           haptic_log.row("%llu,%lld,%.1f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%d",
@@ -349,7 +353,7 @@ nlohmann::json run_master(const MasterConfig& c) {
         s.stamp_ns(wall_now_ns());
         s.uptime_s(to_seconds(mono_now_ns() - start));
         const int stale = loop.stale_objects();
-        s.health(loop.stats().device_faults != 0 ? mmt::msg::HEALTH_FAULT
+        s.health(loop.device_failed() ? mmt::msg::HEALTH_FAULT
                  : stale > 0                     ? mmt::msg::HEALTH_DEGRADED
                                                  : mmt::msg::HEALTH_OK);
         s.samples_in(counters.poses_received.load());

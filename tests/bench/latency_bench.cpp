@@ -1,16 +1,20 @@
-// mmt-bench-latency: one-way DDS latency of mmt/poses and mmt/operator between two participants in one process
-// (intraprocess delivery and data-sharing off, so samples take the transport), over loopback UDP and over SHM,
-// at 30 Hz and 1 kHz, with the QoS profiles of qos/mmt.xml. Latency = reader's steady clock at take() minus the
-// writer's just before write(); one process, so one clock. Prints a table and writes JSON. A figure, not a test:
-// issue 6's targets (p50 <= 60 us, p99 <= 300 us without emulation) are reported, never enforced.
+// mmt-bench-latency: one-way DDS latency of mmt/poses (controlled -> master) and mmt/operator (master ->
+// controlled) between two participants in one process (intraprocess delivery and data-sharing off, so samples take
+// the transport), over loopback UDP, over SHM and, with --secure DIR, over UDP with DDS Security (each participant
+// with its own identity from scripts/make-security.sh), at 30 Hz and 1 kHz, with the endpoint profiles of
+// qos/mmt.xml. Latency = reader's steady clock at take() minus the writer's just before write(); one process, so
+// one clock. Prints a table and writes JSON. A figure, not a test: issue 6's targets (p50 <= 60 us, p99 <= 300 us
+// without emulation) are reported, never enforced; security's cost is the ratio to the plain UDP case of this run.
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include "common/cli.hpp"
 #include "common/dds/names.hpp"
 #include "common/dds/participant.hpp"
+#include "common/error.hpp"
 #include "common/histogram.hpp"
 #include "common/main_support.hpp"
 #include "common/rate_loop.hpp"
@@ -25,26 +29,62 @@ struct BenchConfig {
   int domain = 130;
   std::string qos_file;
   std::string json_file;
-  std::string netem;  // optional emulation on the receiving participant (UDP cases only)
+  std::string netem;         // optional emulation on both participants (UDP cases only)
+  std::string security_dir;  // optional: also the secured UDP case, with the files of scripts/make-security.sh
 };
+
+struct Case {
+  const char* name;
+  dds::Transport transport;
+  bool secure;
+};
+
+// The properties of qos/secure.xml for one identity (controlled or master) of a make-security.sh directory.
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir,
+                                                                      const std::string& identity) {
+  const std::string base = "file://" + std::filesystem::absolute(dir).string() + "/";
+  return {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
+          {"dds.sec.auth.builtin.PKI-DH.identity_ca", base + "ca.pem"},
+          {"dds.sec.auth.builtin.PKI-DH.identity_certificate", base + identity + ".pem"},
+          {"dds.sec.auth.builtin.PKI-DH.private_key", base + identity + ".key"},
+          {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+          {"dds.sec.access.builtin.Access-Permissions.permissions_ca", base + "ca.pem"},
+          {"dds.sec.access.builtin.Access-Permissions.governance", base + "governance.p7s"},
+          {"dds.sec.access.builtin.Access-Permissions.permissions", base + "permissions.p7s"},
+          {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+}
+
+void check_security_dir(const std::string& dir) {
+  for (const char* f : {"ca.pem", "controlled.pem", "controlled.key", "master.pem", "master.key", "governance.p7s",
+                        "permissions.p7s"})
+    if (!std::filesystem::is_regular_file(std::filesystem::path(dir) / f))
+      throw ConfigError("--secure " + dir + ": no " + f + "; generate the files with scripts/make-security.sh " +
+                        dir);
+}
 
 struct CaseResult {
   Histogram poses_ns, operator_ns;
   std::uint64_t sent = 0;  // per topic
 };
 
-// Writes both topics at `rate_hz` from one participant and takes them on another until `seconds` have passed.
-CaseResult run_case(const BenchConfig& c, dds::Transport transport, double rate_hz) {
-  dds::ParticipantOptions send_options;
-  send_options.transport = transport;
-  dds::ParticipantOptions recv_options = send_options;
-  if (!c.netem.empty() && transport == dds::Transport::kUdpLoopback) recv_options.netem = netem::parse_netem_spec(c.netem);
-  dds::Participant sender(c.qos_file, c.domain, send_options);
-  dds::Participant receiver(c.qos_file, c.domain, recv_options);
-  auto pose_w = sender.make_writer<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesWriter);
-  auto op_w = sender.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorWriter);
-  auto pose_r = receiver.make_reader<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesReader);
-  auto op_r = receiver.make_reader<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorReader);
+// Writes poses on the controlled participant and operator state on the master one at `rate_hz`, and takes each on
+// the other side, until `seconds` have passed.
+CaseResult run_case(const BenchConfig& c, const Case& k, double rate_hz) {
+  dds::ParticipantOptions controlled_options;
+  controlled_options.transport = k.transport;
+  if (!c.netem.empty() && k.transport == dds::Transport::kUdpLoopback)
+    controlled_options.netem = netem::parse_netem_spec(c.netem);
+  dds::ParticipantOptions master_options = controlled_options;
+  if (k.secure) {
+    controlled_options.properties = security_properties(c.security_dir, "controlled");
+    master_options.properties = security_properties(c.security_dir, "master");
+  }
+  dds::Participant controlled(c.qos_file, c.domain, controlled_options);
+  dds::Participant master(c.qos_file, c.domain, master_options);
+  auto pose_w = controlled.make_writer<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesWriter);
+  auto op_r = controlled.make_reader<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorReader);
+  auto pose_r = master.make_reader<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesReader);
+  auto op_w = master.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorWriter);
   const Nanos give_up = mono_now_ns() + from_seconds(10);
   while ((pose_w->matched() == 0 || op_w->matched() == 0 || pose_r->matched() == 0 || op_r->matched() == 0) &&
          mono_now_ns() < give_up)
@@ -84,7 +124,7 @@ CaseResult run_case(const BenchConfig& c, dds::Transport transport, double rate_
     loop.wait();
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(100) + std::chrono::nanoseconds(
-                                  recv_options.netem ? recv_options.netem->delay_ns * 2 : 0));
+                                  master_options.netem ? master_options.netem->delay_ns * 2 : 0));
   stop = true;
   reader.join();
   return r;
@@ -97,44 +137,66 @@ nlohmann::json topic_json(const char* topic, const Histogram& h, std::uint64_t s
 int run(int argc, char** argv) {
   BenchConfig c;
   CliParser cli("mmt-bench-latency",
-                "One-way DDS latency of poses and operator state over loopback UDP and SHM, at 30 Hz and 1 kHz.");
+                "One-way DDS latency of poses and operator state over loopback UDP and SHM (and secured UDP with "
+                "--secure), at 30 Hz and 1 kHz.");
   cli.option("seconds", "S", &c.seconds_per_case, "measuring time per transport and rate", 0.5, 600.0);
   cli.option("domain", "N", &c.domain, "DDS domain id", 0, 232);
   cli.option("qos", "FILE", &c.qos_file, "endpoint profiles (default: the repo's qos/mmt.xml)");
   cli.option("json", "FILE", &c.json_file, "write the results as JSON to FILE");
-  cli.option("netem", "SPEC", &c.netem, "also emulate this link on the UDP receiver, e.g. \"delay 50ms 5ms\"");
+  cli.option("netem", "SPEC", &c.netem, "also emulate this link on both UDP participants, e.g. \"delay 50ms 5ms\"");
+  cli.option("secure", "DIR", &c.security_dir,
+             "also measure UDP with DDS Security, identities from DIR (scripts/make-security.sh DIR)");
   if (!cli.parse(argc, argv)) {
     std::fputs(cli.help().c_str(), stdout);
     return 0;
   }
   if (!c.netem.empty()) netem::parse_netem_spec(c.netem);  // fail before measuring anything
+  if (!c.security_dir.empty()) check_security_dir(c.security_dir);
+  std::vector<Case> cases_to_run{{"udp", dds::Transport::kUdpLoopback, false}, {"shm", dds::Transport::kShm, false}};
+  if (!c.security_dir.empty()) cases_to_run.push_back({"udp+sec", dds::Transport::kUdpLoopback, true});
   c.qos_file = dds::resolve_qos_file(c.qos_file, MMT_DEFAULT_QOS_FILE);
 
   nlohmann::json cases = nlohmann::json::array();
-  std::printf("%-5s %7s %-9s %9s %9s %9s %9s %11s\n", "via", "rate", "topic", "p50 us", "p99 us", "max us",
+  std::printf("%-8s %7s %-9s %9s %9s %9s %9s %11s\n", "via", "rate", "topic", "p50 us", "p99 us", "max us",
               "mean us", "received");
-  for (const auto& [name, transport] : {std::pair{"udp", dds::Transport::kUdpLoopback},
-                                        std::pair{"shm", dds::Transport::kShm}}) {
+  for (const Case& k : cases_to_run) {
     for (const double rate : {30.0, 1000.0}) {
-      const CaseResult r = run_case(c, transport, rate);
+      const CaseResult r = run_case(c, k, rate);
       for (const auto& [topic, h] : {std::pair{"poses", &r.poses_ns}, std::pair{"operator", &r.operator_ns}}) {
-        std::printf("%-5s %5.0fHz %-9s %9.1f %9.1f %9.1f %9.1f %5llu/%-5llu\n", name, rate, topic,
+        std::printf("%-8s %5.0fHz %-9s %9.1f %9.1f %9.1f %9.1f %5llu/%-5llu\n", k.name, rate, topic,
                     static_cast<double>(h->quantile(0.5)) * 1e-3, static_cast<double>(h->quantile(0.99)) * 1e-3,
                     static_cast<double>(h->max()) * 1e-3, h->mean() * 1e-3,
                     static_cast<unsigned long long>(h->count()), static_cast<unsigned long long>(r.sent));
         nlohmann::json j = topic_json(topic, *h, r.sent);
-        j["transport"] = name;
+        j["transport"] = k.name;
+        j["secure"] = k.secure;
         j["rate_hz"] = rate;
-        if (transport == dds::Transport::kUdpLoopback && !c.netem.empty()) j["netem"] = c.netem;
+        if (k.transport == dds::Transport::kUdpLoopback && !c.netem.empty()) j["netem"] = c.netem;
         cases.push_back(j);
       }
+    }
+  }
+  // Security's cost: secured over plain UDP of this same run, as ratios (the machine's load cancels out).
+  nlohmann::json cost = nlohmann::json::array();
+  for (const auto& sec : cases) {
+    if (!sec["secure"].get<bool>()) continue;
+    for (const auto& plain : cases) {
+      if (plain["transport"] != "udp" || plain["rate_hz"] != sec["rate_hz"] || plain["topic"] != sec["topic"]) continue;
+      const auto ratio = [&](const char* q) {
+        return sec["latency_us"][q].get<double>() / std::max(plain["latency_us"][q].get<double>(), 1e-3);
+      };
+      std::printf("security cost %5.0fHz %-9s p50 x%.2f  p99 x%.2f\n", sec["rate_hz"].get<double>(),
+                  sec["topic"].get<std::string>().c_str(), ratio("p50"), ratio("p99"));
+      cost.push_back({{"rate_hz", sec["rate_hz"]}, {"topic", sec["topic"]}, {"p50_ratio", ratio("p50")},
+                      {"p99_ratio", ratio("p99")}});
     }
   }
   if (!c.json_file.empty())
     write_json_file(c.json_file, {{"bench", "latency"},
                                   {"seconds_per_case", c.seconds_per_case},
                                   {"targets_us", {{"p50", 60}, {"p99", 300}}},
-                                  {"cases", cases}});
+                                  {"cases", cases},
+                                  {"security_cost", cost}});
   return 0;
 }
 

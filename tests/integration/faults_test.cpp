@@ -1,6 +1,6 @@
 // Faults of the real executables (issue 7): either one killed with SIGKILL mid-run and started again is
 // rediscovered within about a second (the loopback profile has no shared memory a killed process could leave
-// stale); an unwritable --log directory is a clear error while the run goes on.
+// stale); an unwritable --log directory is a clear error while the run goes on; a device fault stops the master.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -88,6 +88,22 @@ TEST(Faults, UnwritableLogDirectoryIsAClearErrorAndTheRunContinues) {
   const auto mj = read_json(dir + "/master.json");
   ASSERT_TRUE(mj.is_object());
   EXPECT_GT(mj["haptic"]["ticks"].get<double>(), 1000);
+}
+
+// A device fault 0.5 s into a 5 s run: the loop stops at once, the device is sent zero force, and the master
+// ends early with exit 1, saying why in its log and its summary.
+TEST(Faults, DeviceFaultStopsTheMasterWithExitOneAndSaysWhy) {
+  const auto dir = make_temp_dir("fault-device");
+  const auto m = run_process({MMT_MASTER_BIN, "--duration", "5", "--domain", "191", "--rt-priority", "0",
+                              "--sim-fault-after", "500", "--summary-json", dir + "/master.json"},
+                             30);
+  EXPECT_EQ(m.exit_code, 1) << m.output;
+  EXPECT_NE(m.output.find("the haptic device reported a fault"), std::string::npos) << m.output;
+  const auto mj = read_json(dir + "/master.json");
+  ASSERT_TRUE(mj.is_object());
+  EXPECT_EQ(mj["haptic"]["device_faults"].get<int>(), 1);
+  EXPECT_LE(mj["haptic"]["ticks"].get<double>(), 500);
+  EXPECT_LT(mj["duration_s"].get<double>(), 4.0);
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ class HeldDevice final : public HapticDevice {
     state.velocity.setZero();
     ++reads;
     if (on_read) on_read(reads);
-    return true;
+    return fail_from_read == 0 || reads < fail_from_read;
   }
   bool write(const Eigen::Vector3d& force_n) override {
     last_force = force_n;
@@ -38,6 +38,7 @@ class HeldDevice final : public HapticDevice {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d last_force = Eigen::Vector3d::Zero();
   int reads = 0;
+  int fail_from_read = 0;  // 0: never; else read() fails from this read on (a device fault)
   std::function<void(int)> on_read;
 
  private:
@@ -211,6 +212,79 @@ TEST(HapticLoop, BodyTurnsStaleWhenPosesStopAndRecovers) {
   rig.tick();
   EXPECT_EQ(rig.loop.stale_objects(), 0);
   EXPECT_EQ(rig.loop.stats().stale_events, 1u);
+}
+
+// A sensor stall while the operator presses on a moving box: the body goes stale and stops where bounded dead
+// reckoning left it, and the force neither drops (release) nor jumps (kick), during the stall or when the poses
+// come back with the box 5 mm further on.
+TEST(HapticLoop, SensorStallKeepsASteadyForceAndRecoversSmoothly) {
+  Rig rig(ProxyConfig{.static_friction = 0.3, .dynamic_friction = 0.2}, PhysicsConfig{.pushable = false});
+  const ProxyConfig& pc = rig.proxy.config();
+  rig.device.position = Eigen::Vector3d(0.0, 0.0, 0.06 + pc.radius_m + pc.epsilon_m - 2.0 / pc.stiffness_n_per_m);
+  const Eigen::Vector3d v(0.02, 0.0, 0.0);  // 2 cm/s along x
+  Pose pose = rig.box_pose;
+  for (int i = 0; i < 1000; ++i) {  // 1 s of poses at 30 Hz
+    if (i % 33 == 0) {
+      pose.position = rig.box_pose.position + v * (i * 1e-3);
+      rig.correct(pose, rig.now, v);
+    }
+    rig.tick();
+  }
+  const double pressing = rig.device.last_force.norm();
+  ASSERT_GT(pressing, 1.5);
+  const double x_at_stall = rig.world.body_pose(0).position.x();
+
+  // Ticks, feeding `frame` (if any) at 30 Hz; returns the largest force step, lowers min_force to the least force.
+  auto worst_step = [&](int ticks, double& min_force, const Pose* frame) {
+    double worst = 0.0;
+    for (int i = 0; i < ticks; ++i) {
+      if (frame != nullptr && i % 33 == 0) rig.correct(*frame, rig.now);
+      const Eigen::Vector3d before = rig.device.last_force;
+      rig.tick();
+      worst = std::max(worst, (rig.device.last_force - before).norm());
+      min_force = std::min(min_force, rig.device.last_force.norm());
+    }
+    return worst;
+  };
+  double min_force = pressing;
+  const double stall_step = worst_step(1500, min_force, nullptr);  // 1.5 s without a frame
+  EXPECT_TRUE(rig.loop.slot_stale(0));
+  EXPECT_GT(min_force, 0.8 * pressing) << "the force was released during the stall";
+  EXPECT_LT(stall_step, 0.1) << "the force kicked during the stall";
+  // Dead reckoning is bounded (max_extrapolation_s): the stale box does not run off with the last velocity.
+  EXPECT_LT(rig.world.body_pose(0).position.x() - x_at_stall,
+            v.x() * (PhysicsConfig{}.max_extrapolation_s + 0.05));
+
+  pose.position.x() += 0.005;  // frames return: the box was further on, and now rests
+  min_force = pressing;
+  const double recovery_step = worst_step(1000, min_force, &pose);
+  EXPECT_FALSE(rig.loop.slot_stale(0));
+  EXPECT_GT(min_force, 0.8 * pressing) << "the force was released on recovery";
+  EXPECT_LT(recovery_step, std::max(0.1, 0.1 * pressing)) << "the force kicked on recovery";
+  EXPECT_NEAR(rig.world.body_pose(0).position.x(), pose.position.x(), 1e-3);
+}
+
+// A device fault (read fails) mid-contact: the device is sent zero force and run() returns by itself.
+TEST(HapticLoop, DeviceFaultZeroesTheForceAndStopsTheLoop) {
+  Rig rig;
+  const ProxyConfig& pc = rig.proxy.config();
+  rig.device.position = Eigen::Vector3d(0.0, 0.0, 0.06 + pc.radius_m - 0.004);  // pressing into the top
+  rig.correct(rig.box_pose, rig.now);
+  FakeClock clock;
+  std::atomic<bool> stop{false};
+  double force_before_fault = 0.0;
+  rig.device.fail_from_read = 300;
+  rig.device.on_read = [&](int reads) {
+    clock.now += 200'000;
+    if (reads == 299) force_before_fault = rig.device.last_force.norm();
+    if (reads == 1000) stop = true;  // not reached: the fault stops the loop first
+  };
+  rig.loop.run(clock, rig.now - clock.now, 1000.0, 0, stop);  // the same time base as the correction
+  EXPECT_GT(force_before_fault, 1.0);
+  EXPECT_EQ(rig.device.reads, 300);
+  EXPECT_EQ(rig.loop.stats().device_faults, 1u);
+  EXPECT_TRUE(rig.loop.device_failed());
+  EXPECT_EQ(rig.device.last_force, Eigen::Vector3d::Zero());
 }
 
 TEST(HapticLoop, ValidateChecksFeltStiffnessAndForceAgainstTheDevice) {

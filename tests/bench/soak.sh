@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Soak benchmark (issue 7): both domains as processes for MINUTES (default 10) with `loss 1%` emulated on each
+# side's receive path. Samples both processes' resident memory every SAMPLE_S seconds and reports, from the two
+# summaries and the samples: the RSS trend after a warm-up (least-squares slope, KiB/min) and its growth, the
+# haptic loop's worst gap against GAP_BOUND_MS, overruns, poses received/published, rejections and DDS health.
+# A figure, not a test: it prints verdicts and writes soak.json, and exits non-zero only if a process failed.
+#
+#   tests/bench/soak.sh [MINUTES]        env: OUT_DIR, SAMPLE_S (5), WARMUP_S (60), GAP_BOUND_MS (5),
+#                                             NETEM ("loss 1%"), DOMAIN (140), BUILD_DIR (build)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+MINUTES=${1:-10}
+[[ "$MINUTES" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "soak.sh: MINUTES must be a number, got '$MINUTES'"; exit 2; }
+BIN=${BUILD_DIR:-build}/bin
+[ -x "$BIN/mmt-master" ] && [ -x "$BIN/mmt-controlled" ] || { echo "soak.sh: no executables in $BIN; run ./scripts/build.sh"; exit 2; }
+OUT=${OUT_DIR:-$(mktemp -d /tmp/mmt-soak.XXXXXX)}
+mkdir -p "$OUT"
+SAMPLE_S=${SAMPLE_S:-5}
+NETEM=${NETEM:-loss 1%}
+DOMAIN=${DOMAIN:-140}
+SECONDS_TOTAL=$(python3 -c "print(max(1, round($MINUTES * 60)))")
+
+echo "soak: ${SECONDS_TOTAL} s, --netem \"$NETEM\" on both sides, domain $DOMAIN; output in $OUT"
+"$BIN/mmt-master" --duration $((SECONDS_TOTAL + 3)) --domain "$DOMAIN" --netem "$NETEM seed 11" \
+  --summary-json "$OUT/master.json" >"$OUT/master.log" 2>&1 &
+master=$!
+sleep 1
+"$BIN/mmt-controlled" --duration "$SECONDS_TOTAL" --domain "$DOMAIN" --scenario combined --netem "$NETEM seed 12" \
+  --summary-json "$OUT/controlled.json" >"$OUT/controlled.log" 2>&1 &
+controlled=$!
+
+rss_kib() { awk '/^VmRSS:/ {print $2}' "/proc/$1/status" 2>/dev/null || true; }
+echo "t_s,master_rss_kib,controlled_rss_kib" >"$OUT/rss.csv"
+start=$(date +%s)
+while kill -0 "$controlled" 2>/dev/null; do
+  m=$(rss_kib "$master"); c=$(rss_kib "$controlled")
+  [ -n "$m" ] && [ -n "$c" ] && echo "$(( $(date +%s) - start )),$m,$c" >>"$OUT/rss.csv"
+  sleep "$SAMPLE_S"
+done
+crc=0; wait "$controlled" || crc=$?
+mrc=0; wait "$master" || mrc=$?
+[ $crc -eq 0 ] && [ $mrc -eq 0 ] || { echo "soak FAILED: exit codes controlled=$crc master=$mrc (logs in $OUT)"; exit 1; }
+
+python3 - "$OUT" "${WARMUP_S:-60}" "${GAP_BOUND_MS:-5}" <<'PY'
+import csv, json, sys
+out, warmup, bound_ms = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+m = json.load(open(f"{out}/master.json")); c = json.load(open(f"{out}/controlled.json"))
+rows = [r for r in csv.DictReader(open(f"{out}/rss.csv"))]
+def trend(key):
+    pts = [(float(r["t_s"]), float(r[key])) for r in rows if float(r["t_s"]) >= warmup]
+    if len(pts) < 3:
+        return None
+    n = len(pts); mt = sum(t for t, _ in pts) / n; mv = sum(v for _, v in pts) / n
+    den = sum((t - mt) ** 2 for t, _ in pts)
+    slope = sum((t - mt) * (v - mv) for t, v in pts) / den if den else 0.0
+    return {"slope_kib_per_min": slope * 60, "after_warmup_kib": pts[0][1], "last_kib": pts[-1][1],
+            "growth_kib": pts[-1][1] - pts[0][1], "samples": n}
+h = m["haptic"]
+gap_ms = h["period_us"]["max"] / 1e3
+report = {
+    "minutes": c["duration_s"] / 60, "netem": m.get("netem", {}).get("spec"),
+    "rss": {"master": trend("master_rss_kib"), "controlled": trend("controlled_rss_kib")},
+    "haptic": {"rate_hz": h["rate_hz"], "period_p99_us": h["period_us"]["p99"], "max_gap_ms": gap_ms,
+               "gap_bound_ms": bound_ms, "within_bound": gap_ms <= bound_ms, "overruns": h["overruns"],
+               "ticks": h["ticks"], "device_faults": h["device_faults"]},
+    "poses": {"published": c["poses_published"], "received": m["poses_received"],
+              "rejected": m["poses_rejected"], "deadline_missed": m["poses_deadline_missed"],
+              "liveliness_lost": m["poses_liveliness_lost"], "stale_events": m["stale_events"]},
+    "model_error_mm": m["model_error_mm"], "tracking_error_mm": c["error_mm"],
+    "netem": {"master": m.get("netem"), "controlled": c.get("netem")},
+}
+json.dump(report, open(f"{out}/soak.json", "w"), indent=1)
+print(f"soak over {report['minutes']:.1f} min at {report['netem']}:")
+for name, t in report["rss"].items():
+    if t is None:
+        print(f"  RSS {name:10s}: too few samples after the {warmup:.0f} s warm-up"); continue
+    print(f"  RSS {name:10s}: {t['after_warmup_kib']/1024:.1f} -> {t['last_kib']/1024:.1f} MiB, "
+          f"trend {t['slope_kib_per_min']:+.1f} KiB/min over {t['samples']} samples")
+hp = report["haptic"]
+print(f"  haptic: {hp['rate_hz']:.1f} Hz, p99 period {hp['period_p99_us']:.0f} us, worst gap {gap_ms:.2f} ms "
+      f"({'within' if hp['within_bound'] else 'BEYOND'} the {bound_ms:g} ms bound), {hp['overruns']} overruns")
+p = report["poses"]
+print(f"  poses: {p['received']}/{p['published']} received, {p['rejected']} rejected, {p['deadline_missed']} "
+      f"deadlines missed, {p['liveliness_lost']} liveliness lost, {p['stale_events']} stale events")
+print(f"  model error {m['model_error_mm']['mean']:.1f} mm mean / {m['model_error_mm']['max']:.1f} mm max; "
+      f"tracking error {c['error_mm']['mean']:.2f} mm mean")
+print(f"  written: {out}/soak.json, {out}/rss.csv")
+PY

@@ -62,4 +62,10 @@ std::int64_t Histogram::quantile(double q) const {
   return max_;
 }
 
+std::uint64_t Histogram::count_above(std::int64_t threshold) const {
+  std::uint64_t n = 0;
+  for (int b = bucket_of(threshold) + 1; b < kBuckets; ++b) n += buckets_[static_cast<std::size_t>(b)];
+  return n;
+}
+
 }  // namespace mmt

@@ -19,6 +19,8 @@ class Histogram {
   std::int64_t max() const { return count_ ? max_ : 0; }
   //! q in [0, 1]; the representative (midpoint) value of the bucket holding that quantile, 0 when empty.
   std::int64_t quantile(double q) const;
+  //! Samples greater than `threshold`, to the bucket resolution: those sharing the threshold's bucket count as not.
+  std::uint64_t count_above(std::int64_t threshold) const;
 
  private:
   static constexpr int kSubBits = 7;

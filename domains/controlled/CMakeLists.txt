@@ -16,7 +16,7 @@ set(MMT_CONTROLLED_SOURCES
   box_likelihood.cpp controlled_node.cpp metrics.cpp particle_filter.cpp pcl_tracker.cpp track_eval.cpp
   tracker_factory.cpp preprocess.cpp synthetic_scene.cpp tracker.cpp
   detection.cpp object_library.cpp view.cpp
-  sources/freenect_source.cpp sources/openni_source.cpp sources/pcd_sequence.cpp)
+  sources/freenect_source.cpp sources/openni_source.cpp sources/pcd_header.cpp sources/pcd_sequence.cpp)
 add_library(mmt_controlled STATIC ${MMT_CONTROLLED_SOURCES})
 add_library(mmt::controlled ALIAS mmt_controlled)
 # PCL types appear in this library's headers (clouds), so its include dirs travel with it; nothing outside the

@@ -399,6 +399,10 @@ nlohmann::json run_master(const MasterConfig& c) {
                  {"rate_hz", ls.rate_hz()},
                  {"target_rate_hz", c.rate_hz},
                  {"period_us", stats_json(hs.period_ns, 1e-3)},
+                 {"gaps_over_ms",  // ticks that came this long after the previous one (loop stalls)
+                  {{"2", hs.period_ns.count_above(2'000'000)},
+                   {"5", hs.period_ns.count_above(5'000'000)},
+                   {"20", hs.period_ns.count_above(20'000'000)}}},
                  {"period_error_us", period},
                  {"compute_us", stats_json(ls.compute_ns, 1e-3)},
                  {"overruns", ls.overruns},

@@ -58,10 +58,11 @@ def trend(key):
 h = m["haptic"]
 gap_ms = h["period_us"]["max"] / 1e3
 report = {
-    "minutes": c["duration_s"] / 60, "netem": m.get("netem", {}).get("spec"),
+    "minutes": c["duration_s"] / 60, "netem_spec": m.get("netem", {}).get("spec"),
     "rss": {"master": trend("master_rss_kib"), "controlled": trend("controlled_rss_kib")},
     "haptic": {"rate_hz": h["rate_hz"], "period_p99_us": h["period_us"]["p99"], "max_gap_ms": gap_ms,
                "gap_bound_ms": bound_ms, "within_bound": gap_ms <= bound_ms, "overruns": h["overruns"],
+               "gaps_over_ms": h["gaps_over_ms"],
                "ticks": h["ticks"], "device_faults": h["device_faults"]},
     "poses": {"published": c["poses_published"], "received": m["poses_received"],
               "rejected": m["poses_rejected"], "deadline_missed": m["poses_deadline_missed"],
@@ -70,7 +71,7 @@ report = {
     "netem": {"master": m.get("netem"), "controlled": c.get("netem")},
 }
 json.dump(report, open(f"{out}/soak.json", "w"), indent=1)
-print(f"soak over {report['minutes']:.1f} min at {report['netem']}:")
+print(f"soak over {report['minutes']:.1f} min at {report['netem_spec']}:")
 for name, t in report["rss"].items():
     if t is None:
         print(f"  RSS {name:10s}: too few samples after the {warmup:.0f} s warm-up"); continue
@@ -79,6 +80,8 @@ for name, t in report["rss"].items():
 hp = report["haptic"]
 print(f"  haptic: {hp['rate_hz']:.1f} Hz, p99 period {hp['period_p99_us']:.0f} us, worst gap {gap_ms:.2f} ms "
       f"({'within' if hp['within_bound'] else 'BEYOND'} the {bound_ms:g} ms bound), {hp['overruns']} overruns")
+g = hp["gaps_over_ms"]
+print(f"  haptic gaps over 2 / 5 / 20 ms: {g['2']} / {g['5']} / {g['20']} of {hp['ticks']} ticks")
 p = report["poses"]
 print(f"  poses: {p['received']}/{p['published']} received, {p['rejected']} rejected, {p['deadline_missed']} "
       f"deadlines missed, {p['liveliness_lost']} liveliness lost, {p['stale_events']} stale events")

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "domains/controlled/sources/pcd_header.hpp"
 
 namespace mmt::controlled {
 
@@ -106,6 +107,7 @@ PcdSource::PcdSource(const PcdSourceConfig& config) : config_(config) {
       throw ConfigError(where + ": frame " + pcd_frame_name(found[0].first + i) + " is missing");
     files_.push_back(found[i].second);
   }
+  for (const auto& f : files_) check_pcd_file(f);  // PCL's reader trusts a header; a corrupt one crashed it
   if (fs::exists(config.dir / "intrinsics.json")) intrinsics_ = read_intrinsics_json(config.dir / "intrinsics.json");
   if (fs::exists(config.dir / "ground_truth.motion")) {
     truth_ = read_motion_file(config.dir / "ground_truth.motion");

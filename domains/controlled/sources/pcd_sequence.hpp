@@ -37,7 +37,8 @@ struct PcdSourceConfig {
 //! Replays DIR frame by frame (loaded lazily); ends after the last frame. Caller-paced at intrinsics().fps.
 class PcdSource final : public FrameSource {
  public:
-  //! ConfigError when DIR has no frames, a frame number is missing, or ground_truth.motion has another count.
+  //! ConfigError when DIR has no frames, a frame number is missing, a frame is corrupt or truncated
+  //! (check_pcd_file), or ground_truth.motion has another count.
   explicit PcdSource(const PcdSourceConfig& config);
   std::optional<Frame> next() override;
   const Intrinsics& intrinsics() const override { return intrinsics_; }

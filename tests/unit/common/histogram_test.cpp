@@ -59,6 +59,18 @@ TEST(Histogram, MergeEqualsRecordingEverything) {
   EXPECT_DOUBLE_EQ(a.mean(), all.mean());
 }
 
+TEST(Histogram, CountAboveCountsTheSamplesBeyondAThreshold) {
+  Histogram h;
+  for (int i = 0; i < 1000; ++i) h.record(1'000'000);  // 1 ms ticks
+  for (int i = 0; i < 7; ++i) h.record(6'000'000);
+  h.record(30'000'000);
+  EXPECT_EQ(h.count_above(2'000'000), 8u);
+  EXPECT_EQ(h.count_above(5'000'000), 8u);
+  EXPECT_EQ(h.count_above(20'000'000), 1u);
+  EXPECT_EQ(h.count_above(40'000'000), 0u);
+  EXPECT_EQ(h.count_above(0), 1008u);
+}
+
 TEST(Histogram, RecordDoesNotAllocate) {
   auto h = std::make_unique<Histogram>();
   test::AllocationCounter allocations;

@@ -4,11 +4,13 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 
 #include "common/error.hpp"
 #include "domains/controlled/sources/freenect_source.hpp"
 #include "domains/controlled/sources/kinect_depth.hpp"
 #include "domains/controlled/sources/openni_source.hpp"
+#include "domains/controlled/sources/pcd_header.hpp"
 #include "domains/controlled/sources/pcd_sequence.hpp"
 #include "domains/controlled/synthetic_source.hpp"
 #include "tests/support/process.hpp"
@@ -106,6 +108,67 @@ TEST(PcdSequence, MissingDirectoryGapsAndBadMotionLinesAreConfigErrors) {
   EXPECT_THROW(read_motion_file(bad / "m.motion"), ConfigError);
   std::ofstream(bad / "r.motion") << "2 0 0 0 0 1 0 0 0 0 1 0\n";  // not a rotation
   EXPECT_THROW(read_motion_file(bad / "r.motion"), ConfigError);
+}
+
+void expect_config_error(const std::function<void()>& f, const std::string& fragment) {
+  try {
+    f();
+    ADD_FAILURE() << "expected a ConfigError containing '" << fragment << "'";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+// Once random bytes in a frame crashed PCL's reader (segfault): now the recording is refused before the run,
+// naming the frame and what is wrong with it.
+TEST(PcdSequence, CorruptOrTruncatedFrameIsAConfigErrorNamingIt) {
+  const fs::path dir = test::make_temp_dir("pcd-corrupt");
+  record(dir, 3);
+  const fs::path frame = dir / pcd_frame_name(1);
+  const auto size = fs::file_size(frame);
+  fs::resize_file(frame, size / 2);
+  expect_config_error([&] { PcdSource src(PcdSourceConfig{dir}); }, frame.string() + ": truncated PCD file");
+  std::ofstream(frame, std::ios::binary | std::ios::trunc) << std::string(3000, '\x9c');
+  expect_config_error([&] { PcdSource src(PcdSourceConfig{dir}); }, frame.string() + ": not a valid PCD file");
+}
+
+TEST(PcdHeader, AcceptsEveryEncodingPclWrites) {
+  const fs::path dir = test::make_temp_dir("pcd-encodings");
+  pcl::PointCloud<pcl::PointXYZ> cloud(4, 3, pcl::PointXYZ(0.1f, 0.2f, 0.3f));
+  pcl::io::savePCDFileASCII((dir / "a.pcd").string(), cloud);
+  pcl::io::savePCDFileBinary((dir / "b.pcd").string(), cloud);
+  pcl::io::savePCDFileBinaryCompressed((dir / "c.pcd").string(), cloud);
+  for (const char* name : {"a.pcd", "b.pcd", "c.pcd"}) {
+    const PcdHeader h = check_pcd_file(dir / name);
+    EXPECT_EQ(h.points, 12u) << name;
+    EXPECT_EQ(h.width, 4u);
+    EXPECT_EQ(h.height, 3u);
+    EXPECT_EQ(h.point_step, 12u);  // PointXYZ is saved as x y z, 4-byte floats
+  }
+  EXPECT_EQ(check_pcd_file(dir / "c.pcd").encoding, PcdEncoding::kBinaryCompressed);
+}
+
+TEST(PcdHeader, RejectsHeadersThatDisagreeWithThemselves) {
+  const std::string fields = "VERSION 0.7\nFIELDS x y z\n";
+  const std::string rest = "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n";
+  const std::string good_types = "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  EXPECT_EQ(parse_pcd_header(fields + good_types + rest, "h").points, 2u);
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {fields + "SIZE 4 4\nTYPE F F F\n" + rest, "3 FIELDS but 2 SIZE"},
+      {fields + "SIZE 4 4 3\nTYPE F F F\n" + rest, "SIZE 3 is not 1, 2, 4 or 8"},
+      {fields + "SIZE 4 4 4\nTYPE F F Q\n" + rest, "TYPE 'Q'"},
+      {fields + "SIZE 4 4 2\nTYPE F F F\n" + rest, "floats are 4 or 8"},
+      {fields + good_types + "WIDTH 2\nHEIGHT 1\nPOINTS 3\nDATA ascii\n", "POINTS 3 is not WIDTH x HEIGHT = 2"},
+      {fields + good_types + "WIDTH -2\nPOINTS 2\nDATA ascii\n", "WIDTH value '-2'"},
+      {fields + good_types + "WIDTH 2\nPOINTS 2\nDATA lzma\n", "DATA 'lzma'"},
+      {fields + good_types + "WIDTH 2\nPOINTS 2\n", "no DATA line"},
+      {fields + good_types + "WIDTH 2\nWIDTH 2\nPOINTS 2\nDATA ascii\n", "WIDTH appears twice"},
+      {"VERSION 0.7\nFIELDS x y rgb\n" + good_types + rest, "no 'z' field"},
+      {fields + good_types + "WIDTH 0\nPOINTS 0\nDATA ascii\n", "no points"},
+      {std::string("\x89PNG\r\n\x1a\n"), "unknown header line"},
+  };
+  for (const auto& [text, fragment] : bad)
+    expect_config_error([&] { parse_pcd_header(text, "h"); }, fragment);
 }
 
 TEST(PcdSequence, MotionLinesAreRowMajorRotationThenTranslation) {

@@ -26,6 +26,7 @@ namespace mmt::controlled {
 namespace {
 
 constexpr std::uint32_t kObjectId = 1;
+constexpr double kOtherObjectMarginM = 0.02;  // around another tracked box, points are that box's
 
 struct Prepared {
   std::uint64_t seq = 0;
@@ -66,10 +67,10 @@ class VelocityEstimator {
   Eigen::Vector3d angular_ = Eigen::Vector3d::Zero();
 };
 
-mmt::msg::ObjectPose make_pose_sample(std::uint64_t seq, Nanos capture_ns, const Pose& pose, const Eigen::Vector3d& v,
-                                 const Eigen::Vector3d& w, double quality) {
+mmt::msg::ObjectPose make_pose_sample(std::uint32_t object_id, std::uint64_t seq, Nanos capture_ns, const Pose& pose,
+                                      const Eigen::Vector3d& v, const Eigen::Vector3d& w, double quality) {
   mmt::msg::ObjectPose s;
-  s.object_id(kObjectId);
+  s.object_id(object_id);
   s.frame_seq(seq);
   s.capture_stamp_ns(capture_ns);
   s.pose(dds::to_wire(pose));
@@ -85,6 +86,20 @@ std::string format_box(const Eigen::Vector3d& s) {
   o << "box:" << s.x() << "x" << s.y() << "x" << s.z();
   return o.str();
 }
+
+// One tracked object: its tracker, the estimators of its velocities, its statistics, and its share of the frame.
+struct Track {
+  std::uint32_t id = 0;
+  std::string name;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  std::unique_ptr<Tracker> tracker;
+  std::optional<Pose> static_truth_in_sensor;  // an object whose truth the source knows only once (it never moves)
+  Pose start_in_sensor;
+  VelocityEstimator velocity{0.5}, truth_velocity{1.0};
+  Histogram error_um, error_udeg;
+  std::uint64_t published = 0;
+  Cloud input;  // the frame's object points less those inside the other tracked boxes (capacity reused)
+};
 
 }  // namespace
 
@@ -206,8 +221,6 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   const FloorRemoval& floor = pre.floor();
   std::unique_ptr<Recorder> recorder;
   if (!c.record_dir.empty()) recorder = std::make_unique<Recorder>(c.record_dir, in);
-  std::unique_ptr<Tracker> tracker_ptr = make_tracker(c.tracker);
-  Tracker& tracker = *tracker_ptr;
   std::unique_ptr<ControlledView> view;
   if (c.view.enabled()) view = std::make_unique<ControlledView>(c.view, in, c.box_size_m, c.tracker.leaf_m);
 
@@ -241,7 +254,44 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
       detection_json["rotation_error_deg"] = box_rotation_angle(initial, *first.truth_in_sensor) * 180.0 / M_PI;
     }
   }
-  tracker.reset(initial);
+  std::vector<Track> tracks;
+  tracks.reserve(2);
+  {
+    Track& t = tracks.emplace_back();
+    t.id = kObjectId;
+    t.name = c.object_entry.name;
+    t.size = c.box_size_m;
+    t.tracker = make_tracker(c.tracker);
+    t.start_in_sensor = initial;
+  }
+  // two-objects: the second synthetic box is tracked too, from its truth or by detection against its size.
+  const auto* synthetic = dynamic_cast<const SyntheticSource*>(source.get());
+  if (const auto second = synthetic ? synthetic->scene().second_box_in_world() : std::nullopt) {
+    Track& t = tracks.emplace_back();
+    t.id = kObjectId + 1;
+    t.size = parse_box_object(format_box(c.synthetic.second_box_size_m));  // edges sorted as the tracker wants
+    t.name = format_box(t.size);
+    t.static_truth_in_sensor = synthetic->scene().sensor_in_world().inverse() * *second;
+    Pose start = *t.static_truth_in_sensor;
+    if (c.init == InitMode::Detect) {
+      DetectionConfig dc = c.detection;
+      dc.expected_size = t.size;
+      const std::optional<Detection> det = detect_box(*first.cloud, floor.floor(), floor.cut_height_m(), dc);
+      if (!det || !det->size_matches) throw RuntimeError("detection did not find the second box " + t.name);
+      start = det->box.pose;
+    }
+    TrackerSettings settings = c.tracker;
+    settings.box_size_m = t.size;
+    settings.seed = c.tracker.seed + 1;
+    t.tracker = make_tracker(settings);
+    t.start_in_sensor = start;
+  }
+  // Where each tracked box is (the latest estimates), so that each tracker sees only the points of its own.
+  std::vector<BoxRegion> regions;
+  for (Track& t : tracks) {
+    t.tracker->reset(t.start_in_sensor);
+    regions.push_back({t.start_in_sensor.inverse(), t.size});
+  }
   const std::string run_id = std::to_string(wall_now_ns());
   {
     mmt::msg::SceneInfo info;
@@ -262,31 +312,25 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
     info.pose_rate_hz(in.fps);
     scene_writer->write(info);
 
-    mmt::msg::ObjectDescriptor d;
-    d.object_id(kObjectId);
-    d.name(c.object_entry.name);
-    d.shape(mmt::msg::SHAPE_BOX);
-    d.box_size(dds::to_wire(c.box_size_m));
-    d.mass(c.object_entry.mass_kg);
-    d.friction(c.object_entry.friction);
-    d.restitution(c.object_entry.restitution);
-    d.initial_pose(dds::to_wire(env_from_sensor * initial));
-    d.stamp_ns(wall_now_ns());
-    object_writer->write(d);
-    // two-objects: the second synthetic box is announced (with its true pose) so the master models it too.
-    const auto* synthetic = dynamic_cast<const SyntheticSource*>(source.get());
-    if (const auto second = synthetic ? synthetic->scene().second_box_in_world() : std::nullopt) {
-      const Pose second_in_sensor = synthetic->scene().sensor_in_world().inverse() * *second;
-      d.object_id(kObjectId + 1);
-      d.name(format_box(c.synthetic.second_box_size_m));
-      d.box_size(dds::to_wire(c.synthetic.second_box_size_m));
-      d.initial_pose(dds::to_wire(env_from_sensor * second_in_sensor));
+    for (const Track& t : tracks) {  // the library entry's material for every object: boxes alike
+      mmt::msg::ObjectDescriptor d;
+      d.object_id(t.id);
+      d.name(t.name);
+      d.shape(mmt::msg::SHAPE_BOX);
+      d.box_size(dds::to_wire(t.size));
+      d.mass(c.object_entry.mass_kg);
+      d.friction(c.object_entry.friction);
+      d.restitution(c.object_entry.restitution);
+      d.initial_pose(dds::to_wire(env_from_sensor * t.start_in_sensor));
+      d.stamp_ns(wall_now_ns());
       object_writer->write(d);
     }
   }
+  std::string names;
+  for (const Track& t : tracks) names += (names.empty() ? "" : ", ") + t.name;
   log::info("floor normal (sensor) = [%.3f %.3f %.3f], cut at %.1f mm; tracking %s with %s",
             floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z(),
-            floor.cut_height_m() * 1e3, c.object_entry.name.c_str(), tracker.name().c_str());
+            floor.cut_height_m() * 1e3, names.c_str(), tracks.front().tracker->name().c_str());
 
   LatestSlot<Prepared> slot;
   std::atomic<std::uint64_t> frames_acquired{0}, frames_dropped{0};
@@ -341,9 +385,8 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
     slot.close();
   });
 
-  Histogram track_ns, error_um, error_udeg, particles;
-  std::uint64_t published = 0, tracked = 0, status_seq = 0;
-  VelocityEstimator velocity(0.5), truth_velocity(1.0);
+  Histogram track_ns, particles;
+  std::uint64_t tracked = 0, status_seq = 0;
   Nanos next_status = mono_now_ns();
   while (true) {
     auto item = slot.take(std::chrono::milliseconds(100));
@@ -353,26 +396,39 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
     }
     frames_taken.fetch_add(1);
     const Nanos t0 = mono_now_ns();
-    const TrackResult r = tracker.update(TrackerInput{*item->object, item->frame.get(), &in, item->capture_ns});
+    TrackResult r;  // the first object's: the view, the status and the particle statistics follow it
+    std::optional<double> error_mm;
+    for (std::size_t k = 0; k < tracks.size(); ++k) {
+      Track& t = tracks[k];
+      const Cloud* points = item->object.get();
+      if (tracks.size() > 1) {
+        points_outside_others(*item->object, regions, k, kOtherObjectMarginM, t.input);
+        points = &t.input;
+      }
+      const TrackResult tr = t.tracker->update(TrackerInput{*points, item->frame.get(), &in, item->capture_ns});
+      regions[k].object_from_sensor = tr.pose_in_sensor.inverse();
+      const Pose pose_env = env_from_sensor * tr.pose_in_sensor;
+      t.velocity.update(pose_env, item->capture_ns);
+      if (pose_writer->write(make_pose_sample(t.id, item->seq, item->capture_ns, pose_env, t.velocity.linear(),
+                                              t.velocity.angular(), tr.quality)))
+        ++t.published;
+      const std::optional<Pose> truth = &t == &tracks.front() ? item->truth_in_sensor : t.static_truth_in_sensor;
+      if (truth) {
+        const Pose truth_env = env_from_sensor * *truth;
+        t.truth_velocity.update(truth_env, item->capture_ns);
+        truth_writer->write(make_pose_sample(t.id, item->seq, item->capture_ns, truth_env, t.truth_velocity.linear(),
+                                             t.truth_velocity.angular(), 1.0));
+        const double err_mm = translation_distance(pose_env, truth_env) * 1e3;
+        t.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
+        t.error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
+        if (&t == &tracks.front()) error_mm = err_mm;
+      }
+      if (&t == &tracks.front()) r = tr;
+    }
     const Nanos track_time = mono_now_ns() - t0;
     track_ns.record(track_time);
     ++tracked;
     particles.record(r.particles);
-    const Pose pose_env = env_from_sensor * r.pose_in_sensor;
-    velocity.update(pose_env, item->capture_ns);
-    if (pose_writer->write(make_pose_sample(item->seq, item->capture_ns, pose_env, velocity.linear(),
-                                            velocity.angular(), r.quality)))
-      ++published;
-    std::optional<double> error_mm;
-    if (item->truth_in_sensor) {
-      const Pose truth_env = env_from_sensor * *item->truth_in_sensor;
-      truth_velocity.update(truth_env, item->capture_ns);
-      truth_writer->write(make_pose_sample(item->seq, item->capture_ns, truth_env, truth_velocity.linear(),
-                                           truth_velocity.angular(), 1.0));
-      error_mm = translation_distance(pose_env, truth_env) * 1e3;
-      error_um.record(static_cast<std::int64_t>(*error_mm * 1e3));
-      error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
-    }
     if (view)
       view->offer({item->frame, item->object, r.pose_in_sensor, item->truth_in_sensor, item->capture_ns,
                    static_cast<double>(tracked) / to_seconds(mono_now_ns() - start), to_millis(track_time), r.particles, error_mm});
@@ -388,6 +444,8 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
       s.processing_ms_mean(track_ns.mean() * 1e-6);
       s.processing_ms_p99(static_cast<double>(track_ns.quantile(0.99)) * 1e-6);
       s.samples_in(frames_acquired.load());
+      std::uint64_t published = 0;
+      for (const Track& t : tracks) published += t.published;
       s.samples_out(published);
       s.samples_rejected(frames_dropped.load());
       s.deadline_misses(pose_writer->health().deadline_missed);
@@ -406,12 +464,24 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   j["source"] = source->description();
   j["scenario"] = scenario_name(c.synthetic.scenario);
   j["object"] = c.object_entry.name;
-  j["tracker"] = tracker.name();
+  j["tracker"] = tracks.front().tracker->name();
   j["duration_s"] = elapsed;
   j["frames"] = frames_acquired.load();
   j["frames_tracked"] = tracked;
   j["frames_dropped"] = frames_dropped.load();
-  j["poses_published"] = published;
+  std::uint64_t published = 0;
+  nlohmann::json objects = nlohmann::json::array();
+  for (const Track& t : tracks) {
+    published += t.published;
+    nlohmann::json o = {{"id", t.id}, {"name", t.name}, {"poses_published", t.published}};
+    if (t.error_um.count() > 0) {
+      o["error_mm"] = stats_json(t.error_um, 1e-3);
+      o["error_deg"] = stats_json(t.error_udeg, 1e-6);
+    }
+    objects.push_back(o);
+  }
+  j["poses_published"] = published;  // of every tracked object
+  j["objects"] = objects;
   j["tracking_rate_hz"] = static_cast<double>(tracked) / std::max(elapsed, 1e-9);
   j["tracking_ms"] = stats_json(track_ns, 1e-6);
   j["preprocess_ms"] = stats_json(preprocess_ns, 1e-6);
@@ -421,9 +491,9 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   if (!detection_json.is_null()) j["detection"] = detection_json;
   if (recorder) j["recorded"] = {{"dir", c.record_dir}, {"frames", recorder->frames_written()}};
   j["particles"] = stats_json(particles, 1.0);
-  if (error_um.count() > 0) {
-    j["error_mm"] = stats_json(error_um, 1e-3);
-    j["error_deg"] = stats_json(error_udeg, 1e-6);
+  if (tracks.front().error_um.count() > 0) {  // the first object's, as in every scenario
+    j["error_mm"] = objects.front()["error_mm"];
+    j["error_deg"] = objects.front()["error_deg"];
   }
   j["leaf_mm"] = c.tracker.leaf_m * 1e3;
   j["floor"] = {{"normal_in_sensor", {floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z()}},

@@ -21,6 +21,21 @@ double box_surface_fit(const Cloud& points, const Eigen::Vector3d& size_m, const
   return static_cast<double>(near) / static_cast<double>(points.size());
 }
 
+void points_outside_others(const Cloud& all, std::span<const BoxRegion> regions, std::size_t self, double margin_m,
+                           Cloud& out) {
+  out.clear();
+  for (const auto& p : all) {
+    const Eigen::Vector3d x(p.x, p.y, p.z);
+    bool inside_other = false;
+    for (std::size_t k = 0; k < regions.size() && !inside_other; ++k) {
+      if (k == self) continue;
+      const Eigen::Vector3d local = regions[k].object_from_sensor * x;
+      inside_other = (local.array().abs() <= regions[k].size_m.array() * 0.5 + margin_m).all();
+    }
+    if (!inside_other) out.push_back(p);
+  }
+}
+
 Cloud::Ptr sample_box_surface(const Eigen::Vector3d& size_m, double spacing_m) {
   auto cloud = std::make_shared<Cloud>();
   const Eigen::Vector3d h = 0.5 * size_m;

@@ -2,7 +2,9 @@
 // The tracking seam: a tracker follows one known object's 6-DoF pose from frame to frame, given the points left
 // after preprocessing (sensor frame). Implementations: PclKldTracker (PCL's KLDAdaptiveParticleFilterOMPTracker,
 // the thesis's own baseline) now; the project's own particle-filter family plugs in here.
+#include <cstddef>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "common/geometry.hpp"
@@ -37,6 +39,17 @@ class Tracker {
 //! Fraction of `points` within `tolerance_m` of the surface of a box (full edges `size_m`) at `pose_in_sensor`.
 double box_surface_fit(const Cloud& points, const Eigen::Vector3d& size_m, const Pose& pose_in_sensor,
                        double tolerance_m = 0.01);
+
+//! Where another tracked box is: the inverse of its pose in the sensor frame, and its full edges.
+struct BoxRegion {
+  Pose object_from_sensor;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+};
+
+//! Several objects in one frame: the points of `all` outside every box of `regions` but `regions[self]`, each box
+//! grown by `margin_m`, into `out` (cleared; its capacity is reused, so it does not allocate once warm).
+void points_outside_others(const Cloud& all, std::span<const BoxRegion> regions, std::size_t self, double margin_m,
+                           Cloud& out);
 
 //! Points on all six faces of a box (full edges `size_m`), centred on the box frame, spaced about `spacing_m`.
 Cloud::Ptr sample_box_surface(const Eigen::Vector3d& size_m, double spacing_m);

@@ -42,6 +42,35 @@ TEST(TwoDomains, TranslateScenarioEndToEnd) {
   EXPECT_LT(cj["error_mm"]["mean"].get<double>(), 10.0);
 }
 
+// two-objects: both boxes are tracked (each tracker blind to the other box's points), both reach the master's
+// model, and every pose of both is received.
+TEST(TwoDomains, TwoObjectsScenarioTracksAndModelsBothBoxes) {
+  const std::string dir = make_temp_dir("e2e-two");
+  const std::string domain = "63";
+  Process master({MMT_MASTER_BIN, "--duration", "7", "--domain", domain, "--summary-json", dir + "/master.json"});
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "5", "--scenario", "two-objects", "--domain", domain,
+                              "--summary-json", dir + "/controlled.json"},
+                             60);
+  const auto m = master.wait(60);
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  const auto cj = read_json(dir + "/controlled.json");
+  const auto mj = read_json(dir + "/master.json");
+  ASSERT_TRUE(cj.is_object() && mj.is_object());
+  ASSERT_EQ(cj["objects"].size(), 2u);
+  double published = 0;
+  for (const auto& o : cj["objects"]) {
+    EXPECT_GT(o["poses_published"].get<double>(), 100) << o["name"];
+    ASSERT_TRUE(o.contains("error_mm")) << o["name"];
+    EXPECT_LT(o["error_mm"]["mean"].get<double>(), 5.0) << o["name"];
+    published += o["poses_published"].get<double>();
+  }
+  EXPECT_EQ(cj["poses_published"].get<double>(), published);
+  EXPECT_EQ(mj["objects"].get<int>(), 2);
+  EXPECT_GE(mj["poses_received"].get<double>(), 0.9 * published);
+}
+
 TEST(TwoDomains, LateMasterStillDiscoversTheSceneAndTheObject) {
   const auto r = run_late_master(make_temp_dir("late"), "62", 6, 2, {});
   ASSERT_EQ(r.master.exit_code, 0) << r.master.output;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.hpp"
+#include "tests/support/expect_error.hpp"
 
 namespace mmt {
 namespace {
@@ -45,12 +46,7 @@ TEST(CliParser, HelpReturnsFalseAndListsOptions) {
 
 void expect_error(std::vector<const char*> args, const std::string& fragment) {
   Parsed p;
-  try {
-    parse(p, args);
-    FAIL() << "expected a ConfigError containing '" << fragment << "'";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
+  test::expect_config_error([&] { parse(p, args); }, fragment);
 }
 
 TEST(CliParser, BadInputNamesTheOptionAndTheFix) {

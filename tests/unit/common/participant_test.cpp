@@ -15,6 +15,7 @@
 
 #include "common/dds/names.hpp"
 #include "common/error.hpp"
+#include "tests/support/expect_error.hpp"
 
 namespace mmt::dds {
 namespace {
@@ -28,14 +29,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
   return path.string();
 }
 
-void expect_config_error(const std::function<void()>& f, const std::string& fragment) {
-  try {
-    f();
-    FAIL() << "expected ConfigError containing '" << fragment << "'";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
-}
+using test::expect_config_error;
 
 TEST(QosLoading, MissingFileIsAConfigErrorNamingTheFile) {
   expect_config_error([] { load_qos_profiles("/nonexistent/mmt.xml"); }, "'/nonexistent/mmt.xml' does not exist");

@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "common/error.hpp"
+#include "tests/support/expect_error.hpp"
 #include "domains/controlled/sources/freenect_source.hpp"
 #include "domains/controlled/sources/kinect_depth.hpp"
 #include "domains/controlled/sources/openni_source.hpp"
@@ -110,14 +111,7 @@ TEST(PcdSequence, MissingDirectoryGapsAndBadMotionLinesAreConfigErrors) {
   EXPECT_THROW(read_motion_file(bad / "r.motion"), ConfigError);
 }
 
-void expect_config_error(const std::function<void()>& f, const std::string& fragment) {
-  try {
-    f();
-    ADD_FAILURE() << "expected a ConfigError containing '" << fragment << "'";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
-}
+using test::expect_config_error;
 
 // Once random bytes in a frame crashed PCL's reader (segfault): now the recording is refused before the run,
 // naming the frame and what is wrong with it.

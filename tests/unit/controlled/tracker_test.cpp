@@ -6,6 +6,7 @@
 #include "domains/controlled/controlled_node.hpp"
 #include "domains/controlled/preprocess.hpp"
 #include "domains/controlled/synthetic_scene.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 namespace mmt::controlled {
 namespace {
@@ -19,6 +20,42 @@ TEST(BoxModel, SurfaceSamplesLieOnTheFaces) {
   Pose off;
   off.position = {0.0, 0.0, 0.02};
   EXPECT_LT(box_surface_fit(shifted, size, off, 0.005), 0.9);
+}
+
+// Two boxes side by side, 1 cm apart: each tracker's input keeps its own box's surface and loses the other's.
+TEST(BoxModel, PointsOutsideOthersKeepsEachBoxItsOwnPoints) {
+  const Eigen::Vector3d a_size(0.21, 0.09, 0.06), b_size(0.12, 0.08, 0.05);
+  Pose a_pose, b_pose;
+  a_pose.position = {0.0, 0.0, 1.0};
+  b_pose.position = {0.21 / 2 + 0.01 + 0.12 / 2, 0.0, 1.0};
+  b_pose.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  Cloud both;
+  const auto add = [&](const Eigen::Vector3d& size, const Pose& pose) {
+    std::size_t n = 0;
+    for (const auto& p : *sample_box_surface(size, 0.005)) {
+      const Eigen::Vector3d x = pose * Eigen::Vector3d(p.x, p.y, p.z);
+      both.push_back(pcl::PointXYZ(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())));
+      ++n;
+    }
+    return n;
+  };
+  const std::size_t a_points = add(a_size, a_pose);
+  const std::size_t b_points = add(b_size, b_pose);
+  const std::vector<BoxRegion> regions{{a_pose.inverse(), a_size}, {b_pose.inverse(), b_size}};
+  Cloud out;
+  points_outside_others(both, regions, 0, 0.002, out);
+  // All of A's own points but the few near B's turned corner, and none of B's: all lie on A.
+  EXPECT_GE(out.size(), a_points - a_points / 50);
+  EXPECT_LE(out.size(), a_points);
+  EXPECT_GT(box_surface_fit(out, a_size, a_pose, 1e-4), 0.999);
+  points_outside_others(both, regions, 1, 0.002, out);
+  EXPECT_GE(out.size(), b_points - b_points / 50);
+  EXPECT_LE(out.size(), b_points);
+  EXPECT_GT(box_surface_fit(out, b_size, b_pose, 1e-4), 0.999);
+  // Warm: the output's capacity is reused, nothing is allocated.
+  test::AllocationCounter allocations;
+  points_outside_others(both, regions, 0, 0.002, out);
+  EXPECT_EQ(allocations.count(), 0u);
 }
 
 TEST(BoxObject, ParsesAndSortsEdges) {

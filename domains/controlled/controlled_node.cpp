@@ -149,7 +149,8 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   cli.choice("scenario", &scenario, {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects"},
              "synthetic scenario (default static)");
   cli.option("object", "SPEC", &c.object,
-             "object to track: an object-library NAME or box:LxWxH in metres (default box:0.21x0.09x0.06)");
+             "object(s) to track: an object-library NAME or box:LxWxH in metres, several separated by commas "
+             "(the first as --init says, the others detected; default box:0.21x0.09x0.06)");
   cli.option("objects", "FILE", &c.objects_file, "object library (default domains/controlled/objects.yaml)");
   cli.flag("fast", &c.fast, "pcd source: replay as fast as the pipeline goes (no 30 Hz pacing, no dropped frames)");
   cli.option("record", "DIR", &c.record_dir, "write every acquired frame (and the truth) to DIR, replayable as pcd:DIR");
@@ -174,12 +175,23 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
   }
-  if (c.object.rfind("box:", 0) == 0) {
-    c.object_entry.name = c.object;
-    c.object_entry.dimensions_m = parse_box_object(c.object);
-  } else {
-    c.object_entry = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(c.object);
+  std::vector<ObjectEntry> entries;
+  for (std::size_t from = 0; from <= c.object.size();) {
+    const std::size_t comma = std::min(c.object.find(',', from), c.object.size());
+    const std::string spec = c.object.substr(from, comma - from);
+    if (spec.empty()) throw ConfigError("--object '" + c.object + "': an empty name; separate objects by single commas");
+    ObjectEntry e;
+    if (spec.rfind("box:", 0) == 0) {
+      e.name = spec;
+      e.dimensions_m = parse_box_object(spec);
+    } else {
+      e = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(spec);
+    }
+    entries.push_back(e);
+    from = comma + 1;
   }
+  c.object_entry = entries.front();
+  c.more_objects.assign(entries.begin() + 1, entries.end());
   c.box_size_m = c.object_entry.dimensions_m;
   c.init = init == "truth" ? InitMode::Truth : init == "detect" ? InitMode::Detect : InitMode::Auto;
   if (!roi.empty()) c.roi = parse_roi(roi);
@@ -255,36 +267,43 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
     }
   }
   std::vector<Track> tracks;
-  tracks.reserve(2);
-  {
+  tracks.reserve(2 + c.more_objects.size());  // no reallocation: the loop below holds references into it
+  const auto add_track = [&](const std::string& name, const Eigen::Vector3d& size, const Pose& start) -> Track& {
     Track& t = tracks.emplace_back();
-    t.id = kObjectId;
-    t.name = c.object_entry.name;
-    t.size = c.box_size_m;
-    t.tracker = make_tracker(c.tracker);
-    t.start_in_sensor = initial;
-  }
-  // two-objects: the second synthetic box is tracked too, from its truth or by detection against its size.
-  const auto* synthetic = dynamic_cast<const SyntheticSource*>(source.get());
-  if (const auto second = synthetic ? synthetic->scene().second_box_in_world() : std::nullopt) {
-    Track& t = tracks.emplace_back();
-    t.id = kObjectId + 1;
-    t.size = parse_box_object(format_box(c.synthetic.second_box_size_m));  // edges sorted as the tracker wants
-    t.name = format_box(t.size);
-    t.static_truth_in_sensor = synthetic->scene().sensor_in_world().inverse() * *second;
-    Pose start = *t.static_truth_in_sensor;
-    if (c.init == InitMode::Detect) {
-      DetectionConfig dc = c.detection;
-      dc.expected_size = t.size;
-      const std::optional<Detection> det = detect_box(*first.cloud, floor.floor(), floor.cut_height_m(), dc);
-      if (!det || !det->size_matches) throw RuntimeError("detection did not find the second box " + t.name);
-      start = det->box.pose;
-    }
+    t.id = kObjectId + static_cast<std::uint32_t>(tracks.size() - 1);
+    t.name = name;
+    t.size = size;
     TrackerSettings settings = c.tracker;
-    settings.box_size_m = t.size;
-    settings.seed = c.tracker.seed + 1;
+    settings.box_size_m = size;
+    settings.seed = c.tracker.seed + tracks.size() - 1;
     t.tracker = make_tracker(settings);
     t.start_in_sensor = start;
+    return t;
+  };
+  // A further object: detected in the first frame among the points not inside a box placed before it.
+  const auto detect_more = [&](const std::string& name, const Eigen::Vector3d& size) {
+    std::vector<BoxRegion> placed;
+    for (const Track& t : tracks) placed.push_back({t.start_in_sensor.inverse(), t.size});
+    Cloud rest;
+    points_outside_others(*first.cloud, placed, placed.size(), kOtherObjectMarginM, rest);
+    DetectionConfig dc = c.detection;
+    dc.expected_size = size;
+    const std::optional<Detection> det = detect_box(rest, floor.floor(), floor.cut_height_m(), dc);
+    if (!det || !det->size_matches)
+      throw RuntimeError("detection found no box like '" + name + "' beside the objects before it in the first frame");
+    log::info("detected %s: %s", name.c_str(), det->describe().c_str());
+    return det->box.pose;
+  };
+  add_track(c.object_entry.name, c.box_size_m, initial);
+  for (const ObjectEntry& e : c.more_objects) add_track(e.name, e.dimensions_m, detect_more(e.name, e.dimensions_m));
+  // two-objects: the second synthetic box is tracked too, from its truth (or detected, with --init detect).
+  const auto* synthetic = dynamic_cast<const SyntheticSource*>(source.get());
+  const auto second = synthetic ? synthetic->scene().second_box_in_world() : std::nullopt;
+  if (second && c.more_objects.empty()) {
+    const Eigen::Vector3d size = parse_box_object(format_box(c.synthetic.second_box_size_m));  // sorted edges
+    const Pose truth = synthetic->scene().sensor_in_world().inverse() * *second;
+    const Pose start = c.init == InitMode::Detect ? detect_more(format_box(size), size) : truth;
+    add_track(format_box(size), size, start).static_truth_in_sensor = truth;
   }
   // Where each tracked box is (the latest estimates), so that each tracker sees only the points of its own.
   std::vector<BoxRegion> regions;

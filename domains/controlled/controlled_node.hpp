@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/cli.hpp"
 #include "common/view/scene_view.hpp"
@@ -28,6 +29,7 @@ struct ControlledConfig {
   Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< parsed from `object`
   std::uint64_t frames = 0;                      //!< stop after N frames (0 = no limit)
   ObjectEntry object_entry;                      //!< the library entry (or the box:LxWxH stand-in) tracked
+  std::vector<ObjectEntry> more_objects;         //!< `--object A,B,...`: further objects, detected in frame 1
   std::string objects_file;                      //!< object library; empty = domains/controlled/objects.yaml
   bool fast = false;                             //!< recorded sources: no 30 Hz pacing, no dropped frames
   std::string record_dir;                        //!< --record: write every acquired frame here (pcd:DIR layout)

@@ -71,6 +71,26 @@ TEST(TwoDomains, TwoObjectsScenarioTracksAndModelsBothBoxes) {
   EXPECT_GE(mj["poses_received"].get<double>(), 0.9 * published);
 }
 
+// `--object A,B`: the second object is found by detection among the points beside the first, then tracked.
+TEST(TwoDomains, ListedObjectsAreDetectedAndTracked) {
+  const std::string dir = make_temp_dir("objects-list");
+  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "2", "--scenario", "two-objects", "--domain", "64",
+                              "--object", "box:0.21x0.09x0.06,box:0.12x0.08x0.05", "--summary-json",
+                              dir + "/controlled.json"},
+                             60);
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_NE(c.output.find("detected box:0.12x0.08x0.05"), std::string::npos) << c.output;
+  const auto cj = read_json(dir + "/controlled.json");
+  ASSERT_TRUE(cj.is_object());
+  ASSERT_EQ(cj["objects"].size(), 2u);
+  for (const auto& o : cj["objects"]) EXPECT_GT(o["poses_published"].get<double>(), 30) << o["name"];
+  const auto bad = run_process({MMT_CONTROLLED_BIN, "--duration", "2", "--scenario", "two-objects", "--domain", "64",
+                                "--object", "box:0.21x0.09x0.06,box:0.3x0.3x0.3"},
+                               60);
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("no box like 'box:0.3x0.3x0.3'"), std::string::npos) << bad.output;
+}
+
 TEST(TwoDomains, LateMasterStillDiscoversTheSceneAndTheObject) {
   const auto r = run_late_master(make_temp_dir("late"), "62", 6, 2, {});
   ASSERT_EQ(r.master.exit_code, 0) << r.master.output;

@@ -86,7 +86,8 @@ int profile_domain(const std::string& qos_file) {
 // EDPSimple, which no XML reaches: at 10 % loss endpoint matching came 1-3 s late in half the runs. Re-announcing
 // our endpoints (Publisher/Subscriber::set_qos with unchanged QoS sends a fresh DATA(w)/DATA(r) and a heartbeat)
 // makes every remote SEDP reader ask at once for whatever it missed. Done a few times after each newly discovered
-// participant, on a thread of ours, so the middleware's discovery thread never waits on it.
+// participant, and after each new endpoint of ours, on a thread of ours, so the middleware's discovery thread
+// never waits on it.
 struct Participant::Reannouncer final : fdds::DomainParticipantListener {
   using Clock = std::chrono::steady_clock;
   static constexpr std::array<std::chrono::milliseconds, 4> kAfterDiscovery{
@@ -112,7 +113,11 @@ struct Participant::Reannouncer final : fdds::DomainParticipantListener {
 
   void on_participant_discovery(fdds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
+    if (info.status == eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) schedule();
+  }
+
+  //! Re-announces at each of kAfterDiscovery from now (a new participant, or a new endpoint of ours).
+  void schedule() {
     const auto now = Clock::now();
     {
       std::lock_guard lock(mutex_);
@@ -266,6 +271,8 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
     : qos_file_(qos_file), bypasses_closed_(options.netem || options.transport != Transport::kProfile) {
   load_qos_profiles(qos_file);
   reannouncer_ = std::make_unique<Reannouncer>([this] {
+    // Not while an endpoint is being created (Fast DDS enables it outside its own locks) or deleted.
+    std::lock_guard lock(entities_mutex_);
     // Copies: set_qos must not read the very object it replaces.
     const fdds::PublisherQos pub = publisher_->get_qos();
     publisher_->set_qos(pub);
@@ -303,6 +310,7 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->set_listener(nullptr);  // the listener is freed with this object
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
     throw RuntimeError("could not create the DDS publisher/subscriber");
@@ -311,7 +319,8 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
 }
 
 Participant::~Participant() {
-  reannouncer_->stop();  // the listener object itself outlives the participant
+  participant_->set_listener(nullptr);
+  reannouncer_->stop();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
@@ -342,7 +351,12 @@ fdds::DataWriter* Participant::create_writer(const std::string& topic, const std
   if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw ConfigError("QoS file '" + qos_file_ + "' has no data_writer profile '" + profile + "'; " + kFix);
   if (bypasses_closed_) qos.data_sharing().off();
-  auto* w = publisher_->create_datawriter(topic_for(topic, type), qos);
+  fdds::DataWriter* w = nullptr;
+  {
+    std::lock_guard lock(entities_mutex_);
+    w = publisher_->create_datawriter(topic_for(topic, type), qos);
+  }
+  reannouncer_->schedule();  // its first announcement may be lost like any other
   if (w == nullptr)
     throw ConfigError("could not create the writer for " + topic + " from profile '" + profile + "' in '" +
                       qos_file_ + "' (inconsistent QoS?)");
@@ -355,7 +369,12 @@ fdds::DataReader* Participant::create_reader(const std::string& topic, const std
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw ConfigError("QoS file '" + qos_file_ + "' has no data_reader profile '" + profile + "'; " + kFix);
   if (bypasses_closed_) qos.data_sharing().off();
-  auto* r = subscriber_->create_datareader(topic_for(topic, type), qos);
+  fdds::DataReader* r = nullptr;
+  {
+    std::lock_guard lock(entities_mutex_);
+    r = subscriber_->create_datareader(topic_for(topic, type), qos);
+  }
+  reannouncer_->schedule();
   if (r == nullptr)
     throw ConfigError("could not create the reader for " + topic + " from profile '" + profile + "' in '" +
                       qos_file_ + "' (inconsistent QoS?)");
@@ -363,6 +382,7 @@ fdds::DataReader* Participant::create_reader(const std::string& topic, const std
 }
 
 void Participant::destroy(fdds::DataWriter* w, fdds::DataReader* r) {
+  std::lock_guard lock(entities_mutex_);
   if (w != nullptr) publisher_->delete_datawriter(w);
   if (r != nullptr) subscriber_->delete_datareader(r);
 }

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -169,6 +170,7 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::vector<eprosima::fastdds::dds::Topic*> topics_;
+  std::mutex entities_mutex_;  // endpoint creation and deletion vs the re-announcements
   std::unique_ptr<Reannouncer> reannouncer_;  // stopped first in the destructor, freed after the participant
 };
 

@@ -90,8 +90,7 @@ std::string format_box(const Eigen::Vector3d& s) {
 // One tracked object: its tracker, the estimators of its velocities, its statistics, and its share of the frame.
 struct Track {
   std::uint32_t id = 0;
-  std::string name;
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  ObjectEntry entry;  // name, edges (longest first) and material
   std::unique_ptr<Tracker> tracker;
   std::optional<Pose> static_truth_in_sensor;  // an object whose truth the source knows only once (it never moves)
   Pose start_in_sensor;
@@ -268,13 +267,12 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   }
   std::vector<Track> tracks;
   tracks.reserve(2 + c.more_objects.size());  // no reallocation: the loop below holds references into it
-  const auto add_track = [&](const std::string& name, const Eigen::Vector3d& size, const Pose& start) -> Track& {
+  const auto add_track = [&](const ObjectEntry& entry, const Pose& start) -> Track& {
     Track& t = tracks.emplace_back();
     t.id = kObjectId + static_cast<std::uint32_t>(tracks.size() - 1);
-    t.name = name;
-    t.size = size;
+    t.entry = entry;
     TrackerSettings settings = c.tracker;
-    settings.box_size_m = size;
+    settings.box_size_m = entry.dimensions_m;
     settings.seed = c.tracker.seed + tracks.size() - 1;
     t.tracker = make_tracker(settings);
     t.start_in_sensor = start;
@@ -283,7 +281,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   // A further object: detected in the first frame among the points not inside a box placed before it.
   const auto detect_more = [&](const std::string& name, const Eigen::Vector3d& size) {
     std::vector<BoxRegion> placed;
-    for (const Track& t : tracks) placed.push_back({t.start_in_sensor.inverse(), t.size});
+    for (const Track& t : tracks) placed.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
     Cloud rest;
     points_outside_others(*first.cloud, placed, placed.size(), kOtherObjectMarginM, rest);
     DetectionConfig dc = c.detection;
@@ -294,22 +292,24 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
     log::info("detected %s: %s", name.c_str(), det->describe().c_str());
     return det->box.pose;
   };
-  add_track(c.object_entry.name, c.box_size_m, initial);
-  for (const ObjectEntry& e : c.more_objects) add_track(e.name, e.dimensions_m, detect_more(e.name, e.dimensions_m));
+  add_track(c.object_entry, initial);
+  for (const ObjectEntry& e : c.more_objects) add_track(e, detect_more(e.name, e.dimensions_m));
   // two-objects: the second synthetic box is tracked too, from its truth (or detected, with --init detect).
   const auto* synthetic = dynamic_cast<const SyntheticSource*>(source.get());
   const auto second = synthetic ? synthetic->scene().second_box_in_world() : std::nullopt;
   if (second && c.more_objects.empty()) {
-    const Eigen::Vector3d size = parse_box_object(format_box(c.synthetic.second_box_size_m));  // sorted edges
+    ObjectEntry box = c.object_entry;  // the first object's material
+    box.dimensions_m = c.synthetic.second_box_size_m;  // longest first, as the scene demands
+    box.name = format_box(box.dimensions_m);
     const Pose truth = synthetic->scene().sensor_in_world().inverse() * *second;
-    const Pose start = c.init == InitMode::Detect ? detect_more(format_box(size), size) : truth;
-    add_track(format_box(size), size, start).static_truth_in_sensor = truth;
+    const Pose start = c.init == InitMode::Detect ? detect_more(box.name, box.dimensions_m) : truth;
+    add_track(box, start).static_truth_in_sensor = truth;
   }
   // Where each tracked box is (the latest estimates), so that each tracker sees only the points of its own.
   std::vector<BoxRegion> regions;
   for (Track& t : tracks) {
     t.tracker->reset(t.start_in_sensor);
-    regions.push_back({t.start_in_sensor.inverse(), t.size});
+    regions.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
   }
   const std::string run_id = std::to_string(wall_now_ns());
   {
@@ -331,22 +331,22 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
     info.pose_rate_hz(in.fps);
     scene_writer->write(info);
 
-    for (const Track& t : tracks) {  // the library entry's material for every object: boxes alike
+    for (const Track& t : tracks) {
       mmt::msg::ObjectDescriptor d;
       d.object_id(t.id);
-      d.name(t.name);
+      d.name(t.entry.name);
       d.shape(mmt::msg::SHAPE_BOX);
-      d.box_size(dds::to_wire(t.size));
-      d.mass(c.object_entry.mass_kg);
-      d.friction(c.object_entry.friction);
-      d.restitution(c.object_entry.restitution);
+      d.box_size(dds::to_wire(t.entry.dimensions_m));
+      d.mass(t.entry.mass_kg);
+      d.friction(t.entry.friction);
+      d.restitution(t.entry.restitution);
       d.initial_pose(dds::to_wire(env_from_sensor * t.start_in_sensor));
       d.stamp_ns(wall_now_ns());
       object_writer->write(d);
     }
   }
   std::string names;
-  for (const Track& t : tracks) names += (names.empty() ? "" : ", ") + t.name;
+  for (const Track& t : tracks) names += (names.empty() ? "" : ", ") + t.entry.name;
   log::info("floor normal (sensor) = [%.3f %.3f %.3f], cut at %.1f mm; tracking %s with %s",
             floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z(),
             floor.cut_height_m() * 1e3, names.c_str(), tracks.front().tracker->name().c_str());
@@ -492,7 +492,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   nlohmann::json objects = nlohmann::json::array();
   for (const Track& t : tracks) {
     published += t.published;
-    nlohmann::json o = {{"id", t.id}, {"name", t.name}, {"poses_published", t.published}};
+    nlohmann::json o = {{"id", t.id}, {"name", t.entry.name}, {"poses_published", t.published}};
     if (t.error_um.count() > 0) {
       o["error_mm"] = stats_json(t.error_um, 1e-3);
       o["error_deg"] = stats_json(t.error_udeg, 1e-6);

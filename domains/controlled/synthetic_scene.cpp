@@ -99,6 +99,9 @@ SyntheticScene::SyntheticScene(const SyntheticConfig& config) : config_(config) 
                    "synthetic scene: hold >= 0 and move > 0");
   MMT_THROW_UNLESS((config_.occluder_size_m.array() > 0.0).all() && (config_.second_box_size_m.array() > 0.0).all(),
                    "synthetic scene: occluder and second box edges must be positive");
+  const Eigen::Vector3d& second = config_.second_box_size_m;
+  MMT_THROW_UNLESS(second.x() >= second.y() && second.y() >= second.z(),
+                   "synthetic scene: the second box's edges must be given longest first (its box frame)");
   MMT_THROW_UNLESS(config_.edge_hole_jump_m >= 0.0, "synthetic scene: edge hole jump must be >= 0");
   MMT_THROW_UNLESS(config_.dropout_probability >= 0.0 && config_.dropout_probability < 1.0,
                    "synthetic scene: dropout probability in [0, 1)");

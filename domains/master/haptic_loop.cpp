@@ -67,7 +67,11 @@ bool HapticLoop::tick(Nanos now_ns) {
   const Eigen::Vector3d device_env = mapping_.to_environment(state_.position);
   const Eigen::Vector3d device_velocity_env = mapping_.scale * (mapping_.rotation * state_.velocity);
   const ProxyOutput out = proxy_.update(world_, device_env, device_velocity_env);
-  if (!device_.write(mapping_.force_to_device(out.force))) ++stats_.device_faults;
+  if (!device_.write(mapping_.force_to_device(out.force))) {
+    ++stats_.device_faults;
+    device_.write(Eigen::Vector3d::Zero());
+    return false;
+  }
   if (out.in_contact) world_.apply_force(out.contact_id, -out.force, out.contact_point);  // the reaction on the body
   world_.step();
 

@@ -67,8 +67,8 @@ class HapticLoop {
   HapticLoop(PhysicsWorld& world, GodObjectProxy& proxy, HapticDevice& device, ModelMailbox& mailbox,
              const WorkspaceMapping& mapping);
 
-  //! One haptic cycle; `now_ns` is the system-clock stamp for telemetry. Returns false on a device fault (the
-  //! force has then been set to zero).
+  //! One haptic cycle; `now_ns` is the system-clock stamp for telemetry. Returns false on a device fault, a
+  //! failed read or write (the force has then been set to zero).
   bool tick(Nanos now_ns);
 
   //! Runs tick() at `rate_hz` on absolute deadlines of CLOCK_MONOTONIC until `stop` becomes true; sets its

@@ -292,6 +292,29 @@ nlohmann::json run_master(const MasterConfig& c) {
                       "force_z,contact_id");
     CsvLog model_log(c.common.log_dir, "model",
                      "stamp_ns,object_id,model_x,model_y,model_z,truth_x,truth_y,truth_z,error_mm,pose_age_ms");
+    // mmt/status: every second, and once more at the end when the device failed (so FAULT is seen).
+    const auto publish_status = [&] {
+      mmt::msg::NodeStatus s;
+      s.node("master");
+      s.seq(status_seq++);
+      s.stamp_ns(wall_now_ns());
+      s.uptime_s(to_seconds(mono_now_ns() - start));
+      const int stale = loop.stale_objects();
+      s.health(loop.device_failed() ? mmt::msg::HEALTH_FAULT
+               : stale > 0                     ? mmt::msg::HEALTH_DEGRADED
+                                               : mmt::msg::HEALTH_OK);
+      s.samples_in(counters.poses_received.load());
+      s.samples_out(operator_published);
+      s.samples_rejected(counters.poses_rejected.load() + counters.poses_duplicate.load() +
+                         counters.poses_out_of_order.load() + counters.poses_bad_stamp.load());
+      const dds::EndpointHealth ph = network.pose_health();
+      s.deadline_misses(ph.deadline_missed);
+      std::string note;
+      if (ph.liveliness_lost > 0) note = "pose stream lost liveliness " + std::to_string(ph.liveliness_lost) + " times";
+      if (stale > 0) note += (note.empty() ? "" : "; ") + std::to_string(stale) + " objects stale (no poses)";
+      if (!note.empty()) s.message(note);
+      status_writer->write(s);
+    };
     while (!stop_requested() && !loop.device_failed() && (end == 0 || mono_now_ns() < end)) {
       while (auto t = loop.telemetry().pop()) {
         if (haptic_log.enabled())
@@ -347,29 +370,11 @@ nlohmann::json run_master(const MasterConfig& c) {
       }
       if (mono_now_ns() >= next_status) {
         next_status += kNanosPerSecond;
-        mmt::msg::NodeStatus s;
-        s.node("master");
-        s.seq(status_seq++);
-        s.stamp_ns(wall_now_ns());
-        s.uptime_s(to_seconds(mono_now_ns() - start));
-        const int stale = loop.stale_objects();
-        s.health(loop.device_failed() ? mmt::msg::HEALTH_FAULT
-                 : stale > 0                     ? mmt::msg::HEALTH_DEGRADED
-                                                 : mmt::msg::HEALTH_OK);
-        s.samples_in(counters.poses_received.load());
-        s.samples_out(operator_published);
-        s.samples_rejected(counters.poses_rejected.load() + counters.poses_duplicate.load() +
-                           counters.poses_out_of_order.load() + counters.poses_bad_stamp.load());
-        const dds::EndpointHealth ph = network.pose_health();
-        s.deadline_misses(ph.deadline_missed);
-        std::string note;
-        if (ph.liveliness_lost > 0) note = "pose stream lost liveliness " + std::to_string(ph.liveliness_lost) + " times";
-        if (stale > 0) note += (note.empty() ? "" : "; ") + std::to_string(stale) + " objects stale (no poses)";
-        if (!note.empty()) s.message(note);
-        status_writer->write(s);
+        publish_status();
       }
       tel.wait();
     }
+    if (loop.device_failed()) publish_status();
   }
   stop = true;
   haptic_thread.join();

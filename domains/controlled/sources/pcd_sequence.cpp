@@ -123,8 +123,7 @@ std::optional<Frame> PcdSource::next() {
   f.seq = index_;
   f.cloud = std::make_shared<Cloud>();
   // pcl::io reads every PCD encoding (ascii, binary, binary_compressed) and any extra fields (rgba, label).
-  if (pcl::io::loadPCDFile(files_[index_].string(), *f.cloud) != 0)
-    throw RuntimeError("cannot read " + files_[index_].string() + " as a PCD file");
+  read_pcd_cloud(files_[index_], *f.cloud);
   if (!truth_.empty()) f.truth_in_sensor = truth_[index_];
   ++index_;
   return f;

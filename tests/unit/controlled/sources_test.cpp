@@ -126,6 +126,26 @@ TEST(PcdSequence, CorruptOrTruncatedFrameIsAConfigErrorNamingIt) {
   expect_config_error([&] { PcdSource src(PcdSourceConfig{dir}); }, frame.string() + ": not a valid PCD file");
 }
 
+TEST(PcdHeader, AsciiFileShorterThanItsPointsIsTruncated) {
+  const fs::path dir = test::make_temp_dir("pcd-ascii");
+  const std::string header =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000\nHEIGHT 1\nPOINTS 1000\nDATA ascii\n";
+  std::ofstream(dir / "short.pcd") << header << "0.1 0.2 0.3\n";
+  expect_config_error([&] { check_pcd_file(dir / "short.pcd"); }, "truncated PCD file");
+  std::ofstream full(dir / "full.pcd");
+  full << header;
+  for (int i = 0; i < 1000; ++i) full << "1 2 3\n";
+  full.close();
+  EXPECT_EQ(check_pcd_file(dir / "full.pcd").points, 1000u);
+  std::ofstream(dir / "binary.pcd") << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
+                                      "HEIGHT 1\nPOINTS 1\nDATA binary\n\n#\nCOLUMNS"
+                                   << std::string(5, '\0');  // 12 bytes of "point"; PCL would re-read COLUMNS
+  expect_config_error([&] { check_pcd_file(dir / "binary.pcd"); }, "the data begins with a COLUMNS line");
+  // A header keyword in the data (PCL 1.13 reads it as a header line again: found by fuzzing).
+  std::ofstream(dir / "keyword.pcd") << header << std::string(6000, '1') << "\nFIELDS x y z\n";
+  expect_config_error([&] { check_pcd_file(dir / "keyword.pcd"); }, "of the ascii data is not part of a number");
+}
+
 TEST(PcdHeader, AcceptsEveryEncodingPclWrites) {
   const fs::path dir = test::make_temp_dir("pcd-encodings");
   pcl::PointCloud<pcl::PointXYZ> cloud(4, 3, pcl::PointXYZ(0.1f, 0.2f, 0.3f));
@@ -159,7 +179,15 @@ TEST(PcdHeader, RejectsHeadersThatDisagreeWithThemselves) {
       {fields + good_types + "WIDTH 2\nWIDTH 2\nPOINTS 2\nDATA ascii\n", "WIDTH appears twice"},
       {"VERSION 0.7\nFIELDS x y rgb\n" + good_types + rest, "no 'z' field"},
       {fields + good_types + "WIDTH 0\nPOINTS 0\nDATA ascii\n", "no points"},
-      {std::string("\x89PNG\r\n\x1a\n"), "unknown header line"},
+      {std::string("\x89PNG\r\n\x1a\n"), "a control or non-ASCII byte"},
+      {"VERSION 0.7\nSIZE 4 4 4\nFIELDS x y z\nTYPE F F F\n" + rest, "FIELDS comes after a line it must precede"},
+      {fields + "SIZE 8 4 4\nTYPE F F F\n" + rest, "field 'x' is not one 4-byte float"},
+      {"\r\n" + fields + good_types + rest, "a line of only blanks"},  // PCL 1.13 segfaulted on it (fuzzing)
+      {fields + "   \n" + good_types + rest, "a line of only blanks"},
+      {std::string("# \0\0 x\n", 8) + fields + good_types + rest, "a control or non-ASCII byte"},  // fuzzing
+      {"VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nWIDTH 268435456\nHEIGHT 1\n"
+       "POINTS 268435456\nDATA ascii\n",
+       "exceeds 4 GiB"},  // 16-byte points: PCL's 32-bit buffer size would wrap to 0
   };
   for (const auto& [text, fragment] : bad)
     expect_config_error([&] { parse_pcd_header(text, "h"); }, fragment);

@@ -86,9 +86,12 @@ CaseResult run_case(const BenchConfig& c, const Case& k, double rate_hz) {
   auto pose_r = master.make_reader<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesReader);
   auto op_w = master.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorWriter);
   const Nanos give_up = mono_now_ns() + from_seconds(10);
-  while ((pose_w->matched() == 0 || op_w->matched() == 0 || pose_r->matched() == 0 || op_r->matched() == 0) &&
-         mono_now_ns() < give_up)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const auto all_matched = [&] {
+    return pose_w->matched() > 0 && op_w->matched() > 0 && pose_r->matched() > 0 && op_r->matched() > 0;
+  };
+  while (!all_matched() && mono_now_ns() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!all_matched())  // e.g. a failed security handshake: no figures rather than empty ones
+    throw RuntimeError(std::string("the ") + k.name + " participants did not match within 10 s");
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let discovery traffic settle
 
   CaseResult r;

@@ -28,6 +28,7 @@ sleep 1
 "$BIN/mmt-controlled" --duration "$SECONDS_TOTAL" --domain "$DOMAIN" --scenario combined --netem "$NETEM seed 12" \
   --summary-json "$OUT/controlled.json" >"$OUT/controlled.log" 2>&1 &
 controlled=$!
+trap 'kill "$master" "$controlled" 2>/dev/null' EXIT INT TERM
 
 rss_kib() { awk '/^VmRSS:/ {print $2}' "/proc/$1/status" 2>/dev/null || true; }
 echo "t_s,master_rss_kib,controlled_rss_kib" >"$OUT/rss.csv"
@@ -38,7 +39,9 @@ while kill -0 "$controlled" 2>/dev/null; do
   sleep "$SAMPLE_S"
 done
 crc=0; wait "$controlled" || crc=$?
+[ $crc -eq 0 ] || kill "$master" 2>/dev/null  # no point waiting out the master's duration
 mrc=0; wait "$master" || mrc=$?
+trap - EXIT INT TERM
 [ $crc -eq 0 ] && [ $mrc -eq 0 ] || { echo "soak FAILED: exit codes controlled=$crc master=$mrc (logs in $OUT)"; exit 1; }
 
 python3 - "$OUT" "${WARMUP_S:-60}" "${GAP_BOUND_MS:-5}" <<'PY'
@@ -67,7 +70,7 @@ report = {
     "poses": {"published": c["poses_published"], "received": m["poses_received"],
               "rejected": m["poses_rejected"], "deadline_missed": m["poses_deadline_missed"],
               "liveliness_lost": m["poses_liveliness_lost"], "stale_events": m["stale_events"]},
-    "model_error_mm": m["model_error_mm"], "tracking_error_mm": c["error_mm"],
+    "model_error_mm": m.get("model_error_mm"), "tracking_error_mm": c.get("error_mm"),
     "netem": {"master": m.get("netem"), "controlled": c.get("netem")},
 }
 json.dump(report, open(f"{out}/soak.json", "w"), indent=1)
@@ -85,7 +88,8 @@ print(f"  haptic gaps over 2 / 5 / 20 ms: {g['2']} / {g['5']} / {g['20']} of {hp
 p = report["poses"]
 print(f"  poses: {p['received']}/{p['published']} received, {p['rejected']} rejected, {p['deadline_missed']} "
       f"deadlines missed, {p['liveliness_lost']} liveliness lost, {p['stale_events']} stale events")
-print(f"  model error {m['model_error_mm']['mean']:.1f} mm mean / {m['model_error_mm']['max']:.1f} mm max; "
-      f"tracking error {c['error_mm']['mean']:.2f} mm mean")
+if m.get("model_error_mm") and c.get("error_mm"):
+    print(f"  model error {m['model_error_mm']['mean']:.1f} mm mean / {m['model_error_mm']['max']:.1f} mm max; "
+          f"tracking error {c['error_mm']['mean']:.2f} mm mean")
 print(f"  written: {out}/soak.json, {out}/rss.csv")
 PY

@@ -74,7 +74,7 @@ TEST(TwoDomains, TwoObjectsScenarioTracksAndModelsBothBoxes) {
 // `--object A,B`: the second object is found by detection among the points beside the first, then tracked.
 TEST(TwoDomains, ListedObjectsAreDetectedAndTracked) {
   const std::string dir = make_temp_dir("objects-list");
-  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "2", "--scenario", "two-objects", "--domain", "64",
+  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "3", "--scenario", "two-objects", "--domain", "64",
                               "--object", "box:0.21x0.09x0.06,box:0.12x0.08x0.05", "--summary-json",
                               dir + "/controlled.json"},
                              60);

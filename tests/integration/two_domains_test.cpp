@@ -12,21 +12,36 @@
 namespace mmt::test {
 namespace {
 
-TEST(TwoDomains, TranslateScenarioEndToEnd) {
-  const std::string dir = make_temp_dir("e2e");
-  const std::string domain = "61";
-  Process master({MMT_MASTER_BIN, "--duration", "12", "--domain", domain, "--summary-json", dir + "/master.json"});
+// Both summaries of a run: the master first (for the whole run), then the controlled node on `scenario` for
+// `seconds`; exit codes checked by the caller.
+struct PairRun {
+  ProcessResult controlled, master;
+  nlohmann::json cj, mj;
+};
+
+PairRun run_pair(const std::string& domain, const std::string& scenario, int seconds) {
+  const std::string dir = make_temp_dir("e2e-" + scenario);
+  Process master({MMT_MASTER_BIN, "--duration", std::to_string(seconds + 2), "--domain", domain, "--summary-json",
+                  dir + "/master.json"});
   std::this_thread::sleep_for(std::chrono::seconds(1));
-  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "10", "--scenario", "translate", "--domain", domain,
-                              "--summary-json", dir + "/controlled.json"},
+  PairRun r;
+  r.controlled = run_process({MMT_CONTROLLED_BIN, "--duration", std::to_string(seconds), "--scenario", scenario,
+                              "--domain", domain, "--summary-json", dir + "/controlled.json"},
                              60);
-  const auto m = master.wait(60);
-  ASSERT_EQ(c.exit_code, 0) << c.output;
-  ASSERT_EQ(m.exit_code, 0) << m.output;
-  const auto cj = read_json(dir + "/controlled.json");
-  const auto mj = read_json(dir + "/master.json");
-  ASSERT_TRUE(cj.is_object()) << c.output;
-  ASSERT_TRUE(mj.is_object()) << m.output;
+  r.master = master.wait(60);
+  r.cj = read_json(dir + "/controlled.json");
+  r.mj = read_json(dir + "/master.json");
+  return r;
+}
+
+TEST(TwoDomains, TranslateScenarioEndToEnd) {
+  const PairRun r = run_pair("61", "translate", 10);
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  const auto& cj = r.cj;
+  const auto& mj = r.mj;
+  ASSERT_TRUE(cj.is_object()) << r.controlled.output;
+  ASSERT_TRUE(mj.is_object()) << r.master.output;
 
   const double published = cj["poses_published"].get<double>();
   EXPECT_GT(published, 200);  // ~30 Hz for 10 s
@@ -45,18 +60,11 @@ TEST(TwoDomains, TranslateScenarioEndToEnd) {
 // two-objects: both boxes are tracked (each tracker blind to the other box's points), both reach the master's
 // model, and every pose of both is received.
 TEST(TwoDomains, TwoObjectsScenarioTracksAndModelsBothBoxes) {
-  const std::string dir = make_temp_dir("e2e-two");
-  const std::string domain = "63";
-  Process master({MMT_MASTER_BIN, "--duration", "7", "--domain", domain, "--summary-json", dir + "/master.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(1));
-  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "5", "--scenario", "two-objects", "--domain", domain,
-                              "--summary-json", dir + "/controlled.json"},
-                             60);
-  const auto m = master.wait(60);
-  ASSERT_EQ(c.exit_code, 0) << c.output;
-  ASSERT_EQ(m.exit_code, 0) << m.output;
-  const auto cj = read_json(dir + "/controlled.json");
-  const auto mj = read_json(dir + "/master.json");
+  const PairRun r = run_pair("63", "two-objects", 5);
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  const auto& cj = r.cj;
+  const auto& mj = r.mj;
   ASSERT_TRUE(cj.is_object() && mj.is_object());
   ASSERT_EQ(cj["objects"].size(), 2u);
   double published = 0;

@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                             h.points > 0 && h.point_step > 0 && h.header_bytes <= size;
     if (!consistent) std::abort();  // a header that passes must be one PCL can trust
     mmt::controlled::Cloud cloud;
-    mmt::controlled::read_pcd_cloud(path, cloud);
+    mmt::controlled::read_pcd_cloud(path, h, cloud);
     if (cloud.size() != h.points) std::abort();
   } catch (const mmt::ConfigError&) {
   } catch (const mmt::RuntimeError&) {  // PCL refused the data, or decoded another amount: refused, no crash

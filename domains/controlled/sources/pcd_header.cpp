@@ -261,8 +261,7 @@ PcdHeader check_pcd_file(const std::filesystem::path& file) {
   return h;
 }
 
-void read_pcd_cloud(const std::filesystem::path& file, Cloud& out) {
-  const PcdHeader h = check_pcd_file(file);
+void read_pcd_cloud(const std::filesystem::path& file, const PcdHeader& checked, Cloud& out) {
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;
@@ -276,10 +275,10 @@ void read_pcd_cloud(const std::filesystem::path& file, Cloud& out) {
   }
   if (status != 0) throw RuntimeError("cannot read " + file.string() + " as a PCD file");
   const std::uint64_t points = std::uint64_t{blob.width} * blob.height;
-  if (points != h.points || blob.data.size() != points * blob.point_step)
+  if (points != checked.points || blob.data.size() != points * blob.point_step)
     throw RuntimeError(file.string() + ": PCL decoded " + std::to_string(points) + " points in " +
-                       std::to_string(blob.data.size()) + " bytes, the header announces " + std::to_string(h.points) +
-                       " (corrupt data); remove the frame");
+                       std::to_string(blob.data.size()) + " bytes, the header announces " +
+                       std::to_string(checked.points) + " (corrupt data); remove the frame");
   pcl::fromPCLPointCloud2(blob, out);
   out.sensor_origin_ = origin;
   out.sensor_orientation_ = orientation;

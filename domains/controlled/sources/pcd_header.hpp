@@ -38,9 +38,9 @@ PcdHeader parse_pcd_header(std::string_view bytes, const std::string& name);
 //! value).
 PcdHeader check_pcd_file(const std::filesystem::path& file);
 
-//! check_pcd_file, then PCL reads the file into `out`, after checking that PCL decoded exactly the points the
-//! header announces (PCL 1.13 converted past its buffer, or read another count, when an ascii body held stray
-//! text: found by fuzz_pcd_file). ConfigError or RuntimeError naming the file otherwise.
-void read_pcd_cloud(const std::filesystem::path& file, Cloud& out);
+//! PCL reads `file`, which passed check_pcd_file with header `checked`, into `out`, after checking that PCL
+//! decoded exactly the points the header announces (PCL 1.13 converted past its buffer, or read another count,
+//! when an ascii body held stray text: found by fuzz_pcd_file). RuntimeError naming the file otherwise.
+void read_pcd_cloud(const std::filesystem::path& file, const PcdHeader& checked, Cloud& out);
 
 }  // namespace mmt::controlled

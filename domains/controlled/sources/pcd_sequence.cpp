@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include "common/error.hpp"
-#include "domains/controlled/sources/pcd_header.hpp"
 
 namespace mmt::controlled {
 
@@ -107,7 +106,7 @@ PcdSource::PcdSource(const PcdSourceConfig& config) : config_(config) {
       throw ConfigError(where + ": frame " + pcd_frame_name(found[0].first + i) + " is missing");
     files_.push_back(found[i].second);
   }
-  for (const auto& f : files_) check_pcd_file(f);  // PCL's reader trusts a header; a corrupt one crashed it
+  for (const auto& f : files_) headers_.push_back(check_pcd_file(f));  // PCL's reader trusts a header: check first
   if (fs::exists(config.dir / "intrinsics.json")) intrinsics_ = read_intrinsics_json(config.dir / "intrinsics.json");
   if (fs::exists(config.dir / "ground_truth.motion")) {
     truth_ = read_motion_file(config.dir / "ground_truth.motion");
@@ -123,7 +122,7 @@ std::optional<Frame> PcdSource::next() {
   f.seq = index_;
   f.cloud = std::make_shared<Cloud>();
   // pcl::io reads every PCD encoding (ascii, binary, binary_compressed) and any extra fields (rgba, label).
-  read_pcd_cloud(files_[index_], *f.cloud);
+  read_pcd_cloud(files_[index_], headers_[index_], *f.cloud);
   if (!truth_.empty()) f.truth_in_sensor = truth_[index_];
   ++index_;
   return f;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "domains/controlled/source.hpp"
+#include "domains/controlled/sources/pcd_header.hpp"
 
 namespace mmt::controlled {
 
@@ -50,6 +51,7 @@ class PcdSource final : public FrameSource {
   PcdSourceConfig config_;
   Intrinsics intrinsics_;
   std::vector<std::filesystem::path> files_;
+  std::vector<PcdHeader> headers_;  // of files_, checked once when opened
   std::vector<Pose> truth_;  // empty, or one per frame
   std::size_t index_ = 0;
 };

@@ -1,7 +1,8 @@
 #pragma once
 // Lock-free hand-offs between a real-time thread and the rest. Neither allocates after construction.
 //  - SeqLock<T>: one writer publishes the latest value; readers copy it without blocking the writer
-//    (a reader retries while a write is in progress). T must be trivially copyable.
+//    (load() retries while a write is in progress; try_load() gives up after a bounded number of tries, for
+//    real-time readers). T must be trivially copyable.
 //  - SpscRing<T, N>: single-producer single-consumer FIFO; push() fails (returns false) when full, so the
 //    real-time producer never waits — the caller counts the drop.
 #include <array>
@@ -39,6 +40,25 @@ class SeqLock {
       std::atomic_thread_fence(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == s0) return out;
     }
+  }
+
+  enum class Read { kValue, kEmpty, kBusy };
+  //! Like load(), but a real-time reader gives up after `max_attempts` torn reads (the writer was preempted
+  //! mid-store) instead of spinning: kBusy leaves `out` untouched, so the caller keeps its last value.
+  Read try_load(T& out, int max_attempts) const {
+    for (int i = 0; i < max_attempts; ++i) {
+      const auto s0 = seq_.load(std::memory_order_acquire);
+      if (s0 == 0) return Read::kEmpty;
+      if (s0 & 1u) continue;
+      T tmp;
+      copy_out(tmp);
+      std::atomic_thread_fence(std::memory_order_acquire);
+      if (seq_.load(std::memory_order_relaxed) == s0) {
+        out = tmp;
+        return Read::kValue;
+      }
+    }
+    return Read::kBusy;
   }
 
   //! Number of completed stores; lets a reader tell whether anything new arrived.

@@ -10,7 +10,7 @@ OUT=${OUT_DIR:-$(mktemp -d /tmp/mmt-demo.XXXXXX)}
 DURATION=${DURATION:-15}
 
 echo "mmt demo: master and controlled domains for ${DURATION} s (logs and summaries in $OUT)"
-"$BIN/mmt-master" --duration $((DURATION + 2)) --summary-json "$OUT/master.json" >"$OUT/master.log" 2>&1 &
+"$BIN/mmt-master" --evaluate --duration $((DURATION + 2)) --summary-json "$OUT/master.json" >"$OUT/master.log" 2>&1 &
 master=$!
 sleep 1
 controlled_rc=0

@@ -264,6 +264,7 @@ MMT_DDS_INSTANTIATE(mmt::msg::SceneInfo);
 MMT_DDS_INSTANTIATE(mmt::msg::ObjectDescriptor);
 MMT_DDS_INSTANTIATE(mmt::msg::ObjectPose);
 MMT_DDS_INSTANTIATE(mmt::msg::OperatorState);
+MMT_DDS_INSTANTIATE(mmt::msg::SlaveState);
 MMT_DDS_INSTANTIATE(mmt::msg::NodeStatus);
 #undef MMT_DDS_INSTANTIATE
 

@@ -47,6 +47,7 @@ MMT_DDS_TYPE(SceneInfo);
 MMT_DDS_TYPE(ObjectDescriptor);
 MMT_DDS_TYPE(ObjectPose);
 MMT_DDS_TYPE(OperatorState);
+MMT_DDS_TYPE(SlaveState);
 MMT_DDS_TYPE(NodeStatus);
 #undef MMT_DDS_TYPE
 

@@ -94,6 +94,7 @@ struct Track {
   std::unique_ptr<Tracker> tracker;
   std::optional<Pose> static_truth_in_sensor;  // an object whose truth the source knows only once (it never moves)
   Pose start_in_sensor;
+  const char* init = "detection";  // how the first pose was found: "detection" or "truth"
   VelocityEstimator velocity{0.5}, truth_velocity{1.0};
   Histogram error_um, error_udeg;
   std::uint64_t published = 0;
@@ -139,7 +140,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   int seed = 1;
   int frames = 0;
   double leaf_mm = c.tracker.leaf_m * 1e3;
-  std::string init = "auto", roi, env_origin;
+  std::string init = "detect", roi, env_origin;
   CliParser cli("mmt-controlled",
                 "Controlled domain of mmt: depth camera -> preprocessing -> 6-DoF tracking -> DDS (environment frame).");
   add_common_options(cli, c.common);
@@ -153,8 +154,9 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   cli.option("objects", "FILE", &c.objects_file, "object library (default domains/controlled/objects.yaml)");
   cli.flag("fast", &c.fast, "pcd source: replay as fast as the pipeline goes (no 30 Hz pacing, no dropped frames)");
   cli.option("record", "DIR", &c.record_dir, "write every acquired frame (and the truth) to DIR, replayable as pcd:DIR");
-  cli.choice("init", &init, {"auto", "truth", "detect"},
-             "initial pose: truth, detect, or auto (truth when the source knows it, else detect)");
+  cli.choice("init", &init, {"detect", "truth"},
+             "initial pose: detect (default: detection in the first frame) or truth (evaluation only: the "
+             "source's ground truth, when it knows it)");
   cli.option("roi", "BOX", &roi, "crop XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX (m, sensor frame) before preprocessing");
   cli.option("env-origin", "X,Y,Z", &env_origin,
              "environment origin (m, sensor frame, projected onto the floor; default: where the optical axis meets it)");
@@ -192,7 +194,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.object_entry = entries.front();
   c.more_objects.assign(entries.begin() + 1, entries.end());
   c.box_size_m = c.object_entry.dimensions_m;
-  c.init = init == "truth" ? InitMode::Truth : init == "detect" ? InitMode::Detect : InitMode::Auto;
+  c.init = init == "truth" ? InitMode::Truth : InitMode::Detect;
   if (!roi.empty()) c.roi = parse_roi(roi);
   if (!env_origin.empty()) {
     Eigen::Vector3d o;
@@ -216,313 +218,450 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   return c;
 }
 
-nlohmann::json run_controlled(const ControlledConfig& c) {
-  // The source first: a missing device or recording is a configuration error, reported before DDS starts.
-  std::unique_ptr<FrameSource> source = make_source(c);
-  dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
-  auto scene_writer = participant.make_writer<mmt::msg::SceneInfo>(dds::topic::kScene, dds::profile::kSceneWriter);
-  auto object_writer =
-      participant.make_writer<mmt::msg::ObjectDescriptor>(dds::topic::kObjects, dds::profile::kObjectsWriter);
-  auto pose_writer = participant.make_writer<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesWriter);
-  auto truth_writer = participant.make_writer<mmt::msg::ObjectPose>(dds::topic::kGroundTruth, dds::profile::kPosesWriter);
-  auto status_writer = participant.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus, dds::profile::kStatusWriter);
+namespace {
 
-  const Intrinsics in = source->intrinsics();
-  Preprocessor pre(PreprocessConfig{c.tracker.leaf_m, c.roi, c.floor});
-  const FloorRemoval& floor = pre.floor();
-  std::unique_ptr<Recorder> recorder;
-  if (!c.record_dir.empty()) recorder = std::make_unique<Recorder>(c.record_dir, in);
-  std::unique_ptr<ControlledView> view;
-  if (c.view.enabled()) view = std::make_unique<ControlledView>(c.view, in, c.box_size_m, c.tracker.leaf_m);
+struct Writers {
+  explicit Writers(dds::Participant& p)
+      : scene(p.make_writer<mmt::msg::SceneInfo>(dds::topic::kScene, dds::profile::kSceneWriter)),
+        objects(p.make_writer<mmt::msg::ObjectDescriptor>(dds::topic::kObjects, dds::profile::kObjectsWriter)),
+        poses(p.make_writer<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesWriter)),
+        truth(p.make_writer<mmt::msg::ObjectPose>(dds::topic::kGroundTruth, dds::profile::kPosesWriter)),
+        status(p.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus, dds::profile::kStatusWriter)) {}
+  std::unique_ptr<dds::Writer<mmt::msg::SceneInfo>> scene;
+  std::unique_ptr<dds::Writer<mmt::msg::ObjectDescriptor>> objects;
+  std::unique_ptr<dds::Writer<mmt::msg::ObjectPose>> poses;
+  std::unique_ptr<dds::Writer<mmt::msg::ObjectPose>> truth;
+  std::unique_ptr<dds::Writer<mmt::msg::NodeStatus>> status;
+};
 
-  // First frame: learn the floor (RANSAC), fix the environment frame, announce the scene and the object.
-  std::optional<Frame> first_frame = source->next();
-  if (!first_frame) throw RuntimeError("the source " + source->description() + " delivered no frame");
-  const Frame& first = *first_frame;
-  if (!pre.learn(*first.cloud)) throw RuntimeError("no floor plane found in the first frame; the floor must be visible");
-  const Pose env_from_sensor = environment_from_floor(floor.floor(), c.env_origin_in_sensor);
-  // Initial pose (§3.4): the source's truth, or detection against the library entry's size.
-  if (c.init == InitMode::Truth && !first.truth_in_sensor)
-    throw ConfigError("--init truth: the source " + source->description() + " gives no truth; use --init detect");
-  nlohmann::json detection_json;
-  Pose initial = first.truth_in_sensor.value_or(Pose{});
-  if (c.init == InitMode::Detect || !first.truth_in_sensor) {
-    DetectionConfig dc = c.detection;
-    dc.expected_size = c.box_size_m;
-    const std::optional<Detection> det = detect_box(*first.cloud, floor.floor(), floor.cut_height_m(), dc);
-    if (!det) throw RuntimeError("detection found no object above the floor in the first frame");
-    log::info("detected %s", det->describe().c_str());
-    if (!det->size_matches)
-      log::warn("detected size differs from '%s' by %.1f mm (tolerance %.1f mm)", c.object_entry.name.c_str(),
-                det->size_error_m * 1e3, dc.size_tolerance_m * 1e3);
-    initial = det->box.pose;
-    detection_json = {{"size_m", {det->box.size.x(), det->box.size.y(), det->box.size.z()}},
-                      {"size_error_mm", det->size_error_m * 1e3},
-                      {"size_matches", det->size_matches},
-                      {"clusters", det->candidates}};
-    if (first.truth_in_sensor) {
-      detection_json["position_error_mm"] = translation_distance(initial, *first.truth_in_sensor) * 1e3;
-      detection_json["rotation_error_deg"] = box_rotation_angle(initial, *first.truth_in_sensor) * 180.0 / M_PI;
-    }
-  }
+// What the first frame tells: the floor, the environment frame, and where each object starts.
+struct Startup {
+  std::optional<Frame> first;
+  Pose env_from_sensor;
   std::vector<Track> tracks;
-  tracks.reserve(2 + c.more_objects.size());  // no reallocation: the loop below holds references into it
-  const auto add_track = [&](const ObjectEntry& entry, const Pose& start) -> Track& {
-    Track& t = tracks.emplace_back();
-    t.id = kObjectId + static_cast<std::uint32_t>(tracks.size() - 1);
+  std::vector<BoxRegion> regions;  // where each tracked box is (the latest estimates)
+  nlohmann::json detection;        // the first object's detection, when it was detected
+};
+
+Detection detect_or_throw(const Cloud& points, const FloorRemoval& floor, DetectionConfig dc,
+                          const Eigen::Vector3d& size, const std::string& what) {
+  dc.expected_size = size;
+  const std::optional<Detection> det = detect_box(points, floor.floor(), floor.cut_height_m(), dc);
+  if (!det) throw RuntimeError("detection found no object above the floor in the first frame (" + what + ")");
+  log::info("detected %s: %s", what.c_str(), det->describe().c_str());
+  return *det;
+}
+
+nlohmann::json detection_json(const Detection& det, const std::optional<Pose>& truth) {
+  nlohmann::json j = {{"size_m", {det.box.size.x(), det.box.size.y(), det.box.size.z()}},
+                      {"size_error_mm", det.size_error_m * 1e3},
+                      {"size_matches", det.size_matches},
+                      {"clusters", det.candidates}};
+  if (truth) {  // evaluation only: how far detection was from the truth
+    j["position_error_mm"] = translation_distance(det.box.pose, *truth) * 1e3;
+    j["rotation_error_deg"] = box_rotation_angle(det.box.pose, *truth) * 180.0 / M_PI;
+  }
+  return j;
+}
+
+// Stage 1: the floor (RANSAC) fixes the environment frame; each object's first pose comes from detection, or
+// from the source's truth only with --init truth (evaluation runs).
+Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocessor& pre) {
+  Startup st;
+  st.first = source.next();
+  if (!st.first) throw RuntimeError("the source " + source.description() + " delivered no frame");
+  const Frame& first = *st.first;
+  if (!pre.learn(*first.cloud)) throw RuntimeError("no floor plane found in the first frame; the floor must be visible");
+  const FloorRemoval& floor = pre.floor();
+  st.env_from_sensor = environment_from_floor(floor.floor(), c.env_origin_in_sensor);
+  if (c.init == InitMode::Truth && !first.truth_in_sensor)
+    throw ConfigError("--init truth: the source " + source.description() + " gives no truth; use --init detect");
+  const std::vector<FurtherObject> further = source.further_objects();
+  st.tracks.reserve(1 + c.more_objects.size() + further.size());  // no reallocation: the loop holds references
+  const auto add_track = [&](const ObjectEntry& entry, const Pose& start, const char* init) -> Track& {
+    Track& t = st.tracks.emplace_back();
+    t.id = kObjectId + static_cast<std::uint32_t>(st.tracks.size() - 1);
     t.entry = entry;
     TrackerSettings settings = c.tracker;
     settings.box_size_m = entry.dimensions_m;
-    settings.seed = c.tracker.seed + tracks.size() - 1;
+    settings.seed = c.tracker.seed + st.tracks.size() - 1;
     t.tracker = make_tracker(settings);
     t.start_in_sensor = start;
+    t.init = init;
     return t;
   };
-  // A further object: detected in the first frame among the points not inside a box placed before it.
+  // A further object: detected among the points not inside a box placed before it.
   const auto detect_more = [&](const std::string& name, const Eigen::Vector3d& size) {
     std::vector<BoxRegion> placed;
-    for (const Track& t : tracks) placed.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
+    for (const Track& t : st.tracks) placed.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
     Cloud rest;
     points_outside_others(*first.cloud, placed, placed.size(), kOtherObjectMarginM, rest);
-    DetectionConfig dc = c.detection;
-    dc.expected_size = size;
-    const std::optional<Detection> det = detect_box(rest, floor.floor(), floor.cut_height_m(), dc);
-    if (!det || !det->size_matches)
+    const Detection det = detect_or_throw(rest, floor, c.detection, size, name);
+    if (!det.size_matches)
       throw RuntimeError("detection found no box like '" + name + "' beside the objects before it in the first frame");
-    log::info("detected %s: %s", name.c_str(), det->describe().c_str());
-    return det->box.pose;
+    return det.box.pose;
   };
-  add_track(c.object_entry, initial);
-  for (const ObjectEntry& e : c.more_objects) add_track(e, detect_more(e.name, e.dimensions_m));
-  // two-objects: the second synthetic box is tracked too, from its truth (or detected, with --init detect).
-  const auto* synthetic = dynamic_cast<const SyntheticSource*>(source.get());
-  const auto second = synthetic ? synthetic->scene().second_box_in_world() : std::nullopt;
-  if (second && c.more_objects.empty()) {
+  if (c.init == InitMode::Truth) {
+    add_track(c.object_entry, *first.truth_in_sensor, "truth");
+  } else {
+    const Detection det = detect_or_throw(*first.cloud, floor, c.detection, c.box_size_m, c.object_entry.name);
+    if (!det.size_matches)
+      log::warn("detected size differs from '%s' by %.1f mm (tolerance %.1f mm)", c.object_entry.name.c_str(),
+                det.size_error_m * 1e3, c.detection.size_tolerance_m * 1e3);
+    st.detection = detection_json(det, first.truth_in_sensor);
+    add_track(c.object_entry, det.box.pose, "detection");
+  }
+  for (const ObjectEntry& e : c.more_objects) add_track(e, detect_more(e.name, e.dimensions_m), "detection");
+  // Objects the source knows of beside the first (two-objects' second box), unless --object listed them.
+  for (const FurtherObject& f : c.more_objects.empty() ? further : std::vector<FurtherObject>{}) {
     ObjectEntry box = c.object_entry;  // the first object's material
-    box.dimensions_m = c.synthetic.second_box_size_m;  // longest first, as the scene demands
+    box.dimensions_m = f.size_m;
     box.name = format_box(box.dimensions_m);
-    const Pose truth = synthetic->scene().sensor_in_world().inverse() * *second;
-    const Pose start = c.init == InitMode::Detect ? detect_more(box.name, box.dimensions_m) : truth;
-    add_track(box, start).static_truth_in_sensor = truth;
+    const bool truth = c.init == InitMode::Truth && f.truth_in_sensor;
+    Track& t = truth ? add_track(box, *f.truth_in_sensor, "truth")
+                     : add_track(box, detect_more(box.name, box.dimensions_m), "detection");
+    t.static_truth_in_sensor = f.truth_in_sensor;
   }
-  // Where each tracked box is (the latest estimates), so that each tracker sees only the points of its own.
-  std::vector<BoxRegion> regions;
-  for (Track& t : tracks) {
+  for (Track& t : st.tracks) {
     t.tracker->reset(t.start_in_sensor);
-    regions.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
+    st.regions.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
   }
-  const std::string run_id = std::to_string(wall_now_ns());
-  {
-    mmt::msg::SceneInfo info;
-    info.run_id(run_id);
-    info.source(source->description());
-    info.stamp_ns(wall_now_ns());
-    info.floor_in_sensor(dds::to_wire(floor.floor()));
-    info.sensor_in_environment(dds::to_wire(env_from_sensor));
-    mmt::msg::CameraIntrinsics ci;
-    ci.width(static_cast<std::uint32_t>(in.width));
-    ci.height(static_cast<std::uint32_t>(in.height));
-    ci.fx(in.fx);
-    ci.fy(in.fy);
-    ci.cx(in.cx);
-    ci.cy(in.cy);
-    ci.fps(in.fps);
-    info.intrinsics(ci);
-    info.pose_rate_hz(in.fps);
-    scene_writer->write(info);
+  return st;
+}
 
-    for (const Track& t : tracks) {
-      mmt::msg::ObjectDescriptor d;
-      d.object_id(t.id);
-      d.name(t.entry.name);
-      d.shape(mmt::msg::SHAPE_BOX);
-      d.box_size(dds::to_wire(t.entry.dimensions_m));
-      d.mass(t.entry.mass_kg);
-      d.friction(t.entry.friction);
-      d.restitution(t.entry.restitution);
-      d.initial_pose(dds::to_wire(env_from_sensor * t.start_in_sensor));
-      d.stamp_ns(wall_now_ns());
-      object_writer->write(d);
-    }
+// Stage 2: mmt/scene and one mmt/objects instance per tracked object (reliable, transient-local).
+void announce(const FrameSource& source, const Preprocessor& pre, const Startup& st, Writers& out) {
+  const Intrinsics& in = source.intrinsics();
+  mmt::msg::SceneInfo info;
+  info.run_id(std::to_string(wall_now_ns()));
+  info.source(source.description());
+  info.stamp_ns(wall_now_ns());
+  info.floor_in_sensor(dds::to_wire(pre.floor().floor()));
+  info.sensor_in_environment(dds::to_wire(st.env_from_sensor));
+  mmt::msg::CameraIntrinsics ci;
+  ci.width(static_cast<std::uint32_t>(in.width));
+  ci.height(static_cast<std::uint32_t>(in.height));
+  ci.fx(in.fx);
+  ci.fy(in.fy);
+  ci.cx(in.cx);
+  ci.cy(in.cy);
+  ci.fps(in.fps);
+  info.intrinsics(ci);
+  info.pose_rate_hz(in.fps);
+  out.scene->write(info);
+  for (const Track& t : st.tracks) {
+    mmt::msg::ObjectDescriptor d;
+    d.object_id(t.id);
+    d.name(t.entry.name);
+    d.shape(mmt::msg::SHAPE_BOX);
+    d.box_size(dds::to_wire(t.entry.dimensions_m));
+    d.mass(t.entry.mass_kg);
+    d.friction(t.entry.friction);
+    d.restitution(t.entry.restitution);
+    d.initial_pose(dds::to_wire(st.env_from_sensor * t.start_in_sensor));
+    d.stamp_ns(wall_now_ns());
+    d.initial_pose_source(t.init);
+    out.objects->write(d);
   }
-  std::string names;
-  for (const Track& t : tracks) names += (names.empty() ? "" : ", ") + t.entry.name;
-  log::info("floor normal (sensor) = [%.3f %.3f %.3f], cut at %.1f mm; tracking %s with %s",
-            floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z(),
-            floor.cut_height_m() * 1e3, names.c_str(), tracks.front().tracker->name().c_str());
+}
 
-  LatestSlot<Prepared> slot;
-  std::atomic<std::uint64_t> frames_acquired{0}, frames_dropped{0};
-  Histogram preprocess_ns, roi_ns, floor_ns, voxel_ns;  // written by the acquisition thread only, read after join
-  std::atomic<std::uint64_t> frames_taken{0};           // --fast: the acquisition waits for the tracker
-  std::exception_ptr acquisition_error;
-  const Nanos start = mono_now_ns();
-  const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
+// Stage 3: acquisition and preprocessing at the source rate on their own thread; the tracker takes the latest.
+class Acquisition {
+ public:
+  Acquisition(const ControlledConfig& c, FrameSource& source, Preprocessor& pre, Recorder* recorder)
+      : c_(c), source_(source), pre_(pre), recorder_(recorder) {}
 
-  std::thread acquisition([&] {
+  //! Runs on its own thread until the source ends, a limit, a signal or abort(); never throws (the error is
+  //! kept for error()).
+  void run(Frame first, Nanos end) {
     set_thread_name("mmt-acquire");
     try {
-      auto process = [&](Frame& frame) {
-        if (frame.capture_ns == 0) frame.capture_ns = wall_now_ns();
-        if (recorder) recorder->write(frame);
-        const Nanos t0 = mono_now_ns();
-        Prepared p;
-        p.seq = frame.seq;
-        p.capture_ns = frame.capture_ns;
-        p.truth_in_sensor = frame.truth_in_sensor;
-        p.frame = frame.cloud;
-        p.object = std::make_shared<Cloud>();
-        StageTimes stages;
-        pre.process(*frame.cloud, *p.object, stages);
-        preprocess_ns.record(mono_now_ns() - t0);
-        roi_ns.record(stages.roi_ns);
-        floor_ns.record(stages.floor_ns);
-        voxel_ns.record(stages.voxel_ns);
-        frames_acquired.fetch_add(1);
-        if (slot.put(std::move(p))) frames_dropped.fetch_add(1);
-      };
       MonotonicClock clock;
-      RateLoop loop(clock, from_seconds(1.0 / in.fps));
+      RateLoop loop(clock, from_seconds(1.0 / source_.intrinsics().fps));
       loop.start();
-      process(*first_frame);
-      for (std::uint64_t i = 1; !stop_requested(); ++i) {
-        if (c.fast) {
-          while (frames_taken.load() < frames_acquired.load() && !stop_requested())
-            std::this_thread::sleep_for(std::chrono::microseconds(200));
-        } else if (!source->self_paced()) {
+      process(first);
+      for (std::uint64_t i = 1; !stopping(); ++i) {
+        if (c_.fast) {
+          while (taken.load() < acquired.load() && !stopping()) std::this_thread::sleep_for(std::chrono::microseconds(200));
+        } else if (!source_.self_paced()) {
           loop.wait();
         }
-        if (c.frames > 0 && i >= c.frames) break;
+        if (c_.frames > 0 && i >= c_.frames) break;
         if (end > 0 && mono_now_ns() >= end) break;
-        std::optional<Frame> frame = source->next();
+        std::optional<Frame> frame = source_.next();
         if (!frame) break;  // a recording ended
         process(*frame);
       }
+    } catch (const ConfigError& e) {  // e.g. a recording's frame is malformed: the user can fix that
+      error_ = std::string("acquisition: ") + e.what();
+      config_error_ = true;
+    } catch (const std::exception& e) {
+      error_ = std::string("acquisition: ") + e.what();
     } catch (...) {
-      acquisition_error = std::current_exception();
+      error_ = "acquisition: unknown exception";
     }
     slot.close();
-  });
+  }
+  void abort() { abort_ = true; }
+  //! After the thread joined: why it stopped on an error (empty when it did not).
+  const std::string& error() const { return error_; }
+  bool config_error() const { return config_error_; }
 
-  Histogram track_ns, particles;
-  std::uint64_t tracked = 0, status_seq = 0;
-  Nanos next_status = mono_now_ns();
-  while (true) {
-    auto item = slot.take(std::chrono::milliseconds(100));
-    if (!item) {
-      if (slot.closed()) break;
-      continue;
-    }
-    frames_taken.fetch_add(1);
+  LatestSlot<Prepared> slot;
+  std::atomic<std::uint64_t> acquired{0}, dropped{0};
+  std::atomic<std::uint64_t> taken{0};      // --fast: the acquisition waits for the tracker
+  Histogram preprocess_ns, roi_ns, floor_ns, voxel_ns;  // this thread only; read after join
+
+ private:
+  bool stopping() const { return stop_requested() || abort_.load(); }
+  void process(Frame& frame) {
+    if (frame.capture_ns == 0) frame.capture_ns = wall_now_ns();
+    if (recorder_) recorder_->write(frame);
     const Nanos t0 = mono_now_ns();
-    TrackResult r;  // the first object's: the view, the status and the particle statistics follow it
-    std::optional<double> error_mm;
-    for (std::size_t k = 0; k < tracks.size(); ++k) {
-      Track& t = tracks[k];
-      const Cloud* points = item->object.get();
-      if (tracks.size() > 1) {
-        points_outside_others(*item->object, regions, k, kOtherObjectMarginM, t.input);
+    Prepared p;
+    p.seq = frame.seq;
+    p.capture_ns = frame.capture_ns;
+    p.truth_in_sensor = frame.truth_in_sensor;
+    p.frame = frame.cloud;
+    p.object = std::make_shared<Cloud>();
+    StageTimes stages;
+    pre_.process(*frame.cloud, *p.object, stages);
+    preprocess_ns.record(mono_now_ns() - t0);
+    roi_ns.record(stages.roi_ns);
+    floor_ns.record(stages.floor_ns);
+    voxel_ns.record(stages.voxel_ns);
+    acquired.fetch_add(1);
+    if (slot.put(std::move(p))) dropped.fetch_add(1);
+  }
+
+  const ControlledConfig& c_;
+  FrameSource& source_;
+  Preprocessor& pre_;
+  Recorder* recorder_;
+  std::atomic<bool> abort_{false};
+  std::string error_;
+  bool config_error_ = false;
+};
+
+// Stage 4: one tracking step over every object of a frame; publishes poses and (when known) the truth.
+class TrackingStep {
+ public:
+  TrackingStep(Startup& st, const Intrinsics& in, Writers& out) : st_(st), in_(in), out_(out) {}
+
+  //! Returns the first object's result (the view, the status and the particle statistics follow it).
+  TrackResult run(const Prepared& item, std::optional<double>& error_mm) {
+    TrackResult first;
+    for (std::size_t k = 0; k < st_.tracks.size(); ++k) {
+      Track& t = st_.tracks[k];
+      const Cloud* points = item.object.get();
+      if (st_.tracks.size() > 1) {
+        points_outside_others(*item.object, st_.regions, k, kOtherObjectMarginM, t.input);
         points = &t.input;
       }
-      const TrackResult tr = t.tracker->update(TrackerInput{*points, item->frame.get(), &in, item->capture_ns});
-      regions[k].object_from_sensor = tr.pose_in_sensor.inverse();
-      const Pose pose_env = env_from_sensor * tr.pose_in_sensor;
-      t.velocity.update(pose_env, item->capture_ns);
-      if (pose_writer->write(make_pose_sample(t.id, item->seq, item->capture_ns, pose_env, t.velocity.linear(),
-                                              t.velocity.angular(), tr.quality)))
+      const TrackResult tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns});
+      st_.regions[k].object_from_sensor = tr.pose_in_sensor.inverse();
+      const Pose pose_env = st_.env_from_sensor * tr.pose_in_sensor;
+      t.velocity.update(pose_env, item.capture_ns);
+      if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env, t.velocity.linear(),
+                                             t.velocity.angular(), tr.quality)))
         ++t.published;
-      const std::optional<Pose> truth = &t == &tracks.front() ? item->truth_in_sensor : t.static_truth_in_sensor;
-      if (truth) {
-        const Pose truth_env = env_from_sensor * *truth;
-        t.truth_velocity.update(truth_env, item->capture_ns);
-        truth_writer->write(make_pose_sample(t.id, item->seq, item->capture_ns, truth_env, t.truth_velocity.linear(),
-                                             t.truth_velocity.angular(), 1.0));
-        const double err_mm = translation_distance(pose_env, truth_env) * 1e3;
-        t.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
-        t.error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
-        if (&t == &tracks.front()) error_mm = err_mm;
-      }
-      if (&t == &tracks.front()) r = tr;
+      const bool is_first = k == 0;
+      const std::optional<Pose> truth = is_first ? item.truth_in_sensor : t.static_truth_in_sensor;
+      if (truth) evaluate(t, item, pose_env, *truth, is_first ? &error_mm : nullptr);
+      if (is_first) first = tr;
     }
-    const Nanos track_time = mono_now_ns() - t0;
-    track_ns.record(track_time);
-    ++tracked;
-    particles.record(r.particles);
-    if (view)
-      view->offer({item->frame, item->object, r.pose_in_sensor, item->truth_in_sensor, item->capture_ns,
-                   static_cast<double>(tracked) / to_seconds(mono_now_ns() - start), to_millis(track_time), r.particles, error_mm});
-    if (mono_now_ns() >= next_status) {
-      next_status += from_seconds(c.status_period_s);
-      mmt::msg::NodeStatus s;
-      s.node("controlled");
-      s.seq(status_seq++);
-      s.stamp_ns(wall_now_ns());
-      s.uptime_s(to_seconds(mono_now_ns() - start));
-      s.health(r.quality > 0.3 ? mmt::msg::HEALTH_OK : mmt::msg::HEALTH_DEGRADED);
-      s.loop_rate_hz(static_cast<double>(tracked) / std::max(1e-9, to_seconds(mono_now_ns() - start)));
-      s.processing_ms_mean(track_ns.mean() * 1e-6);
-      s.processing_ms_p99(static_cast<double>(track_ns.quantile(0.99)) * 1e-6);
-      s.samples_in(frames_acquired.load());
-      std::uint64_t published = 0;
-      for (const Track& t : tracks) published += t.published;
-      s.samples_out(published);
-      s.samples_rejected(frames_dropped.load());
-      s.deadline_misses(pose_writer->health().deadline_missed);
-      status_writer->write(s);
-    }
+    return first;
   }
-  acquisition.join();
-  if (acquisition_error) std::rethrow_exception(acquisition_error);
-  if (recorder) recorder->flush();
 
-  const double elapsed = to_seconds(mono_now_ns() - start);
-  // After the run's clock stops: the final render and the PNG are not tracking time.
-  const std::optional<view::ViewStats> view_stats = view ? std::optional(view->stop()) : std::nullopt;
+ private:
+  // Evaluation only: the truth goes out on its own topic and into the error statistics, never into a tracker.
+  void evaluate(Track& t, const Prepared& item, const Pose& pose_env, const Pose& truth_in_sensor,
+                std::optional<double>* error_mm) {
+    const Pose truth_env = st_.env_from_sensor * truth_in_sensor;
+    t.truth_velocity.update(truth_env, item.capture_ns);
+    out_.truth->write(make_pose_sample(t.id, item.seq, item.capture_ns, truth_env, t.truth_velocity.linear(),
+                                       t.truth_velocity.angular(), 1.0));
+    const double err_mm = translation_distance(pose_env, truth_env) * 1e3;
+    t.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
+    t.error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
+    if (error_mm) *error_mm = err_mm;
+  }
+
+  Startup& st_;
+  const Intrinsics& in_;
+  Writers& out_;
+};
+
+std::uint64_t poses_published(const Startup& st) {
+  std::uint64_t n = 0;
+  for (const Track& t : st.tracks) n += t.published;
+  return n;
+}
+
+// Stage 5: mmt/status, every status period and once more after a fault (`fault` names it).
+void publish_status(Writers& out, std::uint64_t seq, Nanos start, std::uint64_t tracked, const Histogram& track_ns,
+                    const Acquisition& acq, const Startup& st, double quality, const std::string& fault) {
+  mmt::msg::NodeStatus s;
+  s.node("controlled");
+  s.seq(seq);
+  s.stamp_ns(wall_now_ns());
+  s.uptime_s(to_seconds(mono_now_ns() - start));
+  s.health(!fault.empty() ? mmt::msg::HEALTH_FAULT
+           : quality > 0.3 ? mmt::msg::HEALTH_OK
+                           : mmt::msg::HEALTH_DEGRADED);
+  s.loop_rate_hz(static_cast<double>(tracked) / std::max(1e-9, to_seconds(mono_now_ns() - start)));
+  s.processing_ms_mean(track_ns.mean() * 1e-6);
+  s.processing_ms_p99(static_cast<double>(track_ns.quantile(0.99)) * 1e-6);
+  s.samples_in(acq.acquired.load());
+  s.samples_out(poses_published(st));
+  s.samples_rejected(acq.dropped.load());
+  s.deadline_misses(out.poses->health().deadline_missed);
+  if (!fault.empty()) s.message(fault.substr(0, 127));
+  out.status->write(s);
+}
+
+// Stage 6: the summary (README "Summary JSON").
+nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source, const Preprocessor& pre,
+                            const Startup& st, const Acquisition& acq, const Histogram& track_ns,
+                            const Histogram& particles, std::uint64_t tracked, double elapsed, const Writers& out,
+                            const dds::Participant& participant, const Recorder* recorder) {
   nlohmann::json j;
   j["node"] = "controlled";
-  j["source"] = source->description();
+  j["source"] = source.description();
   j["scenario"] = scenario_name(c.synthetic.scenario);
   j["object"] = c.object_entry.name;
-  j["tracker"] = tracks.front().tracker->name();
+  j["tracker"] = st.tracks.front().tracker->name();
   j["duration_s"] = elapsed;
-  j["frames"] = frames_acquired.load();
+  j["frames"] = acq.acquired.load();
   j["frames_tracked"] = tracked;
-  j["frames_dropped"] = frames_dropped.load();
-  std::uint64_t published = 0;
+  j["frames_dropped"] = acq.dropped.load();
   nlohmann::json objects = nlohmann::json::array();
-  for (const Track& t : tracks) {
-    published += t.published;
-    nlohmann::json o = {{"id", t.id}, {"name", t.entry.name}, {"poses_published", t.published}};
+  bool any_truth = false, any_detection = false;
+  for (const Track& t : st.tracks) {
+    nlohmann::json o = {{"id", t.id}, {"name", t.entry.name}, {"poses_published", t.published}, {"init", t.init}};
+    (std::string(t.init) == "truth" ? any_truth : any_detection) = true;
     if (t.error_um.count() > 0) {
       o["error_mm"] = stats_json(t.error_um, 1e-3);
       o["error_deg"] = stats_json(t.error_udeg, 1e-6);
     }
     objects.push_back(o);
   }
-  j["poses_published"] = published;  // of every tracked object
+  j["init"] = any_truth && any_detection ? "mixed" : any_truth ? "truth" : "detection";
+  j["poses_published"] = poses_published(st);  // of every tracked object
   j["objects"] = objects;
   j["tracking_rate_hz"] = static_cast<double>(tracked) / std::max(elapsed, 1e-9);
   j["tracking_ms"] = stats_json(track_ns, 1e-6);
-  j["preprocess_ms"] = stats_json(preprocess_ns, 1e-6);
-  j["preprocess_stages_ms"] = {{"roi", stats_json(roi_ns, 1e-6)},
-                               {"floor", stats_json(floor_ns, 1e-6)},
-                               {"voxel", stats_json(voxel_ns, 1e-6)}};
-  if (!detection_json.is_null()) j["detection"] = detection_json;
+  j["preprocess_ms"] = stats_json(acq.preprocess_ns, 1e-6);
+  j["preprocess_stages_ms"] = {{"roi", stats_json(acq.roi_ns, 1e-6)},
+                               {"floor", stats_json(acq.floor_ns, 1e-6)},
+                               {"voxel", stats_json(acq.voxel_ns, 1e-6)}};
+  if (!st.detection.is_null()) j["detection"] = st.detection;
   if (recorder) j["recorded"] = {{"dir", c.record_dir}, {"frames", recorder->frames_written()}};
   j["particles"] = stats_json(particles, 1.0);
-  if (tracks.front().error_um.count() > 0) {  // the first object's, as in every scenario
+  if (st.tracks.front().error_um.count() > 0) {  // the first object's, as in every scenario
     j["error_mm"] = objects.front()["error_mm"];
     j["error_deg"] = objects.front()["error_deg"];
   }
   j["leaf_mm"] = c.tracker.leaf_m * 1e3;
+  const FloorRemoval& floor = pre.floor();
   j["floor"] = {{"normal_in_sensor", {floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z()}},
                 {"cut_height_mm", floor.cut_height_m() * 1e3}};
   j["dds"] = {{"domain", participant.domain_id()}, {"qos_file", participant.qos_file()},
               {"reannouncements", participant.reannouncements()},
-              {"pose_subscribers", pose_writer->matched()}};
-  j["poses_deadline_missed"] = pose_writer->health().deadline_missed;
+              {"pose_subscribers", out.poses->matched()}};
+  j["poses_deadline_missed"] = out.poses->health().deadline_missed;
   if (c.common.netem) j["netem"] = netem::netem_json(*c.common.netem, *participant.netem_stats());
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json run_controlled(const ControlledConfig& c) {
+  // The source first: a missing device or recording is a configuration error, reported before DDS starts.
+  std::unique_ptr<FrameSource> source = make_source(c);
+  dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
+  Writers out(participant);
+  const Intrinsics in = source->intrinsics();
+  Preprocessor pre(PreprocessConfig{c.tracker.leaf_m, c.roi, c.floor});
+  std::unique_ptr<Recorder> recorder;
+  if (!c.record_dir.empty()) recorder = std::make_unique<Recorder>(c.record_dir, in);
+  std::unique_ptr<ControlledView> view;
+  if (c.view.enabled()) view = std::make_unique<ControlledView>(c.view, in, c.box_size_m, c.tracker.leaf_m);
+
+  Startup st = initial_poses(c, *source, pre);
+  announce(*source, pre, st, out);
+  std::string names;
+  for (const Track& t : st.tracks) names += (names.empty() ? "" : ", ") + t.entry.name;
+  const FloorRemoval& floor = pre.floor();
+  log::info("floor normal (sensor) = [%.3f %.3f %.3f], cut at %.1f mm; tracking %s with %s (first pose from %s)",
+            floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z(),
+            floor.cut_height_m() * 1e3, names.c_str(), st.tracks.front().tracker->name().c_str(),
+            st.tracks.front().init);
+
+  const Nanos start = mono_now_ns();
+  const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
+  Acquisition acq(c, *source, pre, recorder.get());
+  std::thread acquisition([&] { acq.run(std::move(*st.first), end); });
+
+  // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
+  // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
+  TrackingStep step(st, in, out);
+  Histogram track_ns, particles;
+  std::uint64_t tracked = 0, status_seq = 0;
+  double quality = 1.0;
+  std::string fault;
+  try {
+    Nanos next_status = mono_now_ns();
+    while (true) {
+      auto item = acq.slot.take(std::chrono::milliseconds(100));
+      if (!item) {
+        if (acq.slot.closed()) break;
+        continue;
+      }
+      acq.taken.fetch_add(1);
+      const Nanos t0 = mono_now_ns();
+      std::optional<double> error_mm;
+      const TrackResult r = step.run(*item, error_mm);
+      const Nanos track_time = mono_now_ns() - t0;
+      track_ns.record(track_time);
+      ++tracked;
+      particles.record(r.particles);
+      quality = r.quality;
+      if (view)
+        view->offer({item->frame, item->object, r.pose_in_sensor, item->truth_in_sensor, item->capture_ns,
+                     static_cast<double>(tracked) / to_seconds(mono_now_ns() - start), to_millis(track_time),
+                     r.particles, error_mm});
+      if (mono_now_ns() >= next_status) {
+        next_status += from_seconds(c.status_period_s);
+        publish_status(out, status_seq++, start, tracked, track_ns, acq, st, quality, "");
+      }
+    }
+  } catch (const std::exception& e) {
+    fault = std::string("tracking: ") + e.what();
+  }
+  acq.abort();
+  acquisition.join();
+  const bool config_fault = fault.empty() && acq.config_error();
+  if (fault.empty()) fault = acq.error();
+  if (recorder && fault.empty()) {
+    try {
+      recorder->flush();
+    } catch (const std::exception& e) {
+      fault = std::string("recording: ") + e.what();
+    }
+  }
+  if (!fault.empty()) publish_status(out, status_seq++, start, tracked, track_ns, acq, st, quality, fault);
+
+  const double elapsed = to_seconds(mono_now_ns() - start);
+  // After the run's clock stops: the final render and the PNG are not tracking time.
+  const std::optional<view::ViewStats> view_stats = view ? std::optional(view->stop()) : std::nullopt;
+  nlohmann::json j = summary_json(c, *source, pre, st, acq, track_ns, particles, tracked, elapsed, out, participant,
+                                  recorder.get());
   if (view_stats) j["view"] = view::view_json(*view_stats);
+  if (!fault.empty()) {
+    j["error"] = fault;
+    j["error_kind"] = config_fault ? "config" : "runtime";  // main exits 2 or 1
+  }
   return j;
 }
 

@@ -19,8 +19,8 @@
 
 namespace mmt::controlled {
 
-//! Where the first pose comes from: the source's truth, detection (§3.4), or truth when the source knows it.
-enum class InitMode { Auto, Truth, Detect };
+//! Where the first pose comes from: detection (§3.4, the default), or the source's truth (evaluation only).
+enum class InitMode { Detect, Truth };
 
 struct ControlledConfig {
   CommonOptions common;
@@ -33,7 +33,7 @@ struct ControlledConfig {
   std::string objects_file;                      //!< object library; empty = domains/controlled/objects.yaml
   bool fast = false;                             //!< recorded sources: no 30 Hz pacing, no dropped frames
   std::string record_dir;                        //!< --record: write every acquired frame here (pcd:DIR layout)
-  InitMode init = InitMode::Auto;
+  InitMode init = InitMode::Detect;
   DetectionConfig detection;
   Roi roi;                                       //!< preprocessing crop, sensor frame
   std::optional<Eigen::Vector3d> env_origin_in_sensor;  //!< environment origin (projected on the floor)

@@ -1,6 +1,7 @@
 // mmt-controlled: thin entry point over the controlled-domain library (see controlled_node.hpp).
 #include <cstdio>
 
+#include "common/log.hpp"
 #include "common/main_support.hpp"
 #include "common/summary.hpp"
 #include "domains/controlled/controlled_node.hpp"
@@ -18,6 +19,10 @@ int main(int argc, char** argv) {
       std::printf(", error vs truth %.1f mm mean / %.1f mm max", summary["error_mm"]["mean"].get<double>(),
                   summary["error_mm"]["max"].get<double>());
     std::printf("\n");
+    if (summary.contains("error")) {
+      mmt::log::error("%s", summary["error"].get<std::string>().c_str());
+      return summary.value("error_kind", "runtime") == "config" ? 2 : 1;
+    }
     return 0;
   });
 }

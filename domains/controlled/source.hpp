@@ -5,11 +5,18 @@
 // the pipeline goes. Only the pipeline's acquisition thread calls next().
 #include <memory>
 #include <optional>
+#include <vector>
 #include <string>
 
 #include "domains/controlled/frame.hpp"
 
 namespace mmt::controlled {
+
+//! An object a source knows of beside the first (the synthetic two-objects scene's second box).
+struct FurtherObject {
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  //!< full edges, longest first
+  std::optional<Pose> truth_in_sensor;                //!< evaluation only; never given to a tracker
+};
 
 class FrameSource {
  public:
@@ -21,6 +28,8 @@ class FrameSource {
   virtual bool self_paced() const = 0;
   //! e.g. "synthetic:translate", "pcd:/data/seq"
   virtual std::string description() const = 0;
+  //! Objects in the scene beside the first that the source knows of (tracked as well); none by default.
+  virtual std::vector<FurtherObject> further_objects() const { return {}; }
 };
 
 }  // namespace mmt::controlled

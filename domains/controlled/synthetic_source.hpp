@@ -15,6 +15,11 @@ class SyntheticSource final : public FrameSource {
   std::string description() const override {
     return std::string("synthetic:") + scenario_name(scene_.config().scenario);
   }
+  std::vector<FurtherObject> further_objects() const override {
+    const auto second = scene_.second_box_in_world();
+    if (!second) return {};
+    return {{scene_.config().second_box_size_m, scene_.sensor_in_world().inverse() * *second}};
+  }
   const SyntheticScene& scene() const { return scene_; }
 
  private:

@@ -27,6 +27,7 @@ set(MMT_MASTER_SOURCES
   haptic_proxy.cpp
   master_node.cpp
   model_mailbox.cpp
+  network_input.cpp
   physics_world.cpp
   sim_device.cpp
   spacemouse.cpp

@@ -35,25 +35,17 @@ HapticLoop::HapticLoop(PhysicsWorld& world, GodObjectProxy& proxy, HapticDevice&
 }
 
 bool HapticLoop::tick(Nanos now_ns) {
-  // Structural changes first: bodies were built off this thread, inserting them is cheap.
+  // Structural changes first: bodies were built off this thread, inserting them is cheap. A body the world
+  // refuses (the network thread validated it, so this is a broken invariant) is counted, never thrown.
   while (auto nb = mailbox_.take_new_body()) {
+    if (world_.refusal(nb->body.get()) != nullptr) {
+      ++stats_.bodies_refused;
+      continue;
+    }
     body_of_slot_[static_cast<std::size_t>(nb->slot)] = world_.add(std::move(nb->body));
     slots_ = std::max(slots_, nb->slot + 1);
   }
-  for (int s = 0; s < slots_; ++s) {
-    const int body = body_of_slot_[static_cast<std::size_t>(s)];
-    if (body < 0) continue;
-    auto& target = mailbox_.target(s);
-    const std::uint64_t version = target.version();
-    if (version != applied_version_[static_cast<std::size_t>(s)]) {
-      if (const auto t = target.load()) {
-        const double age_s = t->capture_ns > 0 ? to_seconds(now_ns - t->capture_ns) : 0.0;
-        world_.set_target(body, t->pose(), t->velocity(), t->spin(), age_s);
-        ++stats_.corrections_applied;
-      }
-      applied_version_[static_cast<std::size_t>(s)] = version;
-    }
-  }
+  apply_corrections(now_ns);
 
   const bool ok = device_.read(state_);
   if (!ok) {
@@ -110,6 +102,35 @@ bool HapticLoop::tick(Nanos now_ns) {
   return true;
 }
 
+void HapticLoop::apply_corrections(Nanos now_ns) {
+  for (int s = 0; s < slots_; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    const int body = body_of_slot_[i];
+    if (body < 0) continue;
+    auto& target = mailbox_.target(s);
+    const std::uint64_t version = target.version();
+    if (version == applied_version_[i]) continue;
+    // Bounded: a network thread preempted mid-store must not stall this tick; the next tick tries again.
+    PoseSample t;
+    const auto read = target.try_load(t, kSeqLockAttempts);
+    if (read == SeqLock<PoseSample>::Read::kBusy) {
+      ++stats_.seqlock_gave_up;
+      continue;
+    }
+    applied_version_[i] = version;
+    if (read != SeqLock<PoseSample>::Read::kValue) continue;
+    const double age_s = t.capture_ns > 0 ? to_seconds(now_ns - t.capture_ns) : 0.0;
+    if (t.quality < kMinQuality) {
+      // The tracker does not know where the body is: hold it where it is, rather than extrapolate a guess.
+      world_.hold(body);
+      ++stats_.low_quality_held;
+      continue;
+    }
+    if (world_.set_target(body, t.pose(), t.velocity(), t.spin(), age_s)) ++stats_.corrections_applied;
+    else ++stats_.corrections_refused;
+  }
+}
+
 void HapticLoop::run(double rate_hz, int rt_priority, const std::atomic<bool>& stop) {
   MonotonicClock clock;
   run(clock, wall_now_ns() - clock.now_ns(), rate_hz, rt_priority, stop);
@@ -126,16 +147,29 @@ void HapticLoop::run(Clock& clock, Nanos wall_offset_ns, double rate_hz, int rt_
   memory_locked_ = rt_priority > 0 && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
   RateLoop loop(clock, from_seconds(1.0 / rate_hz));
   loop.start();
-  while (!stop.load(std::memory_order_relaxed)) {
-    if (!tick(clock.now_ns() + wall_offset_ns)) {
-      // A faulty device gets zero force and the loop stops cleanly rather than rendering blind.
-      device_failed_.store(true, std::memory_order_relaxed);
-      break;
+  try {
+    while (!stop.load(std::memory_order_relaxed)) {
+      if (!tick(clock.now_ns() + wall_offset_ns)) {
+        // A faulty device gets zero force and the loop stops cleanly rather than rendering blind.
+        fail("the haptic device reported a fault; the force was zeroed and the loop stopped", true);
+        break;
+      }
+      loop.wait();
     }
-    loop.wait();
+  } catch (const std::exception& e) {
+    fail(std::string("haptic loop: ") + e.what() + "; the force was zeroed and the loop stopped", false);
+  } catch (...) {
+    fail("haptic loop: unknown exception; the force was zeroed and the loop stopped", false);
   }
   device_.write(Eigen::Vector3d::Zero());
   loop_stats_ = loop.stats();
+}
+
+void HapticLoop::fail(std::string reason, bool device) {
+  device_.write(Eigen::Vector3d::Zero());
+  fault_reason_ = std::move(reason);
+  device_fault_ = device;
+  failed_.store(true, std::memory_order_release);
 }
 
 }  // namespace mmt::master

@@ -56,6 +56,10 @@ struct HapticStats {
   std::uint64_t device_faults = 0;
   std::uint64_t telemetry_dropped = 0;
   std::uint64_t corrections_applied = 0;
+  std::uint64_t corrections_refused = 0;  //!< non-finite targets PhysicsWorld refused (validated upstream: 0)
+  std::uint64_t bodies_refused = 0;       //!< new bodies PhysicsWorld refused (validated upstream: 0)
+  std::uint64_t seqlock_gave_up = 0;      //!< pose reads given up after kSeqLockAttempts (retried next tick)
+  std::uint64_t low_quality_held = 0;     //!< poses below kMinQuality: the body was held, not corrected
   std::uint64_t stale_events = 0;      //!< times a body went stale (its poses stopped arriving)
   std::uint64_t slip_ticks = 0;        //!< contact ticks with the proxy sliding (dynamic friction)
   double max_force_n = 0.0;
@@ -64,6 +68,11 @@ struct HapticStats {
 
 class HapticLoop {
  public:
+  //! Torn SeqLock reads tolerated per slot and tick before the loop keeps its last value.
+  static constexpr int kSeqLockAttempts = 16;
+  //! A tracked pose with lower quality says "lost": the body is held still and goes stale.
+  static constexpr float kMinQuality = 0.05f;
+
   HapticLoop(PhysicsWorld& world, GodObjectProxy& proxy, HapticDevice& device, ModelMailbox& mailbox,
              const WorkspaceMapping& mapping);
 
@@ -85,8 +94,11 @@ class HapticLoop {
   //! Valid after run() started: the process memory was locked resident (mlockall), as real time asks.
   bool memory_locked() const { return memory_locked_; }
   SpscRing<TelemetrySample, 4096>& telemetry() { return telemetry_; }
-  //! The device faulted and run() stopped by itself (any thread).
-  bool device_failed() const { return device_failed_.load(std::memory_order_relaxed); }
+  //! run() stopped by itself: a device fault or an exception (any thread). The force was zeroed.
+  bool failed() const { return failed_.load(std::memory_order_acquire); }
+  //! After failed(): whether the device reported the fault (else an exception), and why, in words.
+  bool device_failed() const { return failed() && device_fault_; }
+  const std::string& fault_reason() const { return fault_reason_; }
   //! Bodies currently stale (any thread).
   int stale_objects() const { return stale_count_.load(std::memory_order_relaxed); }
   //! Whether the body in this mailbox slot is stale (the haptic thread, or after run()).
@@ -102,7 +114,11 @@ class HapticLoop {
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
   std::array<bool, ModelMailbox::kMaxObjects> stale_{};
   std::atomic<int> stale_count_{0};
-  std::atomic<bool> device_failed_{false};
+  void apply_corrections(Nanos now_ns);
+  void fail(std::string reason, bool device);
+  std::atomic<bool> failed_{false};
+  bool device_fault_ = false;  // written before failed_ (release), read after it (acquire)
+  std::string fault_reason_;
   Eigen::Vector3d last_force_ = Eigen::Vector3d::Zero();
   int slots_ = 0;
   DeviceState state_{};

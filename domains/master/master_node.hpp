@@ -20,6 +20,7 @@ struct MasterConfig {
   std::string device = "sim";      //!< sim | hid | falcon
   double rate_hz = 1000.0;         //!< haptic loop rate
   int rt_priority = 80;            //!< SCHED_FIFO priority of the haptic thread; 0 = normal scheduling
+  bool evaluate = false;           //!< --evaluate: read mmt/ground_truth for the model error (never the model)
   double telemetry_rate_hz = 100;  //!< OperatorState publishing and model-error sampling rate
   double correction_force_rate_n_per_s = 50.0;  //!< in contact a correction changes the force at most this fast
   ProxyConfig proxy{.static_friction = 0.3, .dynamic_friction = 0.2};

@@ -1,8 +1,8 @@
 #pragma once
 // The hand-off between the master's network thread (DDS) and its haptic thread, lock-free both ways:
 //  - new bodies: the network thread builds a Bullet body off the real-time path and queues it (SpscRing);
-//  - per object slot, three SeqLocks: the latest tracked pose (network → haptic), the latest ground truth
-//    (network → telemetry) and the local model's pose (haptic → telemetry).
+//  - per object slot, two SeqLocks: the latest tracked pose (network → haptic) and the local model's pose
+//    (haptic → telemetry). Ground truth never enters this mailbox: the telemetry thread keeps it (--evaluate).
 // Slots are handed out in discovery order by the network thread, which alone owns the object-id → slot map.
 #include <array>
 #include <atomic>
@@ -25,6 +25,7 @@ struct PoseSample {
   std::array<double, 3> angular_velocity{};
   Nanos capture_ns = 0;
   std::uint64_t seq = 0;
+  float quality = 1.0f;  //!< the tracker's confidence in [0, 1]; below HapticLoop::kMinQuality the object is lost
 
   static PoseSample from(const Pose& p, const Eigen::Vector3d& v = Eigen::Vector3d::Zero(),
                          const Eigen::Vector3d& w = Eigen::Vector3d::Zero(), Nanos capture_ns = 0,
@@ -59,7 +60,6 @@ class ModelMailbox {
   std::uint32_t object_id(int slot) const { return ids_[static_cast<std::size_t>(slot)]; }
   const std::array<double, 3>& box_size(int slot) const { return sizes_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& target(int slot) { return target_[static_cast<std::size_t>(slot)]; }
-  SeqLock<PoseSample>& truth(int slot) { return truth_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& model(int slot) { return model_[static_cast<std::size_t>(slot)]; }
 
  private:
@@ -68,7 +68,6 @@ class ModelMailbox {
   std::atomic<int> count_{0};
   SpscRing<NewBody, kMaxObjects> new_bodies_;
   std::array<SeqLock<PoseSample>, kMaxObjects> target_;
-  std::array<SeqLock<PoseSample>, kMaxObjects> truth_;
   std::array<SeqLock<PoseSample>, kMaxObjects> model_;
 };
 

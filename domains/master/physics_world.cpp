@@ -299,14 +299,19 @@ std::unique_ptr<PreparedBody> PhysicsWorld::prepare_box(std::uint32_t object_id,
   return std::unique_ptr<PreparedBody>(new PreparedBody(std::move(impl)));
 }
 
+const char* PhysicsWorld::refusal(const PreparedBody* body) const noexcept {
+  if (body == nullptr) return "PhysicsWorld::add: null body";
+  if (body_count() >= config_.max_bodies) return "PhysicsWorld::add: world is full (PhysicsConfig.max_bodies)";
+  if (find(body->object_id()) >= 0) return "PhysicsWorld::add: duplicate object_id";
+  if (!(body->impl_->size.minCoeff() > 2.0 * config_.collision_margin_m))
+    return "PhysicsWorld::add: box edges must exceed twice the collision margin";
+  return nullptr;
+}
+
 int PhysicsWorld::add(std::unique_ptr<PreparedBody> body) {
-  MMT_THROW_UNLESS(body != nullptr, "PhysicsWorld::add: null body");
+  if (const char* why = refusal(body.get())) throw ConfigError(why);
   Impl& w = *impl_;
-  MMT_THROW_UNLESS(body_count() < config_.max_bodies, "PhysicsWorld::add: world is full (PhysicsConfig.max_bodies)");
-  MMT_THROW_UNLESS(find(body->object_id()) < 0, "PhysicsWorld::add: duplicate object_id");
   PreparedBody::Impl& b = *body->impl_;
-  MMT_THROW_UNLESS(b.size.minCoeff() > 2.0 * config_.collision_margin_m,
-                   "PhysicsWorld::add: box edges must exceed twice the collision margin");
   b.shape->setMargin(static_cast<btScalar>(config_.collision_margin_m));
   w.world->addRigidBody(b.body.get());
   w.bodies.push_back(std::move(body));
@@ -328,11 +333,11 @@ std::uint32_t PhysicsWorld::object_id(int index) const { return impl_->body(inde
 Pose PhysicsWorld::body_pose(int index) const { return impl_->body(index).pose; }
 Eigen::Vector3d PhysicsWorld::body_size(int index) const { return impl_->body(index).size; }
 
-void PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
+bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
                               const Eigen::Vector3d& angular_velocity, double age_s) {
   PreparedBody::Impl& b = impl_->body(index);
-  MMT_THROW_UNLESS(valid_pose(target) && finite(linear_velocity) && finite(angular_velocity) && std::isfinite(age_s),
-                   "PhysicsWorld::set_target: target, velocities and age must be finite");
+  if (!(valid_pose(target) && finite(linear_velocity) && finite(angular_velocity) && std::isfinite(age_s)))
+    return false;
   const double age = std::max(0.0, age_s);
   const double ahead = std::min(age, config_.max_extrapolation_s);  // the pose as it is now, not at capture
   b.target.position = target.position + linear_velocity * ahead;
@@ -341,6 +346,14 @@ void PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
   b.angular_velocity = angular_velocity;
   b.has_target = true;
   b.target_age_s = age;
+  return true;
+}
+
+void PhysicsWorld::hold(int index) {
+  PreparedBody::Impl& b = impl_->body(index);
+  b.target = b.pose;
+  b.linear_velocity.setZero();
+  b.angular_velocity.setZero();
 }
 
 bool PhysicsWorld::has_target(int index) const { return impl_->body(index).has_target; }

@@ -51,7 +51,7 @@ struct PhysicsConfig {
   double stale_after_s = 0.5;                //!< a body with no pose for this long is stale, s (> 0)
   bool pushable = true;                      //!< the operator's reaction force slides boxes on the floor
   double push_damping_n_s_per_m = 10.0;      //!< sliding speed per N of force beyond friction, N·s/m (> 0)
-  double floor_friction = 0.5;               //!< Coulomb coefficient of the floor, >= 0
+  double floor_friction = 1.0;               //!< the floor's factor: μ(box, floor) = the box's friction × this, >= 0
   double floor_half_extent_m = 5.0;          //!< floor is (2h × 2h × 0.1) m, top face at z = 0
   int max_bodies = 64;                       //!< capacity reserved in the constructor (>= 1)
 };
@@ -108,6 +108,9 @@ class PhysicsWorld {
   //! world's. Throws ConfigError on a null body, a duplicate object_id, an edge <= 2·margin, or when full.
   //! Index arguments below throw ConfigError when out of range.
   int add(std::unique_ptr<PreparedBody> body);
+  //! Why add() would refuse this body, or nullptr when it would take it (never throws: the haptic tick asks
+  //! first and counts a refusal instead of throwing on the real-time thread).
+  const char* refusal(const PreparedBody* body) const noexcept;
 
   int body_count() const;
   int capacity() const;
@@ -121,9 +124,13 @@ class PhysicsWorld {
 
   //! A pose correction: from the next step() on, the body blends toward `target`, which is extrapolated by the
   //! velocities (world frame, m/s and rad/s), starting with `age_s` (capture to now, s; negative counts as 0) so
-  //! a delayed pose is carried to the present. Before the first target a body stays put.
-  void set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
+  //! a delayed pose is carried to the present. Before the first target a body stays put. A non-finite target,
+  //! velocity or age is refused (returns false, nothing changes); an index out of range throws ConfigError.
+  bool set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
                   const Eigen::Vector3d& angular_velocity, double age_s = 0.0);
+  //! The tracker lost the body: it stays where it is now (no dead reckoning, no correction), and its target
+  //! keeps ageing, so it goes stale() after stale_after_s unless a good pose arrives.
+  void hold(int index);
   bool has_target(int index) const;
   //! Seconds since the capture of the latest target (0 before any).
   double target_age_s(int index) const;

@@ -31,14 +31,14 @@ Eigen::Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]};
 MasterView::MasterView(const view::ViewOptions& options, double proxy_radius_m)
     : proxy_radius_m_(proxy_radius_m), view_(make_config(options), [this](view::Scene& s) { return fill(s); }) {}
 
-void MasterView::offer(ModelMailbox& mailbox, const std::optional<TelemetrySample>& haptic) {
+void MasterView::offer(ModelMailbox& mailbox, const TruthBoard* truth, const std::optional<TelemetrySample>& haptic) {
   MasterViewState s;
   s.objects = std::min(mailbox.object_count(), MasterViewState::kMaxObjects);
   for (int slot = 0; slot < s.objects; ++slot) {
     const auto i = static_cast<std::size_t>(slot);
     s.size[i] = mailbox.box_size(slot);
     s.model[i] = mailbox.model(slot).load();
-    s.truth[i] = mailbox.truth(slot).load();
+    if (truth) s.truth[i] = truth->slot(slot).load();
     if (const auto target = mailbox.target(slot).load())
       s.newest_capture_ns = std::max(s.newest_capture_ns, target->capture_ns);
   }

@@ -10,6 +10,7 @@
 #include "common/view/scene_view.hpp"
 #include "domains/master/haptic_loop.hpp"
 #include "domains/master/model_mailbox.hpp"
+#include "domains/master/truth_board.hpp"
 
 namespace mmt::master {
 
@@ -28,8 +29,9 @@ struct MasterViewState {
 class MasterView {
  public:
   MasterView(const view::ViewOptions& options, double proxy_radius_m);
-  //! Telemetry thread: copies the model out of the mailbox and offers it; never waits.
-  void offer(ModelMailbox& mailbox, const std::optional<TelemetrySample>& haptic);
+  //! Telemetry thread: copies the model out of the mailbox (and the truth, with --evaluate) and offers it;
+  //! never waits.
+  void offer(ModelMailbox& mailbox, const TruthBoard* truth, const std::optional<TelemetrySample>& haptic);
   view::ViewStats stop() { return view_.stop(); }
 
  private:

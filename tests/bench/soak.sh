@@ -21,7 +21,7 @@ DOMAIN=${DOMAIN:-140}
 SECONDS_TOTAL=$(python3 -c "print(max(1, round($MINUTES * 60)))")
 
 echo "soak: ${SECONDS_TOTAL} s, --netem \"$NETEM\" on both sides, domain $DOMAIN; output in $OUT"
-"$BIN/mmt-master" --duration $((SECONDS_TOTAL + 3)) --domain "$DOMAIN" --netem "$NETEM seed 11" \
+"$BIN/mmt-master" --evaluate --duration $((SECONDS_TOTAL + 3)) --domain "$DOMAIN" --netem "$NETEM seed 11" \
   --summary-json "$OUT/master.json" >"$OUT/master.log" 2>&1 &
 master=$!
 sleep 1

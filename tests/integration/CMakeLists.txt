@@ -2,8 +2,9 @@
 # test). They run one at a time (RUN_SERIAL): they measure a 1 kHz loop on a 2-core machine.
 find_package(PNG REQUIRED)  # view_test reads the screenshots
 add_executable(integration_tests exit_codes_test.cpp network_test.cpp track_eval_test.cpp two_domains_test.cpp faults_test.cpp
-  view_test.cpp)
-target_link_libraries(integration_tests PRIVATE mmt_test_support nlohmann_json::nlohmann_json PNG::PNG mmt::warnings)
+  view_test.cpp hostile_peer_test.cpp)
+target_link_libraries(integration_tests PRIVATE mmt_test_support mmt::common nlohmann_json::nlohmann_json PNG::PNG
+                                                mmt::warnings)
 target_compile_definitions(integration_tests PRIVATE
   MMT_CONTROLLED_BIN="$<TARGET_FILE:mmt-controlled>" MMT_MASTER_BIN="$<TARGET_FILE:mmt-master>"
   MMT_TRACK_EVAL_BIN="$<TARGET_FILE:mmt-track-eval>" MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

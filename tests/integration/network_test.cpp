@@ -27,7 +27,7 @@ struct PairRun {
 PairRun run_pair(const std::string& dir, const std::string& domain, double controlled_s,
                  std::vector<std::string> controlled_args, std::vector<std::string> master_args) {
   std::vector<std::string> m = {MMT_MASTER_BIN, "--duration", std::to_string(controlled_s + 2), "--domain", domain,
-                                "--summary-json", dir + "/master.json"};
+                                "--summary-json", dir + "/master.json", "--evaluate"};
   m.insert(m.end(), master_args.begin(), master_args.end());
   std::vector<std::string> c = {MMT_CONTROLLED_BIN, "--duration", std::to_string(controlled_s), "--domain", domain,
                                 "--summary-json", dir + "/controlled.json"};
@@ -76,7 +76,7 @@ TEST(Network, PoseStreamRecoversAfterAPauseWhichShowsAsMissedDeadlinesAndLostLiv
   const std::string dir = make_temp_dir("net-pause");
   const std::string domain = "124";
   const std::string netem = "delay 20ms";
-  Process master({MMT_MASTER_BIN, "--duration", "10", "--domain", domain, "--netem", netem, "--log", dir,
+  Process master({MMT_MASTER_BIN, "--duration", "10", "--domain", domain, "--netem", netem, "--log", dir, "--evaluate",
                   "--summary-json", dir + "/master.json"});
   std::this_thread::sleep_for(std::chrono::seconds(1));
   Process controlled({MMT_CONTROLLED_BIN, "--duration", "8", "--domain", domain, "--summary-json",

@@ -22,7 +22,7 @@ struct PairRun {
 PairRun run_pair(const std::string& domain, const std::string& scenario, int seconds) {
   const std::string dir = make_temp_dir("e2e-" + scenario);
   Process master({MMT_MASTER_BIN, "--duration", std::to_string(seconds + 2), "--domain", domain, "--summary-json",
-                  dir + "/master.json"});
+                  dir + "/master.json", "--evaluate"});
   std::this_thread::sleep_for(std::chrono::seconds(1));
   PairRun r;
   r.controlled = run_process({MMT_CONTROLLED_BIN, "--duration", std::to_string(seconds), "--scenario", scenario,

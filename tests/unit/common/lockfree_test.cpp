@@ -44,6 +44,44 @@ TEST(SeqLock, ReaderNeverSeesATornValue) {
   EXPECT_EQ(torn, 0u);
 }
 
+TEST(SeqLock, BoundedReadSaysEmptyThenValue) {
+  SeqLock<Triple> s;
+  Triple out{7, 7, 7};
+  EXPECT_EQ(s.try_load(out, 1), SeqLock<Triple>::Read::kEmpty);
+  EXPECT_EQ(out.a, 7u);  // untouched
+  s.store({1, 2, 3});
+  EXPECT_EQ(s.try_load(out, 1), SeqLock<Triple>::Read::kValue);
+  EXPECT_EQ(out.c, 3u);
+}
+
+// A real-time reader with one attempt per call against a writer that never pauses: every call returns (it can
+// not spin), a value it reports is never torn, and a busy read leaves the caller's last value as it was.
+TEST(SeqLock, BoundedReadNeverSpinsAndNeverTears) {
+  SeqLock<Triple> s;
+  s.store({1, 2, 3});
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (std::uint64_t n = 2; !done; ++n) s.store({n, 2 * n, 3 * n});
+  });
+  std::uint64_t torn = 0, values = 0, busy = 0;
+  Triple out{1, 2, 3};
+  for (int reads = 0; reads < 2'000'000; ++reads) {
+    const Triple before = out;
+    const auto r = s.try_load(out, 1);
+    if (r == SeqLock<Triple>::Read::kValue) ++values;
+    if (r == SeqLock<Triple>::Read::kBusy) {
+      ++busy;
+      torn += out.a != before.a;  // busy must not write
+    }
+    torn += (out.b != 2 * out.a || out.c != 3 * out.a);
+  }
+  done = true;
+  writer.join();
+  EXPECT_EQ(torn, 0u);
+  EXPECT_GT(values, 0u);
+  EXPECT_EQ(values + busy, 2'000'000u);
+}
+
 TEST(SpscRing, FifoOrderAndFullRefusal) {
   SpscRing<int, 4> r;
   for (int i = 0; i < 4; ++i) EXPECT_TRUE(r.push(i));

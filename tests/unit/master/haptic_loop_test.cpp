@@ -199,6 +199,34 @@ TEST(HapticLoop, CorrectionOutOfContactIsFastAndDelayAware) {
   EXPECT_NEAR(rig.world.body_pose(0).position.x(), 0.05 + 0.1 * 0.2, 1e-4);
 }
 
+// The tracker says "lost" (quality 0) on a box it last saw moving: the model holds the body where it is
+// instead of dead-reckoning it away, and flags it stale once no good pose came for stale_after_s.
+TEST(HapticLoop, LostPosesHoldTheBodyAndTurnItStale) {
+  Rig rig;
+  rig.device.position = Eigen::Vector3d(0.0, 0.0, 0.3);
+  rig.correct(rig.box_pose, rig.now, Eigen::Vector3d(0.1, 0.0, 0.0));
+  for (int i = 0; i < 10; ++i) rig.tick();
+  const double x0 = rig.world.body_pose(0).position.x();
+  for (int k = 0; k < 20; ++k) {  // 30 Hz "lost" poses for 0.67 s, each a guess drifting on at 0.1 m/s
+    auto lost = PoseSample::from(at(0.1 + 0.01 * k, 0.0, 0.03), Eigen::Vector3d(0.1, 0.0, 0.0),
+                                 Eigen::Vector3d::Zero(), rig.now, ++rig.seq);
+    lost.quality = 0.0f;
+    rig.mailbox.target(0).store(lost);
+    for (int i = 0; i < 33; ++i) rig.tick();
+  }
+  EXPECT_LT(std::abs(rig.world.body_pose(0).position.x() - x0), 0.01);
+  EXPECT_EQ(rig.loop.stale_objects(), 1);
+  EXPECT_EQ(rig.loop.stats().low_quality_held, 20u);
+}
+
+TEST(HapticLoop, ABodyTheWorldRefusesIsCountedNotThrown) {
+  Rig rig;  // holds object 1 already
+  rig.mailbox.add_object(1, PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0, rig.box_pose));
+  EXPECT_NO_THROW(rig.tick());
+  EXPECT_EQ(rig.loop.stats().bodies_refused, 1u);
+  EXPECT_EQ(rig.world.body_count(), 1);
+}
+
 TEST(HapticLoop, BodyTurnsStaleWhenPosesStopAndRecovers) {
   Rig rig;
   rig.device.position = Eigen::Vector3d(0.0, 0.0, 0.3);

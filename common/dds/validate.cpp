@@ -1,0 +1,96 @@
+#include "common/dds/validate.hpp"
+
+#include <cmath>
+
+namespace mmt::dds {
+
+bool finite(const mmt::msg::Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+double norm(const mmt::msg::Vec3& v) { return std::sqrt(v.x() * v.x() + v.y() * v.y() + v.z() * v.z()); }
+
+bool unit(const mmt::msg::Quat& q) {
+  const double n2 = q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z();
+  return std::isfinite(n2) && std::abs(n2 - 1.0) < limits::kUnitTolerance;
+}
+
+namespace {
+bool in(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+const char* check_transform(const mmt::msg::Transform& t) {
+  if (!finite(t.position()) || norm(t.position()) > limits::kMaxPositionM) return "position not finite or absurd";
+  if (!unit(t.orientation())) return "orientation not a unit quaternion";
+  return nullptr;
+}
+}  // namespace
+
+const char* check(const mmt::msg::SceneInfo& s) {
+  const auto& n = s.floor_in_sensor().normal();
+  if (!finite(n) || std::abs(norm(n) - 1.0) > 0.01 || !std::isfinite(s.floor_in_sensor().d()))
+    return "floor plane not a unit normal";
+  if (const char* why = check_transform(s.sensor_in_environment())) return why;
+  if (!in(s.pose_rate_hz(), 0.0, 10000.0)) return "pose rate not in [0, 10000] Hz";
+  return nullptr;
+}
+
+const char* check(const mmt::msg::ObjectDescriptor& d) {
+  if (d.object_id() < 1 || d.object_id() > limits::kMaxObjectId) return "object id not in [1, 2^31-1] (0 is the floor)";
+  if (d.shape() != mmt::msg::SHAPE_BOX && d.shape() != mmt::msg::SHAPE_CONVEX_HULL) return "unknown shape";
+  const auto& e = d.box_size();
+  if (!in(e.x(), limits::kMinEdgeM, limits::kMaxEdgeM) || !in(e.y(), limits::kMinEdgeM, limits::kMaxEdgeM) ||
+      !in(e.z(), limits::kMinEdgeM, limits::kMaxEdgeM))
+    return "box edges not in [2 mm, 10 m]";
+  if (d.shape() == mmt::msg::SHAPE_BOX && !d.hull_points().empty()) return "a box with hull points";
+  if (d.shape() == mmt::msg::SHAPE_CONVEX_HULL && d.hull_points().size() < 4) return "a hull with fewer than 4 points";
+  for (const auto& p : d.hull_points())
+    if (!finite(p) || norm(p) > limits::kMaxEdgeM) return "hull point not finite or absurd";
+  if (!(d.mass() > 0.0) || !in(d.mass(), 0.0, limits::kMaxMassKg)) return "mass not in (0, 1000] kg";
+  if (!in(d.friction(), 0.0, limits::kMaxFriction)) return "friction not in [0, 10]";
+  if (!in(d.restitution(), 0.0, 1.0)) return "restitution not in [0, 1]";
+  return check_transform(d.initial_pose());
+}
+
+const char* check(const mmt::msg::ObjectPose& p) {
+  if (p.object_id() < 1 || p.object_id() > limits::kMaxObjectId) return "object id not in [1, 2^31-1]";
+  if (const char* why = check_transform(p.pose())) return why;
+  if (!finite(p.linear_velocity()) || norm(p.linear_velocity()) > limits::kMaxSpeedMPerS)
+    return "linear velocity not finite or above 20 m/s";
+  if (!finite(p.angular_velocity()) || norm(p.angular_velocity()) > limits::kMaxSpinRadPerS)
+    return "angular velocity not finite or above 100 rad/s";
+  if (p.capture_stamp_ns() <= 0 || p.publish_stamp_ns() < 0) return "stamp not positive";
+  if (!in(p.quality(), 0.0, 1.0)) return "quality not in [0, 1]";
+  return nullptr;
+}
+
+const char* check(const mmt::msg::OperatorState& o) {
+  if (o.stamp_ns() <= 0) return "stamp not positive";
+  if (!finite(o.device_position()) || norm(o.device_position()) > limits::kMaxPositionM)
+    return "device position not finite or absurd";
+  if (!finite(o.proxy_position()) || norm(o.proxy_position()) > limits::kMaxPositionM)
+    return "proxy position not finite or absurd";
+  if (!finite(o.force()) || norm(o.force()) > limits::kMaxForceN) return "force not finite or above 1000 N";
+  if (o.contact_object_id() < -1) return "contact id below -1";
+  return nullptr;
+}
+
+const char* check(const mmt::msg::NodeStatus& s) {
+  if (s.node().size() == 0) return "no node name";
+  if (s.health() != mmt::msg::HEALTH_OK && s.health() != mmt::msg::HEALTH_DEGRADED &&
+      s.health() != mmt::msg::HEALTH_FAULT)
+    return "unknown health level";
+  if (!in(s.uptime_s(), 0.0, 1e9) || !in(s.loop_rate_hz(), 0.0, 1e6)) return "uptime or rate not finite";
+  return nullptr;
+}
+
+const char* check(const mmt::msg::SlaveState& s) {
+  if (s.stamp_ns() <= 0) return "stamp not positive";
+  if (!finite(s.commanded_position()) || norm(s.commanded_position()) > limits::kMaxPositionM)
+    return "commanded position not finite or absurd";
+  if (!finite(s.tool_position()) || norm(s.tool_position()) > limits::kMaxPositionM)
+    return "tool position not finite or absurd";
+  if (!finite(s.contact_force()) || norm(s.contact_force()) > limits::kMaxForceN)
+    return "contact force not finite or above 1000 N";
+  if (s.contact_object_id() < -1) return "contact id below -1";
+  return nullptr;
+}
+
+}  // namespace mmt::dds

@@ -1,0 +1,85 @@
+#include "domains/master/network_input.hpp"
+
+#include <Eigen/Core>
+#include <string>
+
+#include "common/dds/convert.hpp"
+#include "common/dds/validate.hpp"
+#include "common/error.hpp"
+#include "common/log.hpp"
+#include "common/time.hpp"
+#include "domains/master/haptic_loop.hpp"
+#include "domains/master/physics_world.hpp"
+
+namespace mmt::master {
+
+void NetworkInput::on_scene(const mmt::msg::SceneInfo& scene) {
+  if (const char* why = dds::check(scene)) {
+    if (++counters_.scenes_rejected == 1) log::warn("scene rejected: %s", why);
+    return;
+  }
+  if (!counters_.scene_received.exchange(true))
+    log::info("scene from %s (run %s)", scene.source().c_str(), scene.run_id().c_str());
+}
+
+void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
+  ++counters_.objects_received;
+  if (mailbox_.slot_of(d.object_id())) return;  // a repeat (e.g. after a reconnect): already modelled
+  const char* why = dds::check(d);
+  if (!why && d.shape() != mmt::msg::SHAPE_BOX) why = "only boxes are modelled";
+  if (why) return reject_object(d, why);
+  const Eigen::Vector3d size = dds::from_wire(d.box_size());
+  std::unique_ptr<PreparedBody> body;
+  try {  // the checks above mirror prepare_box's; this is the backstop, off the haptic thread
+    body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
+                                     dds::from_wire(d.initial_pose()));
+  } catch (const ConfigError& e) {
+    return reject_object(d, e.what());
+  }
+  if (!mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()}))
+    return reject_object(d, "the model is full");
+  const std::string source = d.initial_pose_source().to_string();
+  (source == "truth" ? counters_.truth_start : counters_.detected_start) = true;
+  log::info("discovered object %u '%s' (%.3f x %.3f x %.3f m, %.2f kg, first pose from %s)", d.object_id(),
+            d.name().c_str(), size.x(), size.y(), size.z(), d.mass(),
+            source.empty() ? "?" : source.c_str());
+}
+
+void NetworkInput::on_pose(const mmt::msg::ObjectPose& s, bool truth) {
+  if (truth && truth_board_ == nullptr) return;  // not evaluating: the truth has no use here
+  (truth ? counters_.truth_received : counters_.poses_received)++;
+  if (dds::check(s) != nullptr) {
+    (truth ? counters_.truth_rejected : counters_.poses_rejected)++;
+    return;  // before the gate: an invalid sample never advances a stream
+  }
+  const auto slot = mailbox_.slot_of(s.object_id());
+  if (!slot) {
+    if (!truth) ++counters_.poses_unknown_object;
+    return;
+  }
+  PoseGate& gate = truth ? truth_gate_ : pose_gate_;
+  switch (gate.check(s.object_id(), s.frame_seq(), s.capture_stamp_ns(), wall_now_ns())) {
+    case PoseGate::Verdict::kAccept: break;
+    case PoseGate::Verdict::kRestart: ++counters_.pose_stream_restarts; break;
+    case PoseGate::Verdict::kDuplicate: ++counters_.poses_duplicate; return;
+    case PoseGate::Verdict::kOutOfOrder: ++counters_.poses_out_of_order; return;
+    case PoseGate::Verdict::kBadStamp: ++counters_.poses_bad_stamp; return;
+  }
+  auto sample = PoseSample::from(dds::from_wire(s.pose()), dds::from_wire(s.linear_velocity()),
+                                 dds::from_wire(s.angular_velocity()), s.capture_stamp_ns(), s.frame_seq());
+  sample.quality = s.quality();
+  if (truth) {
+    truth_board_->slot(*slot).store(sample);
+    return;
+  }
+  if (sample.quality < HapticLoop::kMinQuality) ++counters_.poses_lost;
+  mailbox_.target(*slot).store(sample);
+}
+
+
+void NetworkInput::reject_object(const mmt::msg::ObjectDescriptor& d, const char* why) {
+  // The first few are logged; a flood is only counted (the summary and mmt/status carry the count).
+  if (++counters_.objects_rejected <= 5) log::warn("object %u '%s' rejected: %s", d.object_id(), d.name().c_str(), why);
+}
+
+}  // namespace mmt::master

@@ -1,0 +1,56 @@
+#pragma once
+// The master's handling of received samples, without DDS: NetworkThread (master_node.cpp) takes samples from
+// its readers and hands each one here; the fuzz target and the unit tests feed decoded samples the same way.
+// Every sample passes dds::check first; a rejected one is counted and goes no further: not into the model, not
+// into a PoseGate (so a flood of invalid samples cannot push the real stream out). Discovery builds bodies off
+// the haptic thread, poses go to the mailbox, ground truth (only with a TruthBoard, --evaluate) to the board.
+// One thread calls the on_*() methods; the counters may be read from any thread.
+#include <atomic>
+#include <cstdint>
+
+#include "domains/master/model_mailbox.hpp"
+#include "domains/master/pose_gate.hpp"
+#include "domains/master/truth_board.hpp"
+#include "mmt_types.h"
+
+namespace mmt::master {
+
+struct NetworkCounters {
+  std::atomic<std::uint64_t> poses_received{0};
+  std::atomic<std::uint64_t> poses_rejected{0};      // failed dds::check (invalid values)
+  std::atomic<std::uint64_t> poses_unknown_object{0};
+  std::atomic<std::uint64_t> poses_duplicate{0};     // frame_seq repeated (PoseGate)
+  std::atomic<std::uint64_t> poses_out_of_order{0};  // capture stamp not newer than the last accepted
+  std::atomic<std::uint64_t> poses_bad_stamp{0};     // capture stamp absurd: <= 0, in the future, too old
+  std::atomic<std::uint64_t> poses_lost{0};          // valid poses saying the tracker lost the object
+  std::atomic<std::uint64_t> pose_stream_restarts{0};  // frame_seq went back with a newer stamp: a new publisher
+  std::atomic<std::uint64_t> truth_received{0};
+  std::atomic<std::uint64_t> truth_rejected{0};
+  std::atomic<std::uint64_t> objects_received{0};
+  std::atomic<std::uint64_t> objects_rejected{0};
+  std::atomic<std::uint64_t> scenes_rejected{0};
+  std::atomic<bool> scene_received{false};
+  std::atomic<bool> detected_start{false};  // some object's first pose came from detection
+  std::atomic<bool> truth_start{false};     // some object's first pose came from the truth
+};
+
+class NetworkInput {
+ public:
+  //! `truth` may be null: ground truth is then ignored (it is not subscribed to without --evaluate).
+  NetworkInput(ModelMailbox& mailbox, TruthBoard* truth, NetworkCounters& counters)
+      : mailbox_(mailbox), truth_board_(truth), counters_(counters) {}
+
+  void on_scene(const mmt::msg::SceneInfo& scene);
+  void on_object(const mmt::msg::ObjectDescriptor& d);
+  void on_pose(const mmt::msg::ObjectPose& s, bool truth);
+
+ private:
+  void reject_object(const mmt::msg::ObjectDescriptor& d, const char* why);
+
+  ModelMailbox& mailbox_;
+  TruthBoard* truth_board_;
+  NetworkCounters& counters_;
+  PoseGate pose_gate_, truth_gate_;
+};
+
+}  // namespace mmt::master

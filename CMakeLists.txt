@@ -46,9 +46,25 @@ add_library(mmt::warnings ALIAS mmt_warnings)
 # Where the executables look for the default QoS file when neither --qos nor the env var is given.
 set(MMT_DEFAULT_QOS_FILE "${CMAKE_CURRENT_SOURCE_DIR}/qos/mmt.xml")
 
+find_package(Bullet REQUIRED MODULE)  # MODULE, not CONFIG: Debian's BulletConfig.cmake is broken
+
+# Double-precision Bullet (Debian ships it beside the float build as libBullet*-float64). In float, GJK
+# mis-resolves sphere-vs-box sweeps near box faces (hits reported millimetres inside the box, or none at all),
+# which lets the proxy fall through; in double they are exact. BT_USE_DOUBLE_PRECISION must match the libraries,
+# and only this library's sources include Bullet, so the definition stays PRIVATE.
+find_library(MMT_BULLET_DYNAMICS_F64 BulletDynamics-float64)
+find_library(MMT_BULLET_COLLISION_F64 BulletCollision-float64)
+find_library(MMT_BULLET_MATH_F64 LinearMath-float64)
+if(NOT MMT_BULLET_DYNAMICS_F64 OR NOT MMT_BULLET_COLLISION_F64 OR NOT MMT_BULLET_MATH_F64)
+  message(FATAL_ERROR "mmt::master needs double-precision Bullet (libBulletDynamics-float64, "
+                      "libBulletCollision-float64, libLinearMath-float64; Debian: libbullet-dev)")
+endif()
+set(MMT_BULLET_LIBRARIES ${MMT_BULLET_DYNAMICS_F64} ${MMT_BULLET_COLLISION_F64} ${MMT_BULLET_MATH_F64})
+
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(common/view)
+add_subdirectory(domains/controlled/sim)
 add_subdirectory(domains/controlled)
 add_subdirectory(domains/master)
 

@@ -159,6 +159,25 @@
       </qos>
     </data_reader>
 
+    <!-- mmt/slave: the slave's state at >= 250 Hz, best effort; the master pairs each sample with the
+         operator command it executed (transparency), so its reader keeps a few. -->
+    <data_writer profile_name="slave_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="slave_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
     <!-- mmt/status: 1 Hz monitoring from both nodes; keep a few so two nodes' samples do not evict each other. -->
     <data_writer profile_name="status_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>

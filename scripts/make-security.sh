@@ -89,8 +89,8 @@ EOF
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_permissions.xsd">
   <permissions>
 EOF
-  grant controlled "scene objects poses ground_truth status" "operator status"
-  grant master "operator status" "scene objects poses ground_truth status"
+  grant controlled "scene objects poses ground_truth slave status" "operator status"
+  grant master "operator status" "scene objects poses ground_truth slave status"
   printf '  </permissions>\n</dds>\n'
 } >permissions.xml
 

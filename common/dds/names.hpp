@@ -9,6 +9,7 @@ inline constexpr const char* kObjects = "mmt/objects";
 inline constexpr const char* kPoses = "mmt/poses";
 inline constexpr const char* kGroundTruth = "mmt/ground_truth";
 inline constexpr const char* kOperator = "mmt/operator";
+inline constexpr const char* kSlave = "mmt/slave";
 inline constexpr const char* kStatus = "mmt/status";
 }  // namespace topic
 
@@ -22,6 +23,8 @@ inline constexpr const char* kPosesWriter = "poses_writer";  // also mmt/ground_
 inline constexpr const char* kPosesReader = "poses_reader";
 inline constexpr const char* kOperatorWriter = "operator_writer";
 inline constexpr const char* kOperatorReader = "operator_reader";
+inline constexpr const char* kSlaveWriter = "slave_writer";
+inline constexpr const char* kSlaveReader = "slave_reader";
 inline constexpr const char* kStatusWriter = "status_writer";
 inline constexpr const char* kStatusReader = "status_reader";
 }  // namespace profile

@@ -34,6 +34,7 @@ struct Prepared {
   Cloud::Ptr frame;   // the organized frame, for trackers' visibility tests
   Cloud::Ptr object;
   std::optional<Pose> truth_in_sensor;
+  std::optional<Eigen::Vector3d> tool_env;  // where the slave's tool was at capture (its own kinematics)
 };
 
 // Finite-difference velocity of a pose between capture stamps, exponentially smoothed with weight `alpha` on the
@@ -103,9 +104,9 @@ struct Track {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> make_source(const ControlledConfig& c) {
+std::unique_ptr<FrameSource> make_source(const ControlledConfig& c, SyntheticSource::LiveWorld live) {
   const auto after = [&](const char* prefix) { return c.source.substr(std::string(prefix).size()); };
-  if (c.source == "synthetic") return std::make_unique<SyntheticSource>(c.synthetic);
+  if (c.source == "synthetic") return std::make_unique<SyntheticSource>(c.synthetic, std::move(live));
   if (c.source.rfind("pcd:", 0) == 0 && c.source.size() > 4)
     return std::make_unique<PcdSource>(PcdSourceConfig{after("pcd:")});
   if (c.source == "openni") return std::make_unique<OpenNiSource>(OpenNiConfig{});
@@ -146,8 +147,23 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   add_common_options(cli, c.common);
   cli.option("source", "SRC", &c.source,
              "depth source: synthetic (default, built-in Kinect v1 scene), pcd:DIR, openni[:URI|FILE.oni], freenect");
-  cli.choice("scenario", &scenario, {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects"},
-             "synthetic scenario (default static)");
+  cli.choice("scenario", &scenario,
+             {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects", "teleop"},
+             "synthetic scenario (default static); teleop: the box rests in a simulated remote world until the "
+             "slave pushes it");
+  std::string slave = "auto";
+  cli.choice("slave", &slave, {"sim", "none"},
+             "the slave (controller model C') executing mmt/operator: sim (a tool in the remote world; the default "
+             "with --scenario teleop) or none (the default otherwise)");
+  cli.option("world-friction", "MU", &c.world_friction,
+             "box-floor Coulomb coefficient of the remote world (default: the object library's)", 0.0, 5.0);
+  cli.option("world-mass-scale", "S", &c.world_mass_scale, "remote box mass = the library's mass times S", 0.05, 20.0);
+  cli.option("slave-max-force", "N", &c.slave_config.impedance.max_force_n, "the slave's actuation force limit",
+             0.1, 100.0);
+  cli.option("slave-stiffness", "N/M", &c.slave_config.impedance.stiffness_n_per_m,
+             "the slave's impedance stiffness (default 500, the master's rendering stiffness)", 1.0, 10000.0);
+  cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
+             "hold still when no operator command arrived for S seconds", 0.001, 60.0);
   cli.option("object", "SPEC", &c.object,
              "object(s) to track: an object-library NAME or box:LxWxH in metres, several separated by commas "
              "(the first as --init says, the others detected; default box:0.21x0.09x0.06)");
@@ -207,6 +223,16 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.frames = static_cast<std::uint64_t>(frames);
   view::validate(c.view, c.common.duration_s > 0 || c.frames > 0);
   c.synthetic.scenario = parse_scenario(scenario);
+  c.slave_config.log_dir = c.common.log_dir;
+  const bool teleop = c.synthetic.scenario == Scenario::Teleop;
+  c.slave = slave == "sim" || (slave == "auto" && teleop && c.source == "synthetic");
+  if (c.slave && !(teleop && c.source == "synthetic"))
+    throw ConfigError("--slave sim: the simulated slave acts on the remote world of --scenario teleop "
+                      "(synthetic source); use --slave none otherwise");
+  if (teleop) {  // the box rests square to the x axis in front of the master's workspace, to be pushed along +x
+    c.synthetic.box_start_m = Eigen::Vector3d(0.0, 0.0, 0.0);
+    c.synthetic.box_start_yaw_deg = 0.0;
+  }
   c.synthetic.seed = static_cast<std::uint64_t>(seed);
   c.synthetic.box_size_m = c.box_size_m;
   c.floor.ransac.seed = static_cast<std::uint64_t>(seed);
@@ -368,8 +394,9 @@ void announce(const FrameSource& source, const Preprocessor& pre, const Startup&
 // Stage 3: acquisition and preprocessing at the source rate on their own thread; the tracker takes the latest.
 class Acquisition {
  public:
-  Acquisition(const ControlledConfig& c, FrameSource& source, Preprocessor& pre, Recorder* recorder)
-      : c_(c), source_(source), pre_(pre), recorder_(recorder) {}
+  Acquisition(const ControlledConfig& c, FrameSource& source, Preprocessor& pre, Recorder* recorder,
+              const Slave* slave)
+      : c_(c), source_(source), pre_(pre), recorder_(recorder), slave_(slave) {}
 
   //! Runs on its own thread until the source ends, a limit, a signal or abort(); never throws (the error is
   //! kept for error()).
@@ -422,6 +449,7 @@ class Acquisition {
     p.seq = frame.seq;
     p.capture_ns = frame.capture_ns;
     p.truth_in_sensor = frame.truth_in_sensor;
+    if (slave_) p.tool_env = slave_->tool_position();
     p.frame = frame.cloud;
     p.object = std::make_shared<Cloud>();
     StageTimes stages;
@@ -438,6 +466,7 @@ class Acquisition {
   FrameSource& source_;
   Preprocessor& pre_;
   Recorder* recorder_;
+  const Slave* slave_;
   std::atomic<bool> abort_{false};
   std::string error_;
   bool config_error_ = false;
@@ -446,16 +475,27 @@ class Acquisition {
 // Stage 4: one tracking step over every object of a frame; publishes poses and (when known) the truth.
 class TrackingStep {
  public:
-  TrackingStep(Startup& st, const Intrinsics& in, Writers& out) : st_(st), in_(in), out_(out) {}
+  TrackingStep(Startup& st, const Intrinsics& in, Writers& out, double tool_radius_m)
+      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m) {}
 
   //! Returns the first object's result (the view, the status and the particle statistics follow it).
   TrackResult run(const Prepared& item, std::optional<double>& error_mm) {
     TrackResult first;
+    const Cloud* all = item.object.get();
+    if (item.tool_env) {  // the slave's tool is no object: its points go before any tracker sees them
+      ToolRegion tool;
+      const Pose sensor_from_env = st_.env_from_sensor.inverse();
+      tool.centre = sensor_from_env * *item.tool_env;
+      tool.up = sensor_from_env.orientation * Eigen::Vector3d::UnitZ();
+      tool.radius_m = tool_radius_m_;
+      points_outside_tool(*item.object, tool, kToolMarginM, without_tool_);
+      all = &without_tool_;
+    }
     for (std::size_t k = 0; k < st_.tracks.size(); ++k) {
       Track& t = st_.tracks[k];
-      const Cloud* points = item.object.get();
+      const Cloud* points = all;
       if (st_.tracks.size() > 1) {
-        points_outside_others(*item.object, st_.regions, k, kOtherObjectMarginM, t.input);
+        points_outside_others(*all, st_.regions, k, kOtherObjectMarginM, t.input);
         points = &t.input;
       }
       const TrackResult tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns});
@@ -487,9 +527,13 @@ class TrackingStep {
     if (error_mm) *error_mm = err_mm;
   }
 
+  static constexpr double kToolMarginM = 0.01;  // the tool's points: within this of its sphere or rod
+
   Startup& st_;
   const Intrinsics& in_;
   Writers& out_;
+  double tool_radius_m_;
+  Cloud without_tool_;
 };
 
 std::uint64_t poses_published(const Startup& st) {
@@ -574,13 +618,63 @@ nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source
   return j;
 }
 
+// The remote world of --scenario teleop: the scene's box as a dynamic body with the world's own parameters.
+std::unique_ptr<RemoteWorld> make_remote_world(const ControlledConfig& c) {
+  if (c.synthetic.scenario != Scenario::Teleop || c.source != "synthetic") return nullptr;
+  RemoteBox box;
+  box.id = kObjectId;
+  box.size_m = c.box_size_m;
+  box.mass_kg = c.object_entry.mass_kg * c.world_mass_scale;
+  box.friction = c.world_friction >= 0.0 ? c.world_friction : c.object_entry.friction;
+  box.pose = SyntheticScene(c.synthetic).box_in_world(0.0);
+  RemoteWorldConfig wc;
+  wc.tool_radius_m = c.tool_radius_m;
+  wc.tool_mass_kg = c.slave_config.impedance.tool_mass_kg;
+  wc.step_s = 1.0 / c.slave_config.rate_hz;
+  return std::make_unique<RemoteWorld>(wc, std::vector<RemoteBox>{box});
+}
+
+// What the synthetic Kinect sees of the remote world now: its boxes, and the tool when a slave holds one.
+SyntheticSource::LiveWorld live_view(const RemoteWorld* world, bool with_tool) {
+  if (!world) return {};
+  return [world, with_tool] {
+    const WorldSnapshot s = world->snapshot();
+    SyntheticScene::LiveWorld live;
+    for (int i = 0; i < s.boxes; ++i) {
+      const auto& e = s.box_size[static_cast<std::size_t>(i)];
+      live.boxes.emplace_back(s.box(i), Eigen::Vector3d(e[0], e[1], e[2]));
+    }
+    if (with_tool) live.tool = s.tool_position();
+    live.tool_radius_m = s.tool_radius_m;
+    return live;
+  };
+}
+
+// Evaluation: how far each box of the remote world moved over the run (its truth, start to end).
+nlohmann::json world_json(const RemoteWorld& world, const std::vector<Pose>& start) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (int i = 0; i < world.box_count(); ++i) {
+    const Pose end = world.box_pose(i);
+    const Pose& s0 = start[static_cast<std::size_t>(i)];
+    objects.push_back({{"id", kObjectId + static_cast<std::uint32_t>(i)},
+                       {"displacement_m", (end.position - s0.position).norm()},
+                       {"displacement_x_m", end.position.x() - s0.position.x()},
+                       {"rotation_deg", Eigen::AngleAxisd(end.orientation * s0.orientation.conjugate()).angle() * 180.0 / M_PI}});
+  }
+  return {{"objects", objects}};
+}
+
 }  // namespace
 
 nlohmann::json run_controlled(const ControlledConfig& c) {
   // The source first: a missing device or recording is a configuration error, reported before DDS starts.
-  std::unique_ptr<FrameSource> source = make_source(c);
+  std::unique_ptr<RemoteWorld> world = make_remote_world(c);
+  std::unique_ptr<FrameSource> source = make_source(c, live_view(world.get(), c.slave));
   dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
   Writers out(participant);
+  std::unique_ptr<Slave> slave = c.slave ? std::make_unique<Slave>(c.slave_config, *world, participant) : nullptr;
+  std::vector<Pose> world_start;
+  for (int i = 0; world && i < world->box_count(); ++i) world_start.push_back(world->box_pose(i));
   const Intrinsics in = source->intrinsics();
   Preprocessor pre(PreprocessConfig{c.tracker.leaf_m, c.roi, c.floor});
   std::unique_ptr<Recorder> recorder;
@@ -600,12 +694,15 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
 
   const Nanos start = mono_now_ns();
   const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
-  Acquisition acq(c, *source, pre, recorder.get());
+  Acquisition acq(c, *source, pre, recorder.get(), slave.get());
+  std::atomic<bool> stop_slave{false};
+  std::thread slave_thread;
+  if (slave) slave_thread = std::thread([&] { slave->run(stop_slave); });
   std::thread acquisition([&] { acq.run(std::move(*st.first), end); });
 
   // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
   // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
-  TrackingStep step(st, in, out);
+  TrackingStep step(st, in, out, c.tool_radius_m);
   Histogram track_ns, particles;
   std::uint64_t tracked = 0, status_seq = 0;
   double quality = 1.0;
@@ -641,8 +738,11 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   }
   acq.abort();
   acquisition.join();
+  stop_slave = true;
+  if (slave_thread.joinable()) slave_thread.join();
   const bool config_fault = fault.empty() && acq.config_error();
   if (fault.empty()) fault = acq.error();
+  if (fault.empty() && slave) fault = slave->error();
   if (recorder && fault.empty()) {
     try {
       recorder->flush();
@@ -658,6 +758,8 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   nlohmann::json j = summary_json(c, *source, pre, st, acq, track_ns, particles, tracked, elapsed, out, participant,
                                   recorder.get());
   if (view_stats) j["view"] = view::view_json(*view_stats);
+  if (slave) j["slave"] = slave->summary();
+  if (world) j["world"] = world_json(*world, world_start);
   if (!fault.empty()) {
     j["error"] = fault;
     j["error_kind"] = config_fault ? "config" : "runtime";  // main exits 2 or 1

@@ -16,6 +16,9 @@
 #include "domains/controlled/preprocess.hpp"
 #include "domains/controlled/source.hpp"
 #include "domains/controlled/synthetic_scene.hpp"
+#include "domains/controlled/synthetic_source.hpp"
+#include "domains/controlled/sim/remote_world.hpp"
+#include "domains/controlled/slave/slave.hpp"
 
 namespace mmt::controlled {
 
@@ -41,11 +44,16 @@ struct ControlledConfig {
   FloorRemovalConfig floor;
   TrackerSettings tracker;
   double status_period_s = 1.0;
+  bool slave = false;                            //!< --slave sim: execute mmt/operator on the remote world
+  double world_friction = -1.0;                  //!< --world-friction: box–floor μ of the remote world (< 0: the library's)
+  double world_mass_scale = 1.0;                 //!< --world-mass-scale: remote mass = library mass × this
+  SlaveConfig slave_config;
+  double tool_radius_m = 0.005;                  //!< the slave tool's sphere: the master's proxy radius
   view::ViewOptions view;                        //!< --view, --screenshot
 };
 
-//! The source named by config.source.
-std::unique_ptr<FrameSource> make_source(const ControlledConfig& config);
+//! The source named by config.source; a synthetic source renders `live` each frame when given (teleop).
+std::unique_ptr<FrameSource> make_source(const ControlledConfig& config, SyntheticSource::LiveWorld live = {});
 //! Parses argv into a validated config; nothing when --help was asked (the help text is printed).
 std::optional<ControlledConfig> parse_controlled_args(int argc, const char* const* argv);
 

@@ -54,13 +54,17 @@ double smooth_step(double u) { return 0.5 * (1.0 - std::cos(M_PI * std::clamp(u,
 
 
 constexpr Scenario kScenarios[] = {Scenario::Static,   Scenario::Translate, Scenario::Rotate,    Scenario::Combined,
-                                   Scenario::Fast,     Scenario::Occlusion, Scenario::TwoObjects};
+                                   Scenario::Fast,     Scenario::Occlusion, Scenario::TwoObjects, Scenario::Teleop};
 
-// A box to ray-cast this frame, in the world frame.
-struct SceneBox {
-  Pose pose;
-  Eigen::Vector3d size;
-};
+// Ray parameter of the entry into a sphere of radius r centred at c (ray o + t·d, world frame), or +inf.
+double ray_sphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c, double r) {
+  const Eigen::Vector3d oc = o - c;
+  const double a = d.dot(d), b = 2.0 * d.dot(oc), k = oc.dot(oc) - r * r;
+  const double disc = b * b - 4.0 * a * k;
+  if (disc < 0.0) return std::numeric_limits<double>::infinity();
+  const double t = (-b - std::sqrt(disc)) / (2.0 * a);
+  return t > 0.0 ? t : std::numeric_limits<double>::infinity();
+}
 
 }  // namespace
 
@@ -83,6 +87,7 @@ const char* scenario_name(Scenario s) {
     case Scenario::Fast: return "fast";
     case Scenario::Occlusion: return "occlusion";
     case Scenario::TwoObjects: return "two-objects";
+    case Scenario::Teleop: return "teleop";
   }
   return "?";
 }
@@ -170,7 +175,8 @@ Pose SyntheticScene::box_in_world(double t) const {
       break;
     case Scenario::Fast: x += s * c.fast_distance_m; break;
     case Scenario::Static:
-    case Scenario::Occlusion: break;
+    case Scenario::Occlusion:
+    case Scenario::Teleop: break;
   }
   return on_floor(x, c.box_start_m.y(), c.box_size_m.z(), yaw);
 }
@@ -190,43 +196,78 @@ std::optional<Pose> SyntheticScene::occluder_in_world(double t) const {
 }
 
 Frame SyntheticScene::render(std::uint64_t index) const {
-  const auto& in = config_.intrinsics;
-  const double t = static_cast<double>(index) / in.fps;
+  const double t = static_cast<double>(index) / config_.intrinsics.fps;
   const Pose box = box_in_world(t);
   std::vector<SceneBox> boxes{{box, config_.box_size_m}};
   if (auto second = second_box_in_world()) boxes.push_back({*second, config_.second_box_size_m});
   if (auto bar = occluder_in_world(t)) boxes.push_back({*bar, config_.occluder_size_m});
+  Frame frame = render_shapes(index, boxes, {});
+  frame.truth_in_sensor = sensor_in_world_.inverse() * box;
+  return frame;
+}
 
-  // Pass 1, noiseless depth: the static floor, then each box over the pixels of its projected bounding rectangle.
+Frame SyntheticScene::render_world(std::uint64_t index, const LiveWorld& world) const {
+  std::vector<SceneBox> boxes;
+  for (const auto& [pose, size] : world.boxes) boxes.push_back({pose, size});
+  std::vector<SceneSphere> spheres;
+  if (world.tool) {
+    spheres.push_back({*world.tool, world.tool_radius_m});
+    const double bottom = world.tool->z() + 0.5 * world.tool_radius_m;  // the rod starts inside the sphere
+    if (world.rod_top_m > bottom) {
+      Pose rod;
+      rod.position = Eigen::Vector3d(world.tool->x(), world.tool->y(), 0.5 * (bottom + world.rod_top_m));
+      boxes.push_back({rod, Eigen::Vector3d(world.rod_width_m, world.rod_width_m, world.rod_top_m - bottom)});
+    }
+  }
+  Frame frame = render_shapes(index, boxes, spheres);
+  if (!world.boxes.empty()) frame.truth_in_sensor = sensor_in_world_.inverse() * world.boxes.front().first;
+  return frame;
+}
+
+Frame SyntheticScene::render_shapes(std::uint64_t index, const std::vector<SceneBox>& boxes,
+                                    const std::vector<SceneSphere>& spheres) const {
+  const auto& in = config_.intrinsics;
+  // Pass 1, noiseless depth: the static floor, then each shape over the pixels of its projected bounding rectangle.
   std::vector<float> depth = floor_depth_;
+  struct Rect {
+    int u0, u1, v0, v1;
+  };
+  const auto rect_of = [&](const Pose& pose_world, const Eigen::Vector3d& half) {
+    const Pose in_sensor = sensor_in_world_.inverse() * pose_world;
+    Rect r{in.width, -1, in.height, -1};
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner(c & 1 ? half.x() : -half.x(), c & 2 ? half.y() : -half.y(),
+                                   c & 4 ? half.z() : -half.z());
+      const Eigen::Vector3d p = in_sensor * corner;
+      if (p.z() <= 1e-3) return Rect{0, in.width - 1, 0, in.height - 1};  // behind or at the camera: every pixel
+      const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
+      r.u0 = std::min(r.u0, static_cast<int>(std::floor(u)) - 1);
+      r.u1 = std::max(r.u1, static_cast<int>(std::ceil(u)) + 1);
+      r.v0 = std::min(r.v0, static_cast<int>(std::floor(v)) - 1);
+      r.v1 = std::max(r.v1, static_cast<int>(std::ceil(v)) + 1);
+    }
+    return r;
+  };
+  const auto for_pixels = [&](const Rect& r, const auto& depth_at) {
+    for (int v = std::max(r.v0, 0); v <= std::min(r.v1, in.height - 1); ++v)
+      for (int u = std::max(r.u0, 0); u <= std::min(r.u1, in.width - 1); ++u) {
+        const auto i = static_cast<std::size_t>(v * in.width + u);
+        depth[i] = std::min(depth[i], static_cast<float>(depth_at(i)));
+      }
+  };
   for (const SceneBox& b : boxes) {
     const Pose world_to_box = b.pose.inverse();
     const Eigen::Vector3d o_box = world_to_box * sensor_in_world_.position;
     const Eigen::Matrix3d r_bw = world_to_box.orientation.toRotationMatrix();
     const Eigen::Vector3d half = 0.5 * b.size;
-    const Pose box_in_sensor = sensor_in_world_.inverse() * b.pose;
-    int u0 = in.width, u1 = -1, v0 = in.height, v1 = -1;
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d corner(c & 1 ? half.x() : -half.x(), c & 2 ? half.y() : -half.y(),
-                                   c & 4 ? half.z() : -half.z());
-      const Eigen::Vector3d p = box_in_sensor * corner;
-      if (p.z() <= 1e-3) {  // behind or at the camera: test every pixel
-        u0 = v0 = 0;
-        u1 = in.width - 1;
-        v1 = in.height - 1;
-        break;
-      }
-      const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
-      u0 = std::min(u0, static_cast<int>(std::floor(u)) - 1);
-      u1 = std::max(u1, static_cast<int>(std::ceil(u)) + 1);
-      v0 = std::min(v0, static_cast<int>(std::floor(v)) - 1);
-      v1 = std::max(v1, static_cast<int>(std::ceil(v)) + 1);
-    }
-    for (int v = std::max(v0, 0); v <= std::min(v1, in.height - 1); ++v)
-      for (int u = std::max(u0, 0); u <= std::min(u1, in.width - 1); ++u) {
-        const auto i = static_cast<std::size_t>(v * in.width + u);
-        depth[i] = std::min(depth[i], static_cast<float>(ray_box(o_box, r_bw * rays_world_[i], half)));
-      }
+    for_pixels(rect_of(b.pose, half), [&](std::size_t i) { return ray_box(o_box, r_bw * rays_world_[i], half); });
+  }
+  for (const SceneSphere& sp : spheres) {
+    Pose centre;
+    centre.position = sp.centre;
+    for_pixels(rect_of(centre, Eigen::Vector3d::Constant(sp.radius)), [&](std::size_t i) {
+      return ray_sphere(sensor_in_world_.position, rays_world_[i], sp.centre, sp.radius);
+    });
   }
 
   std::uint64_t rng_state = splitmix(config_.seed ^ splitmix(index));
@@ -274,7 +315,6 @@ Frame SyntheticScene::render(std::uint64_t index) const {
       pt.z = static_cast<float>(z);
     }
   }
-  frame.truth_in_sensor = sensor_in_world_.inverse() * box;
   return frame;
 }
 

@@ -4,7 +4,8 @@
 // (baseline 7.5 cm), random dropouts, no return outside the Kinect range, and edge holes: at a depth
 // discontinuity the farther pixel returns nothing (the structured-light pattern is shadowed or smeared there).
 // Scenarios move the box (translate, rotate, combined, fast), sweep an occluding bar in front of it
-// (occlusion), or add a second, static box (two-objects). Everything is seeded: frame i of a
+// (occlusion), or add a second, static box (two-objects); teleop renders a live world instead (render_world():
+// the remote world's boxes and the slave's tool, a sphere on a thin rod). Everything is seeded: frame i of a
 // scene with a given config is always the same. render() does not read clocks; the caller stamps frames.
 // World frame: floor z = 0, z up; the camera looks along +y, pitched down, its optical axis meeting the floor at
 // the origin, so the environment frame estimated from the floor coincides with this world frame.
@@ -19,7 +20,7 @@
 
 namespace mmt::controlled {
 
-enum class Scenario { Static, Translate, Rotate, Combined, Fast, Occlusion, TwoObjects };
+enum class Scenario { Static, Translate, Rotate, Combined, Fast, Occlusion, TwoObjects, Teleop };
 Scenario parse_scenario(const std::string& name);  //!< ConfigError listing the valid names when unknown
 const char* scenario_name(Scenario s);
 
@@ -63,6 +64,16 @@ class SyntheticScene {
 
   //! Renders frame `index` (time index / fps): organized cloud plus the true box pose in the sensor frame.
   Frame render(std::uint64_t index) const;
+  //! Renders frame `index` of a live world (world frame): its boxes (the first is the truth) and the tool, a
+  //! sphere of `tool_radius_m` at `tool` on a vertical rod of `rod_width_m` up to `rod_top_m`.
+  struct LiveWorld {
+    std::vector<std::pair<Pose, Eigen::Vector3d>> boxes;  //!< pose and full edges
+    std::optional<Eigen::Vector3d> tool;
+    double tool_radius_m = 0.005;
+    double rod_width_m = 0.008;
+    double rod_top_m = 0.6;
+  };
+  Frame render_world(std::uint64_t index, const LiveWorld& world) const;
 
   //! True box pose in the world frame at time t (s): the scenario's motion, smooth (cosine) profile, periodic.
   Pose box_in_world(double t_s) const;
@@ -75,6 +86,17 @@ class SyntheticScene {
   const SyntheticConfig& config() const { return config_; }
 
  private:
+  struct SceneBox {
+    Pose pose;
+    Eigen::Vector3d size;
+  };
+  struct SceneSphere {
+    Eigen::Vector3d centre;
+    double radius;
+  };
+  Frame render_shapes(std::uint64_t index, const std::vector<SceneBox>& boxes,
+                      const std::vector<SceneSphere>& spheres) const;
+
   SyntheticConfig config_;
   Pose sensor_in_world_;
   std::vector<Eigen::Vector3d> rays_;        // per pixel, sensor frame, z = 1

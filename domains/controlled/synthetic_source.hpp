@@ -2,14 +2,21 @@
 // FrameSource over the built-in synthetic Kinect scene: frame i is SyntheticScene::render(i), endless (or up to
 // `frames`); stamps are left to the caller.
 #include "domains/controlled/source.hpp"
+#include <functional>
+
 #include "domains/controlled/synthetic_scene.hpp"
 
 namespace mmt::controlled {
 
 class SyntheticSource final : public FrameSource {
  public:
-  explicit SyntheticSource(const SyntheticConfig& config) : scene_(config) {}
-  std::optional<Frame> next() override { return scene_.render(index_++); }
+  //! With `live`, each frame renders the world it returns (teleop: the remote world as it is now).
+  using LiveWorld = std::function<SyntheticScene::LiveWorld()>;
+  explicit SyntheticSource(const SyntheticConfig& config, LiveWorld live = {}) : scene_(config), live_(std::move(live)) {}
+  std::optional<Frame> next() override {
+    const std::uint64_t i = index_++;
+    return live_ ? scene_.render_world(i, live_()) : scene_.render(i);
+  }
   const Intrinsics& intrinsics() const override { return scene_.config().intrinsics; }
   bool self_paced() const override { return false; }
   std::string description() const override {
@@ -24,6 +31,7 @@ class SyntheticSource final : public FrameSource {
 
  private:
   SyntheticScene scene_;
+  LiveWorld live_;
   std::uint64_t index_ = 0;
 };
 

@@ -36,6 +36,18 @@ void points_outside_others(const Cloud& all, std::span<const BoxRegion> regions,
   }
 }
 
+void points_outside_tool(const Cloud& all, const ToolRegion& tool, double margin_m, Cloud& out) {
+  out.clear();
+  const double sphere = tool.radius_m + margin_m, rod = tool.rod_half_width_m + margin_m;
+  for (const auto& p : all) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p.x, p.y, p.z) - tool.centre;
+    const double along = d.dot(tool.up);
+    const bool on_sphere = d.norm() <= sphere;
+    const bool on_rod = along > 0.0 && (d - along * tool.up).norm() <= rod;
+    if (!on_sphere && !on_rod) out.push_back(p);
+  }
+}
+
 Cloud::Ptr sample_box_surface(const Eigen::Vector3d& size_m, double spacing_m) {
   auto cloud = std::make_shared<Cloud>();
   const Eigen::Vector3d h = 0.5 * size_m;

@@ -51,6 +51,18 @@ struct BoxRegion {
 void points_outside_others(const Cloud& all, std::span<const BoxRegion> regions, std::size_t self, double margin_m,
                            Cloud& out);
 
+//! The slave's tool as the camera sees it (sensor frame): a sphere on a rod going up from it along `up`.
+struct ToolRegion {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  //!< unit: the environment's z in the sensor frame
+  double radius_m = 0.005;
+  double rod_half_width_m = 0.004;
+};
+
+//! The points of `all` farther than `margin_m` from the tool into `out` (cleared; capacity reused): the tool's
+//! pose is the robot's own knowledge of its end effector, so its points never reach a tracker.
+void points_outside_tool(const Cloud& all, const ToolRegion& tool, double margin_m, Cloud& out);
+
 //! Points on all six faces of a box (full edges `size_m`), centred on the box frame, spaced about `spacing_m`.
 Cloud::Ptr sample_box_surface(const Eigen::Vector3d& size_m, double spacing_m);
 

@@ -30,7 +30,8 @@ void validate(const WorkspaceMapping& m, const ProxyConfig& proxy, const DeviceS
 
 HapticLoop::HapticLoop(PhysicsWorld& world, GodObjectProxy& proxy, HapticDevice& device, ModelMailbox& mailbox,
                        const WorkspaceMapping& mapping)
-    : world_(world), proxy_(proxy), device_(device), mailbox_(mailbox), mapping_(mapping) {
+    : world_(world), proxy_(proxy), device_(device), mailbox_(mailbox), mapping_(mapping),
+      pushable_(world.config().pushable) {
   body_of_slot_.fill(-1);
 }
 
@@ -46,6 +47,10 @@ bool HapticLoop::tick(Nanos now_ns) {
     slots_ = std::max(slots_, nb->slot + 1);
   }
   apply_corrections(now_ns);
+  if (const int push = push_request_.exchange(-1, std::memory_order_relaxed); push >= 0) {
+    world_.set_pushable(push == 1);
+    pushable_.store(push == 1, std::memory_order_relaxed);
+  }
 
   const bool ok = device_.read(state_);
   if (!ok) {
@@ -53,8 +58,7 @@ bool HapticLoop::tick(Nanos now_ns) {
     device_.write(Eigen::Vector3d::Zero());
     return false;
   }
-  if (slots_ > 0 && body_of_slot_[0] >= 0)
-    device_.show_target(mapping_.to_device(world_.body_pose(body_of_slot_[0]).position));
+  if (slots_ > 0 && body_of_slot_[0] >= 0) show_target(body_of_slot_[0]);
 
   const Eigen::Vector3d device_env = mapping_.to_environment(state_.position);
   const Eigen::Vector3d device_velocity_env = mapping_.scale * (mapping_.rotation * state_.velocity);
@@ -66,6 +70,13 @@ bool HapticLoop::tick(Nanos now_ns) {
   }
   if (out.in_contact) world_.apply_force(out.contact_id, -out.force, out.contact_point);  // the reaction on the body
   world_.step();
+  // Corrections moved the touched point by this much: times k, the force change they caused (README, transparency).
+  double correction_step = 0.0;
+  if (out.in_contact && out.contact_id > 0) {
+    const int touched = world_.find(static_cast<std::uint32_t>(out.contact_id));
+    if (touched >= 0) correction_step = proxy_.config().stiffness_n_per_m * world_.correction_shift_m(touched);
+  }
+  stats_.max_correction_step_n = std::max(stats_.max_correction_step_n, correction_step);
 
   int stale = 0;
   for (int s = 0; s < slots_; ++s) {
@@ -98,8 +109,20 @@ bool HapticLoop::tick(Nanos now_ns) {
   t.force = arr(out.force);
   t.contact_id = out.contact_id;
   t.buttons = state_.buttons;
+  t.correction_step_n = correction_step;
   if (!telemetry_.push(t)) ++stats_.telemetry_dropped;
   return true;
+}
+
+// Where the operator looks: the first body's centre and the middle of its face toward −x (device frame).
+void HapticLoop::show_target(int body) {
+  const Pose pose = world_.body_pose(body);
+  const Eigen::Vector3d half = 0.5 * world_.body_size(body);
+  const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
+  const double reach_x = std::abs(r(0, 0)) * half.x() + std::abs(r(0, 1)) * half.y() + std::abs(r(0, 2)) * half.z();
+  device_.show_target(mapping_.to_device(pose.position));
+  device_.show_push_face(mapping_.to_device(pose.position - Eigen::Vector3d(reach_x, 0.0, 0.0)),
+                         mapping_.scale > 0.0 ? half.z() / mapping_.scale : 0.0);
 }
 
 void HapticLoop::apply_corrections(Nanos now_ns) {

@@ -47,6 +47,7 @@ struct TelemetrySample {
   std::array<double, 3> force{};
   std::int32_t contact_id = -1;
   std::uint32_t buttons = 0;
+  double correction_step_n = 0.0;  //!< the part of this tick's force change that a model correction caused, N
 };
 
 struct HapticStats {
@@ -64,6 +65,7 @@ struct HapticStats {
   std::uint64_t slip_ticks = 0;        //!< contact ticks with the proxy sliding (dynamic friction)
   double max_force_n = 0.0;
   double max_force_step_n = 0.0;       //!< largest |F(t) − F(t−1)| between consecutive ticks, N
+  double max_correction_step_n = 0.0;  //!< largest force change a model correction caused in one tick, N
 };
 
 class HapticLoop {
@@ -99,6 +101,9 @@ class HapticLoop {
   //! After failed(): whether the device reported the fault (else an exception), and why, in words.
   bool device_failed() const { return failed() && device_fault_; }
   const std::string& fault_reason() const { return fault_reason_; }
+  //! Lets the operator push bodies from the next tick on (any thread: the network thread, once a slave exists).
+  void request_pushable(bool pushable) { push_request_.store(pushable ? 1 : 0, std::memory_order_relaxed); }
+  bool pushable() const { return pushable_.load(std::memory_order_relaxed); }
   //! Bodies currently stale (any thread).
   int stale_objects() const { return stale_count_.load(std::memory_order_relaxed); }
   //! Whether the body in this mailbox slot is stale (the haptic thread, or after run()).
@@ -110,12 +115,15 @@ class HapticLoop {
   HapticDevice& device_;
   ModelMailbox& mailbox_;
   WorkspaceMapping mapping_;
+  std::atomic<bool> pushable_;
   std::array<int, ModelMailbox::kMaxObjects> body_of_slot_{};
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
   std::array<bool, ModelMailbox::kMaxObjects> stale_{};
   std::atomic<int> stale_count_{0};
   void apply_corrections(Nanos now_ns);
+  void show_target(int body);
   void fail(std::string reason, bool device);
+  std::atomic<int> push_request_{-1};  // -1 none, else 0/1
   std::atomic<bool> failed_{false};
   bool device_fault_ = false;  // written before failed_ (release), read after it (acquire)
   std::string fault_reason_;

@@ -19,6 +19,7 @@
 #include "common/thread.hpp"
 #include "domains/master/view.hpp"
 #include "domains/master/network_input.hpp"
+#include "domains/master/transparency.hpp"
 
 namespace mmt::master {
 namespace {
@@ -31,14 +32,20 @@ class NetworkThread {
         scene_(participant.make_reader<mmt::msg::SceneInfo>(dds::topic::kScene, dds::profile::kSceneReader)),
         objects_(participant.make_reader<mmt::msg::ObjectDescriptor>(dds::topic::kObjects,
                                                                      dds::profile::kObjectsReader)),
-        poses_(participant.make_reader<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesReader)) {
+        poses_(participant.make_reader<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesReader)),
+        slave_(participant.make_reader<mmt::msg::SlaveState>(dds::topic::kSlave, dds::profile::kSlaveReader)) {
     if (truth)
       truth_ = participant.make_reader<mmt::msg::ObjectPose>(dds::topic::kGroundTruth, dds::profile::kPosesReader);
     ready_.attach(*scene_);
     ready_.attach(*objects_);
     ready_.attach(*poses_);
+    ready_.attach(*slave_);
     if (truth_) ready_.attach(*truth_);
   }
+
+  //! A slave executes the operator's commands: its mmt/slave writer is matched (any thread).
+  bool slave_present() const { return slave_->matched() > 0; }
+  NetworkInput& input() { return input_; }
 
   //! Deadline misses and liveliness losses of the pose stream (QoS in the poses profiles).
   dds::EndpointHealth pose_health() const { return poses_->health(); }
@@ -68,6 +75,8 @@ class NetworkThread {
     mmt::msg::ObjectPose p;
     while (poses_->take(p)) input_.on_pose(p, false);
     while (truth_ && truth_->take(p)) input_.on_pose(p, true);
+    mmt::msg::SlaveState st;
+    while (slave_->take(st)) input_.on_slave(st);
   }
 
   NetworkInput input_;
@@ -75,6 +84,7 @@ class NetworkThread {
   std::unique_ptr<dds::Reader<mmt::msg::ObjectDescriptor>> objects_;
   std::unique_ptr<dds::Reader<mmt::msg::ObjectPose>> poses_;
   std::unique_ptr<dds::Reader<mmt::msg::ObjectPose>> truth_;  // --evaluate only
+  std::unique_ptr<dds::Reader<mmt::msg::SlaveState>> slave_;
   dds::ReadySet ready_;
   std::atomic<bool> failed_{false};
   std::string fault_reason_;  // written before failed_ (release)
@@ -145,8 +155,16 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   cli.option("max-extrapolation", "S", &c.physics.max_extrapolation_s,
              "dead-reckon a tracked pose with its velocity at most this long", 0.0, 10.0);
   cli.option("stale-after", "S", &c.physics.stale_after_s, "a body without poses for this long is stale", 0.01, 60.0);
-  bool push = false;
-  cli.flag("push", &push, "let the operator push bodies in the local model (off: the remote side has no manipulator)");
+  bool push = false, no_push = false;
+  cli.flag("push", &push, "let the operator push bodies in the local model from the start (default: once a slave "
+                          "executes the operator's commands, i.e. an mmt/slave writer is matched)");
+  cli.flag("no-push", &no_push, "never let the operator push bodies in the local model, even with a slave");
+  std::string script = "press";
+  cli.choice("sim-script", &script, {"press", "push"},
+             "simulated operator: press (touch the box's top and slide on it) or push (push the box along +x)");
+  double push_distance = 0.10;
+  cli.option("sim-push-distance", "M", &push_distance, "push script: how far to push the box, m (environment)",
+             0.005, 1.0);
   cli.flag("evaluate", &c.evaluate,
            "subscribe to mmt/ground_truth and measure the model error (evaluation only: the model never sees it)");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
@@ -162,9 +180,15 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   c.sim.seed = static_cast<std::uint64_t>(seed);
   c.sim.fault_at_tick = static_cast<std::uint64_t>(fault_after);
   c.physics.step_s = 1.0 / c.rate_hz;
-  // Off by default: nothing on the controlled side mirrors the operator's push yet, so a pushed local box would
-  // only drift from the tracked one until the corrections pull it back.
+  // Off until a slave exists (unless --push): without one nothing remote follows the operator's push, so a
+  // pushed local box would only drift from the tracked one until the corrections pull it back.
+  if (push && no_push) throw ConfigError("--push and --no-push exclude each other");
+  c.push = push ? PushMode::kOn : no_push ? PushMode::kOff : PushMode::kWithSlave;
   c.physics.pushable = push;
+  c.sim.script = script == "push" ? SimScript::Push : SimScript::Press;
+  c.sim.push_distance_m = push_distance / c.mapping.scale;  // the simulated hand works in device metres
+  c.sim.push_speed_m_s = 0.05 / c.mapping.scale;
+  c.sim.push_gap_m = 0.02 / c.mapping.scale;
   c.physics.contact_correction_speed_m_s = c.correction_force_rate_n_per_s / c.proxy.stiffness_n_per_m;
   c.sim.tick_s = 1.0 / c.rate_hz;
   c.hid.tick_s = 1.0 / c.rate_hz;
@@ -184,7 +208,7 @@ namespace {
 class Telemetry {
  public:
   Telemetry(const MasterConfig& c, dds::Participant& participant, HapticLoop& loop, ModelMailbox& mailbox,
-            const TruthBoard* truth, const NetworkCounters& counters, const NetworkThread& network, MasterView* view)
+            const TruthBoard* truth, const NetworkCounters& counters, NetworkThread& network, MasterView* view)
       : c_(c), loop_(loop), mailbox_(mailbox), truth_(truth), counters_(counters), network_(network), view_(view),
         operator_writer_(participant.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator,
                                                                            dds::profile::kOperatorWriter)),
@@ -195,6 +219,7 @@ class Telemetry {
                     "force_z,contact_id"),
         model_log_(c.common.log_dir, "model",
                    "stamp_ns,object_id,model_x,model_y,model_z,truth_x,truth_y,truth_z,error_mm,pose_age_ms"),
+        transparency_(c.common.log_dir),
         max_truth_age_s_(kMaxTruthAgeS +
                          (c.common.netem ? to_seconds(c.common.netem->delay_ns + 3 * c.common.netem->jitter_ns) : 0.0)) {}
 
@@ -205,6 +230,12 @@ class Telemetry {
       view_->offer(mailbox_, truth_, view_haptic_);
     }
     publish_operator();
+    while (auto s = network_.input().slave_states().pop()) transparency_.received(*s);
+    if (c_.push == PushMode::kWithSlave && !push_enabled_ && network_.slave_present()) {
+      loop_.request_pushable(true);  // a slave executes the commands: the local model may now be pushed
+      push_enabled_ = true;
+      log::info("a slave is executing the operator's commands: pushing in the local model is on");
+    }
     if (truth_) measure_model_error();
   }
 
@@ -236,6 +267,13 @@ class Telemetry {
   }
 
   std::uint64_t operator_published() const { return operator_published_; }
+  const TransparencyMeter& transparency() const { return transparency_; }
+  //! Per slot: the model's error once the true box had rested 0.5 s (the latest such moment), mm and degrees.
+  struct FinalError {
+    bool valid = false;
+    double mm = 0.0, deg = 0.0;
+  };
+  const FinalError& final_error(int slot) const { return final_[static_cast<std::size_t>(slot)]; }
   const Histogram& model_error_um() const { return model_error_um_; }
   const Histogram& pose_age_us() const { return pose_age_us_; }
   std::uint64_t model_error_stale() const { return model_error_stale_; }
@@ -269,6 +307,7 @@ class Telemetry {
     s.contact_object_id(latest_->contact_id);
     s.buttons(latest_->buttons);
     if (operator_writer_->write(s)) ++operator_published_;
+    transparency_.sent(latest_->tick, Eigen::Vector3d(latest_->force.data()), latest_->contact_id);
     latest_.reset();
   }
 
@@ -296,6 +335,7 @@ class Telemetry {
       Pose truth_now = truth->pose();
       truth_now.position += truth->velocity() * truth_age_s;
       const double err = translation_distance(truth_now, model->pose());
+      track_rest(i, truth_now, model->pose(), now);
       model_error_um_.record(static_cast<std::int64_t>(err * 1e6));
       model_log_.row("%lld,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.2f", static_cast<long long>(now),
                      mailbox_.object_id(slot), model->position[0], model->position[1], model->position[2],
@@ -303,16 +343,31 @@ class Telemetry {
     }
   }
 
+  // The true box at rest for kRestS (within kRestTolM): the model's error then is the "final" one.
+  static constexpr double kRestS = 0.5;
+  static constexpr double kRestTolM = 0.0005;
+  void track_rest(std::size_t i, const Pose& truth, const Pose& model, Nanos now) {
+    if (rest_since_[i] == 0 || (truth.position - rest_anchor_[i].position).norm() > kRestTolM ||
+        rotation_angle(rest_anchor_[i], truth) > 0.2 * M_PI / 180.0) {
+      rest_anchor_[i] = truth;
+      rest_since_[i] = now;
+      return;
+    }
+    if (to_seconds(now - rest_since_[i]) < kRestS) return;
+    final_[i] = {true, translation_distance(truth, model) * 1e3, box_rotation_angle(truth, model) * 180.0 / M_PI};
+  }
+
   const MasterConfig& c_;
   HapticLoop& loop_;
   ModelMailbox& mailbox_;
   const TruthBoard* truth_;
   const NetworkCounters& counters_;
-  const NetworkThread& network_;
+  NetworkThread& network_;
   MasterView* view_;
   std::unique_ptr<dds::Writer<mmt::msg::OperatorState>> operator_writer_;
   std::unique_ptr<dds::Writer<mmt::msg::NodeStatus>> status_writer_;
   CsvLog haptic_log_, model_log_;
+  TransparencyMeter transparency_;
   const double max_truth_age_s_;
   std::optional<TelemetrySample> latest_;
   std::optional<TelemetrySample> view_haptic_;  // the newest tick, kept for the view across quiet periods
@@ -320,6 +375,10 @@ class Telemetry {
   std::uint64_t model_error_stale_ = 0, operator_published_ = 0, status_seq_ = 0;
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> truth_seq_{};  // per slot: latest truth seen, and when
   std::array<Nanos, ModelMailbox::kMaxObjects> truth_seen_ns_{};
+  std::array<Pose, ModelMailbox::kMaxObjects> rest_anchor_{};
+  std::array<Nanos, ModelMailbox::kMaxObjects> rest_since_{};
+  std::array<FinalError, ModelMailbox::kMaxObjects> final_{};
+  bool push_enabled_ = false;
 };
 
 // The first fault of any thread, in words (empty when none).
@@ -400,8 +459,32 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
                      {"contact_force_rate_n_per_s", c.correction_force_rate_n_per_s},
                      {"max_extrapolation_s", c.physics.max_extrapolation_s},
                      {"stale_after_s", c.physics.stale_after_s},
-                     {"pushable", c.physics.pushable}};
+                     {"pushable", loop.pushable()}};
   j["operator_published"] = tel.operator_published();
+  j["slave_received"] = counters.slave_received.load();
+  j["slave_rejected"] = counters.slave_rejected.load();
+  if (counters.slave_received > 0) {
+    nlohmann::json t = tel.transparency().summary();
+    t["force_step_max_n"] = hs.max_force_step_n;
+    t["correction_step_max_n"] = hs.max_correction_step_n;
+    j["transparency"] = t;
+  }
+  if (c.evaluate) {  // evaluation only: the local model against the truth once the remote box rested
+    nlohmann::json per = nlohmann::json::array();
+    double worst_mm = -1.0, worst_deg = -1.0;
+    for (int slot = 0; slot < mailbox.object_count(); ++slot) {
+      const Telemetry::FinalError& f = tel.final_error(slot);
+      if (!f.valid) continue;
+      per.push_back({{"id", mailbox.object_id(slot)}, {"model_error_final_mm", f.mm}, {"model_error_final_deg", f.deg}});
+      worst_mm = std::max(worst_mm, f.mm);
+      worst_deg = std::max(worst_deg, f.deg);
+    }
+    j["model_objects"] = per;
+    if (worst_mm >= 0.0) {
+      j["model_error_final_mm"] = worst_mm;
+      j["model_error_final_deg"] = worst_deg;
+    }
+  }
   const dds::EndpointHealth ph = network.pose_health();
   j["poses_deadline_missed"] = ph.deadline_missed;
   j["poses_liveliness_lost"] = ph.liveliness_lost;
@@ -429,6 +512,7 @@ nlohmann::json run_master(const MasterConfig& c) {
   std::unique_ptr<MasterView> view;
   if (c.view.enabled()) view = std::make_unique<MasterView>(c.view, c.proxy.radius_m);
   Telemetry tel(c, participant, loop, mailbox, truth.get(), counters, network, view.get());
+  if (c.push == PushMode::kOff) loop.request_pushable(false);
 
   std::atomic<bool> stop{false};
   const Nanos start = mono_now_ns();

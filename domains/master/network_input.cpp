@@ -82,4 +82,18 @@ void NetworkInput::reject_object(const mmt::msg::ObjectDescriptor& d, const char
   if (++counters_.objects_rejected <= 5) log::warn("object %u '%s' rejected: %s", d.object_id(), d.name().c_str(), why);
 }
 
+void NetworkInput::on_slave(const mmt::msg::SlaveState& s) {
+  ++counters_.slave_received;
+  if (dds::check(s) != nullptr) {
+    ++counters_.slave_rejected;
+    return;
+  }
+  SlaveSample out;
+  out.command_seq = s.command_seq();
+  out.holding = s.holding();
+  out.contact_force = {s.contact_force().x(), s.contact_force().y(), s.contact_force().z()};
+  out.contact_id = s.contact_object_id();
+  slave_states_.push(out);  // full: the telemetry thread fell behind; those pairs are simply not measured
+}
+
 }  // namespace mmt::master

@@ -6,7 +6,10 @@
 // the haptic thread, poses go to the mailbox, ground truth (only with a TruthBoard, --evaluate) to the board.
 // One thread calls the on_*() methods; the counters may be read from any thread.
 #include <atomic>
+#include <array>
 #include <cstdint>
+
+#include "common/lockfree.hpp"
 
 #include "domains/master/model_mailbox.hpp"
 #include "domains/master/pose_gate.hpp"
@@ -32,6 +35,16 @@ struct NetworkCounters {
   std::atomic<bool> scene_received{false};
   std::atomic<bool> detected_start{false};  // some object's first pose came from detection
   std::atomic<bool> truth_start{false};     // some object's first pose came from the truth
+  std::atomic<std::uint64_t> slave_received{0};
+  std::atomic<std::uint64_t> slave_rejected{0};
+};
+
+//! A slave state as plain data, network thread → telemetry thread (transparency pairing).
+struct SlaveSample {
+  std::uint64_t command_seq = 0;
+  bool holding = true;
+  std::array<double, 3> contact_force{};  //!< the environment's force on the tool, N
+  std::int32_t contact_id = -1;
 };
 
 class NetworkInput {
@@ -43,6 +56,9 @@ class NetworkInput {
   void on_scene(const mmt::msg::SceneInfo& scene);
   void on_object(const mmt::msg::ObjectDescriptor& d);
   void on_pose(const mmt::msg::ObjectPose& s, bool truth);
+  void on_slave(const mmt::msg::SlaveState& s);
+  //! Valid slave states, for the telemetry thread (full: the oldest unpaired are dropped, counted by the caller).
+  SpscRing<SlaveSample, 1024>& slave_states() { return slave_states_; }
 
  private:
   void reject_object(const mmt::msg::ObjectDescriptor& d, const char* why);
@@ -51,6 +67,7 @@ class NetworkInput {
   TruthBoard* truth_board_;
   NetworkCounters& counters_;
   PoseGate pose_gate_, truth_gate_;
+  SpscRing<SlaveSample, 1024> slave_states_;
 };
 
 }  // namespace mmt::master

@@ -180,6 +180,7 @@ struct PreparedBody::Impl {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   Eigen::Vector3d force_point = Eigen::Vector3d::Zero();
   bool touched = false;  // apply_force() since the latest step()
+  double correction_shift_m = 0.0;  // how far the latest step's correction moved the touched point
 };
 
 PreparedBody::PreparedBody(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -349,6 +350,10 @@ bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
   return true;
 }
 
+double PhysicsWorld::correction_shift_m(int index) const { return impl_->body(index).correction_shift_m; }
+
+void PhysicsWorld::set_pushable(bool pushable) { config_.pushable = pushable; }
+
 void PhysicsWorld::hold(int index) {
   PreparedBody::Impl& b = impl_->body(index);
   b.target = b.pose;
@@ -413,6 +418,7 @@ int PhysicsWorld::step() {
           next.orientation = b.pose.orientation.slerp(fraction, b.target.orientation).normalized();
         }
       }
+      b.correction_shift_m = touched ? (moved_point(b.pose, next, b.force_point) - b.force_point).norm() : 0.0;
       b.pose = next;
     }
     // 3. Quasi-static pushing on the floor: only force beyond static friction moves the box.

@@ -50,7 +50,9 @@ struct PhysicsConfig {
   double max_extrapolation_s = 0.2;          //!< dead-reckon a target with its velocity at most this long, s (>= 0)
   double stale_after_s = 0.5;                //!< a body with no pose for this long is stale, s (> 0)
   bool pushable = true;                      //!< the operator's reaction force slides boxes on the floor
-  double push_damping_n_s_per_m = 10.0;      //!< sliding speed per N of force beyond friction, N·s/m (> 0)
+  double push_damping_n_s_per_m = 2.0;       //!< sliding speed per N of force beyond friction, N·s/m (> 0):
+                                             //!< adds b·v to the felt force (0.1 N at 5 cm/s) that a real
+                                             //!< sliding box does not resist with; 4 ms time constant at 500 N/m
   double floor_friction = 1.0;               //!< the floor's factor: μ(box, floor) = the box's friction × this, >= 0
   double floor_half_extent_m = 5.0;          //!< floor is (2h × 2h × 0.1) m, top face at z = 0
   int max_bodies = 64;                       //!< capacity reserved in the constructor (>= 1)
@@ -128,6 +130,11 @@ class PhysicsWorld {
   //! velocity or age is refused (returns false, nothing changes); an index out of range throws ConfigError.
   bool set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
                   const Eigen::Vector3d& angular_velocity, double age_s = 0.0);
+  //! How far the latest step()'s correction moved the point where the proxy touches body `index` (0 when it was
+  //! not touched): times the proxy stiffness, the part of this tick's force change that corrections caused.
+  double correction_shift_m(int index) const;
+  //! Whether the operator's push slides bodies (on once a slave executes the operator's commands).
+  void set_pushable(bool pushable);
   //! The tracker lost the body: it stays where it is now (no dead reckoning, no correction), and its target
   //! keeps ageing, so it goes stale() after stale_after_s unless a good pose arrives.
   void hold(int index);

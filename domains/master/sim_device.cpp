@@ -35,6 +35,13 @@ const char* to_string(SimPhase phase) {
     case SimPhase::Hold: return "hold";
     case SimPhase::Slide: return "slide";
     case SimPhase::Lift: return "lift";
+    case SimPhase::Reach: return "reach";
+    case SimPhase::Descend: return "descend";
+    case SimPhase::Push: return "push";
+    case SimPhase::Release: return "release";
+    case SimPhase::Retreat: return "retreat";
+    case SimPhase::Rest: return "rest";
+    case SimPhase::Done: return "done";
   }
   return "?";
 }
@@ -77,10 +84,21 @@ SimOperatorDevice::SimOperatorDevice(const SimOperatorConfig& config, const Devi
   set_point_min_ = spec.workspace_min - Eigen::Vector3d::Constant(c.press_travel_m);
   set_point_max_ = spec.workspace_max + Eigen::Vector3d::Constant(c.press_travel_m);
   start_cycle();
+  if (c.script == SimScript::Push) {
+    MMT_THROW_UNLESS(c.push_distance_m > 0.0 && c.push_speed_m_s > 0.0 && c.push_gap_m > 0.0 && c.rest_s >= 0.0,
+                     "SimOperatorConfig: push distance, speed and gap must be > 0, rest >= 0");
+    phase_ = SimPhase::Reach;
+  }
 }
 
 void SimOperatorDevice::show_target(const Eigen::Vector3d& target_device_frame) {
   if (target_device_frame.allFinite()) target_ = target_device_frame;
+}
+
+void SimOperatorDevice::show_push_face(const Eigen::Vector3d& face_device_frame, double half_height) {
+  if (!face_device_frame.allFinite() || !std::isfinite(half_height)) return;
+  face_ = face_device_frame;
+  face_half_height_ = half_height;
 }
 
 bool SimOperatorDevice::read(DeviceState& state) {
@@ -149,6 +167,7 @@ void SimOperatorDevice::z_force_control(double dt) {
 }
 
 void SimOperatorDevice::run_script(double dt) {
+  if (config_.script == SimScript::Push) return run_push_script(dt);
   phase_time_s_ += dt;
   const double floor_z = std::max(approach_point().z() - config_.press_travel_m, set_point_min_.z());
   auto enter = [this](SimPhase next) {
@@ -197,6 +216,69 @@ void SimOperatorDevice::run_script(double dt) {
       }
       break;
     }
+  }
+}
+
+// Above the point push_gap before the face, at the height the press script approaches from.
+Eigen::Vector3d SimOperatorDevice::reach_point() const {
+  return Eigen::Vector3d(face_.x() - config_.push_gap_m, face_.y(),
+                         face_.z() + face_half_height_ + config_.approach_height_m);
+}
+
+void SimOperatorDevice::run_push_script(double dt) {
+  phase_time_s_ += dt;
+  auto enter = [this](SimPhase next) {
+    phase_ = next;
+    phase_time_s_ = 0.0;
+  };
+  if (!face_.allFinite()) return;  // nothing to push seen yet: stay put
+  const double step = config_.approach_speed_m_s * dt;
+  switch (phase_) {
+    case SimPhase::Reach: {
+      const Eigen::Vector3d goal = reach_point();
+      if ((goal.array() < spec_.workspace_min.array()).any() || (goal.array() > spec_.workspace_max.array()).any()) {
+        enter(SimPhase::Done);  // the box is out of reach now
+        break;
+      }
+      if (move_toward(set_point_, goal, step) && (hand_x_ - goal).norm() < kArrive_m) enter(SimPhase::Descend);
+      break;
+    }
+    case SimPhase::Descend: {
+      const Eigen::Vector3d goal(reach_point().x(), face_.y(), face_.z());
+      if (move_toward(set_point_, goal, step) && (hand_x_ - goal).norm() < kArrive_m) {
+        push_start_x_ = face_.x();
+        push_set_start_x_ = set_point_.x();
+        enter(SimPhase::Push);
+      }
+      break;
+    }
+    case SimPhase::Push:
+      set_point_.x() += config_.push_speed_m_s * dt;
+      set_point_.y() = face_.y();
+      if (face_.x() - push_start_x_ >= config_.push_distance_m) {
+        ++pushes_;
+        enter(SimPhase::Release);
+      } else if (set_point_.x() - push_set_start_x_ > config_.push_distance_m + 4.0 * config_.push_gap_m) {
+        ++aborted_;  // the box did not follow: stop pushing
+        enter(SimPhase::Release);
+      }
+      break;
+    case SimPhase::Release:
+      set_point_.x() -= step;
+      if (phase_time_s_ * config_.approach_speed_m_s >= config_.push_gap_m) enter(SimPhase::Retreat);
+      break;
+    case SimPhase::Retreat: {
+      const Eigen::Vector3d goal(set_point_.x(), set_point_.y(), reach_point().z());
+      if (move_toward(set_point_, goal, step)) enter(SimPhase::Rest);
+      break;
+    }
+    case SimPhase::Rest:
+      if (phase_time_s_ >= config_.rest_s) {
+        ++cycles_;
+        enter(SimPhase::Reach);
+      }
+      break;
+    default: break;  // Done, or a press-script phase (never entered with this script)
   }
 }
 

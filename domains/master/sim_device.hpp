@@ -19,13 +19,21 @@
 // clamped to the workspace; velocity is the true hand velocity. read() and write() never allocate.
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <random>
 
 #include "domains/master/haptic_device.hpp"
 
 namespace mmt::master {
 
-enum class SimPhase { Approach, Press, Hold, Slide, Lift };
+enum class SimPhase { Approach, Press, Hold, Slide, Lift, Reach, Descend, Push, Release, Retreat, Rest, Done };
+//! press: the script above (touch the top, slide on it); push: push the box along +x in teleoperation —
+//!   Reach    above a point `push_gap_m` before the middle of the box's −x face (show_push_face)
+//!   Descend  to the face's mid height
+//!   Push     along +x at push_speed until the box (as the local model shows it) moved push_distance
+//!   Release  back by push_gap, Retreat up to the reach height, Rest for rest_s, then the next push; Done when the
+//!            next reach point is outside the workspace.
+enum class SimScript { Press, Push };
 const char* to_string(SimPhase phase);
 
 struct SimOperatorConfig {
@@ -47,6 +55,11 @@ struct SimOperatorConfig {
   double target_jitter_m = 0.002;         //!< per-cycle uniform x/y offset of the approach point, m (>= 0)
   double press_travel_m = 0.05;           //!< give up after descending this far below the approach point, m (> 0)
   std::uint64_t fault_at_tick = 0;        //!< 0: never; from this write() on, read()/write() return false
+  SimScript script = SimScript::Press;
+  double push_distance_m = 0.10 / 3.0;    //!< push: how far to push the box, device m (> 0)
+  double push_speed_m_s = 0.05 / 3.0;     //!< push: set-point speed while pushing, device m/s (> 0)
+  double push_gap_m = 0.02 / 3.0;         //!< push: start this far before the face, device m (> 0)
+  double rest_s = 1.0;                    //!< push: still time after each push, s (>= 0)
 };
 
 class SimOperatorDevice final : public HapticDevice {
@@ -60,6 +73,8 @@ class SimOperatorDevice final : public HapticDevice {
   //! A non-finite force is refused (false) and the hand feels zero force this tick.
   bool write(const Eigen::Vector3d& force_n) override;
   void show_target(const Eigen::Vector3d& target_device_frame) override;
+  void show_push_face(const Eigen::Vector3d& face_device_frame, double half_height) override;
+  std::uint64_t pushes() const { return pushes_; }            //!< completed pushes (push script)
 
   SimPhase phase() const { return phase_; }
   double phase_time_s() const { return phase_time_s_; }       //!< simulated time spent in the current phase
@@ -79,6 +94,8 @@ class SimOperatorDevice final : public HapticDevice {
   void start_cycle();
   void run_script(double dt);
   void z_force_control(double dt);
+  void run_push_script(double dt);
+  Eigen::Vector3d reach_point() const;
   Eigen::Vector3d approach_point() const;
 
   SimOperatorConfig config_;
@@ -103,6 +120,11 @@ class SimOperatorDevice final : public HapticDevice {
   double cycle_press_speed_ = 0.0;
   double cycle_slide_ = 0.0;
 
+  Eigen::Vector3d face_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double face_half_height_ = 0.0;
+  double push_start_x_ = 0.0;      // the face's x when Push began
+  double push_set_start_x_ = 0.0;  // the set-point's x when Push began
+  std::uint64_t pushes_ = 0;
   std::uint64_t cycles_ = 0;
   std::uint64_t ticks_ = 0;
   std::uint64_t saturations_ = 0;

@@ -1,0 +1,36 @@
+#include "domains/controlled/slave/impedance.hpp"
+
+#include <cmath>
+
+#include "common/error.hpp"
+
+namespace mmt::controlled {
+
+ImpedanceController::ImpedanceController(const ImpedanceConfig& c) : config_(c) {
+  MMT_THROW_UNLESS(c.stiffness_n_per_m > 0.0 && std::isfinite(c.stiffness_n_per_m), "slave stiffness must be > 0");
+  MMT_THROW_UNLESS(c.damping_n_s_per_m >= 0.0 && std::isfinite(c.damping_n_s_per_m), "slave damping must be >= 0");
+  MMT_THROW_UNLESS(c.max_force_n > 0.0 && std::isfinite(c.max_force_n), "--slave-max-force must be > 0");
+  MMT_THROW_UNLESS(c.max_speed_m_s > 0.0 && std::isfinite(c.max_speed_m_s), "slave speed limit must be > 0");
+  MMT_THROW_UNLESS(c.tool_mass_kg > 0.0, "slave tool mass must be > 0");
+  damping_ = c.damping_n_s_per_m > 0.0 ? c.damping_n_s_per_m : 2.0 * std::sqrt(c.stiffness_n_per_m * c.tool_mass_kg);
+}
+
+void ImpedanceController::reset(const Eigen::Vector3d& position) {
+  reference_ = position;
+  reference_velocity_.setZero();
+}
+
+Eigen::Vector3d ImpedanceController::update(const Eigen::Vector3d& command, const Eigen::Vector3d& position,
+                                            const Eigen::Vector3d& velocity, double dt) {
+  const Eigen::Vector3d to_go = command - reference_;
+  const double step = config_.max_speed_m_s * dt;
+  const Eigen::Vector3d move = to_go.norm() > step ? Eigen::Vector3d(to_go.normalized() * step) : to_go;
+  reference_ += move;
+  reference_velocity_ = dt > 0.0 ? Eigen::Vector3d(move / dt) : Eigen::Vector3d::Zero();
+  Eigen::Vector3d f = config_.stiffness_n_per_m * (reference_ - position) + damping_ * (reference_velocity_ - velocity);
+  saturated_ = f.norm() > config_.max_force_n;
+  if (saturated_) f *= config_.max_force_n / f.norm();
+  return f;
+}
+
+}  // namespace mmt::controlled

@@ -1,0 +1,44 @@
+#pragma once
+// The slave's impedance controller (controller model C'): the tool is pulled toward a reference by a spring and
+// a damper on the velocity error,
+//   F = K·(x_ref − x) + D·(v_ref − v),   |F| ≤ max_force,
+// where the reference follows the commanded position at most max_speed (so a jump in the command, e.g. after a
+// hold, never flings the tool). With K the master's rendering stiffness, a tool resting against a surface pushes
+// with K·(x_cmd − x_tool), which is what the operator feels when the proxy rests on the same surface in an exact
+// model. Damping on the velocity error (not on v alone) adds no force while the tool follows a steady push.
+// Pure computation: the caller passes dt.
+#include <Eigen/Core>
+
+namespace mmt::controlled {
+
+struct ImpedanceConfig {
+  double stiffness_n_per_m = 500.0;  //!< K: the master's --stiffness by default, N/m (> 0)
+  double damping_n_s_per_m = 0.0;    //!< D; 0 = critical damping of the tool's mass, 2·sqrt(K·m), N·s/m (>= 0)
+  double max_force_n = 10.0;         //!< saturation, N (> 0)
+  double max_speed_m_s = 0.5;        //!< how fast the reference may move, m/s (> 0)
+  double tool_mass_kg = 0.5;         //!< for the default damping, kg (> 0)
+};
+
+class ImpedanceController {
+ public:
+  //! Throws ConfigError on an invalid config.
+  explicit ImpedanceController(const ImpedanceConfig& config);
+  //! Starts (or restarts) the reference at `position` at rest.
+  void reset(const Eigen::Vector3d& position);
+  //! One control step toward `command` from the tool's state; returns the actuation force, N.
+  Eigen::Vector3d update(const Eigen::Vector3d& command, const Eigen::Vector3d& position,
+                         const Eigen::Vector3d& velocity, double dt);
+  const Eigen::Vector3d& reference() const { return reference_; }
+  //! The last update() was clipped to max_force.
+  bool saturated() const { return saturated_; }
+  double damping() const { return damping_; }
+
+ private:
+  ImpedanceConfig config_;
+  double damping_;
+  Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reference_velocity_ = Eigen::Vector3d::Zero();
+  bool saturated_ = false;
+};
+
+}  // namespace mmt::controlled

@@ -1,0 +1,115 @@
+#include "domains/controlled/slave/slave.hpp"
+
+#include "common/dds/convert.hpp"
+#include "common/dds/names.hpp"
+#include "common/error.hpp"
+#include "common/log.hpp"
+#include "common/rate_loop.hpp"
+#include "common/summary.hpp"
+#include "common/thread.hpp"
+
+namespace mmt::controlled {
+
+Slave::Slave(const SlaveConfig& config, RemoteWorld& world, dds::Participant& participant)
+    : config_(config), world_(world), gate_(config.workspace, config.command_timeout_s),
+      controller_(config.impedance),
+      commands_(participant.make_reader<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorReader)),
+      states_(participant.make_writer<mmt::msg::SlaveState>(dds::topic::kSlave, dds::profile::kSlaveWriter)),
+      hold_at_(world.tool().position),
+      log_(config.log_dir, "slave",
+           "stamp_ns,command_seq,holding,command_x,command_y,command_z,tool_x,tool_y,tool_z,force_x,force_y,force_z,"
+           "contact_id") {
+  MMT_THROW_UNLESS(config.command_timeout_s > 0.0, "--slave-command-timeout must be > 0");
+  MMT_THROW_UNLESS(config.rate_hz > 0.0 && config.publish_every >= 1, "slave rate must be > 0");
+  controller_.reset(hold_at_);
+  tool_.store({hold_at_.x(), hold_at_.y(), hold_at_.z()});
+}
+
+Eigen::Vector3d Slave::tool_position() const {
+  const auto p = tool_.load().value_or(std::array<double, 3>{});
+  return {p[0], p[1], p[2]};
+}
+
+void Slave::run(const std::atomic<bool>& stop) {
+  set_thread_name("mmt-slave");
+  try {
+    MonotonicClock clock;
+    RateLoop loop(clock, from_seconds(1.0 / config_.rate_hz));
+    loop.start();
+    while (!stop.load()) {
+      tick(wall_now_ns());
+      loop.wait();
+    }
+  } catch (const std::exception& e) {
+    error_ = std::string("slave: ") + e.what();
+  }
+}
+
+void Slave::tick(Nanos now_ns) {
+  mmt::msg::OperatorState s;
+  while (commands_->take(s)) gate_.offer(s, now_ns);
+  const std::optional<Command> cmd = gate_.current(now_ns);
+  const ToolState& tool = world_.tool();
+  if (!cmd && !holding_) {  // the commands stopped: hold still where the tool is
+    hold_at_ = tool.position;
+    ++holds_;
+  }
+  if (cmd && holding_) controller_.reset(tool.position);  // resume from where the tool is, not from a jump
+  holding_ = !cmd;
+  if (holding_) ++hold_ticks_;
+  const Eigen::Vector3d target = cmd ? cmd->position : hold_at_;
+  const double dt = 1.0 / config_.rate_hz;
+  const Eigen::Vector3d f = controller_.update(target, tool.position, tool.velocity, dt);
+  max_actuation_n_ = std::max(max_actuation_n_, f.norm());
+  saturated_ticks_ += controller_.saturated() ? 1 : 0;
+  world_.step(f);
+  const ToolState& after = world_.tool();
+  tool_.store({after.position.x(), after.position.y(), after.position.z()});
+  if (after.contact_id >= 0) contact_force_mn_.record(static_cast<std::int64_t>(after.contact_force.norm() * 1e3));
+  else if (cmd) tracking_error_um_.record(static_cast<std::int64_t>((after.position - cmd->position).norm() * 1e6));
+  if (++ticks_ % static_cast<std::uint64_t>(config_.publish_every) == 0) publish(now_ns, cmd);
+}
+
+void Slave::publish(Nanos now_ns, const std::optional<Command>& cmd) {
+  const ToolState& tool = world_.tool();
+  mmt::msg::SlaveState s;
+  s.seq(published_ + 1);
+  s.stamp_ns(now_ns);
+  s.command_seq(cmd ? cmd->seq : 0);
+  s.holding(!cmd);
+  s.commanded_position(dds::to_wire(cmd ? cmd->position : hold_at_));
+  s.tool_position(dds::to_wire(tool.position));
+  s.contact_force(dds::to_wire(tool.contact_force));
+  s.contact_object_id(tool.contact_id);
+  if (states_->write(s)) ++published_;
+  if (log_.enabled()) {
+    const Eigen::Vector3d c = cmd ? cmd->position : hold_at_;
+    log_.row("%lld,%llu,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%d", static_cast<long long>(now_ns),
+             static_cast<unsigned long long>(s.command_seq()), cmd ? 0 : 1, c.x(), c.y(), c.z(), tool.position.x(),
+             tool.position.y(), tool.position.z(), tool.contact_force.x(), tool.contact_force.y(),
+             tool.contact_force.z(), tool.contact_id);
+  }
+}
+
+nlohmann::json Slave::summary() const {
+  nlohmann::json j = {{"commands_received", gate_.accepted() + gate_.rejected()},
+                      {"commands_accepted", gate_.accepted()},
+                      {"commands_rejected", gate_.rejected()},
+                      {"commands_invalid", gate_.invalid()},
+                      {"commands_out_of_order", gate_.out_of_order()},
+                      {"commands_out_of_workspace", gate_.out_of_workspace()},
+                      {"holds", holds_},
+                      {"hold_ticks", hold_ticks_},
+                      {"ticks", ticks_},
+                      {"states_published", published_},
+                      {"stiffness_n_per_m", config_.impedance.stiffness_n_per_m},
+                      {"damping_n_s_per_m", controller_.damping()},
+                      {"max_force_n", config_.impedance.max_force_n},
+                      {"max_actuation_n", max_actuation_n_},
+                      {"saturated_ticks", saturated_ticks_}};
+  j["contact_force_n"] = stats_json(contact_force_mn_, 1e-3);
+  j["tracking_error_mm"] = stats_json(tracking_error_um_, 1e-3);
+  return j;
+}
+
+}  // namespace mmt::controlled

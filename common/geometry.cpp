@@ -89,4 +89,9 @@ Pose environment_from_floor(const Plane& floor_in_sensor, const std::optional<Ei
   return p;
 }
 
+double signed_box_distance(const Eigen::Vector3d& p_box, const Eigen::Vector3d& half) {
+  const Eigen::Vector3d q = p_box.cwiseAbs() - half;
+  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+}
+
 }  // namespace mmt

@@ -27,6 +27,10 @@ double rotation_angle(const Pose& a, const Pose& b);
 //! each axis), rad: a box's pose is only defined up to these.
 double box_rotation_angle(const Pose& a, const Pose& b);
 
+//! Signed distance from a point (box frame, m) to the surface of a box with half extents `half`: > 0 outside,
+//! < 0 inside (minus the depth to the nearest face).
+double signed_box_distance(const Eigen::Vector3d& p_box, const Eigen::Vector3d& half);
+
 //! Plane n·p + d = 0, |n| = 1.
 struct Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();

@@ -17,7 +17,7 @@ set(MMT_CONTROLLED_SOURCES
   tracker_factory.cpp preprocess.cpp synthetic_scene.cpp tracker.cpp
   detection.cpp object_library.cpp view.cpp
   sources/freenect_source.cpp sources/openni_source.cpp sources/pcd_header.cpp sources/pcd_sequence.cpp
-  slave/command_gate.cpp slave/impedance.cpp slave/slave.cpp)
+  slave/command_gate.cpp slave/contact_fusion.cpp slave/impedance.cpp slave/slave.cpp)
 add_library(mmt_controlled STATIC ${MMT_CONTROLLED_SOURCES})
 add_library(mmt::controlled ALIAS mmt_controlled)
 # PCL types appear in this library's headers (clouds), so its include dirs travel with it; nothing outside the

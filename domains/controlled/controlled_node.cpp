@@ -20,6 +20,7 @@
 #include "domains/controlled/sources/openni_source.hpp"
 #include "domains/controlled/sources/pcd_sequence.hpp"
 #include "domains/controlled/synthetic_source.hpp"
+#include "domains/controlled/slave/contact_fusion.hpp"
 #include "domains/controlled/view.hpp"
 
 namespace mmt::controlled {
@@ -34,7 +35,7 @@ struct Prepared {
   Cloud::Ptr frame;   // the organized frame, for trackers' visibility tests
   Cloud::Ptr object;
   std::optional<Pose> truth_in_sensor;
-  std::optional<Eigen::Vector3d> tool_env;  // where the slave's tool was at capture (its own kinematics)
+  std::optional<Slave::Reading> tool;  // the slave's tool at capture (its kinematics and its force sensor)
 };
 
 // Finite-difference velocity of a pose between capture stamps, exponentially smoothed with weight `alpha` on the
@@ -100,6 +101,7 @@ struct Track {
   Histogram error_um, error_udeg;
   std::uint64_t published = 0;
   Cloud input;  // the frame's object points less those inside the other tracked boxes (capacity reused)
+  ContactFusion contact;  // the slave's touches correct the published pose along the contact normal
 };
 
 }  // namespace
@@ -162,6 +164,8 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
              0.1, 100.0);
   cli.option("slave-stiffness", "N/M", &c.slave_config.impedance.stiffness_n_per_m,
              "the slave's impedance stiffness (default 500, the master's rendering stiffness)", 1.0, 10000.0);
+  cli.option("slave-command-filter", "HZ", &c.slave_config.impedance.command_filter_hz,
+             "cut-off of the low-pass the slave's reference follows the commands through (0 = off)", 0.0, 500.0);
   cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
              "hold still when no operator command arrived for S seconds", 0.001, 60.0);
   cli.option("object", "SPEC", &c.object,
@@ -449,7 +453,7 @@ class Acquisition {
     p.seq = frame.seq;
     p.capture_ns = frame.capture_ns;
     p.truth_in_sensor = frame.truth_in_sensor;
-    if (slave_) p.tool_env = slave_->tool_position();
+    if (slave_) p.tool = slave_->reading();
     p.frame = frame.cloud;
     p.object = std::make_shared<Cloud>();
     StageTimes stages;
@@ -482,10 +486,10 @@ class TrackingStep {
   TrackResult run(const Prepared& item, std::optional<double>& error_mm) {
     TrackResult first;
     const Cloud* all = item.object.get();
-    if (item.tool_env) {  // the slave's tool is no object: its points go before any tracker sees them
+    if (item.tool) {  // the slave's tool is no object: its points go before any tracker sees them
       ToolRegion tool;
       const Pose sensor_from_env = st_.env_from_sensor.inverse();
-      tool.centre = sensor_from_env * *item.tool_env;
+      tool.centre = sensor_from_env * item.tool->position;
       tool.up = sensor_from_env.orientation * Eigen::Vector3d::UnitZ();
       tool.radius_m = tool_radius_m_;
       points_outside_tool(*item.object, tool, kToolMarginM, without_tool_);
@@ -500,7 +504,10 @@ class TrackingStep {
       }
       const TrackResult tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns});
       st_.regions[k].object_from_sensor = tr.pose_in_sensor.inverse();
-      const Pose pose_env = st_.env_from_sensor * tr.pose_in_sensor;
+      Pose pose_env = st_.env_from_sensor * tr.pose_in_sensor;
+      if (item.tool)
+        pose_env.position += t.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
+                                              t.id, pose_env, t.entry.dimensions_m, tool_radius_m_, item.capture_ns);
       t.velocity.update(pose_env, item.capture_ns);
       if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env, t.velocity.linear(),
                                              t.velocity.angular(), tr.quality)))
@@ -583,6 +590,10 @@ nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source
   bool any_truth = false, any_detection = false;
   for (const Track& t : st.tracks) {
     nlohmann::json o = {{"id", t.id}, {"name", t.entry.name}, {"poses_published", t.published}, {"init", t.init}};
+    if (c.slave)
+      o["contact_fusion"] = {{"frames", t.contact.contact_frames()},
+                             {"offset_mm", {t.contact.offset().x() * 1e3, t.contact.offset().y() * 1e3,
+                                            t.contact.offset().z() * 1e3}}};
     (std::string(t.init) == "truth" ? any_truth : any_detection) = true;
     if (t.error_um.count() > 0) {
       o["error_mm"] = stats_json(t.error_um, 1e-3);

@@ -19,6 +19,16 @@ int main(int argc, char** argv) {
       std::printf(", error vs truth %.1f mm mean / %.1f mm max", summary["error_mm"]["mean"].get<double>(),
                   summary["error_mm"]["max"].get<double>());
     std::printf("\n");
+    if (summary.contains("slave")) {
+      const auto& sl = summary["slave"];
+      std::printf("controlled slave: %llu commands (%llu refused, %llu holds), contact force %.2f N mean / %.2f N max",
+                  sl["commands_received"].get<unsigned long long>(), sl["commands_rejected"].get<unsigned long long>(),
+                  sl["holds"].get<unsigned long long>(), sl["contact_force_n"]["mean"].get<double>(),
+                  sl["contact_force_n"]["max"].get<double>());
+      if (summary.contains("world") && !summary["world"]["objects"].empty())
+        std::printf(", remote box pushed %.1f mm", summary["world"]["objects"][0]["displacement_m"].get<double>() * 1e3);
+      std::printf("\n");
+    }
     if (summary.contains("error")) {
       mmt::log::error("%s", summary["error"].get<std::string>().c_str());
       return summary.value("error_kind", "runtime") == "config" ? 2 : 1;

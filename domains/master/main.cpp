@@ -24,6 +24,18 @@ int main(int argc, char** argv) {
       std::printf(", model error %.1f mm mean / %.1f mm max", s["model_error_mm"]["mean"].get<double>(),
                   s["model_error_mm"]["max"].get<double>());
     std::printf("\n");
+    if (s.contains("transparency")) {
+      const auto& t = s["transparency"];
+      std::printf("master transparency: force error %.2f N rms / %.2f N p99 over %llu pairs, largest force step "
+                  "%.3f N, largest correction step %.3f N",
+                  t["force_error_n"]["rms"].get<double>(), t["force_error_n"]["p99"].get<double>(),
+                  t["pairs"].get<unsigned long long>(), t["force_step_max_n"].get<double>(),
+                  t["correction_step_max_n"].get<double>());
+      if (s.contains("model_error_final_mm"))
+        std::printf(", model error after the push %.2f mm / %.2f deg", s["model_error_final_mm"].get<double>(),
+                    s["model_error_final_deg"].get<double>());
+      std::printf("\n");
+    }
     if (s.contains("error")) {
       mmt::log::error("%s", s["error"].get<std::string>().c_str());
       return 1;

@@ -12,17 +12,21 @@ ImpedanceController::ImpedanceController(const ImpedanceConfig& c) : config_(c) 
   MMT_THROW_UNLESS(c.max_force_n > 0.0 && std::isfinite(c.max_force_n), "--slave-max-force must be > 0");
   MMT_THROW_UNLESS(c.max_speed_m_s > 0.0 && std::isfinite(c.max_speed_m_s), "slave speed limit must be > 0");
   MMT_THROW_UNLESS(c.tool_mass_kg > 0.0, "slave tool mass must be > 0");
+  MMT_THROW_UNLESS(c.command_filter_hz >= 0.0 && std::isfinite(c.command_filter_hz), "slave command filter >= 0 Hz");
   damping_ = c.damping_n_s_per_m > 0.0 ? c.damping_n_s_per_m : 2.0 * std::sqrt(c.stiffness_n_per_m * c.tool_mass_kg);
 }
 
 void ImpedanceController::reset(const Eigen::Vector3d& position) {
   reference_ = position;
+  filtered_ = position;
   reference_velocity_.setZero();
 }
 
 Eigen::Vector3d ImpedanceController::update(const Eigen::Vector3d& command, const Eigen::Vector3d& position,
                                             const Eigen::Vector3d& velocity, double dt) {
-  const Eigen::Vector3d to_go = command - reference_;
+  const double a = config_.command_filter_hz > 0.0 ? 1.0 - std::exp(-2.0 * M_PI * config_.command_filter_hz * dt) : 1.0;
+  filtered_ += a * (command - filtered_);
+  const Eigen::Vector3d to_go = filtered_ - reference_;
   const double step = config_.max_speed_m_s * dt;
   const Eigen::Vector3d move = to_go.norm() > step ? Eigen::Vector3d(to_go.normalized() * step) : to_go;
   reference_ += move;

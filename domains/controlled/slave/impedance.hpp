@@ -17,6 +17,10 @@ struct ImpedanceConfig {
   double max_force_n = 10.0;         //!< saturation, N (> 0)
   double max_speed_m_s = 0.5;        //!< how fast the reference may move, m/s (> 0)
   double tool_mass_kg = 0.5;         //!< for the default damping, kg (> 0)
+  //! Commands arrive at the master's operator rate with the device's quantisation and the hand's tremor; the
+  //! reference follows them through a first-order low-pass of this cut-off (command interpolation), Hz; 0 = off.
+  //! 20 Hz: 8 ms of lag, and the force error against the master halves (README, transparency).
+  double command_filter_hz = 20.0;
 };
 
 class ImpedanceController {
@@ -37,6 +41,7 @@ class ImpedanceController {
   ImpedanceConfig config_;
   double damping_;
   Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d reference_velocity_ = Eigen::Vector3d::Zero();
   bool saturated_ = false;
 };

@@ -22,12 +22,12 @@ Slave::Slave(const SlaveConfig& config, RemoteWorld& world, dds::Participant& pa
   MMT_THROW_UNLESS(config.command_timeout_s > 0.0, "--slave-command-timeout must be > 0");
   MMT_THROW_UNLESS(config.rate_hz > 0.0 && config.publish_every >= 1, "slave rate must be > 0");
   controller_.reset(hold_at_);
-  tool_.store({hold_at_.x(), hold_at_.y(), hold_at_.z()});
+  tool_.store({{hold_at_.x(), hold_at_.y(), hold_at_.z()}, {}, -1});
 }
 
-Eigen::Vector3d Slave::tool_position() const {
-  const auto p = tool_.load().value_or(std::array<double, 3>{});
-  return {p[0], p[1], p[2]};
+Slave::Reading Slave::reading() const {
+  const PlainReading p = tool_.load().value_or(PlainReading{});
+  return {{p.position[0], p.position[1], p.position[2]}, {p.force[0], p.force[1], p.force[2]}, p.contact_id};
 }
 
 void Slave::run(const std::atomic<bool>& stop) {
@@ -64,7 +64,9 @@ void Slave::tick(Nanos now_ns) {
   saturated_ticks_ += controller_.saturated() ? 1 : 0;
   world_.step(f);
   const ToolState& after = world_.tool();
-  tool_.store({after.position.x(), after.position.y(), after.position.z()});
+  tool_.store({{after.position.x(), after.position.y(), after.position.z()},
+               {after.contact_force.x(), after.contact_force.y(), after.contact_force.z()},
+               after.contact_id});
   if (after.contact_id >= 0) contact_force_mn_.record(static_cast<std::int64_t>(after.contact_force.norm() * 1e3));
   else if (cmd) tracking_error_um_.record(static_cast<std::int64_t>((after.position - cmd->position).norm() * 1e6));
   if (++ticks_ % static_cast<std::uint64_t>(config_.publish_every) == 0) publish(now_ns, cmd);

@@ -35,8 +35,14 @@ class Slave {
 
   //! Runs until `stop`; never throws (an exception ends the loop and is kept for error()).
   void run(const std::atomic<bool>& stop);
-  //! The tool's latest position, environment frame (any thread).
-  Eigen::Vector3d tool_position() const;
+  //! What the slave knows of its tool now (any thread): position, and the sensed contact force and object.
+  struct Reading {
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();  //!< environment frame, m
+    Eigen::Vector3d contact_force = Eigen::Vector3d::Zero();  //!< on the tool, N
+    int contact_id = -1;
+  };
+  Reading reading() const;
+  Eigen::Vector3d tool_position() const { return reading().position; }
   //! After run(): why it stopped on an error (empty when it did not).
   const std::string& error() const { return error_; }
   //! The summary's `slave` object (after run()).
@@ -57,7 +63,11 @@ class Slave {
   std::uint64_t ticks_ = 0, hold_ticks_ = 0, holds_ = 0, published_ = 0, saturated_ticks_ = 0;
   double max_actuation_n_ = 0.0;
   Histogram contact_force_mn_, tracking_error_um_;
-  SeqLock<std::array<double, 3>> tool_;
+  struct PlainReading {
+    std::array<double, 3> position{}, force{};
+    int contact_id = -1;
+  };
+  SeqLock<PlainReading> tool_;
   CsvLog log_;
   std::string error_;
 };

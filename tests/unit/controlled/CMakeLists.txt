@@ -14,5 +14,5 @@ mmt_unit_test(controlled_sensing_tests
 
 # The teleoperation side: the remote world (Bullet) and the slave (command gate, impedance controller).
 mmt_unit_test(controlled_teleop_tests
-  SOURCES sim/remote_world_test.cpp slave/command_gate_test.cpp slave/impedance_test.cpp
+  SOURCES sim/remote_world_test.cpp slave/contact_fusion_test.cpp slave/command_gate_test.cpp slave/impedance_test.cpp
   LIBS mmt::controlled)

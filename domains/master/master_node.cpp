@@ -274,6 +274,11 @@ class Telemetry {
     double mm = 0.0, deg = 0.0;
   };
   const FinalError& final_error(int slot) const { return final_[static_cast<std::size_t>(slot)]; }
+  //! How far the local model moved the body over the run (push distance in the model), m; 0 before a sample.
+  double model_displacement_m(int slot) const {
+    const auto k = static_cast<std::size_t>(slot);
+    return first_model_[k] ? (last_model_[k].position - first_model_[k]->position).norm() : 0.0;
+  }
   const Histogram& model_error_um() const { return model_error_um_; }
   const Histogram& pose_age_us() const { return pose_age_us_; }
   std::uint64_t model_error_stale() const { return model_error_stale_; }
@@ -314,6 +319,11 @@ class Telemetry {
   void measure_model_error() {
     const Nanos now = wall_now_ns();
     for (int slot = 0; slot < mailbox_.object_count(); ++slot) {
+      if (const auto m = mailbox_.model(slot).load()) {
+        const auto k = static_cast<std::size_t>(slot);
+        if (!first_model_[k]) first_model_[k] = m->pose();
+        last_model_[k] = m->pose();
+      }
       const auto truth = truth_->slot(slot).load();
       const auto model = mailbox_.model(slot).load();
       const auto target = mailbox_.target(slot).load();
@@ -378,6 +388,8 @@ class Telemetry {
   std::array<Pose, ModelMailbox::kMaxObjects> rest_anchor_{};
   std::array<Nanos, ModelMailbox::kMaxObjects> rest_since_{};
   std::array<FinalError, ModelMailbox::kMaxObjects> final_{};
+  std::array<std::optional<Pose>, ModelMailbox::kMaxObjects> first_model_{};
+  std::array<Pose, ModelMailbox::kMaxObjects> last_model_{};
   bool push_enabled_ = false;
 };
 
@@ -474,8 +486,13 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
     double worst_mm = -1.0, worst_deg = -1.0;
     for (int slot = 0; slot < mailbox.object_count(); ++slot) {
       const Telemetry::FinalError& f = tel.final_error(slot);
+      nlohmann::json o = {{"id", mailbox.object_id(slot)}, {"model_displacement_m", tel.model_displacement_m(slot)}};
+      if (f.valid) {
+        o["model_error_final_mm"] = f.mm;
+        o["model_error_final_deg"] = f.deg;
+      }
+      per.push_back(o);
       if (!f.valid) continue;
-      per.push_back({{"id", mailbox.object_id(slot)}, {"model_error_final_mm", f.mm}, {"model_error_final_deg", f.deg}});
       worst_mm = std::max(worst_mm, f.mm);
       worst_deg = std::max(worst_deg, f.deg);
     }

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# The teleoperation experiment (README "Teleoperation"): one-way delays of 0, 20, 40, 100, 250 and 500 ms on both
+# sides (the in-process emulator, 5 % jitter), with the remote world matching the model and with a friction
+# mismatch (world μ 0.8 against the model's 0.5). Each row is one 20 s run of the push script; prints a Markdown
+# table. Environment: SECONDS_PER_RUN (default 20), DELAYS (default "0 20 40 100 250 500"), OUT_DIR.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./scripts/build.sh >/tmp/mmt-build.log 2>&1 || { tail -30 /tmp/mmt-build.log; echo "build failed"; exit 1; }
+BIN=${BUILD_DIR:-build}/bin
+OUT=${OUT_DIR:-$(mktemp -d /tmp/mmt-teleop.XXXXXX)}
+RUN_S=${SECONDS_PER_RUN:-20}
+DELAYS=${DELAYS:-0 20 40 100 250 500}
+domain=150
+echo "| one-way delay | world μ | remote push (mm) | local push (mm) | model error after (mm / °) | force error rms / p99 (N) | largest correction step (N) | slave holds |"
+echo "|---|---|---|---|---|---|---|---|"
+for delay in $DELAYS; do
+  for mu in 0.5 0.8; do
+    dir="$OUT/d${delay}-mu${mu}"
+    mkdir -p "$dir"
+    netem=()
+    if [ "$delay" -gt 0 ]; then netem=(--netem "delay ${delay}ms $((delay / 20 + 1))ms"); fi
+    # Poses arrive `delay` after capture: a body is stale only after that plus a second without news.
+    stale=$(python3 -c "print(1.0 + $delay / 1000.0)")
+    "$BIN/mmt-master" --duration $((RUN_S + 2)) --domain $domain --sim-script push --evaluate "${netem[@]}" \
+      --stale-after "$stale" --summary-json "$dir/master.json" >"$dir/master.log" 2>&1 &
+    master=$!
+    sleep 1
+    "$BIN/mmt-controlled" --duration "$RUN_S" --domain $domain --scenario teleop --world-friction "$mu" "${netem[@]}" \
+      --summary-json "$dir/controlled.json" >"$dir/controlled.log" 2>&1 || echo "controlled failed: $dir" >&2
+    wait $master || echo "master failed: $dir" >&2
+    python3 - "$dir" "$delay" "$mu" <<'PY'
+import json, sys, os
+d, delay, mu = sys.argv[1:]
+def load(n):
+    p = os.path.join(d, n)
+    try: return json.load(open(p))
+    except Exception: return {}
+c, m = load('controlled.json'), load('master.json')
+try: remote = c['world']['objects'][0]['displacement_m'] * 1e3
+except Exception: remote = float('nan')
+try: local = m['model_objects'][0]['model_displacement_m'] * 1e3
+except Exception: local = float('nan')
+t = m.get('transparency', {})
+fe = t.get('force_error_n', {})
+me, md = m.get('model_error_final_mm', float('nan')), m.get('model_error_final_deg', float('nan'))
+print(f"| {delay} ms | {mu} | {remote:.0f} | {local:.0f} | {me:.2f} / {md:.2f} | {fe.get('rms', float('nan')):.2f} / "
+      f"{fe.get('p99', float('nan')):.2f} | {t.get('correction_step_max_n', float('nan')):.3f} | "
+      f"{c.get('slave', {}).get('holds', '?')} |")
+PY
+    domain=$((domain + 1))
+  done
+done
+echo
+echo "runs in $OUT"

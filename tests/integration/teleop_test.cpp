@@ -1,0 +1,118 @@
+// Teleoperation end to end (issue: the operator's commands move the remote world): the simulated operator pushes
+// the box 10 cm in the master's local model; the slave pushes the remote box through DDS; the tracker follows it
+// while the tool hides part of it; the master's model ends on the truth. Also: stale commands make the slave hold,
+// invalid commands are refused, and the slave never exceeds its force limit.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <limits>
+#include <thread>
+
+#include "common/dds/names.hpp"
+#include "common/dds/participant.hpp"
+#include "common/time.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/wire_samples.hpp"
+
+namespace mmt::test {
+namespace {
+
+struct TeleopRun {
+  ProcessResult controlled, master;
+  nlohmann::json cj, mj;
+};
+
+TeleopRun run_teleop(const std::string& domain, int seconds, const std::vector<std::string>& both_args = {},
+                     const std::vector<std::string>& controlled_args = {}) {
+  const std::string dir = make_temp_dir("teleop");
+  std::vector<std::string> m = {MMT_MASTER_BIN, "--duration", std::to_string(seconds + 2), "--domain", domain,
+                                "--sim-script", "push", "--evaluate", "--rt-priority", "0",
+                                "--summary-json", dir + "/master.json"};
+  std::vector<std::string> c = {MMT_CONTROLLED_BIN, "--duration", std::to_string(seconds), "--domain", domain,
+                                "--scenario", "teleop", "--summary-json", dir + "/controlled.json"};
+  m.insert(m.end(), both_args.begin(), both_args.end());
+  c.insert(c.end(), both_args.begin(), both_args.end());
+  c.insert(c.end(), controlled_args.begin(), controlled_args.end());
+  TeleopRun r;
+  Process master(m);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  r.controlled = run_process(c, 90);
+  r.master = master.wait(60);
+  r.cj = read_json(dir + "/controlled.json");
+  r.mj = read_json(dir + "/master.json");
+  return r;
+}
+
+TEST(Teleop, TheOperatorPushesTheRemoteBoxTenCentimetresThroughDds) {
+  const TeleopRun r = run_teleop("141", 12, {"--netem", "delay 40ms 2ms"});
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  const auto& c = r.cj;
+  const auto& m = r.mj;
+  EXPECT_GE(c["world"]["objects"][0]["displacement_x_m"].get<double>(), 0.08) << "the remote box did not follow";
+  EXPECT_LE(c["objects"][0]["error_mm"]["mean"].get<double>(), 3.0) << "the tracker lost the pushed box";
+  EXPECT_GT(c["slave"]["commands_received"].get<int>(), 1000);
+  EXPECT_EQ(c["slave"]["commands_rejected"].get<int>(), 0);
+  EXPECT_LE(c["slave"]["max_actuation_n"].get<double>(), c["slave"]["max_force_n"].get<double>() + 1e-9);
+  EXPECT_LE(c["slave"]["contact_force_n"]["p99"].get<double>(), c["slave"]["max_force_n"].get<double>());
+  EXPECT_TRUE(m["correction"]["pushable"].get<bool>()) << "the master did not notice the slave";
+  ASSERT_TRUE(m.contains("model_error_final_mm")) << m.dump(1);
+  EXPECT_LE(m["model_error_final_mm"].get<double>(), 3.0);
+  EXPECT_LE(m["model_error_final_deg"].get<double>(), 2.0);
+  ASSERT_TRUE(m.contains("transparency"));
+  EXPECT_GT(m["transparency"]["pairs"].get<int>(), 500);
+  EXPECT_LT(m["transparency"]["force_error_n"]["rms"].get<double>(), 1.0);  // the README's table has the figure
+  EXPECT_LE(m["transparency"]["correction_step_max_n"].get<double>(), 0.05);
+  EXPECT_NEAR(m["haptic"]["rate_hz"].get<double>(), 1000.0, 20.0);
+}
+
+// The master stops after 4 s while the controlled side runs on: the commands go stale and the slave holds still;
+// the box stays where the last push left it.
+TEST(Teleop, StaleCommandsMakeTheSlaveHold) {
+  const std::string dir = make_temp_dir("teleop-stale");
+  const std::string domain = "142";
+  Process master({MMT_MASTER_BIN, "--duration", "4", "--domain", domain, "--rt-priority", "0"});
+  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "7", "--domain", domain, "--scenario", "teleop",
+                              "--summary-json", dir + "/controlled.json"},
+                             60);
+  master.wait(30);
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const auto cj = read_json(dir + "/controlled.json");
+  EXPECT_GT(cj["slave"]["commands_accepted"].get<int>(), 100);
+  EXPECT_GE(cj["slave"]["holds"].get<int>(), 1);
+  EXPECT_GT(cj["slave"]["hold_ticks"].get<int>(), 2000);  // about the last 3 s
+}
+
+// A peer writes invalid operator commands (non-finite, below the floor, replayed) at 500 Hz beside nothing
+// else: every one is refused and counted, and the slave never moves the box.
+TEST(Teleop, InvalidCommandsAreRefused) {
+  const std::string dir = make_temp_dir("teleop-invalid");
+  const std::string domain = "143";
+  dds::Participant peer(std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml", std::stoi(domain));
+  auto commands = peer.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorWriter);
+  std::atomic<bool> stop{false};
+  std::thread writer([&] {
+    for (std::uint64_t k = 1; !stop; ++k) {
+      auto o = valid_operator(k, wall_now_ns());
+      if (k % 2 == 0) o.device_position(vec(std::numeric_limits<double>::quiet_NaN(), 0, 0.03));
+      else o.device_position(vec(0.0, 0.0, -0.3));  // below the floor: outside the slave's workspace
+      commands->write(o);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "4", "--domain", domain, "--scenario", "teleop",
+                              "--summary-json", dir + "/controlled.json"},
+                             60);
+  stop = true;
+  writer.join();
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const auto cj = read_json(dir + "/controlled.json");
+  EXPECT_GT(cj["slave"]["commands_rejected"].get<int>(), 500);
+  EXPECT_GT(cj["slave"]["commands_invalid"].get<int>(), 200);
+  EXPECT_GT(cj["slave"]["commands_out_of_workspace"].get<int>(), 200);
+  EXPECT_EQ(cj["slave"]["commands_accepted"].get<int>(), 0);
+  EXPECT_LT(cj["world"]["objects"][0]["displacement_m"].get<double>(), 0.001);
+}
+
+}  // namespace
+}  // namespace mmt::test

@@ -65,6 +65,7 @@ add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(common/view)
 add_subdirectory(domains/controlled/sim)
+add_subdirectory(domains/controlled/slave)
 add_subdirectory(domains/controlled)
 add_subdirectory(domains/master)
 

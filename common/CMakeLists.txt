@@ -2,7 +2,7 @@
 # geometry and the environment frame, CLI parsing, summaries, logging, the in-process network emulator.
 add_library(mmt_common STATIC
   cli.cpp csv_log.cpp error.cpp geometry.cpp histogram.cpp log.cpp main_support.cpp rate_loop.cpp signals.cpp summary.cpp
-  thread.cpp time.cpp
+  thread.cpp time.cpp worker_pool.cpp
   dds/participant.cpp dds/validate.cpp netem/netem_model.cpp netem/netem_spec.cpp netem/netem_transport.cpp)
 add_library(mmt::common ALIAS mmt_common)
 target_include_directories(mmt_common PUBLIC ${PROJECT_SOURCE_DIR})

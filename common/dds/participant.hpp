@@ -51,6 +51,22 @@ MMT_DDS_TYPE(SlaveState);
 MMT_DDS_TYPE(NodeStatus);
 #undef MMT_DDS_TYPE
 
+//! The generated type support with a decoder that never throws: fastddsgen's deserialize() catches only
+//! NotEnoughMemoryException, so a peer's malformed payload (an unknown encapsulation, a string or sequence over
+//! its bound) would throw inside the middleware's receive thread. Every reader and writer of ours registers this;
+//! the DDS fuzz targets decode through it too.
+template <typename T>
+class SafeTypeSupport final : public TypeTraits<T>::PubSub {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return TypeTraits<T>::PubSub::deserialize(payload, data);
+    } catch (...) {
+      return false;
+    }
+  }
+};
+
 class Participant;
 
 //! Which transports a participant uses; anything but kProfile is loopback-only whatever the profile says.
@@ -150,10 +166,7 @@ class Participant {
 
  private:
   friend class Endpoint;
-  template <typename T> std::string register_type() {
-    using PubSub = typename TypeTraits<T>::PubSub;
-    return register_type_support(new PubSub());
-  }
+  template <typename T> std::string register_type() { return register_type_support(new SafeTypeSupport<T>()); }
   std::string register_type_support(eprosima::fastdds::dds::TopicDataType* type);
   eprosima::fastdds::dds::Topic* topic_for(const std::string& name, const std::string& type);
   eprosima::fastdds::dds::DataWriter* create_writer(const std::string& topic, const std::string& type,

@@ -15,9 +15,8 @@ pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 set(MMT_CONTROLLED_SOURCES
   box_likelihood.cpp controlled_node.cpp metrics.cpp particle_filter.cpp pcl_tracker.cpp track_eval.cpp
   tracker_factory.cpp preprocess.cpp synthetic_scene.cpp tracker.cpp
-  detection.cpp object_library.cpp view.cpp
-  sources/freenect_source.cpp sources/openni_source.cpp sources/pcd_header.cpp sources/pcd_sequence.cpp
-  slave/command_gate.cpp slave/contact_fusion.cpp slave/impedance.cpp slave/slave.cpp)
+  detection.cpp loss_monitor.cpp object_library.cpp view.cpp
+  sources/freenect_source.cpp sources/openni_source.cpp sources/pcd_header.cpp sources/pcd_sequence.cpp)
 add_library(mmt_controlled STATIC ${MMT_CONTROLLED_SOURCES})
 add_library(mmt::controlled ALIAS mmt_controlled)
 # PCL types appear in this library's headers (clouds), so its include dirs travel with it; nothing outside the
@@ -25,7 +24,7 @@ add_library(mmt::controlled ALIAS mmt_controlled)
 target_include_directories(mmt_controlled SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(mmt_controlled PUBLIC ${PCL_DEFINITIONS})
 target_link_libraries(mmt_controlled
-  PUBLIC mmt::common mmt::view mmt::remote_world pcl_common
+  PUBLIC mmt::common mmt::view mmt::remote_world mmt::slave pcl_common
   PRIVATE mmt::warnings pcl_tracking pcl_filters pcl_search pcl_octree pcl_kdtree OpenMP::OpenMP_CXX
           ${PCL_IO_LIBRARY} ${PCL_IO_PLY_LIBRARY} ${PCL_SEGMENTATION_LIBRARY} pcl_sample_consensus yaml-cpp PkgConfig::FREENECT PkgConfig::OPENNI2)
 # The object library --object NAME reads unless --objects names another file.

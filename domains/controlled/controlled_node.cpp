@@ -20,6 +20,7 @@
 #include "domains/controlled/sources/openni_source.hpp"
 #include "domains/controlled/sources/pcd_sequence.hpp"
 #include "domains/controlled/synthetic_source.hpp"
+#include "domains/controlled/loss_monitor.hpp"
 #include "domains/controlled/slave/contact_fusion.hpp"
 #include "domains/controlled/view.hpp"
 
@@ -102,6 +103,8 @@ struct Track {
   std::uint64_t published = 0;
   Cloud input;  // the frame's object points less those inside the other tracked boxes (capacity reused)
   ContactFusion contact;  // the slave's touches correct the published pose along the contact normal
+  LossMonitor loss;       // says when the object is lost; then its last good pose is held
+  Pose held_in_sensor;    // the last pose tracked with support
 };
 
 }  // namespace
@@ -150,9 +153,9 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   cli.option("source", "SRC", &c.source,
              "depth source: synthetic (default, built-in Kinect v1 scene), pcd:DIR, openni[:URI|FILE.oni], freenect");
   cli.choice("scenario", &scenario,
-             {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects", "teleop"},
+             {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects", "teleop", "hidden"},
              "synthetic scenario (default static); teleop: the box rests in a simulated remote world until the "
-             "slave pushes it");
+             "slave pushes it; hidden: translate with a panel hiding the box completely from 2 to 3 s");
   std::string slave = "auto";
   cli.choice("slave", &slave, {"sim", "none"},
              "the slave (controller model C') executing mmt/operator: sim (a tool in the remote world; the default "
@@ -354,6 +357,7 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
   }
   for (Track& t : st.tracks) {
     t.tracker->reset(t.start_in_sensor);
+    t.held_in_sensor = t.start_in_sensor;
     st.regions.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
   }
   return st;
@@ -479,8 +483,9 @@ class Acquisition {
 // Stage 4: one tracking step over every object of a frame; publishes poses and (when known) the truth.
 class TrackingStep {
  public:
-  TrackingStep(Startup& st, const Intrinsics& in, Writers& out, double tool_radius_m)
-      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m) {}
+  TrackingStep(Startup& st, const Intrinsics& in, Writers& out, double tool_radius_m, const FloorRemoval& floor,
+               const DetectionConfig& detection)
+      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), floor_(floor), detection_(detection) {}
 
   //! Returns the first object's result (the view, the status and the particle statistics follow it).
   TrackResult run(const Prepared& item, std::optional<double>& error_mm) {
@@ -496,38 +501,79 @@ class TrackingStep {
       all = &without_tool_;
     }
     for (std::size_t k = 0; k < st_.tracks.size(); ++k) {
-      Track& t = st_.tracks[k];
-      const Cloud* points = all;
-      if (st_.tracks.size() > 1) {
-        points_outside_others(*all, st_.regions, k, kOtherObjectMarginM, t.input);
-        points = &t.input;
-      }
-      const TrackResult tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns});
-      st_.regions[k].object_from_sensor = tr.pose_in_sensor.inverse();
-      Pose pose_env = st_.env_from_sensor * tr.pose_in_sensor;
-      if (item.tool)
-        pose_env.position += t.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
-                                              t.id, pose_env, t.entry.dimensions_m, tool_radius_m_, item.capture_ns);
-      t.velocity.update(pose_env, item.capture_ns);
-      if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env, t.velocity.linear(),
-                                             t.velocity.angular(), tr.quality)))
-        ++t.published;
-      const bool is_first = k == 0;
-      const std::optional<Pose> truth = is_first ? item.truth_in_sensor : t.static_truth_in_sensor;
-      if (truth) evaluate(t, item, pose_env, *truth, is_first ? &error_mm : nullptr);
-      if (is_first) first = tr;
+      const TrackResult tr = track_one(k, item, *all, k == 0 ? &error_mm : nullptr);
+      if (k == 0) first = tr;
     }
     return first;
   }
 
  private:
+  // One object of a frame: re-detection while lost, else the tracker; then loss monitoring, contact fusion,
+  // publishing, evaluation.
+  TrackResult track_one(std::size_t k, const Prepared& item, const Cloud& all, std::optional<double>* error_mm) {
+    Track& t = st_.tracks[k];
+    const Cloud* points = &all;
+    if (st_.tracks.size() > 1) {
+      points_outside_others(all, st_.regions, k, kOtherObjectMarginM, t.input);
+      points = &t.input;
+    }
+    if (t.loss.lost()) redetect(k, item, *points);
+    TrackResult tr;
+    if (t.loss.lost()) {
+      tr.pose_in_sensor = t.held_in_sensor;  // said, not hidden: the last good pose, quality 0
+      tr.quality = t.loss.update(0.0, 0, item.seq);
+    } else {
+      tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns});
+      tr.quality = t.loss.update(tr.quality, points->size(), item.seq);
+      if (t.loss.lost()) {
+        tr.pose_in_sensor = t.held_in_sensor;
+        log::warn("object %u lost at frame %llu: too little of it is seen; holding its last pose, re-detecting",
+                  t.id, static_cast<unsigned long long>(item.seq));
+      } else {
+        t.held_in_sensor = tr.pose_in_sensor;
+      }
+    }
+    st_.regions[k].object_from_sensor = tr.pose_in_sensor.inverse();
+    Pose pose_env = st_.env_from_sensor * tr.pose_in_sensor;
+    if (item.tool)
+      pose_env.position += t.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
+                                            t.id, pose_env, t.entry.dimensions_m, tool_radius_m_, item.capture_ns);
+    t.velocity.update(pose_env, item.capture_ns);
+    const bool lost = t.loss.lost();
+    const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+    if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env,
+                                           lost ? zero : t.velocity.linear(), lost ? zero : t.velocity.angular(),
+                                           tr.quality)))
+      ++t.published;
+    const std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : t.static_truth_in_sensor;
+    if (truth) evaluate(t, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);
+    return tr;
+  }
+
+  // A lost object: detection among this frame's object points (preprocessed, beside the other objects and the
+  // tool: cheap enough to try every frame); found, the tracker restarts there.
+  void redetect(std::size_t k, const Prepared& item, const Cloud& points) {
+    Track& t = st_.tracks[k];
+    DetectionConfig dc = detection_;
+    dc.expected_size = t.entry.dimensions_m;
+    const std::optional<Detection> det = detect_box(points, floor_.floor(), floor_.cut_height_m(), dc);
+    if (!det || !det->size_matches) return;
+    t.tracker->reset(det->box.pose);
+    t.held_in_sensor = det->box.pose;
+    t.loss.found(item.seq);
+    log::info("object %u found again at frame %llu: %s", t.id, static_cast<unsigned long long>(item.seq),
+              det->describe().c_str());
+  }
+
   // Evaluation only: the truth goes out on its own topic and into the error statistics, never into a tracker.
+  // While the object is lost its held pose is no estimate: the truth still goes out, no error is recorded.
   void evaluate(Track& t, const Prepared& item, const Pose& pose_env, const Pose& truth_in_sensor,
-                std::optional<double>* error_mm) {
+                std::optional<double>* error_mm, bool record) {
     const Pose truth_env = st_.env_from_sensor * truth_in_sensor;
     t.truth_velocity.update(truth_env, item.capture_ns);
     out_.truth->write(make_pose_sample(t.id, item.seq, item.capture_ns, truth_env, t.truth_velocity.linear(),
                                        t.truth_velocity.angular(), 1.0));
+    if (!record) return;
     const double err_mm = translation_distance(pose_env, truth_env) * 1e3;
     t.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
     t.error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
@@ -540,6 +586,8 @@ class TrackingStep {
   const Intrinsics& in_;
   Writers& out_;
   double tool_radius_m_;
+  const FloorRemoval& floor_;
+  DetectionConfig detection_;
   Cloud without_tool_;
 };
 
@@ -557,9 +605,12 @@ void publish_status(Writers& out, std::uint64_t seq, Nanos start, std::uint64_t 
   s.seq(seq);
   s.stamp_ns(wall_now_ns());
   s.uptime_s(to_seconds(mono_now_ns() - start));
-  s.health(!fault.empty() ? mmt::msg::HEALTH_FAULT
-           : quality > 0.3 ? mmt::msg::HEALTH_OK
-                           : mmt::msg::HEALTH_DEGRADED);
+  std::string lost;
+  for (const Track& t : st.tracks)
+    if (t.loss.lost()) lost += (lost.empty() ? "lost (re-detecting): object " : ", ") + std::to_string(t.id);
+  s.health(!fault.empty()                   ? mmt::msg::HEALTH_FAULT
+           : quality > 0.3 && lost.empty() ? mmt::msg::HEALTH_OK
+                                           : mmt::msg::HEALTH_DEGRADED);
   s.loop_rate_hz(static_cast<double>(tracked) / std::max(1e-9, to_seconds(mono_now_ns() - start)));
   s.processing_ms_mean(track_ns.mean() * 1e-6);
   s.processing_ms_p99(static_cast<double>(track_ns.quantile(0.99)) * 1e-6);
@@ -567,7 +618,8 @@ void publish_status(Writers& out, std::uint64_t seq, Nanos start, std::uint64_t 
   s.samples_out(poses_published(st));
   s.samples_rejected(acq.dropped.load());
   s.deadline_misses(out.poses->health().deadline_missed);
-  if (!fault.empty()) s.message(fault.substr(0, 127));
+  const std::string message = !fault.empty() ? fault : lost;
+  if (!message.empty()) s.message(message.substr(0, 127));
   out.status->write(s);
 }
 
@@ -590,6 +642,9 @@ nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source
   bool any_truth = false, any_detection = false;
   for (const Track& t : st.tracks) {
     nlohmann::json o = {{"id", t.id}, {"name", t.entry.name}, {"poses_published", t.published}, {"init", t.init}};
+    nlohmann::json windows = nlohmann::json::array();
+    for (const auto& w : t.loss.windows()) windows.push_back({{"lost_at_frame", w.from_frame}, {"found_at_frame", w.to_frame}});
+    o["lost"] = {{"events", t.loss.windows().size()}, {"frames", t.loss.lost_frames()}, {"windows", windows}};
     if (c.slave)
       o["contact_fusion"] = {{"frames", t.contact.contact_frames()},
                              {"offset_mm", {t.contact.offset().x() * 1e3, t.contact.offset().y() * 1e3,
@@ -713,7 +768,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
 
   // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
   // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
-  TrackingStep step(st, in, out, c.tool_radius_m);
+  TrackingStep step(st, in, out, c.tool_radius_m, pre.floor(), c.detection);
   Histogram track_ns, particles;
   std::uint64_t tracked = 0, status_seq = 0;
   double quality = 1.0;

@@ -126,6 +126,7 @@ ParticleFilterTracker::ParticleFilterTracker(const ParticleFilterConfig& c)
                        c.kalman_measurement_position_m > 0.0 && c.kalman_measurement_rotation_rad > 0.0,
                    "Kalman parameters must be > 0");
   MMT_THROW_UNLESS(c.threads >= 1 && c.threads <= 256, "threads in [1, 256]");
+  pool_ = std::make_unique<WorkerPool>(c.threads);
   const auto n = static_cast<std::size_t>(c.max_particles);
   for (auto* v : {&pos_, &prev_pos_}) v->assign(n, Eigen::Vector3d::Zero());
   for (auto* v : {&rot_, &prev_rot_}) v->assign(n, Eigen::Quaterniond::Identity());
@@ -220,14 +221,15 @@ void ParticleFilterTracker::sample(double dt) {
 
 void ParticleFilterTracker::weigh() {
   const int n = n_;
-#pragma omp parallel for num_threads(config_.threads) schedule(static)
-  for (int i = 0; i < n; ++i) {
-    const auto idx = static_cast<std::size_t>(i);
-    Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
-    t.linear() = rot_[idx].toRotationMatrix().cast<float>();
-    t.translation() = pos_[idx].cast<float>();
-    log_w_[idx] = likelihood_.log_likelihood(t);
-  }
+  pool_->run(n, [this](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      const auto idx = static_cast<std::size_t>(i);
+      Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
+      t.linear() = rot_[idx].toRotationMatrix().cast<float>();
+      t.translation() = pos_[idx].cast<float>();
+      log_w_[idx] = likelihood_.log_likelihood(t);
+    }
+  });
   // Temper: the largest β ≤ 1 keeping the effective sample size ≥ target share of n (bisection).
   double lmax = -1e300;
   for (int i = 0; i < n; ++i) lmax = std::max(lmax, log_w_[static_cast<std::size_t>(i)]);

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "common/worker_pool.hpp"
+
 #include "domains/controlled/box_likelihood.hpp"
 #include "domains/controlled/tracker.hpp"
 
@@ -107,6 +109,7 @@ class ParticleFilterTracker final : public Tracker {
   bool initialised_ = false;
   KalmanAxis kf_[6];
   Pose kf_origin_;  // tangent-space origin of the rotation axes
+  std::unique_ptr<WorkerPool> pool_;  // the likelihood's threads (config_.threads), created once
 };
 
 //! Fox's KLD-sampling bound: particles needed for k occupied bins, error ε, upper quantile z (= z_{1−δ}).

@@ -54,7 +54,8 @@ double smooth_step(double u) { return 0.5 * (1.0 - std::cos(M_PI * std::clamp(u,
 
 
 constexpr Scenario kScenarios[] = {Scenario::Static,   Scenario::Translate, Scenario::Rotate,    Scenario::Combined,
-                                   Scenario::Fast,     Scenario::Occlusion, Scenario::TwoObjects, Scenario::Teleop};
+                                   Scenario::Fast,     Scenario::Occlusion, Scenario::TwoObjects, Scenario::Teleop,
+                                   Scenario::Hidden};
 
 // Ray parameter of the entry into a sphere of radius r centred at c (ray o + t·d, world frame), or +inf.
 double ray_sphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c, double r) {
@@ -88,6 +89,7 @@ const char* scenario_name(Scenario s) {
     case Scenario::Occlusion: return "occlusion";
     case Scenario::TwoObjects: return "two-objects";
     case Scenario::Teleop: return "teleop";
+    case Scenario::Hidden: return "hidden";
   }
   return "?";
 }
@@ -167,6 +169,7 @@ Pose SyntheticScene::box_in_world(double t) const {
   double x = c.box_start_m.x(), yaw = c.box_start_yaw_deg * kDeg;
   switch (c.scenario) {
     case Scenario::Translate:
+    case Scenario::Hidden:
     case Scenario::TwoObjects: x += s * c.move_distance_m; break;
     case Scenario::Rotate: yaw += s * c.move_angle_deg * kDeg; break;
     case Scenario::Combined:
@@ -195,12 +198,19 @@ std::optional<Pose> SyntheticScene::occluder_in_world(double t) const {
   return on_floor(c.box_start_m.x() + (s - 0.5) * c.occluder_sweep_m, c.occluder_y_m, c.occluder_size_m.z(), 0.0);
 }
 
+std::optional<Pose> SyntheticScene::panel_in_world(double t) const {
+  const auto& c = config_;
+  if (c.scenario != Scenario::Hidden || t < c.hidden_from_s || t >= c.hidden_from_s + c.hidden_s) return std::nullopt;
+  return on_floor(c.box_start_m.x() + 0.5 * c.move_distance_m, c.occluder_y_m, c.panel_size_m.z(), 0.0);
+}
+
 Frame SyntheticScene::render(std::uint64_t index) const {
   const double t = static_cast<double>(index) / config_.intrinsics.fps;
   const Pose box = box_in_world(t);
   std::vector<SceneBox> boxes{{box, config_.box_size_m}};
   if (auto second = second_box_in_world()) boxes.push_back({*second, config_.second_box_size_m});
   if (auto bar = occluder_in_world(t)) boxes.push_back({*bar, config_.occluder_size_m});
+  if (auto panel = panel_in_world(t)) boxes.push_back({*panel, config_.panel_size_m});
   Frame frame = render_shapes(index, boxes, {});
   frame.truth_in_sensor = sensor_in_world_.inverse() * box;
   return frame;

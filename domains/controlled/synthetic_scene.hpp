@@ -20,7 +20,7 @@
 
 namespace mmt::controlled {
 
-enum class Scenario { Static, Translate, Rotate, Combined, Fast, Occlusion, TwoObjects, Teleop };
+enum class Scenario { Static, Translate, Rotate, Combined, Fast, Occlusion, TwoObjects, Teleop, Hidden };
 Scenario parse_scenario(const std::string& name);  //!< ConfigError listing the valid names when unknown
 const char* scenario_name(Scenario s);
 
@@ -45,6 +45,11 @@ struct SyntheticConfig {
   Eigen::Vector3d occluder_size_m{0.035, 0.035, 0.45};
   double occluder_y_m = -0.40;                              //!< world y of the bar (camera at y ≈ −0.83)
   double occluder_sweep_m = 0.50;                           //!< bar travel, centred on the box
+  //! hidden: the box moves as in translate while a panel between camera and box hides it completely for
+  //! hidden_s from hidden_from_s on (lost tracking must be said, and the box found again).
+  Eigen::Vector3d panel_size_m{0.7, 0.02, 0.6};
+  double hidden_from_s = 2.0;
+  double hidden_s = 1.0;
   //! two-objects: a second, static box beside the first (announced as a second object).
   Eigen::Vector3d second_box_size_m{0.12, 0.08, 0.05};
   Eigen::Vector3d second_box_start_m{0.15, 0.22, 0.0};
@@ -81,6 +86,8 @@ class SyntheticScene {
   std::optional<Pose> second_box_in_world() const;
   //! The occluding bar's pose in the world frame at time t (occlusion scenario only).
   std::optional<Pose> occluder_in_world(double t_s) const;
+  //! The hiding panel's pose at time t (hidden scenario, while it hides the box).
+  std::optional<Pose> panel_in_world(double t_s) const;
   //! True camera pose in the world frame (T_world<-sensor).
   const Pose& sensor_in_world() const { return sensor_in_world_; }
   const SyntheticConfig& config() const { return config_; }

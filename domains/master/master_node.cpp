@@ -218,7 +218,7 @@ class Telemetry {
                     "tick,stamp_ns,gap_us,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,"
                     "force_z,contact_id"),
         model_log_(c.common.log_dir, "model",
-                   "stamp_ns,object_id,model_x,model_y,model_z,truth_x,truth_y,truth_z,error_mm,pose_age_ms"),
+                   "stamp_ns,object_id,model_x,model_y,model_z,truth_x,truth_y,truth_z,error_mm,quality,pose_age_ms"),
         transparency_(c.common.log_dir),
         max_truth_age_s_(kMaxTruthAgeS +
                          (c.common.netem ? to_seconds(c.common.netem->delay_ns + 3 * c.common.netem->jitter_ns) : 0.0)) {}
@@ -347,9 +347,10 @@ class Telemetry {
       const double err = translation_distance(truth_now, model->pose());
       track_rest(i, truth_now, model->pose(), now);
       model_error_um_.record(static_cast<std::int64_t>(err * 1e6));
-      model_log_.row("%lld,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.2f", static_cast<long long>(now),
+      model_log_.row("%lld,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.3f,%.2f", static_cast<long long>(now),
                      mailbox_.object_id(slot), model->position[0], model->position[1], model->position[2],
-                     truth_now.position.x(), truth_now.position.y(), truth_now.position.z(), err * 1e3, age_ms);
+                     truth_now.position.x(), truth_now.position.y(), truth_now.position.z(), err * 1e3,
+                     target ? target->quality : 0.0f, age_ms);
     }
   }
 

@@ -22,3 +22,8 @@ mmt_fuzz_target(cli LIBS mmt::common)
 mmt_fuzz_target(motion_file LIBS mmt::controlled)
 mmt_fuzz_target(object_library LIBS mmt::controlled)
 mmt_fuzz_target(pcd_file LIBS mmt::controlled)
+# DDS input, one target per received type (fed through the same validation and model code as the executables).
+mmt_fuzz_target(dds_objects LIBS mmt::master)
+mmt_fuzz_target(dds_poses LIBS mmt::master)
+mmt_fuzz_target(dds_slave LIBS mmt::master)
+mmt_fuzz_target(dds_operator LIBS mmt::slave)

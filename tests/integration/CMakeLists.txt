@@ -2,7 +2,7 @@
 # test). They run one at a time (RUN_SERIAL): they measure a 1 kHz loop on a 2-core machine.
 find_package(PNG REQUIRED)  # view_test reads the screenshots
 add_executable(integration_tests exit_codes_test.cpp network_test.cpp track_eval_test.cpp two_domains_test.cpp faults_test.cpp
-  view_test.cpp hostile_peer_test.cpp teleop_test.cpp)
+  view_test.cpp hostile_peer_test.cpp teleop_test.cpp lost_tracking_test.cpp)
 target_link_libraries(integration_tests PRIVATE mmt_test_support mmt::common nlohmann_json::nlohmann_json PNG::PNG
                                                 mmt::warnings)
 target_compile_definitions(integration_tests PRIVATE

@@ -1,6 +1,7 @@
 #pragma once
-// Counts heap allocations made by the calling thread while a guard is alive (global operator new is replaced in
-// alloc_counter.cpp, linked into every unit-test binary). Used to prove that real-time paths do not allocate.
+// Counts heap allocations made by the calling thread while a guard is alive: malloc, calloc, realloc and the
+// aligned allocators are interposed in alloc_counter.cpp (linked into every unit-test binary), so PCL's, Eigen's
+// and Bullet's allocations count as well as operator new. Used to prove that real-time paths do not allocate.
 #include <cstdint>
 
 namespace mmt::test {

@@ -1,5 +1,5 @@
 mmt_unit_test(controlled_unit_tests
-  SOURCES preprocess_test.cpp synthetic_scene_test.cpp tracker_test.cpp
+  SOURCES preprocess_test.cpp synthetic_scene_test.cpp tracker_test.cpp loss_monitor_test.cpp
   LIBS mmt::controlled)
 
 mmt_unit_test(controlled_tracker_tests

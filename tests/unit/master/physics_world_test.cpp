@@ -272,10 +272,13 @@ TEST(PhysicsWorld, AddDoesNotGrowOurContainers) {
   const std::uint64_t bullet_before = PhysicsWorld::bullet_allocation_count();
   test::AllocationCounter counter;
   for (auto& body : prepared) world.add(std::move(body));
-  EXPECT_EQ(counter.count(), 0u);
-  // Bullet allocates a broadphase node per insertion (reported, not asserted: it is Bullet's business).
-  RecordProperty("bullet_allocations_per_add",
-                 std::to_string((PhysicsWorld::bullet_allocation_count() - bullet_before) / 64));
+  // Every allocation is Bullet's own (its broadphase proxy and tree node, counted through btAlignedAlloc), none
+  // ours, and a bounded few per body (what physics_world.hpp documents for a body added on the haptic thread):
+  // three per body, plus Bullet's own arrays growing by doubling (at most log2(64) + 1 more).
+  const std::uint64_t bullet = PhysicsWorld::bullet_allocation_count() - bullet_before;
+  EXPECT_EQ(counter.count(), bullet);
+  EXPECT_LE(bullet, 3u * 64u + 7u);
+  RecordProperty("bullet_allocations_per_add", std::to_string(bullet / 64));
   EXPECT_EQ(world.body_count(), 64);
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/error.hpp"
+#include "common/thread.hpp"
 #include "common/log.hpp"
 
 namespace mmt::master {
@@ -234,7 +235,51 @@ std::vector<std::uint8_t> read_file(const std::string& path) {
 
 }  // namespace
 
-struct FalconDevice::Port {
+namespace falcon {
+
+IoLoop::IoLoop(Transport& transport) : transport_(transport) {
+  command_.store(encode(Command{}));
+  thread_ = std::thread([this] { run(); });
+}
+
+IoLoop::~IoLoop() {
+  stop_.store(true, std::memory_order_release);
+  if (thread_.joinable()) thread_.join();
+}
+
+bool IoLoop::latest(Input& input, std::uint64_t& frames) const {
+  Decoded d;
+  if (decoded_.try_load(d, 16) != SeqLock<Decoded>::Read::kValue) return false;
+  input = d.input;
+  frames = d.frames;
+  return true;
+}
+
+void IoLoop::run() {
+  set_thread_name("mmt-falcon-io");
+  FrameAssembler assembler;
+  Decoded d;
+  std::array<std::uint8_t, 64> bytes{};
+  while (!stop_.load(std::memory_order_acquire)) {
+    const Frame out = command_.load().value_or(encode(Command{}));
+    const int n = transport_.write(out) ? transport_.read(bytes) : -1;
+    if (n < 0) {
+      failed_.store(true, std::memory_order_release);
+      return;
+    }
+    Frame frame{};
+    if (assembler.feed(std::span<const std::uint8_t>(bytes.data(), static_cast<std::size_t>(n)), frame) > 0 &&
+        decode(frame, d.input)) {
+      ++d.frames;
+      decoded_.store(d);
+    }
+    cycles_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+}  // namespace falcon
+
+struct FalconDevice::Port final : falcon::Transport {
   libusb_context* context = nullptr;
   libusb_device_handle* handle = nullptr;
   bool claimed = false;
@@ -244,11 +289,13 @@ struct FalconDevice::Port {
     if (handle != nullptr) libusb_close(handle);
     if (context != nullptr) libusb_exit(context);
   }
+  bool write(std::span<const std::uint8_t> bytes) override { return write(bytes, 1); }
+  int read(std::span<std::uint8_t> out) override { return read(out, 1); }  // the FTDI latency timer: 1 ms
   bool control(std::uint8_t request, std::uint16_t value, std::uint16_t index_high = 0) const {
     return libusb_control_transfer(handle, 0x40, request, value, static_cast<std::uint16_t>(index_high | kInterfaceIndex),
                                    nullptr, 0, 100) >= 0;
   }
-  bool write(std::span<const std::uint8_t> bytes, unsigned timeout_ms) const {
+  bool write(std::span<const std::uint8_t> bytes, unsigned timeout_ms) const {  // NOLINT: overload by timeout
     int sent = 0;
     const int rc = libusb_bulk_transfer(handle, kOutEndpoint, const_cast<std::uint8_t*>(bytes.data()),
                                         static_cast<int>(bytes.size()), &sent, timeout_ms);
@@ -353,15 +400,31 @@ FalconDevice::FalconDevice(const FalconConfig& config)
   while (!input_.all_homed()) {
     if (std::chrono::steady_clock::now() > deadline)
       throw RuntimeError("Novint Falcon: not homed within the homing timeout; move the grip all the way in and out");
-    if (!write(Eigen::Vector3d::Zero()) || !read(ignored)) throw RuntimeError("Novint Falcon: I/O failed while homing");
+    if (!sync_cycle()) throw RuntimeError("Novint Falcon: I/O failed while homing");
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   command_.homing = false;
   command_.leds = falcon::kLedGreen;
   log::info("Novint Falcon: homed");
+  command_.motor = {};
+  io_ = std::make_unique<falcon::IoLoop>(*port_);  // from now on no tick touches USB
+  io_->command(falcon::encode(command_));
+}
+
+// Before the I/O loop runs (homing): one synchronous write and read on the constructing thread.
+bool FalconDevice::sync_cycle() {
+  if (!port_->write(falcon::encode(command_), 1)) return false;
+  std::array<std::uint8_t, 64> bytes{};
+  const int n = port_->read(bytes, 1);
+  if (n < 0) return false;
+  falcon::Frame frame{};
+  if (assembler_.feed(std::span<const std::uint8_t>(bytes.data(), static_cast<std::size_t>(n)), frame) > 0)
+    falcon::decode(frame, input_);
+  return true;
 }
 
 FalconDevice::~FalconDevice() {
+  io_.reset();  // the I/O thread stops before the last frame goes out
   if (port_ && port_->claimed) {
     command_.motor = {};
     const falcon::Frame off = falcon::encode(command_);
@@ -370,18 +433,19 @@ FalconDevice::~FalconDevice() {
 }
 
 bool FalconDevice::read(DeviceState& state) {
-  std::array<std::uint8_t, 64> bytes{};
-  const int n = port_->read(bytes, 1);  // the FTDI latency timer (1 ms) bounds the wait
-  if (n < 0) return false;
-  falcon::Frame frame{};
-  if (assembler_.feed(std::span<const std::uint8_t>(bytes.data(), static_cast<std::size_t>(n)), frame) > 0 &&
-      falcon::decode(frame, input_)) {
+  if (io_->failed()) return false;
+  ++ticks_since_;
+  std::uint64_t frames = frames_seen_;
+  if (io_->latest(input_, frames) && frames != frames_seen_) {
     theta_ = kinematics_.angles(input_.encoder);
     if (const auto p = kinematics_.forward(theta_)) {
-      state.velocity = have_position_ ? Eigen::Vector3d((*p - position_) / tick_s_) : Eigen::Vector3d::Zero();
+      const double dt = static_cast<double>(ticks_since_) * tick_s_;
+      state.velocity = have_position_ ? Eigen::Vector3d((*p - position_) / dt) : Eigen::Vector3d::Zero();
       position_ = *p;
       have_position_ = true;
     }
+    frames_seen_ = frames;
+    ticks_since_ = 0;
   }
   state.position = position_;
   state.buttons = input_.buttons;
@@ -393,7 +457,8 @@ bool FalconDevice::write(const Eigen::Vector3d& force_n) {
   if (f.norm() > spec_.max_force_n) f *= spec_.max_force_n / f.norm();
   // No force before homing: the angles are not known yet.
   command_.motor = input_.all_homed() ? kinematics_.commands(kinematics_.torques(theta_, f)) : std::array<std::int16_t, 3>{};
-  return port_->write(falcon::encode(command_), 1);
+  io_->command(falcon::encode(command_));
+  return !io_->failed();
 }
 
 }  // namespace mmt::master

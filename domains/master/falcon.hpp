@@ -25,12 +25,15 @@
 //    read() does one non-blocking I/O exchange per tick (the haptic loop is the one clocked owner of the I/O).
 #include <Eigen/Core>
 #include <array>
+#include <atomic>
+#include <thread>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
 
+#include "common/lockfree.hpp"
 #include "domains/master/haptic_device.hpp"
 
 namespace mmt::master {
@@ -75,6 +78,49 @@ class FrameAssembler {
  private:
   Frame partial_{};
   std::size_t filled_ = 0;
+};
+
+//! The byte pipe to the device (the FTDI bulk endpoints; a scripted device in the tests).
+class Transport {
+ public:
+  virtual ~Transport() = default;
+  //! One frame out; false on an I/O error.
+  virtual bool write(std::span<const std::uint8_t> bytes) = 0;
+  //! Whatever arrived (status bytes stripped) into `out`, waiting at most about a millisecond; -1 on an error.
+  virtual int read(std::span<std::uint8_t> out) = 0;
+};
+
+//! The Falcon's USB traffic on its own thread, so a haptic tick never waits for a bulk transfer (two 1 ms
+//! transfers per cycle). The I/O thread writes the newest command frame, reads what the device sent, assembles
+//! frames and publishes the newest decoded input; the haptic thread only swaps plain data through SeqLocks
+//! (never blocks, never allocates). An I/O error stops the loop and raises failed().
+class IoLoop {
+ public:
+  explicit IoLoop(Transport& transport);
+  ~IoLoop();
+  IoLoop(const IoLoop&) = delete;
+  IoLoop& operator=(const IoLoop&) = delete;
+
+  //! Haptic thread: the frame to send from the next cycle on.
+  void command(const Frame& frame) { command_.store(frame); }
+  //! Haptic thread: the newest decoded input and how many frames have been decoded so far; false before the
+  //! first (or while a store is in progress: the caller keeps its last input).
+  bool latest(Input& input, std::uint64_t& frames) const;
+  bool failed() const { return failed_.load(std::memory_order_acquire); }
+  std::uint64_t cycles() const { return cycles_.load(std::memory_order_relaxed); }
+
+ private:
+  void run();
+  struct Decoded {
+    Input input;
+    std::uint64_t frames = 0;
+  };
+  Transport& transport_;
+  SeqLock<Frame> command_;
+  SeqLock<Decoded> decoded_;
+  std::atomic<bool> stop_{false}, failed_{false};
+  std::atomic<std::uint64_t> cycles_{0};
+  std::thread thread_;  // last: started once the members above exist
 };
 
 }  // namespace falcon
@@ -137,6 +183,7 @@ class FalconDevice final : public HapticDevice {
   bool write(const Eigen::Vector3d& force_n) override;
 
  private:
+  bool sync_cycle();
   struct Port;
   std::unique_ptr<Port> port_;
   double tick_s_;
@@ -148,6 +195,9 @@ class FalconDevice final : public HapticDevice {
   Eigen::Vector3d theta_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d position_ = Eigen::Vector3d::Zero();
   bool have_position_ = false;
+  std::uint64_t frames_seen_ = 0;    // decoded frames used so far (IoLoop's count)
+  std::uint64_t ticks_since_ = 0;    // read() calls since the last new frame: the velocity's time base
+  std::unique_ptr<falcon::IoLoop> io_;  // after homing: all USB traffic on its thread
 };
 
 }  // namespace mmt::master

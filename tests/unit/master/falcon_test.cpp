@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <condition_variable>
+#include <mutex>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "common/error.hpp"
@@ -33,6 +36,76 @@ TEST(FalconProtocol, DecodesEncodersHomingAndButtons) {
   EXPECT_EQ(in.encoder, (std::array<std::int16_t, 3>{0x3c, -1, static_cast<std::int16_t>(0x8001)}));
   EXPECT_TRUE(in.all_homed());
   EXPECT_EQ(in.buttons, 5);
+}
+
+// A scripted Falcon whose USB transfers block until the test lets them go (a stalled or slow bus).
+class GatedFalcon final : public falcon::Transport {
+ public:
+  bool write(std::span<const std::uint8_t> bytes) override {
+    std::unique_lock lock(m_);
+    cv_.wait(lock, [&] { return open_ || fail_; });
+    std::copy(bytes.begin(), bytes.end(), last_written_.begin());
+    ++writes_;
+    return !fail_;
+  }
+  int read(std::span<std::uint8_t> out) override {
+    std::unique_lock lock(m_);
+    if (fail_) return -1;
+    const Frame f{'<', 0x41 + 0xc, 0x41 + 0x3, 0x41, 0x41, 0x50, 0x50, 0x50, 0x50,
+                  0x41 + 1, 0x41, 0x41, 0x41 + 8, 0x41 + 7, 0x41 + 5, '>'};
+    std::copy(f.begin(), f.end(), out.begin());
+    return static_cast<int>(f.size());
+  }
+  void open(bool v) {
+    { std::lock_guard lock(m_); open_ = v; }
+    cv_.notify_all();
+  }
+  void fail() {
+    { std::lock_guard lock(m_); fail_ = true; }
+    cv_.notify_all();
+  }
+  Frame last_written() {
+    std::lock_guard lock(m_);
+    return last_written_;
+  }
+  int writes() {
+    std::lock_guard lock(m_);
+    return writes_;
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool open_ = false, fail_ = false;
+  Frame last_written_{};
+  int writes_ = 0;
+};
+
+// The haptic side of the I/O loop never waits for USB: with every transfer blocked, thousands of ticks' worth
+// of commands and reads return; once the bus moves, the newest command goes out and the device's input comes in;
+// an I/O error is reported, not hidden.
+TEST(FalconIoLoop, TicksNeverWaitForUsbAndTheNewestCommandGoesOut) {
+  GatedFalcon bus;
+  falcon::IoLoop io(bus);
+  falcon::Input in;
+  std::uint64_t frames = 0;
+  falcon::Command c;
+  for (int i = 0; i < 5000; ++i) {  // 5 s of ticks while the bus is stalled
+    c.motor = {static_cast<std::int16_t>(i), 0, 0};
+    io.command(falcon::encode(c));
+    EXPECT_FALSE(io.latest(in, frames));
+  }
+  EXPECT_EQ(bus.writes(), 0);
+  bus.open(true);
+  for (int spin = 0; spin < 2000 && !io.latest(in, frames); ++spin) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(io.latest(in, frames));
+  EXPECT_TRUE(in.all_homed());
+  EXPECT_EQ(in.buttons, 5);
+  EXPECT_EQ(bus.last_written(), falcon::encode(c));  // the newest command, not a queue of old ones
+  EXPECT_FALSE(io.failed());
+  bus.fail();
+  for (int spin = 0; spin < 2000 && !io.failed(); ++spin) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_TRUE(io.failed());
 }
 
 TEST(FalconProtocol, RejectsBadFramingAndNibbles) {

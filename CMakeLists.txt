@@ -64,8 +64,6 @@ set(MMT_BULLET_LIBRARIES ${MMT_BULLET_DYNAMICS_F64} ${MMT_BULLET_COLLISION_F64} 
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(common/view)
-add_subdirectory(domains/controlled/sim)
-add_subdirectory(domains/controlled/slave)
 add_subdirectory(domains/controlled)
 add_subdirectory(domains/master)
 

@@ -8,8 +8,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 
+add_subdirectory(devices)
+
 set(MMT_MASTER_SOURCES
-  falcon.cpp
   haptic_loop.cpp
   haptic_proxy.cpp
   master_node.cpp
@@ -17,8 +18,6 @@ set(MMT_MASTER_SOURCES
   network_input.cpp
   transparency.cpp
   physics_world.cpp
-  sim_device.cpp
-  spacemouse.cpp
   view.cpp)
 
 add_library(mmt_master STATIC ${MMT_MASTER_SOURCES})
@@ -27,8 +26,8 @@ target_include_directories(mmt_master PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(mmt_master SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 target_compile_definitions(mmt_master PRIVATE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(mmt_master
-  PUBLIC mmt::common mmt::view
-  PRIVATE mmt::warnings ${MMT_BULLET_LIBRARIES} PkgConfig::HIDAPI PkgConfig::LIBUSB)
+  PUBLIC mmt::common mmt::view mmt::devices
+  PRIVATE mmt::warnings ${MMT_BULLET_LIBRARIES})
 
 add_executable(mmt-master main.cpp)
 target_link_libraries(mmt-master PRIVATE mmt::master mmt::warnings)

@@ -14,7 +14,7 @@
 #include "common/histogram.hpp"
 #include "common/lockfree.hpp"
 #include "common/rate_loop.hpp"
-#include "domains/master/haptic_device.hpp"
+#include "domains/master/devices/haptic_device.hpp"
 #include "domains/master/haptic_proxy.hpp"
 #include "domains/master/model_mailbox.hpp"
 #include "domains/master/physics_world.hpp"

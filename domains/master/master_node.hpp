@@ -8,10 +8,10 @@
 
 #include "common/cli.hpp"
 #include "common/view/scene_view.hpp"
-#include "domains/master/falcon.hpp"
+#include "domains/master/devices/falcon.hpp"
 #include "domains/master/haptic_loop.hpp"
-#include "domains/master/sim_device.hpp"
-#include "domains/master/spacemouse.hpp"
+#include "domains/master/devices/sim_device.hpp"
+#include "domains/master/devices/spacemouse.hpp"
 
 namespace mmt::master {
 

@@ -10,4 +10,4 @@ target_link_libraries(mmt-bench-haptic PRIVATE mmt::master mmt::warnings)
 
 # Preprocessing time per stage at 5, 10 and 20 mm leaves, first-frame RANSAC and detection (issue 3).
 add_executable(mmt-bench-preprocess preprocess_bench.cpp)
-target_link_libraries(mmt-bench-preprocess PRIVATE mmt::controlled mmt::warnings)
+target_link_libraries(mmt-bench-preprocess PRIVATE mmt::sensing mmt::sim mmt::warnings)

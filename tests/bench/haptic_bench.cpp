@@ -23,7 +23,7 @@
 #include "common/summary.hpp"
 #include "common/time.hpp"
 #include "domains/master/haptic_loop.hpp"
-#include "domains/master/sim_device.hpp"
+#include "domains/master/devices/sim_device.hpp"
 
 namespace mmt::bench {
 namespace {

@@ -6,9 +6,9 @@
 #include <cstdlib>
 
 #include "common/histogram.hpp"
-#include "domains/controlled/detection.hpp"
-#include "domains/controlled/preprocess.hpp"
-#include "domains/controlled/synthetic_scene.hpp"
+#include "domains/controlled/sensing/detection.hpp"
+#include "domains/controlled/sensing/preprocess.hpp"
+#include "domains/controlled/sim/synthetic_scene.hpp"
 
 int main(int argc, char** argv) {
   using namespace mmt::controlled;

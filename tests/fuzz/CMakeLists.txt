@@ -19,9 +19,9 @@ endfunction()
 
 mmt_fuzz_target(netem_spec LIBS mmt::common)
 mmt_fuzz_target(cli LIBS mmt::common)
-mmt_fuzz_target(motion_file LIBS mmt::controlled)
-mmt_fuzz_target(object_library LIBS mmt::controlled)
-mmt_fuzz_target(pcd_file LIBS mmt::controlled)
+mmt_fuzz_target(motion_file LIBS mmt::sensing)
+mmt_fuzz_target(object_library LIBS mmt::sensing)
+mmt_fuzz_target(pcd_file LIBS mmt::sensing)
 # DDS input, one target per received type (fed through the same validation and model code as the executables).
 mmt_fuzz_target(dds_objects LIBS mmt::master)
 mmt_fuzz_target(dds_poses LIBS mmt::master)

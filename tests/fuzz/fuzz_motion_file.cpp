@@ -8,7 +8,7 @@
 #include <string>
 
 #include "common/error.hpp"
-#include "domains/controlled/sources/pcd_sequence.hpp"
+#include "domains/controlled/sensing/sources/pcd_sequence.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string path = "/tmp/mmt_fuzz_motion_" + std::to_string(::getpid()) + ".motion";

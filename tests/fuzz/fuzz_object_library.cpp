@@ -7,7 +7,7 @@
 #include <string>
 
 #include "common/error.hpp"
-#include "domains/controlled/object_library.hpp"
+#include "domains/controlled/sensing/object_library.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string path = "/tmp/mmt_fuzz_objects_" + std::to_string(::getpid()) + ".yaml";

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "common/error.hpp"
-#include "domains/controlled/sources/pcd_header.hpp"
+#include "domains/controlled/sensing/sources/pcd_header.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string path = "/tmp/mmt_fuzz_pcd_" + std::to_string(::getpid()) + ".pcd";

@@ -1,8 +1,9 @@
-# mmt::remote_world — the simulated real environment of the controlled side (Bullet, double precision): the
-# boxes the slave pushes and the slave's tool. Bullet stays PRIVATE: remote_world.hpp includes none of it.
-add_library(mmt_remote_world STATIC remote_world.cpp)
-add_library(mmt::remote_world ALIAS mmt_remote_world)
-target_include_directories(mmt_remote_world PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(mmt_remote_world SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
-target_compile_definitions(mmt_remote_world PRIVATE BT_USE_DOUBLE_PRECISION)
-target_link_libraries(mmt_remote_world PUBLIC mmt::common PRIVATE mmt::warnings ${MMT_BULLET_LIBRARIES})
+# mmt::sim — the simulated world: the synthetic Kinect scene and source (scripted scenarios, or the live remote
+# world) and the remote world of teleoperation (Bullet, double precision: boxes with the world's own friction
+# and mass, the slave's tool). With recordings, the only producers of ground truth. Bullet stays PRIVATE.
+add_library(mmt_sim STATIC synthetic_scene.cpp remote_world.cpp)
+add_library(mmt::sim ALIAS mmt_sim)
+target_include_directories(mmt_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(mmt_sim SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
+set_source_files_properties(remote_world.cpp PROPERTIES COMPILE_DEFINITIONS BT_USE_DOUBLE_PRECISION)
+target_link_libraries(mmt_sim PUBLIC mmt::sensing PRIVATE mmt::warnings ${MMT_BULLET_LIBRARIES})

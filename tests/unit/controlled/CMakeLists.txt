@@ -1,18 +1,24 @@
-mmt_unit_test(controlled_unit_tests
-  SOURCES preprocess_test.cpp synthetic_scene_test.cpp tracker_test.cpp loss_monitor_test.cpp
-  LIBS mmt::controlled)
-
-mmt_unit_test(controlled_tracker_tests
-  SOURCES particle_filter_test.cpp
-  LIBS mmt::controlled)
-
-# Sources, recording, object library, detection and preprocessing; the real-data tests skip without ../shared/data.
+# The controlled domain's tests, one folder per room (the real-data tests skip without ../shared/data).
 find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree sample_consensus)
 mmt_unit_test(controlled_sensing_tests
-  SOURCES detection_test.cpp object_library_test.cpp sensing_test.cpp sources_test.cpp
-  LIBS mmt::controlled pcl_kdtree pcl_sample_consensus ${PCL_IO_LIBRARY} ${PCL_SEGMENTATION_LIBRARY} ${CMAKE_DL_LIBS})
+  SOURCES sensing/detection_test.cpp sensing/object_library_test.cpp sensing/preprocess_test.cpp
+          sensing/sensing_test.cpp sensing/sources_test.cpp
+  LIBS mmt::sensing mmt::sim pcl_kdtree pcl_sample_consensus ${PCL_IO_LIBRARY} ${PCL_SEGMENTATION_LIBRARY}
+       ${CMAKE_DL_LIBS})
 
-# The teleoperation side: the remote world (Bullet) and the slave (command gate, impedance controller).
-mmt_unit_test(controlled_teleop_tests
-  SOURCES sim/remote_world_test.cpp slave/contact_fusion_test.cpp slave/command_gate_test.cpp slave/impedance_test.cpp
-  LIBS mmt::controlled)
+mmt_unit_test(controlled_sim_tests
+  SOURCES sim/synthetic_scene_test.cpp sim/remote_world_test.cpp
+  LIBS mmt::sim mmt::slave)
+
+# The filters' accuracy tests run them through the evaluation runner (eval), as mmt-track-eval does.
+mmt_unit_test(controlled_tracking_tests
+  SOURCES tracking/particle_filter_test.cpp tracking/tracker_test.cpp tracking/loss_monitor_test.cpp
+  LIBS mmt::tracking mmt::sim mmt::eval)
+
+mmt_unit_test(controlled_eval_tests SOURCES eval/metrics_test.cpp LIBS mmt::eval)
+
+mmt_unit_test(controlled_slave_tests
+  SOURCES slave/command_gate_test.cpp slave/impedance_test.cpp slave/contact_fusion_test.cpp
+  LIBS mmt::slave)
+
+mmt_unit_test(controlled_node_tests SOURCES node/controlled_args_test.cpp LIBS mmt::controlled)

@@ -1,0 +1,271 @@
+// mmt-track-eval: offline tracking experiments with ground truth (thesis chapter 5). One run writes metrics and
+// timing as JSON and the poses as CSV; --sweep KEY=V1,V2,... repeats it over a parameter and writes a CSV plus
+// gnuplot PNGs; --figures DIR reproduces the thesis's figures (Fig. 5.1–5.17) in one go.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/cli.hpp"
+#include "common/error.hpp"
+#include "common/log.hpp"
+#include "common/main_support.hpp"
+#include "common/summary.hpp"
+#include "domains/controlled/sensing/object_library.hpp"
+#include "domains/controlled/sensing/sources/pcd_sequence.hpp"
+#include "domains/controlled/sim/synthetic_source.hpp"
+#include "domains/controlled/eval/track_eval.hpp"
+
+namespace mc = mmt::controlled;
+
+namespace {
+
+struct Options {
+  std::string scenario = "translate";
+  std::string sequence;
+  std::string init = "detect";  // ground truth is for evaluation: the tracker starts from detection
+  std::string poses_out, json_out, sweep, figures;
+  int frames = 0;
+  int seed = 1;
+  double leaf_mm = 10.0, covariance_mm = 15.0;
+  mc::TrackerSettings tracker;
+  std::string object = "box:0.21x0.09x0.06";
+};
+
+std::unique_ptr<mc::FrameSource> make_eval_source(const Options& o, const std::string& scenario) {
+  if (!o.sequence.empty()) return std::make_unique<mc::PcdSource>(mc::PcdSourceConfig{o.sequence});
+  mc::SyntheticConfig s;
+  s.scenario = mc::parse_scenario(scenario);
+  s.seed = static_cast<std::uint64_t>(o.seed);
+  s.box_size_m = o.tracker.box_size_m;
+  return std::make_unique<mc::SyntheticSource>(s);
+}
+
+// One full cycle of the synthetic motion (there and back) unless --frames says otherwise.
+int default_frames(const Options& o) {
+  if (o.frames > 0 || !o.sequence.empty()) return o.frames;
+  const mc::SyntheticConfig s;
+  return static_cast<int>(2 * (s.hold_s + s.move_s) * s.intrinsics.fps);
+}
+
+mc::EvalRun run_one(const Options& o, const mc::TrackerSettings& t, const std::string& scenario) {
+  auto source = make_eval_source(o, scenario);
+  mc::EvalConfig c;
+  c.tracker = t;
+  c.frames = default_frames(o);
+  c.init_detect = o.init == "detect";
+  c.source_name = source->description();
+  return mc::run_eval(*source, c);
+}
+
+void write_poses(const std::string& path, const mc::EvalRun& run) {
+  std::ofstream out(path);
+  if (!out) throw mmt::RuntimeError("cannot write --poses-out '" + path + "'");
+  out << "frame,timestamp_ns,x,y,z,qw,qx,qy,qz\n";
+  char line[256];
+  for (std::size_t i = 0; i < run.estimates.size(); ++i) {
+    const auto& p = run.estimates[i];
+    std::snprintf(line, sizeof line, "%zu,%lld,%.6f,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f\n", i,
+                  static_cast<long long>(run.stamps_ns[i]), p.position.x(), p.position.y(), p.position.z(),
+                  p.orientation.w(), p.orientation.x(), p.orientation.y(), p.orientation.z());
+    out << line;
+  }
+}
+
+void gnuplot(const std::string& script) {
+  FILE* p = popen("gnuplot 2>&1", "w");
+  if (p == nullptr) throw mmt::RuntimeError("cannot run gnuplot (install gnuplot-nox)");
+  std::fputs(script.c_str(), p);
+  if (pclose(p) != 0) mmt::log::warn("gnuplot reported an error; see above");
+}
+
+bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+struct SweepRow {
+  std::string value;
+  mc::EvalRun run;
+};
+
+// Sweeps one parameter; writes DIR/sweep_KEY[_scenario].csv and error/time PNGs.
+std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std::string& scenario,
+                            const std::string& dir) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos) throw mmt::ConfigError("--sweep '" + spec + "': use KEY=V1,V2,... (KEY: particles|leaf|covariance|filter)");
+  const std::string key = spec.substr(0, eq);
+  std::vector<std::string> values;
+  std::stringstream ss(spec.substr(eq + 1));
+  for (std::string v; std::getline(ss, v, ',');)
+    if (!v.empty()) values.push_back(v);
+  if (values.empty()) throw mmt::ConfigError("--sweep '" + spec + "': no values");
+  std::vector<SweepRow> rows;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    mc::TrackerSettings t = o.tracker;
+    const std::string& v = values[i];
+    try {
+      if (key == "particles") t.particles = std::stoi(v);
+      else if (key == "leaf") t.leaf_m = std::stod(v) * 1e-3;
+      else if (key == "covariance") t.covariance_m = std::stod(v) * 1e-3;
+      else if (key == "filter") t.filter = v;
+      else throw mmt::ConfigError("--sweep: unknown key '" + key + "'; use particles|leaf|covariance|filter");
+    } catch (const std::invalid_argument&) {
+      throw mmt::ConfigError("--sweep " + key + ": '" + v + "' is not a number");
+    }
+    std::fprintf(stderr, "\r[%zu/%zu] %s=%s on %s ...", i + 1, values.size(), key.c_str(), v.c_str(), scenario.c_str());
+    rows.push_back({v, run_one(o, t, scenario)});
+  }
+  std::fprintf(stderr, "\n");
+  std::filesystem::create_directories(dir);
+  const std::string stem = dir + "/sweep_" + key + "_" + scenario;
+  {
+    std::ofstream csv(stem + ".csv");
+    csv << key << ",trans_mean_mm,rot_mean_deg,trans_rms_max_mm,rot_rms_max_deg,static_jitter_mm,static_jitter_deg,"
+                  "filter_delay_frames,success_rate,track_ms_mean,track_ms_p99,preprocess_ms_mean,particles_mean\n";
+    for (const auto& r : rows) {
+      const auto& m = r.run.metrics;
+      csv << r.value << "," << m.trans_mean_mm << "," << m.rot_mean_deg << "," << m.trans_rms_mm.maxCoeff() << ","
+          << m.rot_rms_deg.maxCoeff() << "," << m.static_jitter_mm << "," << m.static_jitter_deg << ","
+          << m.filter_delay_frames << "," << m.success_rate << "," << r.run.track_ns.mean() * 1e-6 << ","
+          << static_cast<double>(r.run.track_ns.quantile(0.99)) * 1e-6 << "," << r.run.preprocess_ns.mean() * 1e-6
+          << "," << r.run.particles.mean() << "\n";
+    }
+  }
+  if (have_gnuplot()) {
+    const bool categorical = key == "filter";
+    const std::string x = categorical ? "0:xtic(1)" : "1";
+    const std::string style = categorical ? "with linespoints" : "with linespoints";
+    std::ostringstream g;
+    g << "set datafile separator ','\nset terminal pngcairo size 900,560\nset grid\nset key top left\n"
+      << "set xlabel '" << key << "'\n";
+    g << "set output '" << stem << "_error.png'\nset title 'Tracking error vs " << key << " (" << scenario
+      << ")'\nset ylabel 'mean error'\nplot '" << stem << ".csv' every ::1 using " << x << ":2 " << style
+      << " title 'translation [mm]', '' every ::1 using " << x << ":3 " << style << " title 'rotation [deg]'\n";
+    g << "set output '" << stem << "_time.png'\nset title 'Processing time vs " << key << " (" << scenario
+      << ")'\nset ylabel 'ms per frame'\nplot '" << stem << ".csv' every ::1 using " << x << ":10 " << style
+      << " title 'tracking mean', '' every ::1 using " << x << ":11 " << style
+      << " title 'tracking p99', '' every ::1 using " << x << ":12 " << style << " title 'preprocessing mean'\n";
+    gnuplot(g.str());
+  }
+  return rows;
+}
+
+// Thesis figures: sweeps over particles, leaf and covariance; per-filter time, delay curves and static FFT.
+void figures(Options o, const std::string& dir) {
+  sweep(o, "particles=250,500,1000,2000,4000", "static", dir);
+  sweep(o, "particles=250,500,1000,2000,4000", "translate", dir);
+  sweep(o, "leaf=5,10,15,20", "static", dir);
+  sweep(o, "leaf=5,10,15,20", "translate", dir);
+  sweep(o, "covariance=5,10,15,20,30", "translate", dir);
+  const auto moving = sweep(o, "filter=basic,kld,wa,kld-wa,kalman,pcl-kld", "translate", dir);
+  const auto still = sweep(o, "filter=basic,kld,wa,kld-wa,kalman,pcl-kld", "static", dir);
+  // Filtering-delay curves: x position per frame for each filter against the truth (translate).
+  {
+    std::ofstream csv(dir + "/delay_translate.csv");
+    csv << "frame,truth_x_mm";
+    for (const auto& r : moving) csv << "," << r.value << "_x_mm";
+    csv << "\n";
+    for (std::size_t i = 0; i < moving.front().run.truths.size(); ++i) {
+      csv << i << "," << moving.front().run.truths[i].position.x() * 1e3;
+      for (const auto& r : moving) csv << "," << r.run.estimates[i].position.x() * 1e3;
+      csv << "\n";
+    }
+  }
+  // FFT of the static error (x, camera frame) per filter.
+  {
+    std::ofstream csv(dir + "/fft_static_error.csv");
+    std::vector<std::vector<std::pair<double, double>>> spectra;
+    for (const auto& r : still) {
+      std::vector<double> ex;
+      for (std::size_t i = 0; i < r.run.estimates.size(); ++i)
+        ex.push_back((r.run.estimates[i].position.x() - r.run.truths[i].position.x()) * 1e3);
+      spectra.push_back(mc::magnitude_spectrum(ex, 30.0));
+    }
+    csv << "hz";
+    for (const auto& r : still) csv << "," << r.value << "_mm";
+    csv << "\n";
+    for (std::size_t k = 0; k < spectra.front().size(); ++k) {
+      csv << spectra.front()[k].first;
+      for (const auto& s : spectra) csv << "," << s[k].second;
+      csv << "\n";
+    }
+  }
+  if (have_gnuplot()) {
+    std::ostringstream g;
+    g << "set datafile separator ','\nset terminal pngcairo size 900,560\nset grid\nset key top left\n";
+    g << "set output '" << dir << "/delay_translate.png'\nset title 'Filtering delay (translate): x position'\n"
+      << "set xlabel 'frame'\nset ylabel 'x [mm]'\nplot '" << dir << "/delay_translate.csv' using 1:2 with lines lw 3 "
+      << "title 'truth'";
+    for (std::size_t i = 0; i < moving.size(); ++i)
+      g << ", '' using 1:" << i + 3 << " with lines title '" << moving[i].value << "'";
+    g << "\nset output '" << dir << "/fft_static_error.png'\nset title 'Spectrum of the static x error'\n"
+      << "set xlabel 'Hz'\nset ylabel 'magnitude [mm]'\nset logscale y\nplot '" << dir << "/fft_static_error.csv'";
+    for (std::size_t i = 0; i < still.size(); ++i)
+      g << (i ? ", ''" : "") << " using 1:" << i + 2 << " with lines title '" << still[i].value << "'";
+    g << "\n";
+    gnuplot(g.str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return mmt::run_main("track-eval", argc, argv, [](int n, char** v) {
+    Options o;
+    mmt::CliParser cli("mmt-track-eval",
+                       "Offline tracking experiments with ground truth (thesis chapter 5): metrics, sweeps, plots.");
+    cli.option("scenario", "NAME", &o.scenario, "built-in synthetic scenario (default translate)");
+    cli.option("sequence", "DIR", &o.sequence, "a recorded pcd sequence with ground_truth.motion instead");
+    cli.choice("filter", &o.tracker.filter, {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"},
+               "tracker (default kalman)");
+    cli.option("particles", "N", &o.tracker.particles, "particles (maximum for the KLD filters)", 10, 100000);
+    cli.option("leaf", "MM", &o.leaf_mm, "voxel leaf, mm", 2.0, 50.0);
+    cli.option("covariance", "MM", &o.covariance_mm, "sampling sigma of the position, mm", 0.1, 200.0);
+    cli.option("refine", "N", &o.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate", 0, 100);
+    cli.option("threads", "N", &o.tracker.threads, "tracker threads", 1, 64);
+    cli.option("seed", "N", &o.seed, "seed of the scene and the filter", 0, 2147483647);
+    cli.option("frames", "N", &o.frames, "frames to run (default: one motion cycle, or the whole sequence)", 0,
+               10000000);
+    cli.choice("init", &o.init, {"detect", "truth"},
+               "initial pose: detection in the first frame (default), or the first frame's truth");
+    cli.option("object", "SPEC", &o.object, "box:LxWxH in metres (default box:0.21x0.09x0.06)");
+    cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
+    cli.option("json", "FILE", &o.json_out, "write metrics, timing and configuration as JSON");
+    cli.option("sweep", "KEY=V,...", &o.sweep, "repeat over particles|leaf|covariance|filter values; CSV + PNG");
+    cli.option("figures", "DIR", &o.figures, "reproduce the thesis's figures (sweeps, delay, FFT) into DIR");
+    if (!cli.parse(n, v)) {
+      std::fputs(cli.help().c_str(), stdout);
+      return 0;
+    }
+    o.tracker.box_size_m = mc::parse_box_object(o.object);
+    o.tracker.leaf_m = o.leaf_mm * 1e-3;
+    o.tracker.covariance_m = o.covariance_mm * 1e-3;
+    o.tracker.seed = static_cast<std::uint64_t>(o.seed);
+    mc::parse_scenario(o.scenario);  // validate early
+    if (!o.figures.empty()) {
+      figures(o, o.figures);
+      std::printf("figures written to %s\n", o.figures.c_str());
+      return 0;
+    }
+    if (!o.sweep.empty()) {
+      const std::string dir = o.json_out.empty() ? "track-eval" : std::filesystem::path(o.json_out).parent_path().string();
+      sweep(o, o.sweep, o.scenario, dir.empty() ? "." : dir);
+      std::printf("sweep written to %s\n", (dir.empty() ? "." : dir).c_str());
+      return 0;
+    }
+    const mc::EvalRun run = run_one(o, o.tracker, o.scenario);
+    mc::EvalConfig c;
+    c.tracker = o.tracker;
+    c.init_detect = o.init == "detect";
+    c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
+    const nlohmann::json j = run.to_json(c);
+    if (!o.json_out.empty()) mmt::write_json_file(o.json_out, j);
+    if (!o.poses_out.empty()) write_poses(o.poses_out, run);
+    const auto& m = run.metrics;
+    std::printf("%s on %s, %d frames: trans rms [%.2f %.2f %.2f] mm, rot rms [%.2f %.2f %.2f] deg, mean %.2f mm / "
+                "%.2f deg, success %.0f%%, jitter %.3f mm / %.3f deg, delay %.2f frames, track %.2f ms (p99 %.2f)\n",
+                o.tracker.filter.c_str(), c.source_name.c_str(), m.frames, m.trans_rms_mm.x(), m.trans_rms_mm.y(),
+                m.trans_rms_mm.z(), m.rot_rms_deg.x(), m.rot_rms_deg.y(), m.rot_rms_deg.z(), m.trans_mean_mm,
+                m.rot_mean_deg, 100 * m.success_rate, m.static_jitter_mm, m.static_jitter_deg, m.filter_delay_frames,
+                run.track_ns.mean() * 1e-6, static_cast<double>(run.track_ns.quantile(0.99)) * 1e-6);
+    return 0;
+  });
+}

@@ -1,0 +1,816 @@
+#include "domains/controlled/node/controlled_node.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "common/dds/convert.hpp"
+#include "common/dds/names.hpp"
+#include "common/dds/participant.hpp"
+#include "common/error.hpp"
+#include "common/latest.hpp"
+#include "common/log.hpp"
+#include "common/rate_loop.hpp"
+#include "common/signals.hpp"
+#include "common/summary.hpp"
+#include "common/thread.hpp"
+#include "domains/controlled/sensing/sources/freenect_source.hpp"
+#include "domains/controlled/sensing/sources/openni_source.hpp"
+#include "domains/controlled/sensing/sources/pcd_sequence.hpp"
+#include "domains/controlled/sim/synthetic_source.hpp"
+#include "domains/controlled/tracking/loss_monitor.hpp"
+#include "domains/controlled/slave/contact_fusion.hpp"
+#include "domains/controlled/node/view.hpp"
+
+namespace mmt::controlled {
+namespace {
+
+constexpr std::uint32_t kObjectId = 1;
+constexpr double kOtherObjectMarginM = 0.02;  // around another tracked box, points are that box's
+
+struct Prepared {
+  std::uint64_t seq = 0;
+  Nanos capture_ns = 0;
+  Cloud::Ptr frame;   // the organized frame, for trackers' visibility tests
+  Cloud::Ptr object;
+  std::optional<Pose> truth_in_sensor;
+  std::optional<Slave::Reading> tool;  // the slave's tool at capture (its kinematics and its force sensor)
+};
+
+// Finite-difference velocity of a pose between capture stamps, exponentially smoothed with weight `alpha` on the
+// newest difference (1 = no smoothing).
+class VelocityEstimator {
+ public:
+  explicit VelocityEstimator(double alpha) : alpha_(alpha) {}
+  void update(const Pose& pose, Nanos stamp) {
+    if (has_last_ && stamp > last_stamp_) {
+      const double dt = to_seconds(stamp - last_stamp_);
+      const Eigen::Vector3d v = (pose.position - last_.position) / dt;
+      const Eigen::AngleAxisd aa(pose.orientation * last_.orientation.conjugate());
+      Eigen::Vector3d w = aa.axis() * aa.angle() / dt;
+      if (aa.angle() > M_PI) w = aa.axis() * (aa.angle() - 2 * M_PI) / dt;
+      linear_ = alpha_ * v + (1 - alpha_) * linear_;
+      angular_ = alpha_ * w + (1 - alpha_) * angular_;
+    }
+    last_ = pose;
+    last_stamp_ = stamp;
+    has_last_ = true;
+  }
+  const Eigen::Vector3d& linear() const { return linear_; }
+  const Eigen::Vector3d& angular() const { return angular_; }
+
+ private:
+  double alpha_;
+  Pose last_;
+  Nanos last_stamp_ = 0;
+  bool has_last_ = false;
+  Eigen::Vector3d linear_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_ = Eigen::Vector3d::Zero();
+};
+
+mmt::msg::ObjectPose make_pose_sample(std::uint32_t object_id, std::uint64_t seq, Nanos capture_ns, const Pose& pose,
+                                      const Eigen::Vector3d& v, const Eigen::Vector3d& w, double quality) {
+  mmt::msg::ObjectPose s;
+  s.object_id(object_id);
+  s.frame_seq(seq);
+  s.capture_stamp_ns(capture_ns);
+  s.pose(dds::to_wire(pose));
+  s.linear_velocity(dds::to_wire(v));
+  s.angular_velocity(dds::to_wire(w));
+  s.quality(static_cast<float>(quality));
+  s.publish_stamp_ns(wall_now_ns());
+  return s;
+}
+
+std::string format_box(const Eigen::Vector3d& s) {
+  std::ostringstream o;
+  o << "box:" << s.x() << "x" << s.y() << "x" << s.z();
+  return o.str();
+}
+
+// One tracked object: its tracker, the estimators of its velocities, its statistics, and its share of the frame.
+struct Track {
+  std::uint32_t id = 0;
+  ObjectEntry entry;  // name, edges (longest first) and material
+  std::unique_ptr<Tracker> tracker;
+  std::optional<Pose> static_truth_in_sensor;  // an object whose truth the source knows only once (it never moves)
+  Pose start_in_sensor;
+  const char* init = "detection";  // how the first pose was found: "detection" or "truth"
+  VelocityEstimator velocity{0.5}, truth_velocity{1.0};
+  Histogram error_um, error_udeg;
+  std::uint64_t published = 0;
+  Cloud input;  // the frame's object points less those inside the other tracked boxes (capacity reused)
+  ContactFusion contact;  // the slave's touches correct the published pose along the contact normal
+  LossMonitor loss;       // says when the object is lost; then its last good pose is held
+  Pose held_in_sensor;    // the last pose tracked with support
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> make_source(const ControlledConfig& c, SyntheticSource::LiveWorld live) {
+  const auto after = [&](const char* prefix) { return c.source.substr(std::string(prefix).size()); };
+  if (c.source == "synthetic") return std::make_unique<SyntheticSource>(c.synthetic, std::move(live));
+  if (c.source.rfind("pcd:", 0) == 0 && c.source.size() > 4)
+    return std::make_unique<PcdSource>(PcdSourceConfig{after("pcd:")});
+  if (c.source == "openni") return std::make_unique<OpenNiSource>(OpenNiConfig{});
+  if (c.source.rfind("openni:", 0) == 0) return std::make_unique<OpenNiSource>(OpenNiConfig{after("openni:")});
+  if (c.source == "freenect") return std::make_unique<FreenectSource>(FreenectConfig{});
+  throw ConfigError("unknown source '" + c.source + "'; use synthetic, pcd:DIR, openni[:URI] or freenect");
+}
+
+std::optional<ControlledConfig> parse_controlled_args(int argc, const char* const* argv) {
+  ControlledConfig c;
+  std::string scenario = "static";
+  int seed = 1;
+  int frames = 0;
+  double leaf_mm = c.tracker.leaf_m * 1e3;
+  std::string init = "detect", roi, env_origin;
+  CliParser cli("mmt-controlled",
+                "Controlled domain of mmt: depth camera -> preprocessing -> 6-DoF tracking -> DDS (environment frame).");
+  add_common_options(cli, c.common);
+  cli.option("source", "SRC", &c.source,
+             "depth source: synthetic (default, built-in Kinect v1 scene), pcd:DIR, openni[:URI|FILE.oni], freenect");
+  cli.choice("scenario", &scenario,
+             {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects", "teleop", "hidden"},
+             "synthetic scenario (default static); teleop: the box rests in a simulated remote world until the "
+             "slave pushes it; hidden: translate with a panel hiding the box completely from 2 to 3 s");
+  std::string slave = "auto";
+  cli.choice("slave", &slave, {"sim", "none"},
+             "the slave (controller model C') executing mmt/operator: sim (a tool in the remote world; the default "
+             "with --scenario teleop) or none (the default otherwise)");
+  cli.option("world-friction", "MU", &c.world_friction,
+             "box-floor Coulomb coefficient of the remote world (default: the object library's)", 0.0, 5.0);
+  cli.option("world-mass-scale", "S", &c.world_mass_scale, "remote box mass = the library's mass times S", 0.05, 20.0);
+  cli.option("slave-max-force", "N", &c.slave_config.impedance.max_force_n, "the slave's actuation force limit",
+             0.1, 100.0);
+  cli.option("slave-stiffness", "N/M", &c.slave_config.impedance.stiffness_n_per_m,
+             "the slave's impedance stiffness (default 500, the master's rendering stiffness)", 1.0, 10000.0);
+  cli.option("slave-command-filter", "HZ", &c.slave_config.impedance.command_filter_hz,
+             "cut-off of the low-pass the slave's reference follows the commands through (0 = off)", 0.0, 500.0);
+  cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
+             "hold still when no operator command arrived for S seconds", 0.001, 60.0);
+  cli.option("object", "SPEC", &c.object,
+             "object(s) to track: an object-library NAME or box:LxWxH in metres, several separated by commas "
+             "(the first as --init says, the others detected; default box:0.21x0.09x0.06)");
+  cli.option("objects", "FILE", &c.objects_file, "object library (default domains/controlled/sensing/objects.yaml)");
+  cli.flag("fast", &c.fast, "pcd source: replay as fast as the pipeline goes (no 30 Hz pacing, no dropped frames)");
+  cli.option("record", "DIR", &c.record_dir, "write every acquired frame (and the truth) to DIR, replayable as pcd:DIR");
+  cli.choice("init", &init, {"detect", "truth"},
+             "initial pose: detect (default: detection in the first frame) or truth (evaluation only: the "
+             "source's ground truth, when it knows it)");
+  cli.option("roi", "BOX", &roi, "crop XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX (m, sensor frame) before preprocessing");
+  cli.option("env-origin", "X,Y,Z", &env_origin,
+             "environment origin (m, sensor frame, projected onto the floor; default: where the optical axis meets it)");
+  cli.option("frames", "N", &frames, "stop after N frames (0 = no limit)", 0, 100000000);
+  cli.option("seed", "N", &seed, "seed of the synthetic scene", 0, 2147483647);
+  cli.option("leaf-mm", "MM", &leaf_mm, "voxel leaf for the scene and the model, mm", 2.0, 50.0);
+  double covariance_mm = c.tracker.covariance_m * 1e3;
+  cli.choice("filter", &c.tracker.filter, {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"},
+             "tracker (default kalman; pcl-kld is PCL's KLD tracker, the thesis's baseline)");
+  cli.option("particles", "N", &c.tracker.particles, "particles (the maximum for the KLD filters)", 10, 100000);
+  cli.option("covariance-mm", "MM", &covariance_mm, "sampling sigma of the position per axis, mm", 0.1, 200.0);
+  cli.option("refine", "N", &c.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate (0 = off)",
+             0, 100);
+  cli.option("tracker-threads", "N", &c.tracker.threads, "threads of the tracker", 1, 64);
+  view::add_view_options(cli, c.view);
+  if (!cli.parse(argc, argv)) {
+    std::fputs(cli.help().c_str(), stdout);
+    return std::nullopt;
+  }
+  std::vector<ObjectEntry> entries;
+  for (std::size_t from = 0; from <= c.object.size();) {
+    const std::size_t comma = std::min(c.object.find(',', from), c.object.size());
+    const std::string spec = c.object.substr(from, comma - from);
+    if (spec.empty()) throw ConfigError("--object '" + c.object + "': an empty name; separate objects by single commas");
+    ObjectEntry e;
+    if (spec.rfind("box:", 0) == 0) {
+      e.name = spec;
+      e.dimensions_m = parse_box_object(spec);
+    } else {
+      e = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(spec);
+    }
+    entries.push_back(e);
+    from = comma + 1;
+  }
+  c.object_entry = entries.front();
+  c.more_objects.assign(entries.begin() + 1, entries.end());
+  c.box_size_m = c.object_entry.dimensions_m;
+  c.init = init == "truth" ? InitMode::Truth : InitMode::Detect;
+  if (!roi.empty()) c.roi = parse_roi(roi);
+  if (!env_origin.empty()) {
+    Eigen::Vector3d o;
+    char tail = 0;
+    if (std::sscanf(env_origin.c_str(), "%lf,%lf,%lf%c", &o.x(), &o.y(), &o.z(), &tail) != 3 || !o.allFinite())
+      throw ConfigError("--env-origin '" + env_origin + "': use X,Y,Z in metres (sensor frame), e.g. 0,0.2,1.0");
+    c.env_origin_in_sensor = o;
+  }
+  if (c.fast && c.source.rfind("pcd:", 0) != 0) throw ConfigError("--fast: only for --source pcd:DIR");
+  c.frames = static_cast<std::uint64_t>(frames);
+  view::validate(c.view, c.common.duration_s > 0 || c.frames > 0);
+  c.synthetic.scenario = parse_scenario(scenario);
+  c.slave_config.log_dir = c.common.log_dir;
+  const bool teleop = c.synthetic.scenario == Scenario::Teleop;
+  c.slave = slave == "sim" || (slave == "auto" && teleop && c.source == "synthetic");
+  if (c.slave && !(teleop && c.source == "synthetic"))
+    throw ConfigError("--slave sim: the simulated slave acts on the remote world of --scenario teleop "
+                      "(synthetic source); use --slave none otherwise");
+  if (teleop) {  // the box rests square to the x axis in front of the master's workspace, to be pushed along +x
+    c.synthetic.box_start_m = Eigen::Vector3d(0.0, 0.0, 0.0);
+    c.synthetic.box_start_yaw_deg = 0.0;
+  }
+  c.synthetic.seed = static_cast<std::uint64_t>(seed);
+  c.synthetic.box_size_m = c.box_size_m;
+  c.floor.ransac.seed = static_cast<std::uint64_t>(seed);
+  c.tracker.box_size_m = c.box_size_m;
+  c.tracker.leaf_m = leaf_mm * 1e-3;
+  c.tracker.covariance_m = covariance_mm * 1e-3;
+  c.tracker.seed = static_cast<std::uint64_t>(seed);
+  c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
+  return c;
+}
+
+namespace {
+
+struct Writers {
+  explicit Writers(dds::Participant& p)
+      : scene(p.make_writer<mmt::msg::SceneInfo>(dds::topic::kScene, dds::profile::kSceneWriter)),
+        objects(p.make_writer<mmt::msg::ObjectDescriptor>(dds::topic::kObjects, dds::profile::kObjectsWriter)),
+        poses(p.make_writer<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesWriter)),
+        truth(p.make_writer<mmt::msg::ObjectPose>(dds::topic::kGroundTruth, dds::profile::kPosesWriter)),
+        status(p.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus, dds::profile::kStatusWriter)) {}
+  std::unique_ptr<dds::Writer<mmt::msg::SceneInfo>> scene;
+  std::unique_ptr<dds::Writer<mmt::msg::ObjectDescriptor>> objects;
+  std::unique_ptr<dds::Writer<mmt::msg::ObjectPose>> poses;
+  std::unique_ptr<dds::Writer<mmt::msg::ObjectPose>> truth;
+  std::unique_ptr<dds::Writer<mmt::msg::NodeStatus>> status;
+};
+
+// What the first frame tells: the floor, the environment frame, and where each object starts.
+struct Startup {
+  std::optional<Frame> first;
+  Pose env_from_sensor;
+  std::vector<Track> tracks;
+  std::vector<BoxRegion> regions;  // where each tracked box is (the latest estimates)
+  nlohmann::json detection;        // the first object's detection, when it was detected
+};
+
+Detection detect_or_throw(const Cloud& points, const FloorRemoval& floor, DetectionConfig dc,
+                          const Eigen::Vector3d& size, const std::string& what) {
+  dc.expected_size = size;
+  const std::optional<Detection> det = detect_box(points, floor.floor(), floor.cut_height_m(), dc);
+  if (!det) throw RuntimeError("detection found no object above the floor in the first frame (" + what + ")");
+  log::info("detected %s: %s", what.c_str(), det->describe().c_str());
+  return *det;
+}
+
+nlohmann::json detection_json(const Detection& det, const std::optional<Pose>& truth) {
+  nlohmann::json j = {{"size_m", {det.box.size.x(), det.box.size.y(), det.box.size.z()}},
+                      {"size_error_mm", det.size_error_m * 1e3},
+                      {"size_matches", det.size_matches},
+                      {"clusters", det.candidates}};
+  if (truth) {  // evaluation only: how far detection was from the truth
+    j["position_error_mm"] = translation_distance(det.box.pose, *truth) * 1e3;
+    j["rotation_error_deg"] = box_rotation_angle(det.box.pose, *truth) * 180.0 / M_PI;
+  }
+  return j;
+}
+
+// Stage 1: the floor (RANSAC) fixes the environment frame; each object's first pose comes from detection, or
+// from the source's truth only with --init truth (evaluation runs).
+Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocessor& pre) {
+  Startup st;
+  st.first = source.next();
+  if (!st.first) throw RuntimeError("the source " + source.description() + " delivered no frame");
+  const Frame& first = *st.first;
+  if (!pre.learn(*first.cloud)) throw RuntimeError("no floor plane found in the first frame; the floor must be visible");
+  const FloorRemoval& floor = pre.floor();
+  st.env_from_sensor = environment_from_floor(floor.floor(), c.env_origin_in_sensor);
+  if (c.init == InitMode::Truth && !first.truth_in_sensor)
+    throw ConfigError("--init truth: the source " + source.description() + " gives no truth; use --init detect");
+  const std::vector<FurtherObject> further = source.further_objects();
+  st.tracks.reserve(1 + c.more_objects.size() + further.size());  // no reallocation: the loop holds references
+  const auto add_track = [&](const ObjectEntry& entry, const Pose& start, const char* init) -> Track& {
+    Track& t = st.tracks.emplace_back();
+    t.id = kObjectId + static_cast<std::uint32_t>(st.tracks.size() - 1);
+    t.entry = entry;
+    TrackerSettings settings = c.tracker;
+    settings.box_size_m = entry.dimensions_m;
+    settings.seed = c.tracker.seed + st.tracks.size() - 1;
+    t.tracker = make_tracker(settings);
+    t.start_in_sensor = start;
+    t.init = init;
+    return t;
+  };
+  // A further object: detected among the points not inside a box placed before it.
+  const auto detect_more = [&](const std::string& name, const Eigen::Vector3d& size) {
+    std::vector<BoxRegion> placed;
+    for (const Track& t : st.tracks) placed.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
+    Cloud rest;
+    points_outside_others(*first.cloud, placed, placed.size(), kOtherObjectMarginM, rest);
+    const Detection det = detect_or_throw(rest, floor, c.detection, size, name);
+    if (!det.size_matches)
+      throw RuntimeError("detection found no box like '" + name + "' beside the objects before it in the first frame");
+    return det.box.pose;
+  };
+  if (c.init == InitMode::Truth) {
+    add_track(c.object_entry, *first.truth_in_sensor, "truth");
+  } else {
+    const Detection det = detect_or_throw(*first.cloud, floor, c.detection, c.box_size_m, c.object_entry.name);
+    if (!det.size_matches)
+      log::warn("detected size differs from '%s' by %.1f mm (tolerance %.1f mm)", c.object_entry.name.c_str(),
+                det.size_error_m * 1e3, c.detection.size_tolerance_m * 1e3);
+    st.detection = detection_json(det, first.truth_in_sensor);
+    add_track(c.object_entry, det.box.pose, "detection");
+  }
+  for (const ObjectEntry& e : c.more_objects) add_track(e, detect_more(e.name, e.dimensions_m), "detection");
+  // Objects the source knows of beside the first (two-objects' second box), unless --object listed them.
+  for (const FurtherObject& f : c.more_objects.empty() ? further : std::vector<FurtherObject>{}) {
+    ObjectEntry box = c.object_entry;  // the first object's material
+    box.dimensions_m = f.size_m;
+    box.name = format_box(box.dimensions_m);
+    const bool truth = c.init == InitMode::Truth && f.truth_in_sensor;
+    Track& t = truth ? add_track(box, *f.truth_in_sensor, "truth")
+                     : add_track(box, detect_more(box.name, box.dimensions_m), "detection");
+    t.static_truth_in_sensor = f.truth_in_sensor;
+  }
+  for (Track& t : st.tracks) {
+    t.tracker->reset(t.start_in_sensor);
+    t.held_in_sensor = t.start_in_sensor;
+    st.regions.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
+  }
+  return st;
+}
+
+// Stage 2: mmt/scene and one mmt/objects instance per tracked object (reliable, transient-local).
+void announce(const FrameSource& source, const Preprocessor& pre, const Startup& st, Writers& out) {
+  const Intrinsics& in = source.intrinsics();
+  mmt::msg::SceneInfo info;
+  info.run_id(std::to_string(wall_now_ns()));
+  info.source(source.description());
+  info.stamp_ns(wall_now_ns());
+  info.floor_in_sensor(dds::to_wire(pre.floor().floor()));
+  info.sensor_in_environment(dds::to_wire(st.env_from_sensor));
+  mmt::msg::CameraIntrinsics ci;
+  ci.width(static_cast<std::uint32_t>(in.width));
+  ci.height(static_cast<std::uint32_t>(in.height));
+  ci.fx(in.fx);
+  ci.fy(in.fy);
+  ci.cx(in.cx);
+  ci.cy(in.cy);
+  ci.fps(in.fps);
+  info.intrinsics(ci);
+  info.pose_rate_hz(in.fps);
+  out.scene->write(info);
+  for (const Track& t : st.tracks) {
+    mmt::msg::ObjectDescriptor d;
+    d.object_id(t.id);
+    d.name(t.entry.name);
+    d.shape(mmt::msg::SHAPE_BOX);
+    d.box_size(dds::to_wire(t.entry.dimensions_m));
+    d.mass(t.entry.mass_kg);
+    d.friction(t.entry.friction);
+    d.restitution(t.entry.restitution);
+    d.initial_pose(dds::to_wire(st.env_from_sensor * t.start_in_sensor));
+    d.stamp_ns(wall_now_ns());
+    d.initial_pose_source(t.init);
+    out.objects->write(d);
+  }
+}
+
+// Stage 3: acquisition and preprocessing at the source rate on their own thread; the tracker takes the latest.
+class Acquisition {
+ public:
+  Acquisition(const ControlledConfig& c, FrameSource& source, Preprocessor& pre, Recorder* recorder,
+              const Slave* slave)
+      : c_(c), source_(source), pre_(pre), recorder_(recorder), slave_(slave) {}
+
+  //! Runs on its own thread until the source ends, a limit, a signal or abort(); never throws (the error is
+  //! kept for error()).
+  void run(Frame first, Nanos end) {
+    set_thread_name("mmt-acquire");
+    try {
+      MonotonicClock clock;
+      RateLoop loop(clock, from_seconds(1.0 / source_.intrinsics().fps));
+      loop.start();
+      process(first);
+      for (std::uint64_t i = 1; !stopping(); ++i) {
+        if (c_.fast) {
+          while (taken.load() < acquired.load() && !stopping()) std::this_thread::sleep_for(std::chrono::microseconds(200));
+        } else if (!source_.self_paced()) {
+          loop.wait();
+        }
+        if (c_.frames > 0 && i >= c_.frames) break;
+        if (end > 0 && mono_now_ns() >= end) break;
+        std::optional<Frame> frame = source_.next();
+        if (!frame) break;  // a recording ended
+        process(*frame);
+      }
+    } catch (const ConfigError& e) {  // e.g. a recording's frame is malformed: the user can fix that
+      error_ = std::string("acquisition: ") + e.what();
+      config_error_ = true;
+    } catch (const std::exception& e) {
+      error_ = std::string("acquisition: ") + e.what();
+    } catch (...) {
+      error_ = "acquisition: unknown exception";
+    }
+    slot.close();
+  }
+  void abort() { abort_ = true; }
+  //! After the thread joined: why it stopped on an error (empty when it did not).
+  const std::string& error() const { return error_; }
+  bool config_error() const { return config_error_; }
+
+  LatestSlot<Prepared> slot;
+  std::atomic<std::uint64_t> acquired{0}, dropped{0};
+  std::atomic<std::uint64_t> taken{0};      // --fast: the acquisition waits for the tracker
+  Histogram preprocess_ns, roi_ns, floor_ns, voxel_ns;  // this thread only; read after join
+
+ private:
+  bool stopping() const { return stop_requested() || abort_.load(); }
+  void process(Frame& frame) {
+    if (frame.capture_ns == 0) frame.capture_ns = wall_now_ns();
+    if (recorder_) recorder_->write(frame);
+    const Nanos t0 = mono_now_ns();
+    Prepared p;
+    p.seq = frame.seq;
+    p.capture_ns = frame.capture_ns;
+    p.truth_in_sensor = frame.truth_in_sensor;
+    if (slave_) p.tool = slave_->reading();
+    p.frame = frame.cloud;
+    p.object = std::make_shared<Cloud>();
+    StageTimes stages;
+    pre_.process(*frame.cloud, *p.object, stages);
+    preprocess_ns.record(mono_now_ns() - t0);
+    roi_ns.record(stages.roi_ns);
+    floor_ns.record(stages.floor_ns);
+    voxel_ns.record(stages.voxel_ns);
+    acquired.fetch_add(1);
+    if (slot.put(std::move(p))) dropped.fetch_add(1);
+  }
+
+  const ControlledConfig& c_;
+  FrameSource& source_;
+  Preprocessor& pre_;
+  Recorder* recorder_;
+  const Slave* slave_;
+  std::atomic<bool> abort_{false};
+  std::string error_;
+  bool config_error_ = false;
+};
+
+// Stage 4: one tracking step over every object of a frame; publishes poses and (when known) the truth.
+class TrackingStep {
+ public:
+  TrackingStep(Startup& st, const Intrinsics& in, Writers& out, double tool_radius_m, const FloorRemoval& floor,
+               const DetectionConfig& detection)
+      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), floor_(floor), detection_(detection) {}
+
+  //! Returns the first object's result (the view, the status and the particle statistics follow it).
+  TrackResult run(const Prepared& item, std::optional<double>& error_mm) {
+    TrackResult first;
+    const Cloud* all = item.object.get();
+    if (item.tool) {  // the slave's tool is no object: its points go before any tracker sees them
+      ToolRegion tool;
+      const Pose sensor_from_env = st_.env_from_sensor.inverse();
+      tool.centre = sensor_from_env * item.tool->position;
+      tool.up = sensor_from_env.orientation * Eigen::Vector3d::UnitZ();
+      tool.radius_m = tool_radius_m_;
+      points_outside_tool(*item.object, tool, kToolMarginM, without_tool_);
+      all = &without_tool_;
+    }
+    for (std::size_t k = 0; k < st_.tracks.size(); ++k) {
+      const TrackResult tr = track_one(k, item, *all, k == 0 ? &error_mm : nullptr);
+      if (k == 0) first = tr;
+    }
+    return first;
+  }
+
+ private:
+  // One object of a frame: re-detection while lost, else the tracker; then loss monitoring, contact fusion,
+  // publishing, evaluation.
+  TrackResult track_one(std::size_t k, const Prepared& item, const Cloud& all, std::optional<double>* error_mm) {
+    Track& t = st_.tracks[k];
+    const Cloud* points = &all;
+    if (st_.tracks.size() > 1) {
+      points_outside_others(all, st_.regions, k, kOtherObjectMarginM, t.input);
+      points = &t.input;
+    }
+    if (t.loss.lost()) redetect(k, item, *points);
+    TrackResult tr;
+    if (t.loss.lost()) {
+      tr.pose_in_sensor = t.held_in_sensor;  // said, not hidden: the last good pose, quality 0
+      tr.quality = t.loss.update(0.0, 0, item.seq);
+    } else {
+      tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns});
+      tr.quality = t.loss.update(tr.quality, points->size(), item.seq);
+      if (t.loss.lost()) {
+        tr.pose_in_sensor = t.held_in_sensor;
+        log::warn("object %u lost at frame %llu: too little of it is seen; holding its last pose, re-detecting",
+                  t.id, static_cast<unsigned long long>(item.seq));
+      } else {
+        t.held_in_sensor = tr.pose_in_sensor;
+      }
+    }
+    st_.regions[k].object_from_sensor = tr.pose_in_sensor.inverse();
+    Pose pose_env = st_.env_from_sensor * tr.pose_in_sensor;
+    if (item.tool)
+      pose_env.position += t.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
+                                            t.id, pose_env, t.entry.dimensions_m, tool_radius_m_, item.capture_ns);
+    t.velocity.update(pose_env, item.capture_ns);
+    const bool lost = t.loss.lost();
+    const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+    if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env,
+                                           lost ? zero : t.velocity.linear(), lost ? zero : t.velocity.angular(),
+                                           tr.quality)))
+      ++t.published;
+    const std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : t.static_truth_in_sensor;
+    if (truth) evaluate(t, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);
+    return tr;
+  }
+
+  // A lost object: detection among this frame's object points (preprocessed, beside the other objects and the
+  // tool: cheap enough to try every frame); found, the tracker restarts there.
+  void redetect(std::size_t k, const Prepared& item, const Cloud& points) {
+    Track& t = st_.tracks[k];
+    DetectionConfig dc = detection_;
+    dc.expected_size = t.entry.dimensions_m;
+    const std::optional<Detection> det = detect_box(points, floor_.floor(), floor_.cut_height_m(), dc);
+    if (!det || !det->size_matches) return;
+    t.tracker->reset(det->box.pose);
+    t.held_in_sensor = det->box.pose;
+    t.loss.found(item.seq);
+    log::info("object %u found again at frame %llu: %s", t.id, static_cast<unsigned long long>(item.seq),
+              det->describe().c_str());
+  }
+
+  // Evaluation only: the truth goes out on its own topic and into the error statistics, never into a tracker.
+  // While the object is lost its held pose is no estimate: the truth still goes out, no error is recorded.
+  void evaluate(Track& t, const Prepared& item, const Pose& pose_env, const Pose& truth_in_sensor,
+                std::optional<double>* error_mm, bool record) {
+    const Pose truth_env = st_.env_from_sensor * truth_in_sensor;
+    t.truth_velocity.update(truth_env, item.capture_ns);
+    out_.truth->write(make_pose_sample(t.id, item.seq, item.capture_ns, truth_env, t.truth_velocity.linear(),
+                                       t.truth_velocity.angular(), 1.0));
+    if (!record) return;
+    const double err_mm = translation_distance(pose_env, truth_env) * 1e3;
+    t.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
+    t.error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
+    if (error_mm) *error_mm = err_mm;
+  }
+
+  static constexpr double kToolMarginM = 0.01;  // the tool's points: within this of its sphere or rod
+
+  Startup& st_;
+  const Intrinsics& in_;
+  Writers& out_;
+  double tool_radius_m_;
+  const FloorRemoval& floor_;
+  DetectionConfig detection_;
+  Cloud without_tool_;
+};
+
+std::uint64_t poses_published(const Startup& st) {
+  std::uint64_t n = 0;
+  for (const Track& t : st.tracks) n += t.published;
+  return n;
+}
+
+// Stage 5: mmt/status, every status period and once more after a fault (`fault` names it).
+void publish_status(Writers& out, std::uint64_t seq, Nanos start, std::uint64_t tracked, const Histogram& track_ns,
+                    const Acquisition& acq, const Startup& st, double quality, const std::string& fault) {
+  mmt::msg::NodeStatus s;
+  s.node("controlled");
+  s.seq(seq);
+  s.stamp_ns(wall_now_ns());
+  s.uptime_s(to_seconds(mono_now_ns() - start));
+  std::string lost;
+  for (const Track& t : st.tracks)
+    if (t.loss.lost()) lost += (lost.empty() ? "lost (re-detecting): object " : ", ") + std::to_string(t.id);
+  s.health(!fault.empty()                   ? mmt::msg::HEALTH_FAULT
+           : quality > 0.3 && lost.empty() ? mmt::msg::HEALTH_OK
+                                           : mmt::msg::HEALTH_DEGRADED);
+  s.loop_rate_hz(static_cast<double>(tracked) / std::max(1e-9, to_seconds(mono_now_ns() - start)));
+  s.processing_ms_mean(track_ns.mean() * 1e-6);
+  s.processing_ms_p99(static_cast<double>(track_ns.quantile(0.99)) * 1e-6);
+  s.samples_in(acq.acquired.load());
+  s.samples_out(poses_published(st));
+  s.samples_rejected(acq.dropped.load());
+  s.deadline_misses(out.poses->health().deadline_missed);
+  const std::string message = !fault.empty() ? fault : lost;
+  if (!message.empty()) s.message(message.substr(0, 127));
+  out.status->write(s);
+}
+
+// Stage 6: the summary (README "Summary JSON").
+nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source, const Preprocessor& pre,
+                            const Startup& st, const Acquisition& acq, const Histogram& track_ns,
+                            const Histogram& particles, std::uint64_t tracked, double elapsed, const Writers& out,
+                            const dds::Participant& participant, const Recorder* recorder) {
+  nlohmann::json j;
+  j["node"] = "controlled";
+  j["source"] = source.description();
+  j["scenario"] = scenario_name(c.synthetic.scenario);
+  j["object"] = c.object_entry.name;
+  j["tracker"] = st.tracks.front().tracker->name();
+  j["duration_s"] = elapsed;
+  j["frames"] = acq.acquired.load();
+  j["frames_tracked"] = tracked;
+  j["frames_dropped"] = acq.dropped.load();
+  nlohmann::json objects = nlohmann::json::array();
+  bool any_truth = false, any_detection = false;
+  for (const Track& t : st.tracks) {
+    nlohmann::json o = {{"id", t.id}, {"name", t.entry.name}, {"poses_published", t.published}, {"init", t.init}};
+    nlohmann::json windows = nlohmann::json::array();
+    for (const auto& w : t.loss.windows()) windows.push_back({{"lost_at_frame", w.from_frame}, {"found_at_frame", w.to_frame}});
+    o["lost"] = {{"events", t.loss.windows().size()}, {"frames", t.loss.lost_frames()}, {"windows", windows}};
+    if (c.slave)
+      o["contact_fusion"] = {{"frames", t.contact.contact_frames()},
+                             {"offset_mm", {t.contact.offset().x() * 1e3, t.contact.offset().y() * 1e3,
+                                            t.contact.offset().z() * 1e3}}};
+    (std::string(t.init) == "truth" ? any_truth : any_detection) = true;
+    if (t.error_um.count() > 0) {
+      o["error_mm"] = stats_json(t.error_um, 1e-3);
+      o["error_deg"] = stats_json(t.error_udeg, 1e-6);
+    }
+    objects.push_back(o);
+  }
+  j["init"] = any_truth && any_detection ? "mixed" : any_truth ? "truth" : "detection";
+  j["poses_published"] = poses_published(st);  // of every tracked object
+  j["objects"] = objects;
+  j["tracking_rate_hz"] = static_cast<double>(tracked) / std::max(elapsed, 1e-9);
+  j["tracking_ms"] = stats_json(track_ns, 1e-6);
+  j["preprocess_ms"] = stats_json(acq.preprocess_ns, 1e-6);
+  j["preprocess_stages_ms"] = {{"roi", stats_json(acq.roi_ns, 1e-6)},
+                               {"floor", stats_json(acq.floor_ns, 1e-6)},
+                               {"voxel", stats_json(acq.voxel_ns, 1e-6)}};
+  if (!st.detection.is_null()) j["detection"] = st.detection;
+  if (recorder) j["recorded"] = {{"dir", c.record_dir}, {"frames", recorder->frames_written()}};
+  j["particles"] = stats_json(particles, 1.0);
+  if (st.tracks.front().error_um.count() > 0) {  // the first object's, as in every scenario
+    j["error_mm"] = objects.front()["error_mm"];
+    j["error_deg"] = objects.front()["error_deg"];
+  }
+  j["leaf_mm"] = c.tracker.leaf_m * 1e3;
+  const FloorRemoval& floor = pre.floor();
+  j["floor"] = {{"normal_in_sensor", {floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z()}},
+                {"cut_height_mm", floor.cut_height_m() * 1e3}};
+  j["dds"] = {{"domain", participant.domain_id()}, {"qos_file", participant.qos_file()},
+              {"reannouncements", participant.reannouncements()},
+              {"pose_subscribers", out.poses->matched()}};
+  j["poses_deadline_missed"] = out.poses->health().deadline_missed;
+  if (c.common.netem) j["netem"] = netem::netem_json(*c.common.netem, *participant.netem_stats());
+  return j;
+}
+
+// The remote world of --scenario teleop: the scene's box as a dynamic body with the world's own parameters.
+std::unique_ptr<RemoteWorld> make_remote_world(const ControlledConfig& c) {
+  if (c.synthetic.scenario != Scenario::Teleop || c.source != "synthetic") return nullptr;
+  RemoteBox box;
+  box.id = kObjectId;
+  box.size_m = c.box_size_m;
+  box.mass_kg = c.object_entry.mass_kg * c.world_mass_scale;
+  box.friction = c.world_friction >= 0.0 ? c.world_friction : c.object_entry.friction;
+  box.pose = SyntheticScene(c.synthetic).box_in_world(0.0);
+  RemoteWorldConfig wc;
+  wc.tool_radius_m = c.tool_radius_m;
+  wc.tool_mass_kg = c.slave_config.impedance.tool_mass_kg;
+  wc.step_s = 1.0 / c.slave_config.rate_hz;
+  return std::make_unique<RemoteWorld>(wc, std::vector<RemoteBox>{box});
+}
+
+// What the synthetic Kinect sees of the remote world now: its boxes, and the tool when a slave holds one.
+SyntheticSource::LiveWorld live_view(const RemoteWorld* world, bool with_tool) {
+  if (!world) return {};
+  return [world, with_tool] {
+    const WorldSnapshot s = world->snapshot();
+    SyntheticScene::LiveWorld live;
+    for (int i = 0; i < s.boxes; ++i) {
+      const auto& e = s.box_size[static_cast<std::size_t>(i)];
+      live.boxes.emplace_back(s.box(i), Eigen::Vector3d(e[0], e[1], e[2]));
+    }
+    if (with_tool) live.tool = s.tool_position();
+    live.tool_radius_m = s.tool_radius_m;
+    return live;
+  };
+}
+
+// Evaluation: how far each box of the remote world moved over the run (its truth, start to end).
+nlohmann::json world_json(const RemoteWorld& world, const std::vector<Pose>& start) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (int i = 0; i < world.box_count(); ++i) {
+    const Pose end = world.box_pose(i);
+    const Pose& s0 = start[static_cast<std::size_t>(i)];
+    objects.push_back({{"id", kObjectId + static_cast<std::uint32_t>(i)},
+                       {"displacement_m", (end.position - s0.position).norm()},
+                       {"displacement_x_m", end.position.x() - s0.position.x()},
+                       {"rotation_deg", Eigen::AngleAxisd(end.orientation * s0.orientation.conjugate()).angle() * 180.0 / M_PI}});
+  }
+  return {{"objects", objects}};
+}
+
+}  // namespace
+
+nlohmann::json run_controlled(const ControlledConfig& c) {
+  // The source first: a missing device or recording is a configuration error, reported before DDS starts.
+  std::unique_ptr<RemoteWorld> world = make_remote_world(c);
+  std::unique_ptr<FrameSource> source = make_source(c, live_view(world.get(), c.slave));
+  dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
+  Writers out(participant);
+  std::unique_ptr<Slave> slave = c.slave ? std::make_unique<Slave>(c.slave_config, *world, participant) : nullptr;
+  std::vector<Pose> world_start;
+  for (int i = 0; world && i < world->box_count(); ++i) world_start.push_back(world->box_pose(i));
+  const Intrinsics in = source->intrinsics();
+  Preprocessor pre(PreprocessConfig{c.tracker.leaf_m, c.roi, c.floor});
+  std::unique_ptr<Recorder> recorder;
+  if (!c.record_dir.empty()) recorder = std::make_unique<Recorder>(c.record_dir, in);
+  std::unique_ptr<ControlledView> view;
+  if (c.view.enabled()) view = std::make_unique<ControlledView>(c.view, in, c.box_size_m, c.tracker.leaf_m);
+
+  Startup st = initial_poses(c, *source, pre);
+  announce(*source, pre, st, out);
+  std::string names;
+  for (const Track& t : st.tracks) names += (names.empty() ? "" : ", ") + t.entry.name;
+  const FloorRemoval& floor = pre.floor();
+  log::info("floor normal (sensor) = [%.3f %.3f %.3f], cut at %.1f mm; tracking %s with %s (first pose from %s)",
+            floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z(),
+            floor.cut_height_m() * 1e3, names.c_str(), st.tracks.front().tracker->name().c_str(),
+            st.tracks.front().init);
+
+  const Nanos start = mono_now_ns();
+  const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
+  Acquisition acq(c, *source, pre, recorder.get(), slave.get());
+  std::atomic<bool> stop_slave{false};
+  std::thread slave_thread;
+  if (slave) slave_thread = std::thread([&] { slave->run(stop_slave); });
+  std::thread acquisition([&] { acq.run(std::move(*st.first), end); });
+
+  // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
+  // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
+  TrackingStep step(st, in, out, c.tool_radius_m, pre.floor(), c.detection);
+  Histogram track_ns, particles;
+  std::uint64_t tracked = 0, status_seq = 0;
+  double quality = 1.0;
+  std::string fault;
+  try {
+    Nanos next_status = mono_now_ns();
+    while (true) {
+      auto item = acq.slot.take(std::chrono::milliseconds(100));
+      if (!item) {
+        if (acq.slot.closed()) break;
+        continue;
+      }
+      acq.taken.fetch_add(1);
+      const Nanos t0 = mono_now_ns();
+      std::optional<double> error_mm;
+      const TrackResult r = step.run(*item, error_mm);
+      const Nanos track_time = mono_now_ns() - t0;
+      track_ns.record(track_time);
+      ++tracked;
+      particles.record(r.particles);
+      quality = r.quality;
+      if (view)
+        view->offer({item->frame, item->object, r.pose_in_sensor, item->truth_in_sensor, item->capture_ns,
+                     static_cast<double>(tracked) / to_seconds(mono_now_ns() - start), to_millis(track_time),
+                     r.particles, error_mm});
+      if (mono_now_ns() >= next_status) {
+        next_status += from_seconds(c.status_period_s);
+        publish_status(out, status_seq++, start, tracked, track_ns, acq, st, quality, "");
+      }
+    }
+  } catch (const std::exception& e) {
+    fault = std::string("tracking: ") + e.what();
+  }
+  acq.abort();
+  acquisition.join();
+  stop_slave = true;
+  if (slave_thread.joinable()) slave_thread.join();
+  const bool config_fault = fault.empty() && acq.config_error();
+  if (fault.empty()) fault = acq.error();
+  if (fault.empty() && slave) fault = slave->error();
+  if (recorder && fault.empty()) {
+    try {
+      recorder->flush();
+    } catch (const std::exception& e) {
+      fault = std::string("recording: ") + e.what();
+    }
+  }
+  if (!fault.empty()) publish_status(out, status_seq++, start, tracked, track_ns, acq, st, quality, fault);
+
+  const double elapsed = to_seconds(mono_now_ns() - start);
+  // After the run's clock stops: the final render and the PNG are not tracking time.
+  const std::optional<view::ViewStats> view_stats = view ? std::optional(view->stop()) : std::nullopt;
+  nlohmann::json j = summary_json(c, *source, pre, st, acq, track_ns, particles, tracked, elapsed, out, participant,
+                                  recorder.get());
+  if (view_stats) j["view"] = view::view_json(*view_stats);
+  if (slave) j["slave"] = slave->summary();
+  if (world) j["world"] = world_json(*world, world_start);
+  if (!fault.empty()) {
+    j["error"] = fault;
+    j["error_kind"] = config_fault ? "config" : "runtime";  // main exits 2 or 1
+  }
+  return j;
+}
+
+}  // namespace mmt::controlled

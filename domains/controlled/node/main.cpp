@@ -1,0 +1,38 @@
+// mmt-controlled: thin entry point over the controlled-domain library (see controlled_node.hpp).
+#include <cstdio>
+
+#include "common/log.hpp"
+#include "common/main_support.hpp"
+#include "common/summary.hpp"
+#include "domains/controlled/node/controlled_node.hpp"
+
+int main(int argc, char** argv) {
+  return mmt::run_main("controlled", argc, argv, [](int n, char** v) {
+    const auto config = mmt::controlled::parse_controlled_args(n, v);
+    if (!config) return 0;
+    const nlohmann::json summary = mmt::controlled::run_controlled(*config);
+    if (!config->common.summary_json.empty()) mmt::write_json_file(config->common.summary_json, summary);
+    std::printf("controlled: %llu frames, %llu poses published, tracking %.1f ms mean (p99 %.1f)",
+                summary["frames"].get<unsigned long long>(), summary["poses_published"].get<unsigned long long>(),
+                summary["tracking_ms"]["mean"].get<double>(), summary["tracking_ms"]["p99"].get<double>());
+    if (summary.contains("error_mm"))
+      std::printf(", error vs truth %.1f mm mean / %.1f mm max", summary["error_mm"]["mean"].get<double>(),
+                  summary["error_mm"]["max"].get<double>());
+    std::printf("\n");
+    if (summary.contains("slave")) {
+      const auto& sl = summary["slave"];
+      std::printf("controlled slave: %llu commands (%llu refused, %llu holds), contact force %.2f N mean / %.2f N max",
+                  sl["commands_received"].get<unsigned long long>(), sl["commands_rejected"].get<unsigned long long>(),
+                  sl["holds"].get<unsigned long long>(), sl["contact_force_n"]["mean"].get<double>(),
+                  sl["contact_force_n"]["max"].get<double>());
+      if (summary.contains("world") && !summary["world"]["objects"].empty())
+        std::printf(", remote box pushed %.1f mm", summary["world"]["objects"][0]["displacement_m"].get<double>() * 1e3);
+      std::printf("\n");
+    }
+    if (summary.contains("error")) {
+      mmt::log::error("%s", summary["error"].get<std::string>().c_str());
+      return summary.value("error_kind", "runtime") == "config" ? 2 : 1;
+    }
+    return 0;
+  });
+}

@@ -1,0 +1,256 @@
+#include "domains/controlled/sensing/object_library.hpp"
+
+#include <functional>
+
+#include <cstdlib>
+
+#include <array>
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/conversions.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+#include <random>
+#include <set>
+
+#include "common/error.hpp"
+#include "domains/controlled/sensing/detection.hpp"
+
+namespace mmt::controlled {
+namespace {
+
+namespace fs = std::filesystem;
+
+double number(const YAML::Node& n, const std::string& where, const char* field, double lo, double hi) {
+  const YAML::Node v = n[field];
+  if (!v) throw ConfigError(where + ": missing '" + std::string(field) + "'");
+  double x = 0;
+  try {
+    x = v.as<double>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(where + ": '" + std::string(field) + "' must be a number");
+  }
+  if (!(x >= lo && x <= hi))
+    throw ConfigError(where + ": '" + std::string(field) + "' = " + std::to_string(x) + " is outside [" +
+                      std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return x;
+}
+
+using Triangles = std::vector<std::array<Eigen::Vector3d, 3>>;
+
+// Wavefront OBJ geometry: "v x y z" and "f i[/t[/n]] ..." (1-based or negative indices), polygons as fans.
+// PCL's OBJ reader is not used: it corrupts the heap on textured meshes such as the YCB ones.
+Triangles read_obj(const fs::path& path, const std::string& where) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(where + ": 'model' mesh " + path.string() + " cannot be read");
+  std::vector<Eigen::Vector3d> v;
+  Triangles tris;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    std::string tag;
+    f >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d p;
+      if (!(f >> p.x() >> p.y() >> p.z())) throw ConfigError(where + ": bad vertex in " + path.string());
+      v.push_back(p);
+    } else if (tag == "f") {
+      std::vector<std::size_t> ids;
+      for (std::string corner; f >> corner;) {
+        const long i = std::strtol(corner.c_str(), nullptr, 10);
+        const long k = i < 0 ? static_cast<long>(v.size()) + i : i - 1;
+        if (i == 0 || k < 0 || k >= static_cast<long>(v.size()))
+          throw ConfigError(where + ": bad face in " + path.string());
+        ids.push_back(static_cast<std::size_t>(k));
+      }
+      for (std::size_t k = 2; k < ids.size(); ++k) tris.push_back({v[ids[0]], v[ids[k - 1]], v[ids[k]]});
+    }
+  }
+  return tris;
+}
+
+Triangles read_ply(const fs::path& path, const std::string& where) {
+  pcl::PolygonMesh mesh;
+  if (pcl::io::loadPLYFile(path.string(), mesh) != 0)
+    throw ConfigError(where + ": 'model' mesh " + path.string() + " cannot be read");
+  Cloud v;
+  pcl::fromPCLPointCloud2(mesh.cloud, v);
+  Triangles tris;
+  for (const auto& poly : mesh.polygons)
+    for (std::size_t k = 2; k < poly.vertices.size(); ++k) {
+      std::array<Eigen::Vector3d, 3> t;
+      const std::array<pcl::index_t, 3> ids{poly.vertices[0], poly.vertices[k - 1], poly.vertices[k]};
+      for (std::size_t j = 0; j < 3; ++j) {
+        if (ids[j] < 0 || static_cast<std::size_t>(ids[j]) >= v.size())
+          throw ConfigError(where + ": 'model' mesh " + path.string() + " has a bad face");
+        t[j] = v[static_cast<std::size_t>(ids[j])].getVector3fMap().cast<double>();
+      }
+      tris.push_back(t);
+    }
+  return tris;
+}
+
+Cloud::Ptr sample_triangles(const Triangles& tris, double spacing,
+                            std::uint64_t seed) {
+  std::vector<double> cumulative;
+  double area = 0;
+  for (const auto& t : tris) cumulative.push_back(area += 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).norm());
+  auto out = std::make_shared<Cloud>();
+  if (area <= 0) return out;
+  const auto n = static_cast<std::size_t>(std::clamp(area / (spacing * spacing), 100.0, 200000.0));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), u(rng) * area) -
+                                            cumulative.begin());
+    const auto& t = tris[std::min(k, tris.size() - 1)];
+    double a = u(rng), b = u(rng);
+    if (a + b > 1) a = 1 - a, b = 1 - b;  // fold the square onto the triangle: uniform by area
+    const Eigen::Vector3d p = t[0] + a * (t[1] - t[0]) + b * (t[2] - t[0]);
+    out->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+  }
+  return out;
+}
+
+Triangles box_triangles(const Eigen::Vector3d& size) {
+  const Eigen::Vector3d h = 0.5 * size;
+  Triangles tris;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double side : {-1.0, 1.0}) {
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      std::array<Eigen::Vector3d, 4> q;
+      for (int k = 0; k < 4; ++k) {
+        q[static_cast<std::size_t>(k)][axis] = side * h[axis];
+        q[static_cast<std::size_t>(k)][a] = (k == 1 || k == 2 ? 1 : -1) * h[a];
+        q[static_cast<std::size_t>(k)][b] = (k >= 2 ? 1 : -1) * h[b];
+      }
+      tris.push_back({q[0], q[1], q[2]});
+      tris.push_back({q[0], q[2], q[3]});
+    }
+  return tris;
+}
+
+}  // namespace
+
+ObjectLibrary ObjectLibrary::load(const fs::path& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path.string());
+  } catch (const YAML::Exception& e) {
+    throw ConfigError("object library " + path.string() + ": " + e.what());
+  }
+  // A scalar or sequence root has no keys (operator[] would throw YAML::BadSubscript; found by fuzz_object_library).
+  if (!root.IsMap()) throw ConfigError("object library " + path.string() + ": needs a non-empty 'objects' list");
+  const YAML::Node list = root["objects"];
+  if (!list || !list.IsSequence() || list.size() == 0)
+    throw ConfigError("object library " + path.string() + ": needs a non-empty 'objects' list");
+  ObjectLibrary lib;
+  lib.path_ = path;
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node n = list[i];
+    std::string where = "object library " + path.string() + ", entry " + std::to_string(i + 1);
+    ObjectEntry e;
+    if (!n.IsMap() || !n["name"] || !n["name"].IsScalar() || n["name"].as<std::string>().empty())
+      throw ConfigError(where + ": missing 'name'");
+    e.name = n["name"].as<std::string>();
+    where += " ('" + e.name + "')";
+    if (e.name.rfind("box:", 0) == 0 || !names.insert(e.name).second)
+      throw ConfigError(where + ": 'name' must be unique and not start with 'box:'");
+    const YAML::Node dims = n["dimensions"];
+    if (!dims || !dims.IsSequence() || dims.size() != 3)
+      throw ConfigError(where + ": 'dimensions' must be three edge lengths in metres");
+    std::array<double, 3> d{};
+    for (std::size_t k = 0; k < 3; ++k) {
+      try {
+        d[k] = dims[k].as<double>();
+      } catch (const YAML::Exception&) {
+        throw ConfigError(where + ": 'dimensions' must be three edge lengths in metres");
+      }
+      if (!(d[k] > 0.005 && d[k] < 2.0)) throw ConfigError(where + ": 'dimensions' must be in (0.005, 2) m");
+    }
+    std::sort(d.begin(), d.end(), std::greater<>());
+    e.dimensions_m = Eigen::Vector3d(d[0], d[1], d[2]);
+    e.mass_kg = number(n, where, "mass", 1e-3, 100.0);
+    e.friction = number(n, where, "friction", 0.0, 5.0);
+    e.restitution = number(n, where, "restitution", 0.0, 1.0);
+    const YAML::Node model = n["model"];
+    if (!model) throw ConfigError(where + ": missing 'model' (box, or {mesh: PATH})");
+    if (model.IsScalar() && model.as<std::string>() == "box") {
+      // the primitive: nothing more to read
+    } else if (model.IsMap() && model["mesh"] && model["mesh"].IsScalar()) {
+      e.mesh = fs::path(model["mesh"].as<std::string>());
+      if (e.mesh.is_relative()) e.mesh = path.parent_path() / e.mesh;
+      const std::string ext = e.mesh.extension().string();
+      if (ext != ".pcd" && ext != ".ply" && ext != ".obj")
+        throw ConfigError(where + ": 'model' mesh must be a .pcd, .ply or .obj file");
+    } else {
+      throw ConfigError(where + ": 'model' must be box or {mesh: PATH}");
+    }
+    lib.entries_.push_back(e);
+  }
+  return lib;
+}
+
+const ObjectEntry& ObjectLibrary::at(const std::string& name) const {
+  std::string known;
+  for (const auto& e : entries_) {
+    if (e.name == name) return e;
+    if (!known.empty()) known += ", ";
+    known += e.name;
+  }
+  throw ConfigError("--object '" + name + "': not in the object library " + path_.string() + " (known: " + known +
+                    "; or box:LxWxH)");
+}
+
+Cloud::Ptr sample_model_cloud(const ObjectEntry& e, double spacing_m, std::uint64_t seed) {
+  MMT_THROW_UNLESS(spacing_m > 1e-4, "model cloud spacing must be positive");
+  if (e.mesh.empty()) return sample_triangles(box_triangles(e.dimensions_m), spacing_m, seed);
+  const std::string where = "object '" + e.name + "'";
+  if (!fs::exists(e.mesh)) throw ConfigError(where + ": 'model' mesh " + e.mesh.string() + " does not exist");
+  Cloud::Ptr raw;
+  if (e.mesh.extension() == ".pcd") {
+    raw = std::make_shared<Cloud>();
+    if (pcl::io::loadPCDFile(e.mesh.string(), *raw) != 0)
+      throw ConfigError(where + ": 'model' cloud " + e.mesh.string() + " cannot be read");
+  } else {
+    raw = sample_triangles(e.mesh.extension() == ".obj" ? read_obj(e.mesh, where) : read_ply(e.mesh, where),
+                           spacing_m, seed);
+  }
+  if (raw->size() < 4) throw ConfigError(where + ": 'model' " + e.mesh.string() + " has fewer than 4 points");
+  const Pose to_box = fit_oriented_box(*raw).pose.inverse();
+  auto out = std::make_shared<Cloud>();
+  out->reserve(raw->size());
+  for (const auto& p : raw->points) {
+    const Eigen::Vector3d b = to_box * Eigen::Vector3d(p.x, p.y, p.z);
+    out->push_back(pcl::PointXYZ(static_cast<float>(b.x()), static_cast<float>(b.y()), static_cast<float>(b.z())));
+  }
+  return out;
+}
+
+Eigen::Vector3d parse_box_object(const std::string& spec) {
+  const std::string fix = "; use box:LxWxH in metres, e.g. box:0.21x0.09x0.06";
+  if (spec.rfind("box:", 0) != 0) throw ConfigError("--object '" + spec + "': unknown object" + fix);
+  std::array<double, 3> v{};
+  std::size_t pos = 4;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t end = i < 2 ? spec.find('x', pos) : spec.size();
+    if (end == std::string::npos) throw ConfigError("--object '" + spec + "': expected three edges" + fix);
+    const std::string part = spec.substr(pos, end - pos);
+    char* stop = nullptr;
+    v[static_cast<std::size_t>(i)] = std::strtod(part.c_str(), &stop);
+    if (part.empty() || *stop != '\0' || !(v[static_cast<std::size_t>(i)] > 0.005) ||
+        !(v[static_cast<std::size_t>(i)] < 2.0))
+      throw ConfigError("--object '" + spec + "': edge '" + part + "' must be a length in (0.005, 2) m" + fix);
+    pos = end + 1;
+  }
+  std::sort(v.begin(), v.end(), std::greater<>());
+  return {v[0], v[1], v[2]};
+}
+
+}  // namespace mmt::controlled

@@ -1,0 +1,48 @@
+#pragma once
+// The object library (thesis §4.1): the known objects the controlled domain can detect and track, read once from
+// a YAML file (domains/controlled/sensing/objects.yaml by default). Each entry carries what the master's local model needs
+// (full box edges in m, mass in kg, Coulomb friction, restitution in [0, 1]) and a model for the tracker: the box
+// primitive, or a PCD/PLY/OBJ mesh (path relative to the YAML file) sampled into a model cloud in the box frame
+// (centre, x along the longest edge, z along the shortest). Every entry is validated on load; a bad one is a
+// ConfigError naming the file, the entry and the field.
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "domains/controlled/sensing/frame.hpp"
+
+namespace mmt::controlled {
+
+struct ObjectEntry {
+  std::string name;
+  Eigen::Vector3d dimensions_m{0.21, 0.09, 0.06};  //!< full edges, sorted longest (x) to shortest (z)
+  double mass_kg = 0.3;
+  double friction = 0.5;       //!< Coulomb coefficient
+  double restitution = 0.1;    //!< [0, 1]
+  std::filesystem::path mesh;  //!< empty = the box primitive; else an absolute path to a .pcd, .ply or .obj
+};
+
+class ObjectLibrary {
+ public:
+  //! Reads and validates `path`; ConfigError naming the entry and field on any bad value.
+  static ObjectLibrary load(const std::filesystem::path& path);
+  //! The entry called `name`; ConfigError listing the known names when there is none.
+  const ObjectEntry& at(const std::string& name) const;
+  const std::vector<ObjectEntry>& entries() const { return entries_; }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::vector<ObjectEntry> entries_;
+};
+
+//! The model cloud of `entry` in its box frame, points about `spacing_m` apart on the surface, seeded. A mesh is
+//! sampled uniformly by area and moved into the box frame of its PCA bounding box; ConfigError naming the entry
+//! when the mesh cannot be read.
+Cloud::Ptr sample_model_cloud(const ObjectEntry& entry, double spacing_m, std::uint64_t seed = 1);
+
+//! "box:LxWxH" in metres → full edges sorted longest first (x) to shortest (z); ConfigError naming the fix.
+Eigen::Vector3d parse_box_object(const std::string& spec);
+
+}  // namespace mmt::controlled

@@ -1,0 +1,215 @@
+#include "domains/controlled/sensing/sources/pcd_sequence.hpp"
+
+#include <pcl/io/pcd_io.h>
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "common/error.hpp"
+
+namespace mmt::controlled {
+
+namespace fs = std::filesystem;
+
+std::string pcd_frame_name(std::uint64_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06llu.pcd", static_cast<unsigned long long>(index));
+  return name;
+}
+
+std::vector<Pose> read_motion_file(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("cannot read " + path.string());
+  std::vector<Pose> poses;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream fields(line);
+    std::array<double, 12> v{};
+    for (double& x : v)
+      if (!(fields >> x))
+        throw ConfigError(path.string() + " line " + std::to_string(number) +
+                          ": expected 12 numbers (a row-major 3x4 [R|t])");
+    Eigen::Matrix3d r;
+    r << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
+    if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-4) || r.determinant() < 0)
+      throw ConfigError(path.string() + " line " + std::to_string(number) + ": R is not a rotation");
+    Pose p;
+    p.orientation = Eigen::Quaterniond(r).normalized();
+    p.position = Eigen::Vector3d(v[3], v[7], v[11]);
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+std::string motion_line(const Pose& pose) {
+  const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f", r(0, 0), r(0, 1),
+                r(0, 2), pose.position.x(), r(1, 0), r(1, 1), r(1, 2), pose.position.y(), r(2, 0), r(2, 1), r(2, 2),
+                pose.position.z());
+  return buf;
+}
+
+Intrinsics read_intrinsics_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("cannot read " + path.string());
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(path.string() + ": not JSON (" + e.what() + ")");
+  }
+  Intrinsics k;
+  const auto number = [&](const char* field, double fallback) {
+    if (!j.contains(field)) return fallback;
+    if (!j[field].is_number() || !(j[field].get<double>() > 0))
+      throw ConfigError(path.string() + ": '" + field + "' must be a positive number");
+    return j[field].get<double>();
+  };
+  k.width = static_cast<int>(number("width", k.width));
+  k.height = static_cast<int>(number("height", k.height));
+  k.fx = number("fx", k.fx);
+  k.fy = number("fy", k.fy);
+  k.cx = number("cx", k.cx);
+  k.cy = number("cy", k.cy);
+  k.fps = number("fps", k.fps);
+  return k;
+}
+
+void write_intrinsics_json(const fs::path& path, const Intrinsics& k) {
+  const nlohmann::json j = {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy},
+                            {"cx", k.cx},       {"cy", k.cy},         {"fps", k.fps}};
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw RuntimeError("cannot write " + path.string());
+}
+
+PcdSource::PcdSource(const PcdSourceConfig& config) : config_(config) {
+  const std::string where = "--source pcd:" + config.dir.string();
+  std::error_code ec;
+  if (!fs::is_directory(config.dir, ec)) throw ConfigError(where + ": no such directory");
+  const std::regex pattern(R"(frame_(\d{6})\.pcd)");
+  std::vector<std::pair<std::uint64_t, fs::path>> found;
+  for (const auto& e : fs::directory_iterator(config.dir)) {
+    std::smatch m;
+    const std::string name = e.path().filename().string();
+    if (std::regex_match(name, m, pattern)) found.emplace_back(std::stoull(m[1].str()), e.path());
+  }
+  if (found.empty()) throw ConfigError(where + ": no frame_NNNNNN.pcd files");
+  std::sort(found.begin(), found.end());
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (found[i].first != found[0].first + i)
+      throw ConfigError(where + ": frame " + pcd_frame_name(found[0].first + i) + " is missing");
+    files_.push_back(found[i].second);
+  }
+  for (const auto& f : files_) headers_.push_back(check_pcd_file(f));  // PCL's reader trusts a header: check first
+  if (fs::exists(config.dir / "intrinsics.json")) intrinsics_ = read_intrinsics_json(config.dir / "intrinsics.json");
+  if (fs::exists(config.dir / "ground_truth.motion")) {
+    truth_ = read_motion_file(config.dir / "ground_truth.motion");
+    if (truth_.size() != files_.size())
+      throw ConfigError(where + ": ground_truth.motion has " + std::to_string(truth_.size()) + " poses for " +
+                        std::to_string(files_.size()) + " frames; they must match one to one");
+  }
+}
+
+std::optional<Frame> PcdSource::next() {
+  if (index_ >= files_.size()) return std::nullopt;
+  Frame f;
+  f.seq = index_;
+  f.cloud = std::make_shared<Cloud>();
+  // pcl::io reads every PCD encoding (ascii, binary, binary_compressed) and any extra fields (rgba, label).
+  read_pcd_cloud(files_[index_], headers_[index_], *f.cloud);
+  if (!truth_.empty()) f.truth_in_sensor = truth_[index_];
+  ++index_;
+  return f;
+}
+
+Recorder::Recorder(const fs::path& dir, const Intrinsics& intrinsics) : dir_(dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw ConfigError("--record " + dir.string() + ": cannot create the directory");
+  if (fs::exists(dir / pcd_frame_name(0)) || fs::exists(dir / "ground_truth.motion"))
+    throw ConfigError("--record " + dir.string() + ": already holds a recording; choose an empty directory");
+  write_intrinsics_json(dir / "intrinsics.json", intrinsics);
+  writer_ = std::thread([this] { run(); });
+}
+
+Recorder::~Recorder() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  writer_.join();
+}
+
+void Recorder::write(const Frame& frame) {
+  std::unique_lock lock(mutex_);
+  cv_.wait(lock, [&] { return queue_.size() < kMaxQueued || error_; });
+  if (error_) std::rethrow_exception(error_);
+  queue_.push_back(frame);  // shares the cloud: the pipeline never modifies a frame's cloud
+  cv_.notify_all();
+}
+
+void Recorder::flush() {
+  std::unique_lock lock(mutex_);
+  cv_.wait(lock, [&] { return (queue_.empty() && !busy_) || error_; });
+  if (error_) std::rethrow_exception(error_);
+}
+
+std::uint64_t Recorder::frames_written() const {
+  std::lock_guard lock(mutex_);
+  return written_;
+}
+
+void Recorder::run() {
+  std::unique_lock lock(mutex_);
+  while (true) {
+    cv_.wait(lock, [&] { return !queue_.empty() || stop_; });
+    if (queue_.empty() || error_) {
+      if (stop_) return;
+      queue_.clear();
+      continue;
+    }
+    const Frame frame = std::move(queue_.front());
+    queue_.pop_front();
+    busy_ = true;
+    lock.unlock();
+    cv_.notify_all();
+    try {
+      write_now(frame);
+    } catch (...) {
+      lock.lock();
+      error_ = std::current_exception();
+      busy_ = false;
+      cv_.notify_all();
+      continue;
+    }
+    lock.lock();
+    ++written_;
+    busy_ = false;
+    cv_.notify_all();
+  }
+}
+
+void Recorder::write_now(const Frame& frame) {
+  if (written_ == 0 && frame.truth_in_sensor) {
+    motion_.open(dir_ / "ground_truth.motion");
+    with_truth_ = true;
+  }
+  if (with_truth_ != frame.truth_in_sensor.has_value())
+    throw RuntimeError("recording " + dir_.string() + ": the source's truth came and went; the motion file would misalign");
+  const fs::path file = dir_ / pcd_frame_name(written_);
+  if (pcl::io::savePCDFileBinary(file.string(), *frame.cloud) != 0) throw RuntimeError("cannot write " + file.string());
+  if (with_truth_) {
+    motion_ << motion_line(*frame.truth_in_sensor) << "\n";
+    motion_.flush();
+    if (!motion_) throw RuntimeError("cannot write " + (dir_ / "ground_truth.motion").string());
+  }
+}
+
+}  // namespace mmt::controlled

@@ -1,0 +1,201 @@
+#include "domains/controlled/tracking/box_likelihood.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.hpp"
+
+namespace mmt::controlled {
+
+BoxLikelihood::BoxLikelihood(const BoxLikelihoodConfig& c) : config_(c) {
+  MMT_THROW_UNLESS((c.box_size_m.array() > 0.0).all(), "box likelihood: box edges must be positive");
+  MMT_THROW_UNLESS(c.coherence_weight > 0.0 && c.max_distance_m > 0.0, "box likelihood: w and max distance > 0");
+  MMT_THROW_UNLESS(c.visibility_tolerance_m > 0.0 && c.model_points_per_face >= 0 && c.max_scene_points >= 10,
+                   "box likelihood: visibility tolerance > 0, model points >= 0, max scene points >= 10");
+  half_ = (0.5 * c.box_size_m).cast<float>();
+  w_ = static_cast<float>(c.coherence_weight);
+  d_max_ = static_cast<float>(c.max_distance_m);
+  log_c_max_ = -std::log1p(w_ * d_max_ * d_max_);
+  all_.reserve(4 * c.max_scene_points);
+  xs_.reserve(c.max_scene_points);
+  ys_.reserve(c.max_scene_points);
+  zs_.reserve(c.max_scene_points);
+
+  const int g = static_cast<int>(std::lround(std::sqrt(static_cast<double>(c.model_points_per_face))));
+  for (int axis = 0; axis < 3 && g > 0; ++axis) {
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    for (int side = -1; side <= 1; side += 2)
+      for (int i = 0; i < g; ++i)
+        for (int j = 0; j < g; ++j) {
+          Eigen::Vector3f p, n = Eigen::Vector3f::Zero();
+          p[axis] = static_cast<float>(side) * half_[axis];
+          // Inset from the edges: edge pixels are where depth sensors drop out.
+          p[a] = half_[a] * (-0.8f + 1.6f * (static_cast<float>(i) + 0.5f) / static_cast<float>(g));
+          p[b] = half_[b] * (-0.8f + 1.6f * (static_cast<float>(j) + 0.5f) / static_cast<float>(g));
+          n[axis] = static_cast<float>(side);
+          model_points_.push_back(p);
+          model_normals_.push_back(n);
+        }
+  }
+}
+
+void BoxLikelihood::set_frame(const Cloud& points, const Cloud* organized, const Intrinsics* intrinsics) {
+  xs_.clear();
+  ys_.clear();
+  zs_.clear();
+  all_.clear();
+  for (const auto& p : points.points)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) all_.emplace_back(p.x, p.y, p.z);
+  const std::size_t n = points.size();
+  const std::size_t stride = std::max<std::size_t>(1, (n + config_.max_scene_points - 1) / config_.max_scene_points);
+  for (std::size_t i = 0; i < n; i += stride) {
+    const auto& p = points[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    xs_.push_back(p.x);
+    ys_.push_back(p.y);
+    zs_.push_back(p.z);
+  }
+  have_depth_ = organized != nullptr && organized->height > 1 && intrinsics != nullptr && !xs_.empty();
+  if (!have_depth_) return;
+  intrinsics_ = *intrinsics;
+  const auto& in = intrinsics_;
+  int u0 = static_cast<int>(organized->width), u1 = -1, v0 = static_cast<int>(organized->height), v1 = -1;
+  for (std::size_t i = 0; i < xs_.size(); ++i) {
+    if (zs_[i] <= 0.05f) continue;
+    const int u = static_cast<int>(static_cast<float>(in.fx) * xs_[i] / zs_[i] + static_cast<float>(in.cx));
+    const int v = static_cast<int>(static_cast<float>(in.fy) * ys_[i] / zs_[i] + static_cast<float>(in.cy));
+    u0 = std::min(u0, u);
+    u1 = std::max(u1, u);
+    v0 = std::min(v0, v);
+    v1 = std::max(v1, v);
+  }
+  const int m = config_.roi_margin_px;
+  roi_u0_ = std::max(0, u0 - m);
+  roi_v0_ = std::max(0, v0 - m);
+  roi_w_ = std::max(0, std::min(static_cast<int>(organized->width) - 1, u1 + m) - roi_u0_ + 1);
+  roi_h_ = std::max(0, std::min(static_cast<int>(organized->height) - 1, v1 + m) - roi_v0_ + 1);
+  depth_.resize(static_cast<std::size_t>(roi_w_) * static_cast<std::size_t>(roi_h_));
+  for (int v = 0; v < roi_h_; ++v)
+    for (int u = 0; u < roi_w_; ++u)
+      depth_[static_cast<std::size_t>(v * roi_w_ + u)] =
+          (*organized)[static_cast<std::size_t>(v + roi_v0_) * organized->width + static_cast<std::size_t>(u + roi_u0_)].z;
+}
+
+double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
+  // Scene → box frame: p_box = Rᵀ(p − t).
+  const Eigen::Matrix3f rt = t.linear().transpose();
+  const Eigen::Vector3f o = -(rt * t.translation());
+  const float r00 = rt(0, 0), r01 = rt(0, 1), r02 = rt(0, 2);
+  const float r10 = rt(1, 0), r11 = rt(1, 1), r12 = rt(1, 2);
+  const float r20 = rt(2, 0), r21 = rt(2, 1), r22 = rt(2, 2);
+  const float ox = o.x(), oy = o.y(), oz = o.z();
+  const float d_max = d_max_, w = w_;
+  const std::size_t n = xs_.size();
+  const float* xs = xs_.data();
+  const float* ys = ys_.data();
+  const float* zs = zs_.data();
+  // Σ log(1 + w·d²) as the log of products over blocks of 16 points: (1 + w·d_max²)^16 stays far from float
+  // overflow, and one log per block instead of per point makes this loop several times faster.
+  constexpr std::size_t kBlock = 16;
+  double sum = 0.0;
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t e = std::min(n, b + kBlock);
+    float prod = 1.0f;
+    for (std::size_t i = b; i < e; ++i) {
+      const float x = r00 * xs[i] + r01 * ys[i] + r02 * zs[i] + ox;
+      const float y = r10 * xs[i] + r11 * ys[i] + r12 * zs[i] + oy;
+      const float z = r20 * xs[i] + r21 * ys[i] + r22 * zs[i] + oz;
+      const float d = std::min(box_surface_distance(x, y, z, half_), d_max);
+      prod *= 1.0f + w * d * d;
+    }
+    sum += static_cast<double>(std::log(prod));
+  }
+  double ll = -sum;
+
+  if (have_depth_) {
+    const auto& in = intrinsics_;
+    const auto tol = static_cast<float>(config_.visibility_tolerance_m);
+    const Eigen::Matrix3f r = t.linear();
+    const auto fx = static_cast<float>(in.fx), fy = static_cast<float>(in.fy);
+    const auto cx = static_cast<float>(in.cx) - static_cast<float>(roi_u0_) + 0.5f;
+    const auto cy = static_cast<float>(in.cy) - static_cast<float>(roi_v0_) + 0.5f;
+    int misses = 0;
+    for (std::size_t k = 0; k < model_points_.size(); ++k) {
+      const Eigen::Vector3f p = r * model_points_[k] + t.translation();
+      if ((r * model_normals_[k]).dot(p) >= 0.0f || p.z() <= 0.1f) continue;  // back face or behind the camera
+      const float uf = fx * p.x() / p.z() + cx, vf = fy * p.y() / p.z() + cy;
+      if (uf < 0.0f || vf < 0.0f) continue;  // outside the kept region: no evidence either way
+      const int u = static_cast<int>(uf), v = static_cast<int>(vf);
+      if (u >= roi_w_ || v >= roi_h_) continue;
+      const float measured = depth_[static_cast<std::size_t>(v * roi_w_ + u)];
+      misses += std::isfinite(measured) && measured > p.z() + tol;
+    }
+    ll += static_cast<double>(log_c_max_) * misses;
+  }
+  return ll;
+}
+
+double BoxLikelihood::inlier_fraction(const Pose& pose, double tol) const {
+  if (xs_.empty()) return 0.0;
+  const Eigen::Isometry3f t = pose.inverse().isometry().cast<float>();
+  std::size_t near = 0;
+  for (std::size_t i = 0; i < xs_.size(); ++i) {
+    const Eigen::Vector3f q = t * Eigen::Vector3f(xs_[i], ys_[i], zs_[i]);
+    near += box_surface_distance(q.x(), q.y(), q.z(), half_) < static_cast<float>(tol);
+  }
+  return static_cast<double>(near) / static_cast<double>(xs_.size());
+}
+
+Pose BoxLikelihood::refine(const Pose& start, int iterations) const {
+  Pose pose = start;
+  const Eigen::Vector3d h = half_.cast<double>();
+  for (int it = 0; it < iterations && all_.size() >= 6; ++it) {
+    const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
+    const Eigen::Matrix3d rt = r.transpose();
+    Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
+    for (const Eigen::Vector3d& ps : all_) {
+      const Eigen::Vector3d pb = rt * (ps - pose.position);
+      // Signed distance to the surface and its gradient (box frame).
+      const Eigen::Vector3d q = pb.cwiseAbs() - h;
+      const Eigen::Vector3d sign = pb.cwiseSign();
+      Eigen::Vector3d g;
+      double s;
+      const Eigen::Vector3d out = q.cwiseMax(0.0);
+      if (out.squaredNorm() > 0.0) {
+        s = out.norm();
+        g = out.cwiseProduct(sign) / s;
+      } else {
+        int axis;
+        s = q.maxCoeff(&axis);  // negative inside
+        g = Eigen::Vector3d::Zero();
+        g[axis] = sign[axis] != 0.0 ? sign[axis] : 1.0;
+      }
+      if (std::abs(s) > config_.max_distance_m) continue;  // outliers do not pull
+      const double weight = 1.0 / (1.0 + config_.coherence_weight * s * s);
+      // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame.
+      Eigen::Matrix<double, 1, 6> j;
+      const Eigen::Vector3d gs = r * g;  // gradient in the sensor frame
+      j.head<3>() = -gs.transpose();
+      j.tail<3>() = ps.cross(gs).transpose() * -1.0;
+      jtj += weight * j.transpose() * j;
+      jtr += weight * j.transpose() * s;
+    }
+    const double lambda = 1e-3 * (jtj.trace() / 6.0 + 1e-9);
+    jtj.diagonal().array() += lambda;
+    const Eigen::Matrix<double, 6, 1> xi = -jtj.ldlt().solve(jtr);
+    if (!xi.allFinite()) break;
+    const Eigen::Vector3d dtheta = xi.tail<3>();
+    const Eigen::Quaterniond dq =
+        dtheta.norm() > 1e-12 ? Eigen::Quaterniond(Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()))
+                              : Eigen::Quaterniond::Identity();
+    // T' = (I + [δθ]×, δt) T: rotate about the sensor origin, then translate.
+    pose.orientation = (dq * pose.orientation).normalized();
+    pose.position = dq * pose.position + xi.head<3>();
+    if (xi.head<3>().norm() < 1e-5 && dtheta.norm() < 1e-5) break;
+  }
+  return pose;
+}
+
+}  // namespace mmt::controlled

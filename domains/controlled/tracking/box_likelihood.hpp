@@ -1,0 +1,72 @@
+#pragma once
+// Likelihood of a box pose given one depth frame, fast enough for thousands of particles per frame.
+//  - Data term (thesis Eq. 3.3): every scene point is moved into the hypothesised box frame and its distance d to
+//    the box surface is read from the closed-form distance field of a box (no search structure, no per-frame
+//    rebuild); each point contributes log C = −log(1 + w·d²), with d clamped at max_distance. Summing logs is the
+//    log of the product of coherences, a robust (Cauchy) per-point likelihood.
+//  - Negative evidence: model surface points that face the camera at the hypothesised pose are projected into the
+//    depth image; where the sensor saw *behind* them (free space where the box should be) they cost as much as a
+//    scene point at max_distance. Occluded points (something in front) and missing data cost nothing.
+// Scene points are held in structure-of-arrays float buffers, reserved once; log_likelihood() never allocates.
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "common/geometry.hpp"
+#include "domains/controlled/sensing/frame.hpp"
+
+namespace mmt::controlled {
+
+struct BoxLikelihoodConfig {
+  Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< full edges
+  double coherence_weight = 1.0 / (0.006 * 0.006); //!< w of Eq. 3.3, m⁻² (1/σ² with σ ≈ the sensor noise at 1 m)
+  double max_distance_m = 0.02;                  //!< distances beyond this count as this
+  double visibility_tolerance_m = 0.015;         //!< measured depth this far behind the model surface = free space
+  int model_points_per_face = 9;                 //!< negative-evidence samples per face (3 x 3 grid)
+  std::size_t max_scene_points = 192;            //!< particles are weighed on at most this many points (refine uses all)
+  int roi_margin_px = 80;                        //!< depth image kept around the scene points, px
+};
+
+class BoxLikelihood {
+ public:
+  explicit BoxLikelihood(const BoxLikelihoodConfig& config);
+
+  //! Loads the frame: the preprocessed points and, optionally, the organized depth image for visibility.
+  void set_frame(const Cloud& object_points, const Cloud* organized, const Intrinsics* intrinsics);
+
+  //! Log-likelihood (≤ 0, up to a constant) of the box centre frame at `box_in_sensor`.
+  double log_likelihood(const Eigen::Isometry3f& box_in_sensor) const;
+  //! The data term only, per point: fraction of scene points within `tol` of the surface at `pose`.
+  double inlier_fraction(const Pose& box_in_sensor, double tol) const;
+
+  //! Gauss–Newton refinement of a pose on the data term (robust weights from Eq. 3.3), `iterations` steps with a
+  //! Levenberg damping that keeps directions the visible faces do not constrain where they were.
+  Pose refine(const Pose& start, int iterations) const;
+
+  std::size_t scene_points() const { return xs_.size(); }
+  const BoxLikelihoodConfig& config() const { return config_; }
+
+ private:
+  BoxLikelihoodConfig config_;
+  Eigen::Vector3f half_;
+  float w_ = 0, d_max_ = 0, log_c_max_ = 0;
+  std::vector<float> xs_, ys_, zs_;  // the (subsampled) points the particles are weighed on
+  std::vector<Eigen::Vector3d> all_;  // every point, for refine()
+  // Negative evidence: model samples (box frame) with outward normals, and a depth image.
+  std::vector<Eigen::Vector3f> model_points_, model_normals_;
+  // A compact depth image (m, NaN = no data) of the region around the scene points: small enough to stay in cache.
+  std::vector<float> depth_;
+  int roi_u0_ = 0, roi_v0_ = 0, roi_w_ = 0, roi_h_ = 0;
+  bool have_depth_ = false;
+  Intrinsics intrinsics_;
+};
+
+//! Unsigned distance from a point in the box frame to the surface of a box with half extents h.
+inline float box_surface_distance(float x, float y, float z, const Eigen::Vector3f& h) {
+  const float qx = std::abs(x) - h.x(), qy = std::abs(y) - h.y(), qz = std::abs(z) - h.z();
+  const float ox = qx > 0 ? qx : 0, oy = qy > 0 ? qy : 0, oz = qz > 0 ? qz : 0;
+  const float outside2 = ox * ox + oy * oy + oz * oz;
+  const float inside = -(qx > qy ? (qx > qz ? qx : qz) : (qy > qz ? qy : qz));
+  return outside2 > 0 ? std::sqrt(outside2) : inside;
+}
+
+}  // namespace mmt::controlled

@@ -1,0 +1,390 @@
+#include "domains/controlled/tracking/particle_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.hpp"
+
+namespace mmt::controlled {
+namespace {
+
+// Rotation vector (axis·angle, |θ| ≤ π) of a unit quaternion.
+Eigen::Vector3d log_map(const Eigen::Quaterniond& q_in) {
+  Eigen::Quaterniond q = q_in.w() < 0 ? Eigen::Quaterniond(-q_in.coeffs()) : q_in;
+  const double s = q.vec().norm();
+  if (s < 1e-12) return 2.0 * q.vec();
+  return q.vec() * (2.0 * std::atan2(s, q.w()) / s);
+}
+
+Eigen::Quaterniond exp_map(const Eigen::Vector3d& v) {
+  const double a = v.norm();
+  if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * v.x(), 0.5 * v.y(), 0.5 * v.z()).normalized();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, v / a));
+}
+
+Pose advance(const Pose& p, const Eigen::Vector3d& v, const Eigen::Vector3d& w, double dt) {
+  Pose out;
+  out.position = p.position + v * dt;
+  out.orientation = (exp_map(w * dt) * p.orientation).normalized();
+  return out;
+}
+
+}  // namespace
+
+FilterKind parse_filter_kind(const std::string& n) {
+  if (n == "basic") return FilterKind::Basic;
+  if (n == "kld") return FilterKind::Kld;
+  if (n == "wa") return FilterKind::Wa;
+  if (n == "kld-wa") return FilterKind::KldWa;
+  if (n == "kalman") return FilterKind::Kalman;
+  throw ConfigError("unknown filter '" + n + "'; use one of basic|kld|wa|kld-wa|kalman|pcl-kld");
+}
+
+const char* filter_kind_name(FilterKind k) {
+  switch (k) {
+    case FilterKind::Basic: return "basic";
+    case FilterKind::Kld: return "kld";
+    case FilterKind::Wa: return "wa";
+    case FilterKind::KldWa: return "kld-wa";
+    case FilterKind::Kalman: return "kalman";
+  }
+  return "?";
+}
+
+double normal_upper_quantile(double p) {
+  MMT_THROW_UNLESS(p > 0.0 && p < 1.0, "normal quantile: p must be in (0, 1)");
+  // Bisection on the complementary CDF: exact to 1e-12, only called at configuration time.
+  double lo = -40.0, hi = 40.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double kld_bound(int k, double epsilon, double z) {
+  if (k < 2) return 1.0;
+  const double a = 2.0 / (9.0 * (k - 1));
+  const double b = 1.0 - a + std::sqrt(a) * z;
+  return (k - 1) / (2.0 * epsilon) * b * b * b;
+}
+
+Eigen::Quaterniond average_quaternions(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& w,
+                                       const Eigen::Quaterniond& reference, int count) {
+  Eigen::Vector4d acc = Eigen::Vector4d::Zero();
+  for (int i = 0; i < count; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    const double sign = q[idx].coeffs().dot(reference.coeffs()) < 0.0 ? -1.0 : 1.0;
+    acc += w[idx] * sign * q[idx].coeffs();
+  }
+  if (acc.norm() < 1e-12) return reference;
+  Eigen::Quaterniond out;
+  out.coeffs() = acc.normalized();
+  return out;
+}
+
+// Occupied-bin set for KLD sampling: open addressing with generation stamps, so clearing is O(1).
+struct ParticleFilterTracker::BinTable {
+  explicit BinTable(std::size_t capacity) {
+    std::size_t n = 64;
+    while (n < 2 * capacity) n <<= 1;
+    keys.assign(n, 0);
+    stamps.assign(n, 0);
+  }
+  void clear() { ++generation; }
+  bool insert(std::uint64_t key) {  // true when the bin was empty
+    const std::size_t mask = keys.size() - 1;
+    std::size_t i = (key * 0x9E3779B97F4A7C15ull) >> 20 & mask;
+    while (stamps[i] == generation) {
+      if (keys[i] == key) return false;
+      i = (i + 1) & mask;
+    }
+    stamps[i] = generation;
+    keys[i] = key;
+    return true;
+  }
+  std::vector<std::uint64_t> keys;
+  std::vector<std::uint32_t> stamps;
+  std::uint32_t generation = 1;
+};
+
+ParticleFilterTracker::ParticleFilterTracker(const ParticleFilterConfig& c)
+    : config_(c), likelihood_(c.likelihood), rng_(c.seed) {
+  MMT_THROW_UNLESS(c.max_particles >= 10 && c.max_particles <= 1'000'000, "particles must be in [10, 1e6]");
+  MMT_THROW_UNLESS(c.min_particles >= 2 && c.min_particles <= c.max_particles,
+                   "min particles must be in [2, max particles]");
+  MMT_THROW_UNLESS(c.sigma_position_m > 0.0 && c.sigma_rotation_rad > 0.0, "sampling sigmas must be > 0");
+  MMT_THROW_UNLESS(c.motion_fraction >= 0.0 && c.motion_fraction <= 1.0, "motion fraction in [0, 1]");
+  MMT_THROW_UNLESS(c.target_ess_fraction > 0.0 && c.target_ess_fraction <= 1.0, "target ESS fraction in (0, 1]");
+  MMT_THROW_UNLESS(c.refine_iterations >= 0 && c.refine_iterations <= 100, "refine iterations in [0, 100]");
+  MMT_THROW_UNLESS(c.kld_epsilon > 0.0 && c.kld_delta > 0.0 && c.kld_delta < 1.0, "KLD epsilon > 0, delta in (0,1)");
+  MMT_THROW_UNLESS(c.kld_bin_position_m > 0.0 && c.kld_bin_rotation_rad > 0.0, "KLD bins must be > 0");
+  MMT_THROW_UNLESS(c.wa_alpha > 0.0 && c.wa_alpha <= 1.0, "WA alpha in (0, 1]");
+  MMT_THROW_UNLESS(c.kalman_gate_position_m > 0.0 && c.kalman_gate_rotation_rad > 0.0,
+                   "Kalman gate floors must be > 0");
+  MMT_THROW_UNLESS(c.kalman_gate_sigmas > 0.0 && c.kalman_accel_position > 0.0 && c.kalman_accel_rotation > 0.0 &&
+                       c.kalman_measurement_position_m > 0.0 && c.kalman_measurement_rotation_rad > 0.0,
+                   "Kalman parameters must be > 0");
+  MMT_THROW_UNLESS(c.threads >= 1 && c.threads <= 256, "threads in [1, 256]");
+  pool_ = std::make_unique<WorkerPool>(c.threads);
+  const auto n = static_cast<std::size_t>(c.max_particles);
+  for (auto* v : {&pos_, &prev_pos_}) v->assign(n, Eigen::Vector3d::Zero());
+  for (auto* v : {&rot_, &prev_rot_}) v->assign(n, Eigen::Quaterniond::Identity());
+  for (auto* v : {&log_w_, &weights_, &prev_weights_, &cumulative_}) v->assign(n, 0.0);
+  gated_.assign(n, 1);
+  bins_ = std::make_unique<BinTable>(n);
+  kld_z_ = normal_upper_quantile(c.kld_delta);
+}
+
+ParticleFilterTracker::~ParticleFilterTracker() = default;
+
+Pose ParticleFilterTracker::particle(int i) const {
+  Pose p;
+  p.position = pos_[static_cast<std::size_t>(i)];
+  p.orientation = rot_[static_cast<std::size_t>(i)];
+  return p;
+}
+
+void ParticleFilterTracker::reset(const Pose& initial) {
+  estimate_ = predicted_ = kf_origin_ = initial;
+  velocity_.setZero();
+  spin_.setZero();
+  last_stamp_ = 0;
+  n_ = config_.kind == FilterKind::Kld || config_.kind == FilterKind::KldWa ? config_.min_particles
+                                                                              : config_.max_particles;
+  for (int i = 0; i < n_; ++i) {
+    pos_[static_cast<std::size_t>(i)] = initial.position;
+    rot_[static_cast<std::size_t>(i)] = initial.orientation;
+    weights_[static_cast<std::size_t>(i)] = 1.0 / n_;
+  }
+  for (int k = 0; k < 6; ++k) {
+    const double m = k < 3 ? config_.kalman_measurement_position_m : config_.kalman_measurement_rotation_rad;
+    kf_[k] = KalmanAxis{k < 3 ? initial.position[k] : 0.0, 0.0, m * m, 0.0, 1.0};
+  }
+  initialised_ = true;
+}
+
+void ParticleFilterTracker::sample(double dt) {
+  std::swap(pos_, prev_pos_);
+  std::swap(rot_, prev_rot_);
+  std::swap(weights_, prev_weights_);
+  prev_n_ = n_;
+  double acc = 0.0;
+  for (int i = 0; i < prev_n_; ++i) cumulative_[static_cast<std::size_t>(i)] = acc += prev_weights_[static_cast<std::size_t>(i)];
+
+  const bool kld = config_.kind == FilterKind::Kld || config_.kind == FilterKind::KldWa;
+  const double z = kld_z_;
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, acc);
+  const int motion_every = config_.motion_fraction > 0 ? std::max(1, static_cast<int>(std::lround(1.0 / config_.motion_fraction))) : 0;
+  bins_->clear();
+  int k = 0;
+  int n = 0;
+  for (; n < config_.max_particles; ++n) {
+    const auto i = static_cast<std::size_t>(n);
+    if (n == 0) {  // the prediction itself is always a hypothesis
+      pos_[i] = predicted_.position;
+      rot_[i] = predicted_.orientation;
+    } else {
+      const double u = uniform(rng_);
+      const auto parent = static_cast<std::size_t>(
+          std::min<std::ptrdiff_t>(std::upper_bound(cumulative_.begin(), cumulative_.begin() + prev_n_, u) -
+                                       cumulative_.begin(),
+                                   prev_n_ - 1));
+      const Eigen::Vector3d dp(gauss(rng_), gauss(rng_), gauss(rng_));
+      const Eigen::Vector3d dr(gauss(rng_), gauss(rng_), gauss(rng_));
+      pos_[i] = prev_pos_[parent] + config_.sigma_position_m * dp;
+      rot_[i] = (exp_map(config_.sigma_rotation_rad * dr) * prev_rot_[parent]).normalized();
+      if (motion_every > 0 && n % motion_every == 0) {
+        pos_[i] += velocity_ * dt;
+        rot_[i] = (exp_map(spin_ * dt) * rot_[i]).normalized();
+      }
+    }
+    if (kld) {
+      const Eigen::Vector3d rv = log_map(rot_[i] * predicted_.orientation.conjugate());
+      std::uint64_t key = 0;
+      for (int a = 0; a < 3; ++a) {
+        key = key * 1315423911ull + static_cast<std::uint64_t>(
+                                        static_cast<std::int64_t>(std::floor(pos_[i][a] / config_.kld_bin_position_m)));
+        key = key * 1315423911ull + static_cast<std::uint64_t>(
+                                        static_cast<std::int64_t>(std::floor(rv[a] / config_.kld_bin_rotation_rad)));
+      }
+      if (bins_->insert(key)) ++k;
+      if (n + 1 >= config_.min_particles && n + 1 >= kld_bound(k, config_.kld_epsilon, z)) {
+        ++n;
+        break;
+      }
+    }
+  }
+  n_ = n;
+}
+
+void ParticleFilterTracker::weigh() {
+  const int n = n_;
+  pool_->run(n, [this](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      const auto idx = static_cast<std::size_t>(i);
+      Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
+      t.linear() = rot_[idx].toRotationMatrix().cast<float>();
+      t.translation() = pos_[idx].cast<float>();
+      log_w_[idx] = likelihood_.log_likelihood(t);
+    }
+  });
+  // Temper: the largest β ≤ 1 keeping the effective sample size ≥ target share of n (bisection).
+  double lmax = -1e300;
+  for (int i = 0; i < n; ++i) lmax = std::max(lmax, log_w_[static_cast<std::size_t>(i)]);
+  auto ess = [&](double beta) {
+    double s = 0, s2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double w = std::exp(beta * (log_w_[static_cast<std::size_t>(i)] - lmax));
+      s += w;
+      s2 += w * w;
+    }
+    return s * s / s2;
+  };
+  const double target = config_.target_ess_fraction * n;
+  double beta = 1.0;
+  if (ess(1.0) < target) {
+    double lo = 0.0, hi = 1.0;
+    for (int it = 0; it < 14; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (ess(mid) >= target ? lo : hi) = mid;
+    }
+    beta = std::max(lo, 1e-6);
+  }
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    weights_[idx] = std::exp(beta * (log_w_[idx] - lmax));
+    sum += weights_[idx];
+  }
+  for (int i = 0; i < n; ++i) weights_[static_cast<std::size_t>(i)] /= sum;
+}
+
+Pose ParticleFilterTracker::weighted_mean(const Pose& reference, bool gated) const {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  double wsum = 0;
+  for (int i = 0; i < n_; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    if (gated && !gated_[idx]) continue;
+    p += weights_[idx] * pos_[idx];
+    wsum += weights_[idx];
+  }
+  Pose out = reference;
+  if (wsum <= 0) return out;
+  out.position = p / wsum;
+  Eigen::Vector4d acc = Eigen::Vector4d::Zero();
+  for (int i = 0; i < n_; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    if (gated && !gated_[idx]) continue;
+    const double sign = rot_[idx].coeffs().dot(reference.orientation.coeffs()) < 0.0 ? -1.0 : 1.0;
+    acc += weights_[idx] * sign * rot_[idx].coeffs();
+  }
+  if (acc.norm() > 1e-12) out.orientation.coeffs() = acc.normalized();
+  return out;
+}
+
+Pose ParticleFilterTracker::kalman_fuse(const Pose& measured, double dt) {
+  // Tangent coordinates: positions as they are, rotations relative to kf_origin_ (re-centred every frame).
+  const Eigen::Vector3d meas_rot = log_map(measured.orientation * kf_origin_.orientation.conjugate());
+  Pose out;
+  for (int k = 0; k < 6; ++k) {
+    KalmanAxis& a = kf_[k];
+    const double q = k < 3 ? config_.kalman_accel_position : config_.kalman_accel_rotation;
+    const double r = k < 3 ? config_.kalman_measurement_position_m : config_.kalman_measurement_rotation_rad;
+    const double z = k < 3 ? measured.position[k] : meas_rot[k - 3];
+    // Predict (constant velocity, white-noise acceleration).
+    const double q2 = q * q;
+    a.x += a.v * dt;
+    const double pxx = a.pxx + 2 * dt * a.pxv + dt * dt * a.pvv + q2 * dt * dt * dt * dt / 4;
+    const double pxv = a.pxv + dt * a.pvv + q2 * dt * dt * dt / 2;
+    const double pvv = a.pvv + q2 * dt * dt;
+    // Update.
+    const double s = pxx + r * r;
+    const double kx = pxx / s, kv = pxv / s;
+    const double innovation = z - a.x;
+    a.x += kx * innovation;
+    a.v += kv * innovation;
+    a.pxx = (1 - kx) * pxx;
+    a.pxv = (1 - kx) * pxv;
+    a.pvv = pvv - kv * pxv;
+  }
+  out.position = Eigen::Vector3d(kf_[0].x, kf_[1].x, kf_[2].x);
+  out.orientation = (exp_map(Eigen::Vector3d(kf_[3].x, kf_[4].x, kf_[5].x)) * kf_origin_.orientation).normalized();
+  velocity_ = Eigen::Vector3d(kf_[0].v, kf_[1].v, kf_[2].v);
+  spin_ = Eigen::Vector3d(kf_[3].v, kf_[4].v, kf_[5].v);
+  kf_origin_ = out;
+  for (int k = 3; k < 6; ++k) kf_[k].x = 0.0;
+  return out;
+}
+
+TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
+  MMT_DEMAND(initialised_, "reset() the tracker before update()");
+  double dt = 1.0 / 30.0;
+  if (last_stamp_ != 0 && input.capture_ns > last_stamp_) dt = std::clamp(to_seconds(input.capture_ns - last_stamp_), 1e-3, 0.5);
+  last_stamp_ = input.capture_ns;
+  predicted_ = advance(estimate_, velocity_, spin_, dt);
+  TrackResult out;
+  likelihood_.set_frame(input.object_points, input.frame, input.intrinsics);
+  if (likelihood_.scene_points() < 3) {  // nothing to weigh: coast on the motion model
+    estimate_ = predicted_;
+    out.pose_in_sensor = estimate_;
+    return out;
+  }
+  sample(dt);
+  weigh();
+
+  const bool kalman = config_.kind == FilterKind::Kalman;
+  bool gated = false;
+  if (kalman) {
+    // Validation gate per axis: gate·σ of the innovation (predicted variance + measurement variance), floored.
+    double sig[6];
+    for (int k = 0; k < 6; ++k) {
+      const double r = k < 3 ? config_.kalman_measurement_position_m : config_.kalman_measurement_rotation_rad;
+      const double floor = k < 3 ? config_.kalman_gate_position_m : config_.kalman_gate_rotation_rad;
+      const double pred = kf_[k].pxx + 2 * dt * kf_[k].pxv + dt * dt * kf_[k].pvv;
+      sig[k] = std::max(floor, config_.kalman_gate_sigmas * std::sqrt(pred + r * r));
+    }
+    int inside = 0;
+    for (int i = 0; i < n_; ++i) {
+      const auto idx = static_cast<std::size_t>(i);
+      const Eigen::Vector3d dp = pos_[idx] - predicted_.position;
+      const Eigen::Vector3d dr = log_map(rot_[idx] * predicted_.orientation.conjugate());
+      const bool ok = std::abs(dp.x()) <= sig[0] && std::abs(dp.y()) <= sig[1] && std::abs(dp.z()) <= sig[2] &&
+                      std::abs(dr.x()) <= sig[3] && std::abs(dr.y()) <= sig[4] && std::abs(dr.z()) <= sig[5];
+      gated_[idx] = ok;
+      inside += ok;
+    }
+    gated = inside > 0;  // everything outside: the object really jumped; fall back to all particles
+  }
+  Pose mean = weighted_mean(predicted_, gated);
+  if (config_.refine_iterations > 0) mean = likelihood_.refine(mean, config_.refine_iterations);
+
+  const Pose previous = estimate_;
+  switch (config_.kind) {
+    case FilterKind::Basic:
+    case FilterKind::Kld:
+      estimate_ = mean;
+      break;
+    case FilterKind::Wa:
+    case FilterKind::KldWa:
+      estimate_.position = config_.wa_alpha * mean.position + (1 - config_.wa_alpha) * predicted_.position;
+      estimate_.orientation = predicted_.orientation.slerp(config_.wa_alpha, mean.orientation).normalized();
+      break;
+    case FilterKind::Kalman:
+      estimate_ = kalman_fuse(mean, dt);
+      break;
+  }
+  if (!kalman) {
+    const Eigen::Vector3d v = (estimate_.position - previous.position) / dt;
+    const Eigen::Vector3d w = log_map(estimate_.orientation * previous.orientation.conjugate()) / dt;
+    velocity_ = 0.5 * v + 0.5 * velocity_;
+    spin_ = 0.5 * w + 0.5 * spin_;
+  }
+  out.pose_in_sensor = estimate_;
+  out.particles = n_;
+  out.quality = likelihood_.inlier_fraction(estimate_, 0.01);
+  return out;
+}
+
+}  // namespace mmt::controlled

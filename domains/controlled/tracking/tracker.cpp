@@ -1,0 +1,72 @@
+#include "domains/controlled/tracking/tracker.hpp"
+
+#include <cmath>
+
+namespace mmt::controlled {
+
+double box_surface_fit(const Cloud& points, const Eigen::Vector3d& size_m, const Pose& pose_in_sensor,
+                       double tolerance_m) {
+  if (points.empty()) return 0.0;
+  const Pose to_box = pose_in_sensor.inverse();
+  const Eigen::Vector3d h = 0.5 * size_m;
+  std::size_t near = 0;
+  for (const auto& p : points.points) {
+    const Eigen::Vector3d q = (to_box * Eigen::Vector3d(p.x, p.y, p.z)).cwiseAbs();
+    const Eigen::Vector3d excess = q - h;
+    // Unsigned distance to the box surface: outside, the norm of the positive excess; inside, to the nearest face.
+    const double outside = excess.cwiseMax(0.0).norm();
+    const double dist = outside > 0.0 ? outside : -excess.maxCoeff();
+    near += dist < tolerance_m;
+  }
+  return static_cast<double>(near) / static_cast<double>(points.size());
+}
+
+void points_outside_others(const Cloud& all, std::span<const BoxRegion> regions, std::size_t self, double margin_m,
+                           Cloud& out) {
+  out.clear();
+  for (const auto& p : all) {
+    const Eigen::Vector3d x(p.x, p.y, p.z);
+    bool inside_other = false;
+    for (std::size_t k = 0; k < regions.size() && !inside_other; ++k) {
+      if (k == self) continue;
+      const Eigen::Vector3d local = regions[k].object_from_sensor * x;
+      inside_other = (local.array().abs() <= regions[k].size_m.array() * 0.5 + margin_m).all();
+    }
+    if (!inside_other) out.push_back(p);
+  }
+}
+
+void points_outside_tool(const Cloud& all, const ToolRegion& tool, double margin_m, Cloud& out) {
+  out.clear();
+  const double sphere = tool.radius_m + margin_m, rod = tool.rod_half_width_m + margin_m;
+  for (const auto& p : all) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p.x, p.y, p.z) - tool.centre;
+    const double along = d.dot(tool.up);
+    const bool on_sphere = d.norm() <= sphere;
+    const bool on_rod = along > 0.0 && (d - along * tool.up).norm() <= rod;
+    if (!on_sphere && !on_rod) out.push_back(p);
+  }
+}
+
+Cloud::Ptr sample_box_surface(const Eigen::Vector3d& size_m, double spacing_m) {
+  auto cloud = std::make_shared<Cloud>();
+  const Eigen::Vector3d h = 0.5 * size_m;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    const int na = std::max(1, static_cast<int>(std::ceil(size_m[a] / spacing_m)));
+    const int nb = std::max(1, static_cast<int>(std::ceil(size_m[b] / spacing_m)));
+    for (int side = -1; side <= 1; side += 2)
+      for (int i = 0; i <= na; ++i)
+        for (int j = 0; j <= nb; ++j) {
+          Eigen::Vector3d p;
+          p[axis] = side * h[axis];
+          p[a] = -h[a] + size_m[a] * i / na;
+          p[b] = -h[b] + size_m[b] * j / nb;
+          cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                         static_cast<float>(p.z())));
+        }
+  }
+  return cloud;
+}
+
+}  // namespace mmt::controlled

@@ -1,0 +1,96 @@
+#include "domains/controlled/tracking/pcl_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include "common/error.hpp"
+#include "domains/controlled/node/controlled_node.hpp"
+#include "domains/controlled/sensing/preprocess.hpp"
+#include "domains/controlled/sim/synthetic_scene.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace mmt::controlled {
+namespace {
+
+TEST(BoxModel, SurfaceSamplesLieOnTheFaces) {
+  const Eigen::Vector3d size(0.21, 0.09, 0.06);
+  const auto cloud = sample_box_surface(size, 0.005);
+  ASSERT_GT(cloud->size(), 1000u);
+  Cloud shifted = *cloud;
+  EXPECT_DOUBLE_EQ(box_surface_fit(shifted, size, Pose{}, 1e-6), 1.0);
+  Pose off;
+  off.position = {0.0, 0.0, 0.02};
+  EXPECT_LT(box_surface_fit(shifted, size, off, 0.005), 0.9);
+}
+
+// Two boxes side by side, 1 cm apart: each tracker's input keeps its own box's surface and loses the other's.
+TEST(BoxModel, PointsOutsideOthersKeepsEachBoxItsOwnPoints) {
+  const Eigen::Vector3d a_size(0.21, 0.09, 0.06), b_size(0.12, 0.08, 0.05);
+  Pose a_pose, b_pose;
+  a_pose.position = {0.0, 0.0, 1.0};
+  b_pose.position = {0.21 / 2 + 0.01 + 0.12 / 2, 0.0, 1.0};
+  b_pose.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  Cloud both;
+  const auto add = [&](const Eigen::Vector3d& size, const Pose& pose) {
+    std::size_t n = 0;
+    for (const auto& p : *sample_box_surface(size, 0.005)) {
+      const Eigen::Vector3d x = pose * Eigen::Vector3d(p.x, p.y, p.z);
+      both.push_back(pcl::PointXYZ(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())));
+      ++n;
+    }
+    return n;
+  };
+  const std::size_t a_points = add(a_size, a_pose);
+  const std::size_t b_points = add(b_size, b_pose);
+  const std::vector<BoxRegion> regions{{a_pose.inverse(), a_size}, {b_pose.inverse(), b_size}};
+  Cloud out;
+  points_outside_others(both, regions, 0, 0.002, out);
+  // All of A's own points but the few near B's turned corner, and none of B's: all lie on A.
+  EXPECT_GE(out.size(), a_points - a_points / 50);
+  EXPECT_LE(out.size(), a_points);
+  EXPECT_GT(box_surface_fit(out, a_size, a_pose, 1e-4), 0.999);
+  points_outside_others(both, regions, 1, 0.002, out);
+  EXPECT_GE(out.size(), b_points - b_points / 50);
+  EXPECT_LE(out.size(), b_points);
+  EXPECT_GT(box_surface_fit(out, b_size, b_pose, 1e-4), 0.999);
+  // Warm: the output's capacity is reused, nothing is allocated.
+  test::AllocationCounter allocations;
+  points_outside_others(both, regions, 0, 0.002, out);
+  EXPECT_EQ(allocations.count(), 0u);
+}
+
+
+
+TEST(PclKldTracker, FollowsTheTranslatingBox) {
+  SyntheticConfig sc;
+  sc.scenario = Scenario::Translate;
+  const SyntheticScene scene(sc);
+  PclKldConfig tc;
+  VoxelGrid grid(tc.leaf_m);
+  FloorRemoval floor(FloorRemovalConfig{});
+  const Frame first = scene.render(0);
+  Cloud down;
+  grid.filter(*first.cloud, down);
+  ASSERT_TRUE(floor.learn(down));
+  PclKldTracker tracker(tc);
+  tracker.reset(*first.truth_in_sensor);
+  std::vector<std::uint8_t> keep;
+  double sum = 0, worst = 0;
+  int n = 0;
+  for (std::uint64_t i = 30; i < 150; i += 1) {  // the movement: 1 s .. 5 s
+    const Frame f = scene.render(i);
+    floor.mark_above(*f.cloud, keep);
+    Cloud obj;
+    grid.filter(*f.cloud, keep, obj);
+    const TrackResult r = tracker.update(TrackerInput{obj, f.cloud.get(), &sc.intrinsics, 0});
+    const double e = translation_distance(r.pose_in_sensor, *f.truth_in_sensor);
+    sum += e;
+    worst = std::max(worst, e);
+    ++n;
+    EXPECT_GT(r.particles, 0);
+  }
+  EXPECT_LT(sum / n, 0.010);
+  EXPECT_LT(worst, 0.040);
+}
+
+}  // namespace
+}  // namespace mmt::controlled

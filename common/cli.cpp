@@ -1,6 +1,8 @@
 #include "common/cli.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cstdlib>
 #include <cmath>
 #include <sstream>
 
@@ -143,6 +145,40 @@ void add_common_options(CliParser& cli, CommonOptions& o) {
   cli.custom("netem", "SPEC", [&o](std::string_view v) { o.netem = netem::parse_netem_spec(v); },
              "emulate the network on what this node receives, tc-netem syntax, e.g. \"delay 50ms 5ms loss 1%\" "
              "(loopback UDP only while set)");
+}
+
+std::vector<std::string> split_list(std::string_view option, std::string_view text, char separator) {
+  std::vector<std::string> items;
+  for (std::size_t from = 0; from <= text.size();) {
+    const std::size_t at = std::min(text.find(separator, from), text.size());
+    items.emplace_back(text.substr(from, at - from));
+    if (items.back().empty())
+      throw ConfigError(std::string(option) + " '" + std::string(text) + "': an empty item; separate items by single '" +
+                        std::string(1, separator) + "'");
+    from = at + 1;
+  }
+  return items;
+}
+
+std::vector<double> parse_number_list(std::string_view option, std::string_view text, std::size_t count,
+                                      char separator, std::string_view fix) {
+  const std::string where = std::string(option) + " '" + std::string(text) + "': ";
+  std::vector<double> out;
+  std::size_t from = 0;
+  for (;;) {
+    const std::size_t at = std::min(text.find(separator, from), text.size());
+    const std::string item(text.substr(from, at - from));
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
+      throw ConfigError(where + "'" + item + "' is not a number" + std::string(fix));
+    out.push_back(v);
+    if (at == text.size()) break;
+    from = at + 1;
+  }
+  if (out.size() != count)
+    throw ConfigError(where + "expected " + std::to_string(count) + " numbers" + std::string(fix));
+  return out;
 }
 
 }  // namespace mmt

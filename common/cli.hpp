@@ -12,6 +12,13 @@
 
 namespace mmt {
 
+//! `text` as exactly `count` finite numbers separated by `separator` (e.g. "X,Y,Z"); ConfigError naming the
+//! option, the text and `fix` otherwise. The one parser for every list-valued option.
+std::vector<double> parse_number_list(std::string_view option, std::string_view text, std::size_t count,
+                                      char separator = ',', std::string_view fix = "");
+//! `text` split at `separator` into non-empty items; ConfigError naming the option when an item is empty.
+std::vector<std::string> split_list(std::string_view option, std::string_view text, char separator = ',');
+
 class CliParser {
  public:
   CliParser(std::string program, std::string description);

@@ -1,5 +1,7 @@
 #include "common/geometry.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -61,7 +63,7 @@ Plane Plane::facing(const Eigen::Vector3d& viewpoint) const {
   return Plane{-normal, -d};
 }
 
-Pose environment_from_floor(const Plane& floor_in_sensor, const std::optional<Eigen::Vector3d>& origin_in_sensor) {
+Pose sensor_in_environment(const Plane& floor_in_sensor, const std::optional<Eigen::Vector3d>& origin_in_sensor) {
   MMT_THROW_UNLESS(std::abs(floor_in_sensor.normal.norm() - 1.0) < 1e-6, "floor plane normal must be unit length");
   const Plane floor = floor_in_sensor.facing(Eigen::Vector3d::Zero());
   const Eigen::Vector3d z = floor.normal;
@@ -87,6 +89,19 @@ Pose environment_from_floor(const Plane& floor_in_sensor, const std::optional<Ei
   p.orientation = Eigen::Quaterniond(r_env_sensor).normalized();
   p.position = -(r_env_sensor * origin);
   return p;
+}
+
+Eigen::Quaterniond so3_exp(const Eigen::Vector3d& v) {
+  const double a = v.norm();
+  if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * v.x(), 0.5 * v.y(), 0.5 * v.z()).normalized();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, v / a));
+}
+
+Eigen::Vector3d so3_log(const Eigen::Quaterniond& q_in) {
+  const Eigen::Quaterniond q = q_in.w() < 0 ? Eigen::Quaterniond(-q_in.coeffs()) : q_in;
+  const double s = q.vec().norm();
+  if (s < 1e-12) return 2.0 * q.vec();
+  return q.vec() * (2.0 * std::atan2(s, q.w()) / s);
 }
 
 double signed_box_distance(const Eigen::Vector3d& p_box, const Eigen::Vector3d& half) {

@@ -27,6 +27,11 @@ double rotation_angle(const Pose& a, const Pose& b);
 //! each axis), rad: a box's pose is only defined up to these.
 double box_rotation_angle(const Pose& a, const Pose& b);
 
+//! SO(3) exponential: the unit quaternion of rotation vector `v` (axis × angle, rad); first order below 1e-12.
+Eigen::Quaterniond so3_exp(const Eigen::Vector3d& v);
+//! SO(3) logarithm: the rotation vector of `q` (angle in [0, π], the shorter way round).
+Eigen::Vector3d so3_log(const Eigen::Quaterniond& q);
+
 //! Signed distance from a point (box frame, m) to the surface of a box with half extents `half`: > 0 outside,
 //! < 0 inside (minus the depth to the nearest face).
 double signed_box_distance(const Eigen::Vector3d& p_box, const Eigen::Vector3d& half);
@@ -40,10 +45,10 @@ struct Plane {
   Plane facing(const Eigen::Vector3d& viewpoint) const;
 };
 
-//! The environment frame from the floor plane seen by the sensor: returns sensor_in_environment (T_env<-sensor).
+//! The environment frame from the floor plane seen by the sensor: the sensor's pose in it (T_env<-sensor).
 //! The floor normal is oriented towards the sensor. The origin is `origin_in_sensor` projected onto the floor, or,
 //! when not given, where the optical axis meets the floor (the foot of the sensor when the axis is parallel to it).
-Pose environment_from_floor(const Plane& floor_in_sensor,
+Pose sensor_in_environment(const Plane& floor_in_sensor,
                             const std::optional<Eigen::Vector3d>& origin_in_sensor = std::nullopt);
 
 }  // namespace mmt

@@ -99,20 +99,8 @@ std::unique_ptr<HapticDevice> make_device(const MasterConfig& c) {
 
 // "X,Y,Z" → three finite numbers.
 Eigen::Vector3d parse_triple(std::string_view option, std::string_view text) {
-  Eigen::Vector3d v;
-  std::string rest(text);
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t comma = rest.find(',');
-    if ((i < 2) != (comma != std::string::npos))
-      throw ConfigError("--" + std::string(option) + ": '" + std::string(text) + "' is not X,Y,Z");
-    const std::string item = rest.substr(0, comma);
-    char* end = nullptr;
-    v[i] = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v[i]))
-      throw ConfigError("--" + std::string(option) + ": '" + item + "' is not a number");
-    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
-  }
-  return v;
+  const std::vector<double> v = parse_number_list("--" + std::string(option), text, 3);
+  return {v[0], v[1], v[2]};
 }
 
 }  // namespace

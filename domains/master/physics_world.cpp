@@ -62,11 +62,7 @@ bool ignored(std::span<const int> ignore, int id) {
 int contact_id_of(const btCollisionObject* obj) { return obj->getUserIndex(); }
 
 // Rotation by angular velocity w over dt (world frame), as a unit quaternion.
-Eigen::Quaterniond rotation_increment(const Eigen::Vector3d& w, double dt) {
-  const double angle = w.norm() * dt;
-  if (angle < 1e-15) return Eigen::Quaterniond::Identity();
-  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, w.normalized()));
-}
+Eigen::Quaterniond rotation_increment(const Eigen::Vector3d& w, double dt) { return so3_exp(w * dt); }
 
 // Exposes the protected arrays so the constructor can reserve them (no reallocation when bodies are added).
 class ReservingWorld final : public btDiscreteDynamicsWorld {

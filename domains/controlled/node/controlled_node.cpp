@@ -39,8 +39,8 @@ struct Prepared {
   std::optional<Slave::Reading> tool;  // the slave's tool at capture (its kinematics and its force sensor)
 };
 
-// Finite-difference velocity of a pose between capture stamps, exponentially smoothed with weight `alpha` on the
-// newest difference (1 = no smoothing).
+// Finite-difference velocity of the truth between capture stamps (the truth has no motion state of its own;
+// tracked objects publish their tracker's), exponentially smoothed with weight `alpha` on the newest difference.
 class VelocityEstimator {
  public:
   explicit VelocityEstimator(double alpha) : alpha_(alpha) {}
@@ -48,9 +48,7 @@ class VelocityEstimator {
     if (has_last_ && stamp > last_stamp_) {
       const double dt = to_seconds(stamp - last_stamp_);
       const Eigen::Vector3d v = (pose.position - last_.position) / dt;
-      const Eigen::AngleAxisd aa(pose.orientation * last_.orientation.conjugate());
-      Eigen::Vector3d w = aa.axis() * aa.angle() / dt;
-      if (aa.angle() > M_PI) w = aa.axis() * (aa.angle() - 2 * M_PI) / dt;
+      const Eigen::Vector3d w = so3_log(pose.orientation * last_.orientation.conjugate()) / dt;
       linear_ = alpha_ * v + (1 - alpha_) * linear_;
       angular_ = alpha_ * w + (1 - alpha_) * angular_;
     }
@@ -98,7 +96,7 @@ struct Track {
   std::optional<Pose> static_truth_in_sensor;  // an object whose truth the source knows only once (it never moves)
   Pose start_in_sensor;
   const char* init = "detection";  // how the first pose was found: "detection" or "truth"
-  VelocityEstimator velocity{0.5}, truth_velocity{1.0};
+  VelocityEstimator truth_velocity{1.0};
   Histogram error_um, error_udeg;
   std::uint64_t published = 0;
   Cloud input;  // the frame's object points less those inside the other tracked boxes (capacity reused)
@@ -180,10 +178,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
     return std::nullopt;
   }
   std::vector<ObjectEntry> entries;
-  for (std::size_t from = 0; from <= c.object.size();) {
-    const std::size_t comma = std::min(c.object.find(',', from), c.object.size());
-    const std::string spec = c.object.substr(from, comma - from);
-    if (spec.empty()) throw ConfigError("--object '" + c.object + "': an empty name; separate objects by single commas");
+  for (const std::string& spec : split_list("--object", c.object)) {
     ObjectEntry e;
     if (spec.rfind("box:", 0) == 0) {
       e.name = spec;
@@ -192,7 +187,6 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
       e = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(spec);
     }
     entries.push_back(e);
-    from = comma + 1;
   }
   c.object_entry = entries.front();
   c.more_objects.assign(entries.begin() + 1, entries.end());
@@ -200,11 +194,9 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.init = init == "truth" ? InitMode::Truth : InitMode::Detect;
   if (!roi.empty()) c.roi = parse_roi(roi);
   if (!env_origin.empty()) {
-    Eigen::Vector3d o;
-    char tail = 0;
-    if (std::sscanf(env_origin.c_str(), "%lf,%lf,%lf%c", &o.x(), &o.y(), &o.z(), &tail) != 3 || !o.allFinite())
-      throw ConfigError("--env-origin '" + env_origin + "': use X,Y,Z in metres (sensor frame), e.g. 0,0.2,1.0");
-    c.env_origin_in_sensor = o;
+    const std::vector<double> o = parse_number_list("--env-origin", env_origin, 3, ',',
+                                                    "; use X,Y,Z in metres (sensor frame), e.g. 0,0.2,1.0");
+    c.env_origin_in_sensor = Eigen::Vector3d(o[0], o[1], o[2]);
   }
   if (c.fast && c.source.rfind("pcd:", 0) != 0) throw ConfigError("--fast: only for --source pcd:DIR");
   c.frames = static_cast<std::uint64_t>(frames);
@@ -250,7 +242,7 @@ struct Writers {
 // What the first frame tells: the floor, the environment frame, and where each object starts.
 struct Startup {
   std::optional<Frame> first;
-  Pose env_from_sensor;
+  Pose sensor_in_env;
   std::vector<Track> tracks;
   std::vector<BoxRegion> regions;  // where each tracked box is (the latest estimates)
   nlohmann::json detection;        // the first object's detection, when it was detected
@@ -286,7 +278,7 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
   const Frame& first = *st.first;
   if (!pre.learn(*first.cloud)) throw RuntimeError("no floor plane found in the first frame; the floor must be visible");
   const FloorRemoval& floor = pre.floor();
-  st.env_from_sensor = environment_from_floor(floor.floor(), c.env_origin_in_sensor);
+  st.sensor_in_env = sensor_in_environment(floor.floor(), c.env_origin_in_sensor);
   if (c.init == InitMode::Truth && !first.truth_in_sensor)
     throw ConfigError("--init truth: the source " + source.description() + " gives no truth; use --init detect");
   const std::vector<FurtherObject> further = source.further_objects();
@@ -351,7 +343,7 @@ void announce(const FrameSource& source, const Preprocessor& pre, const Startup&
   info.source(source.description());
   info.stamp_ns(wall_now_ns());
   info.floor_in_sensor(dds::to_wire(pre.floor().floor()));
-  info.sensor_in_environment(dds::to_wire(st.env_from_sensor));
+  info.sensor_in_environment(dds::to_wire(st.sensor_in_env));
   mmt::msg::CameraIntrinsics ci;
   ci.width(static_cast<std::uint32_t>(in.width));
   ci.height(static_cast<std::uint32_t>(in.height));
@@ -372,7 +364,7 @@ void announce(const FrameSource& source, const Preprocessor& pre, const Startup&
     d.mass(t.entry.mass_kg);
     d.friction(t.entry.friction);
     d.restitution(t.entry.restitution);
-    d.initial_pose(dds::to_wire(st.env_from_sensor * t.start_in_sensor));
+    d.initial_pose(dds::to_wire(st.sensor_in_env * t.start_in_sensor));
     d.stamp_ns(wall_now_ns());
     d.initial_pose_source(t.init);
     out.objects->write(d);
@@ -473,9 +465,9 @@ class TrackingStep {
     const Cloud* all = item.object.get();
     if (item.tool) {  // the slave's tool is no object: its points go before any tracker sees them
       ToolRegion tool;
-      const Pose sensor_from_env = st_.env_from_sensor.inverse();
-      tool.centre = sensor_from_env * item.tool->position;
-      tool.up = sensor_from_env.orientation * Eigen::Vector3d::UnitZ();
+      const Pose env_in_sensor = st_.sensor_in_env.inverse();
+      tool.centre = env_in_sensor * item.tool->position;
+      tool.up = env_in_sensor.orientation * Eigen::Vector3d::UnitZ();
       tool.radius_m = tool_radius_m_;
       points_outside_tool(*item.object, tool, kToolMarginM, without_tool_);
       all = &without_tool_;
@@ -513,17 +505,17 @@ class TrackingStep {
         t.held_in_sensor = tr.pose_in_sensor;
       }
     }
-    st_.regions[k].object_from_sensor = tr.pose_in_sensor.inverse();
-    Pose pose_env = st_.env_from_sensor * tr.pose_in_sensor;
+    st_.regions[k].sensor_in_object = tr.pose_in_sensor.inverse();
+    Pose pose_env = st_.sensor_in_env * tr.pose_in_sensor;
     if (item.tool)
       pose_env.position += t.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
                                             t.id, pose_env, t.entry.dimensions_m, tool_radius_m_, item.capture_ns);
-    t.velocity.update(pose_env, item.capture_ns);
+    // The tracker's own motion state, turned into the environment frame; none while lost.
     const bool lost = t.loss.lost();
-    const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
-    if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env,
-                                           lost ? zero : t.velocity.linear(), lost ? zero : t.velocity.angular(),
-                                           tr.quality)))
+    const Eigen::Quaterniond& r = st_.sensor_in_env.orientation;
+    const Eigen::Vector3d v = lost ? Eigen::Vector3d::Zero() : Eigen::Vector3d(r * tr.velocity);
+    const Eigen::Vector3d w = lost ? Eigen::Vector3d::Zero() : Eigen::Vector3d(r * tr.spin);
+    if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env, v, w, tr.quality)))
       ++t.published;
     const std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : t.static_truth_in_sensor;
     if (truth) evaluate(t, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);
@@ -549,7 +541,7 @@ class TrackingStep {
   // While the object is lost its held pose is no estimate: the truth still goes out, no error is recorded.
   void evaluate(Track& t, const Prepared& item, const Pose& pose_env, const Pose& truth_in_sensor,
                 std::optional<double>* error_mm, bool record) {
-    const Pose truth_env = st_.env_from_sensor * truth_in_sensor;
+    const Pose truth_env = st_.sensor_in_env * truth_in_sensor;
     t.truth_velocity.update(truth_env, item.capture_ns);
     out_.truth->write(make_pose_sample(t.id, item.seq, item.capture_ns, truth_env, t.truth_velocity.linear(),
                                        t.truth_velocity.angular(), 1.0));

@@ -15,7 +15,6 @@
 namespace mmt::controlled {
 namespace {
 
-bool finite(const pcl::PointXYZ& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
 double quantile(std::vector<double>& v, double q) {
   const auto k = static_cast<std::ptrdiff_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));

@@ -4,6 +4,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -14,6 +15,9 @@
 namespace mmt::controlled {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+//! A valid depth sample (invalid pixels are NaN).
+inline bool finite(const pcl::PointXYZ& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
 //! Pinhole intrinsics of the depth camera; Kinect v1 defaults.
 struct Intrinsics {

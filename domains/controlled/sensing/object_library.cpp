@@ -18,6 +18,7 @@
 #include <random>
 #include <set>
 
+#include "common/cli.hpp"
 #include "common/error.hpp"
 #include "domains/controlled/sensing/detection.hpp"
 
@@ -236,19 +237,11 @@ Cloud::Ptr sample_model_cloud(const ObjectEntry& e, double spacing_m, std::uint6
 Eigen::Vector3d parse_box_object(const std::string& spec) {
   const std::string fix = "; use box:LxWxH in metres, e.g. box:0.21x0.09x0.06";
   if (spec.rfind("box:", 0) != 0) throw ConfigError("--object '" + spec + "': unknown object" + fix);
-  std::array<double, 3> v{};
-  std::size_t pos = 4;
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t end = i < 2 ? spec.find('x', pos) : spec.size();
-    if (end == std::string::npos) throw ConfigError("--object '" + spec + "': expected three edges" + fix);
-    const std::string part = spec.substr(pos, end - pos);
-    char* stop = nullptr;
-    v[static_cast<std::size_t>(i)] = std::strtod(part.c_str(), &stop);
-    if (part.empty() || *stop != '\0' || !(v[static_cast<std::size_t>(i)] > 0.005) ||
-        !(v[static_cast<std::size_t>(i)] < 2.0))
-      throw ConfigError("--object '" + spec + "': edge '" + part + "' must be a length in (0.005, 2) m" + fix);
-    pos = end + 1;
-  }
+  const std::vector<double> edges = parse_number_list("--object", std::string_view(spec).substr(4), 3, 'x', fix);
+  std::array<double, 3> v{edges[0], edges[1], edges[2]};
+  for (double e : v)
+    if (!(e > 0.005) || !(e < 2.0))
+      throw ConfigError("--object '" + spec + "': edge " + std::to_string(e) + " must be a length in (0.005, 2) m" + fix);
   std::sort(v.begin(), v.end(), std::greater<>());
   return {v[0], v[1], v[2]};
 }

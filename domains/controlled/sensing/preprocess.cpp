@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/cli.hpp"
 #include "common/error.hpp"
 
 namespace mmt::controlled {
@@ -13,7 +14,6 @@ namespace {
 
 constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
 
-bool finite(const pcl::PointXYZ& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
 std::uint64_t hash_key(std::uint64_t k) {
   k ^= k >> 33;
@@ -216,18 +216,9 @@ std::size_t FloorRemoval::mark_above(const Cloud& cloud, std::vector<std::uint8_
 
 Roi parse_roi(const std::string& spec) {
   const std::string fix = "; use XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX in metres (sensor frame), e.g. -0.5,0.5,-0.5,0.5,0.4,2";
-  std::istringstream in(spec);
+  std::vector<double> d = parse_number_list("--roi", spec, 6, ',', fix);
   std::array<float, 6> v{};
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    std::string part;
-    if (!std::getline(in, part, ',')) throw ConfigError("--roi '" + spec + "': expected six numbers" + fix);
-    char* stop = nullptr;
-    v[i] = std::strtof(part.c_str(), &stop);
-    if (part.empty() || *stop != '\0' || !std::isfinite(v[i]))
-      throw ConfigError("--roi '" + spec + "': '" + part + "' is not a number" + fix);
-  }
-  std::string rest;
-  if (std::getline(in, rest)) throw ConfigError("--roi '" + spec + "': expected six numbers" + fix);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<float>(d[i]);
   Roi roi;
   roi.min = Eigen::Vector3f(v[0], v[2], v[4]);
   roi.max = Eigen::Vector3f(v[1], v[3], v[5]);

@@ -187,9 +187,7 @@ Pose BoxLikelihood::refine(const Pose& start, int iterations) const {
     const Eigen::Matrix<double, 6, 1> xi = -jtj.ldlt().solve(jtr);
     if (!xi.allFinite()) break;
     const Eigen::Vector3d dtheta = xi.tail<3>();
-    const Eigen::Quaterniond dq =
-        dtheta.norm() > 1e-12 ? Eigen::Quaterniond(Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()))
-                              : Eigen::Quaterniond::Identity();
+    const Eigen::Quaterniond dq = so3_exp(dtheta);
     // T' = (I + [δθ]×, δt) T: rotate about the sensor origin, then translate.
     pose.orientation = (dq * pose.orientation).normalized();
     pose.position = dq * pose.position + xi.head<3>();

@@ -60,7 +60,8 @@ class BoxLikelihood {
   Intrinsics intrinsics_;
 };
 
-//! Unsigned distance from a point in the box frame to the surface of a box with half extents h.
+//! Unsigned distance from a point in the box frame to the surface of a box with half extents h: the float twin of
+//! mmt::signed_box_distance (common/geometry.hpp) for the vectorised hot loop; a test keeps the two equal.
 inline float box_surface_distance(float x, float y, float z, const Eigen::Vector3f& h) {
   const float qx = std::abs(x) - h.x(), qy = std::abs(y) - h.y(), qz = std::abs(z) - h.z();
   const float ox = qx > 0 ? qx : 0, oy = qy > 0 ? qy : 0, oz = qz > 0 ? qz : 0;

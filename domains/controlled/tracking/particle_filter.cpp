@@ -9,23 +9,10 @@ namespace mmt::controlled {
 namespace {
 
 // Rotation vector (axis·angle, |θ| ≤ π) of a unit quaternion.
-Eigen::Vector3d log_map(const Eigen::Quaterniond& q_in) {
-  Eigen::Quaterniond q = q_in.w() < 0 ? Eigen::Quaterniond(-q_in.coeffs()) : q_in;
-  const double s = q.vec().norm();
-  if (s < 1e-12) return 2.0 * q.vec();
-  return q.vec() * (2.0 * std::atan2(s, q.w()) / s);
-}
-
-Eigen::Quaterniond exp_map(const Eigen::Vector3d& v) {
-  const double a = v.norm();
-  if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * v.x(), 0.5 * v.y(), 0.5 * v.z()).normalized();
-  return Eigen::Quaterniond(Eigen::AngleAxisd(a, v / a));
-}
-
 Pose advance(const Pose& p, const Eigen::Vector3d& v, const Eigen::Vector3d& w, double dt) {
   Pose out;
   out.position = p.position + v * dt;
-  out.orientation = (exp_map(w * dt) * p.orientation).normalized();
+  out.orientation = (so3_exp(w * dt) * p.orientation).normalized();
   return out;
 }
 
@@ -70,10 +57,12 @@ double kld_bound(int k, double epsilon, double z) {
 }
 
 Eigen::Quaterniond average_quaternions(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& w,
-                                       const Eigen::Quaterniond& reference, int count) {
+                                       const Eigen::Quaterniond& reference, int count,
+                                       const std::vector<std::uint8_t>* mask) {
   Eigen::Vector4d acc = Eigen::Vector4d::Zero();
   for (int i = 0; i < count; ++i) {
     const auto idx = static_cast<std::size_t>(i);
+    if (mask && !(*mask)[idx]) continue;
     const double sign = q[idx].coeffs().dot(reference.coeffs()) < 0.0 ? -1.0 : 1.0;
     acc += w[idx] * sign * q[idx].coeffs();
   }
@@ -194,14 +183,14 @@ void ParticleFilterTracker::sample(double dt) {
       const Eigen::Vector3d dp(gauss(rng_), gauss(rng_), gauss(rng_));
       const Eigen::Vector3d dr(gauss(rng_), gauss(rng_), gauss(rng_));
       pos_[i] = prev_pos_[parent] + config_.sigma_position_m * dp;
-      rot_[i] = (exp_map(config_.sigma_rotation_rad * dr) * prev_rot_[parent]).normalized();
+      rot_[i] = (so3_exp(config_.sigma_rotation_rad * dr) * prev_rot_[parent]).normalized();
       if (motion_every > 0 && n % motion_every == 0) {
         pos_[i] += velocity_ * dt;
-        rot_[i] = (exp_map(spin_ * dt) * rot_[i]).normalized();
+        rot_[i] = (so3_exp(spin_ * dt) * rot_[i]).normalized();
       }
     }
     if (kld) {
-      const Eigen::Vector3d rv = log_map(rot_[i] * predicted_.orientation.conjugate());
+      const Eigen::Vector3d rv = so3_log(rot_[i] * predicted_.orientation.conjugate());
       std::uint64_t key = 0;
       for (int a = 0; a < 3; ++a) {
         key = key * 1315423911ull + static_cast<std::uint64_t>(
@@ -273,20 +262,13 @@ Pose ParticleFilterTracker::weighted_mean(const Pose& reference, bool gated) con
   Pose out = reference;
   if (wsum <= 0) return out;
   out.position = p / wsum;
-  Eigen::Vector4d acc = Eigen::Vector4d::Zero();
-  for (int i = 0; i < n_; ++i) {
-    const auto idx = static_cast<std::size_t>(i);
-    if (gated && !gated_[idx]) continue;
-    const double sign = rot_[idx].coeffs().dot(reference.orientation.coeffs()) < 0.0 ? -1.0 : 1.0;
-    acc += weights_[idx] * sign * rot_[idx].coeffs();
-  }
-  if (acc.norm() > 1e-12) out.orientation.coeffs() = acc.normalized();
+  out.orientation = average_quaternions(rot_, weights_, reference.orientation, n_, gated ? &gated_ : nullptr);
   return out;
 }
 
 Pose ParticleFilterTracker::kalman_fuse(const Pose& measured, double dt) {
   // Tangent coordinates: positions as they are, rotations relative to kf_origin_ (re-centred every frame).
-  const Eigen::Vector3d meas_rot = log_map(measured.orientation * kf_origin_.orientation.conjugate());
+  const Eigen::Vector3d meas_rot = so3_log(measured.orientation * kf_origin_.orientation.conjugate());
   Pose out;
   for (int k = 0; k < 6; ++k) {
     KalmanAxis& a = kf_[k];
@@ -310,7 +292,7 @@ Pose ParticleFilterTracker::kalman_fuse(const Pose& measured, double dt) {
     a.pvv = pvv - kv * pxv;
   }
   out.position = Eigen::Vector3d(kf_[0].x, kf_[1].x, kf_[2].x);
-  out.orientation = (exp_map(Eigen::Vector3d(kf_[3].x, kf_[4].x, kf_[5].x)) * kf_origin_.orientation).normalized();
+  out.orientation = (so3_exp(Eigen::Vector3d(kf_[3].x, kf_[4].x, kf_[5].x)) * kf_origin_.orientation).normalized();
   velocity_ = Eigen::Vector3d(kf_[0].v, kf_[1].v, kf_[2].v);
   spin_ = Eigen::Vector3d(kf_[3].v, kf_[4].v, kf_[5].v);
   kf_origin_ = out;
@@ -349,7 +331,7 @@ TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
     for (int i = 0; i < n_; ++i) {
       const auto idx = static_cast<std::size_t>(i);
       const Eigen::Vector3d dp = pos_[idx] - predicted_.position;
-      const Eigen::Vector3d dr = log_map(rot_[idx] * predicted_.orientation.conjugate());
+      const Eigen::Vector3d dr = so3_log(rot_[idx] * predicted_.orientation.conjugate());
       const bool ok = std::abs(dp.x()) <= sig[0] && std::abs(dp.y()) <= sig[1] && std::abs(dp.z()) <= sig[2] &&
                       std::abs(dr.x()) <= sig[3] && std::abs(dr.y()) <= sig[4] && std::abs(dr.z()) <= sig[5];
       gated_[idx] = ok;
@@ -377,11 +359,13 @@ TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
   }
   if (!kalman) {
     const Eigen::Vector3d v = (estimate_.position - previous.position) / dt;
-    const Eigen::Vector3d w = log_map(estimate_.orientation * previous.orientation.conjugate()) / dt;
+    const Eigen::Vector3d w = so3_log(estimate_.orientation * previous.orientation.conjugate()) / dt;
     velocity_ = 0.5 * v + 0.5 * velocity_;
     spin_ = 0.5 * w + 0.5 * spin_;
   }
   out.pose_in_sensor = estimate_;
+  out.velocity = velocity_;
+  out.spin = spin_;
   out.particles = n_;
   out.quality = likelihood_.inlier_fraction(estimate_, 0.01);
   return out;

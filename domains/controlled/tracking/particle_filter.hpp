@@ -116,8 +116,10 @@ class ParticleFilterTracker final : public Tracker {
 double kld_bound(int k, double epsilon, double z_upper);
 //! The standard normal upper quantile z with P(Z > z) = p, e.g. p = 0.01 → 2.326.
 double normal_upper_quantile(double p);
-//! Weighted average of unit quaternions, sign-aligned to `reference` (valid for concentrated sets).
+//! Weighted average of the first `count` unit quaternions (those with a non-zero `mask` entry, when given),
+//! sign-aligned to `reference` (valid for concentrated sets); `reference` when the weights cancel.
 Eigen::Quaterniond average_quaternions(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& w,
-                                       const Eigen::Quaterniond& reference, int count);
+                                       const Eigen::Quaterniond& reference, int count,
+                                       const std::vector<std::uint8_t>* mask = nullptr);
 
 }  // namespace mmt::controlled

@@ -22,6 +22,9 @@ struct PclKldTracker::Impl {
   KldTracker::Ptr tracker;
   Cloud::Ptr reference;
   Cloud::Ptr input = std::make_shared<Cloud>();
+  Pose last;  // the previous estimate and its capture stamp, for the velocity
+  Nanos last_stamp = 0;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero(), spin = Eigen::Vector3d::Zero();
 };
 
 PclKldTracker::PclKldTracker(const PclKldConfig& c) : impl_(std::make_unique<Impl>()) {
@@ -44,6 +47,10 @@ PclKldTracker::~PclKldTracker() = default;
 
 void PclKldTracker::reset(const Pose& initial) {
   const auto& c = impl_->config;
+  impl_->last = initial;
+  impl_->last_stamp = 0;
+  impl_->velocity.setZero();
+  impl_->spin.setZero();
   auto tracker = std::make_shared<KldTracker>(c.threads);
   const double var = c.step_sigma_m * c.step_sigma_m;
   std::vector<double> step_cov(6, var);
@@ -88,6 +95,17 @@ TrackResult PclKldTracker::update(const TrackerInput& input) {
   impl_->tracker->compute();
   const Particle result = impl_->tracker->getResult();
   out.pose_in_sensor = to_pose(impl_->tracker->toEigenMatrix(result));
+  // PCL's tracker keeps no velocity: differences of its estimates between capture stamps, smoothed (α = 0.5).
+  if (impl_->last_stamp > 0 && input.capture_ns > impl_->last_stamp) {
+    const double dt = to_seconds(input.capture_ns - impl_->last_stamp);
+    impl_->velocity = 0.5 * (out.pose_in_sensor.position - impl_->last.position) / dt + 0.5 * impl_->velocity;
+    impl_->spin = 0.5 * so3_log(out.pose_in_sensor.orientation * impl_->last.orientation.conjugate()) / dt +
+                  0.5 * impl_->spin;
+  }
+  impl_->last = out.pose_in_sensor;
+  impl_->last_stamp = input.capture_ns;
+  out.velocity = impl_->velocity;
+  out.spin = impl_->spin;
   out.particles = static_cast<int>(impl_->tracker->getParticles()->size());
   out.quality = box_surface_fit(object_points, impl_->config.box_size_m, out.pose_in_sensor);
   return out;

@@ -11,12 +11,7 @@ double box_surface_fit(const Cloud& points, const Eigen::Vector3d& size_m, const
   const Eigen::Vector3d h = 0.5 * size_m;
   std::size_t near = 0;
   for (const auto& p : points.points) {
-    const Eigen::Vector3d q = (to_box * Eigen::Vector3d(p.x, p.y, p.z)).cwiseAbs();
-    const Eigen::Vector3d excess = q - h;
-    // Unsigned distance to the box surface: outside, the norm of the positive excess; inside, to the nearest face.
-    const double outside = excess.cwiseMax(0.0).norm();
-    const double dist = outside > 0.0 ? outside : -excess.maxCoeff();
-    near += dist < tolerance_m;
+    near += std::abs(signed_box_distance(to_box * Eigen::Vector3d(p.x, p.y, p.z), h)) < tolerance_m;
   }
   return static_cast<double>(near) / static_cast<double>(points.size());
 }
@@ -29,7 +24,7 @@ void points_outside_others(const Cloud& all, std::span<const BoxRegion> regions,
     bool inside_other = false;
     for (std::size_t k = 0; k < regions.size() && !inside_other; ++k) {
       if (k == self) continue;
-      const Eigen::Vector3d local = regions[k].object_from_sensor * x;
+      const Eigen::Vector3d local = regions[k].sensor_in_object * x;
       inside_other = (local.array().abs() <= regions[k].size_m.array() * 0.5 + margin_m).all();
     }
     if (!inside_other) out.push_back(p);

@@ -1,7 +1,8 @@
 #pragma once
-// The tracking seam: a tracker follows one known object's 6-DoF pose from frame to frame, given the points left
-// after preprocessing (sensor frame). Implementations: PclKldTracker (PCL's KLDAdaptiveParticleFilterOMPTracker,
-// the thesis's own baseline) now; the project's own particle-filter family plugs in here.
+// The tracking seam: a tracker follows one known object's 6-DoF pose (and its velocity) from frame to frame,
+// given the points left after preprocessing (sensor frame). Implementations: ParticleFilterTracker (the
+// project's family: basic, KLD, WA, KLD+WA, Kalman-inspired; particle_filter.hpp) and PclKldTracker (PCL's
+// KLDAdaptiveParticleFilterOMPTracker, the thesis's own baseline); tracker_factory.hpp picks one by name.
 #include <cstddef>
 #include <memory>
 #include <span>
@@ -22,6 +23,8 @@ struct TrackerInput {
 
 struct TrackResult {
   Pose pose_in_sensor;   //!< object centre frame in the sensor frame
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  //!< of the object centre, sensor frame, m/s: the tracker's state
+  Eigen::Vector3d spin = Eigen::Vector3d::Zero();      //!< angular velocity, sensor frame, rad/s
   double quality = 0.0;  //!< fraction of the input points within 1 cm of the object's surface at the estimate
   int particles = 0;     //!< particles used in this update
 };
@@ -42,7 +45,7 @@ double box_surface_fit(const Cloud& points, const Eigen::Vector3d& size_m, const
 
 //! Where another tracked box is: the inverse of its pose in the sensor frame, and its full edges.
 struct BoxRegion {
-  Pose object_from_sensor;
+  Pose sensor_in_object;
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
 };
 

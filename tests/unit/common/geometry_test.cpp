@@ -45,15 +45,15 @@ TEST(Geometry, PoseInverseAndCompositionRoundTrip) {
 
 TEST(Geometry, EnvironmentFrameRecoversTheWorldFrameFromTheFloor) {
   const Pose cam = camera_in_world();
-  const Pose env_from_sensor = environment_from_floor(floor_in_camera(cam));
+  const Pose sensor_in_env = sensor_in_environment(floor_in_camera(cam));
   // The optical axis meets the floor at the world origin and camera x is world x, so env == world.
-  EXPECT_LT(translation_distance(env_from_sensor, cam), 1e-9);
-  EXPECT_LT(rotation_angle(env_from_sensor, cam), 1e-9);
+  EXPECT_LT(translation_distance(sensor_in_env, cam), 1e-9);
+  EXPECT_LT(rotation_angle(sensor_in_env, cam), 1e-9);
 }
 
 TEST(Geometry, EnvironmentFramePutsFloorPointsAtZeroHeightAndTheCameraAbove) {
   const Pose cam = camera_in_world(37.0, 1.0);
-  const Pose env = environment_from_floor(floor_in_camera(cam));
+  const Pose env = sensor_in_environment(floor_in_camera(cam));
   const Pose w2c = cam.inverse();
   for (const Eigen::Vector3d& w : {Eigen::Vector3d(0.3, 0.2, 0), Eigen::Vector3d(-0.5, 1.0, 0)})
     EXPECT_NEAR((env * (w2c * w)).z(), 0.0, 1e-9);
@@ -62,8 +62,8 @@ TEST(Geometry, EnvironmentFramePutsFloorPointsAtZeroHeightAndTheCameraAbove) {
 
 TEST(Geometry, FlippedFloorNormalGivesTheSameFrame) {
   const Plane pl = floor_in_camera(camera_in_world());
-  const Pose a = environment_from_floor(pl);
-  const Pose b = environment_from_floor(Plane{-pl.normal, -pl.d});
+  const Pose a = sensor_in_environment(pl);
+  const Pose b = sensor_in_environment(Plane{-pl.normal, -pl.d});
   EXPECT_LT(translation_distance(a, b), 1e-12);
   EXPECT_LT(rotation_angle(a, b), 1e-9);
 }
@@ -72,7 +72,7 @@ TEST(Geometry, ExplicitOriginIsProjectedOntoTheFloor) {
   const Pose cam = camera_in_world();
   const Plane pl = floor_in_camera(cam);
   const Eigen::Vector3d above_point_in_cam = cam.inverse() * Eigen::Vector3d(0.2, 0.1, 0.5);
-  const Pose env = environment_from_floor(pl, above_point_in_cam);
+  const Pose env = sensor_in_environment(pl, above_point_in_cam);
   EXPECT_LT((env * (cam.inverse() * Eigen::Vector3d(0.2, 0.1, 0.0))).norm(), 1e-9);
 }
 
@@ -89,7 +89,7 @@ TEST(Geometry, BoxRotationErrorIgnoresTheBoxSymmetries) {
 }
 
 TEST(Geometry, RejectsNonUnitFloorNormal) {
-  EXPECT_THROW(environment_from_floor(Plane{Eigen::Vector3d(0, 0, 2), 1.0}), ConfigError);
+  EXPECT_THROW(sensor_in_environment(Plane{Eigen::Vector3d(0, 0, 2), 1.0}), ConfigError);
 }
 
 }  // namespace

@@ -93,8 +93,8 @@ TEST(FloorRemoval, KeepsTheBoxAndRemovesTheFloorOfASyntheticFrame) {
   FloorRemoval floor(FloorRemovalConfig{});
   ASSERT_TRUE(floor.learn(down));
   // The learned floor is the true one: z = 0 in the world.
-  const Pose world_from_sensor = scene.sensor_in_world();
-  const Eigen::Vector3d n_world = world_from_sensor.orientation * floor.floor().normal;
+  const Pose sensor_pose = scene.sensor_in_world();
+  const Eigen::Vector3d n_world = sensor_pose.orientation * floor.floor().normal;
   EXPECT_GT(n_world.z(), 0.9999);
   EXPECT_GT(floor.cut_height_m(), 0.0);
   EXPECT_LT(floor.cut_height_m(), 0.02);

@@ -205,7 +205,7 @@ TEST(EnvironmentFrame, ConfigurableOriginRoundTrips) {
   ASSERT_TRUE(pre.learn(*s.render(0).cloud));
   const Plane floor = pre.floor().floor();
   const Eigen::Vector3d origin(0.1, 0.3, 1.2);
-  const Pose env = environment_from_floor(floor, origin);
+  const Pose env = sensor_in_environment(floor, origin);
   const Eigen::Vector3d o = env * origin;
   EXPECT_NEAR(o.x(), 0.0, 1e-9);
   EXPECT_NEAR(o.y(), 0.0, 1e-9);
@@ -216,10 +216,10 @@ TEST(EnvironmentFrame, ConfigurableOriginRoundTrips) {
   EXPECT_LT((env.inverse() * (env * p) - p).norm(), 1e-12);
   // Without an origin it is where the optical axis meets the floor; in the synthetic scene that is the world
   // origin, so the estimated environment frame reproduces the world frame the scene was built in.
-  const Pose env0 = environment_from_floor(floor);
-  const Pose world_from_sensor = s.sensor_in_world();
+  const Pose env0 = sensor_in_environment(floor);
+  const Pose sensor_pose = s.sensor_in_world();
   const Eigen::Vector3d q(0.05, 0.02, 1.0);
-  EXPECT_LT((env0 * q - world_from_sensor * q).norm(), 0.01);
+  EXPECT_LT((env0 * q - sensor_pose * q).norm(), 0.01);
 }
 
 }  // namespace

@@ -51,12 +51,12 @@ TEST(SyntheticScene, PixelOnTheBoxTopSeesTheTopFace) {
 TEST(SyntheticScene, PixelBesideTheBoxSeesTheFloor) {
   const SyntheticScene scene(noiseless());
   const Frame f = scene.render(0);
-  const Pose world_from_sensor = scene.sensor_in_world();
-  const Pose box_world = world_from_sensor * *f.truth_in_sensor;
+  const Pose sensor_pose = scene.sensor_in_world();
+  const Pose box_world = sensor_pose * *f.truth_in_sensor;
   const Eigen::Vector3d floor_point = box_world.position + Eigen::Vector3d(0, 0.25, -0.03);  // 25 cm behind, on z=0
-  const auto& pt = (*f.cloud)[pixel_of(scene.config().intrinsics, world_from_sensor.inverse() * floor_point)];
+  const auto& pt = (*f.cloud)[pixel_of(scene.config().intrinsics, sensor_pose.inverse() * floor_point)];
   ASSERT_TRUE(std::isfinite(pt.z));
-  EXPECT_NEAR((world_from_sensor * Eigen::Vector3d(pt.x, pt.y, pt.z)).z(), 0.0, 1e-6);
+  EXPECT_NEAR((sensor_pose * Eigen::Vector3d(pt.x, pt.y, pt.z)).z(), 0.0, 1e-6);
 }
 
 TEST(SyntheticScene, NoiseMatchesTheAxialModel) {

@@ -1,10 +1,12 @@
 #include "domains/controlled/tracking/pcl_tracker.hpp"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "common/error.hpp"
-#include "domains/controlled/node/controlled_node.hpp"
 #include "domains/controlled/sensing/preprocess.hpp"
+#include "domains/controlled/tracking/box_likelihood.hpp"
 #include "domains/controlled/sim/synthetic_scene.hpp"
 #include "tests/support/alloc_counter.hpp"
 
@@ -23,6 +25,18 @@ TEST(BoxModel, SurfaceSamplesLieOnTheFaces) {
 }
 
 // Two boxes side by side, 1 cm apart: each tracker's input keeps its own box's surface and loses the other's.
+// The hot loop's float distance and the one in common/geometry agree (inside, outside, on edges and corners).
+TEST(BoxModel, FloatSurfaceDistanceIsTheGeometryOne) {
+  const Eigen::Vector3d h(0.105, 0.045, 0.03);
+  for (double x = -0.15; x <= 0.15; x += 0.0137)
+    for (double y = -0.08; y <= 0.08; y += 0.0113)
+      for (double z = -0.06; z <= 0.06; z += 0.0091) {
+        const float d = box_surface_distance(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z),
+                                             h.cast<float>());
+        ASSERT_NEAR(d, std::abs(signed_box_distance(Eigen::Vector3d(x, y, z), h)), 1e-6) << x << " " << y << " " << z;
+      }
+}
+
 TEST(BoxModel, PointsOutsideOthersKeepsEachBoxItsOwnPoints) {
   const Eigen::Vector3d a_size(0.21, 0.09, 0.06), b_size(0.12, 0.08, 0.05);
   Pose a_pose, b_pose;

@@ -29,19 +29,6 @@ class SeqLock {
     seq_.store(s + 2, std::memory_order_relaxed);
   }
 
-  //! The latest value, or nothing before the first store().
-  std::optional<T> load() const {
-    for (;;) {
-      const auto s0 = seq_.load(std::memory_order_acquire);
-      if (s0 == 0) return std::nullopt;
-      if (s0 & 1u) continue;
-      T out;
-      copy_out(out);
-      std::atomic_thread_fence(std::memory_order_acquire);
-      if (seq_.load(std::memory_order_relaxed) == s0) return out;
-    }
-  }
-
   enum class Read { kValue, kEmpty, kBusy };
   //! Like load(), but a real-time reader gives up after `max_attempts` torn reads (the writer was preempted
   //! mid-store) instead of spinning: kBusy leaves `out` untouched, so the caller keeps its last value.
@@ -59,6 +46,16 @@ class SeqLock {
       }
     }
     return Read::kBusy;
+  }
+
+  //! The latest value, or nothing before the first store().
+  std::optional<T> load() const {
+    T out;
+    for (;;) {
+      const Read r = try_load(out, 1024);
+      if (r == Read::kValue) return out;
+      if (r == Read::kEmpty) return std::nullopt;
+    }
   }
 
   //! Number of completed stores; lets a reader tell whether anything new arrived.

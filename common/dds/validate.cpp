@@ -16,6 +16,18 @@ bool unit(const mmt::msg::Quat& q) {
 namespace {
 bool in(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
+bool within(const mmt::msg::Vec3& v, double bound) { return finite(v) && norm(v) <= bound; }
+
+// The fields a hand, a tool and their forces share: a stamp, positions in the scene, a force, a contact id.
+const char* check_tool_sample(long long stamp_ns, const mmt::msg::Vec3& a, const mmt::msg::Vec3& b,
+                              const mmt::msg::Vec3& force, long contact_id) {
+  if (stamp_ns <= 0) return "stamp not positive";
+  if (!within(a, limits::kMaxPositionM) || !within(b, limits::kMaxPositionM)) return "position not finite or absurd";
+  if (!within(force, limits::kMaxForceN)) return "force not finite or above 1000 N";
+  if (contact_id < -1) return "contact id below -1";
+  return nullptr;
+}
+
 const char* check_transform(const mmt::msg::Transform& t) {
   if (!finite(t.position()) || norm(t.position()) > limits::kMaxPositionM) return "position not finite or absurd";
   if (!unit(t.orientation())) return "orientation not a unit quaternion";
@@ -62,14 +74,7 @@ const char* check(const mmt::msg::ObjectPose& p) {
 }
 
 const char* check(const mmt::msg::OperatorState& o) {
-  if (o.stamp_ns() <= 0) return "stamp not positive";
-  if (!finite(o.device_position()) || norm(o.device_position()) > limits::kMaxPositionM)
-    return "device position not finite or absurd";
-  if (!finite(o.proxy_position()) || norm(o.proxy_position()) > limits::kMaxPositionM)
-    return "proxy position not finite or absurd";
-  if (!finite(o.force()) || norm(o.force()) > limits::kMaxForceN) return "force not finite or above 1000 N";
-  if (o.contact_object_id() < -1) return "contact id below -1";
-  return nullptr;
+  return check_tool_sample(o.stamp_ns(), o.device_position(), o.proxy_position(), o.force(), o.contact_object_id());
 }
 
 const char* check(const mmt::msg::NodeStatus& s) {
@@ -82,15 +87,8 @@ const char* check(const mmt::msg::NodeStatus& s) {
 }
 
 const char* check(const mmt::msg::SlaveState& s) {
-  if (s.stamp_ns() <= 0) return "stamp not positive";
-  if (!finite(s.commanded_position()) || norm(s.commanded_position()) > limits::kMaxPositionM)
-    return "commanded position not finite or absurd";
-  if (!finite(s.tool_position()) || norm(s.tool_position()) > limits::kMaxPositionM)
-    return "tool position not finite or absurd";
-  if (!finite(s.contact_force()) || norm(s.contact_force()) > limits::kMaxForceN)
-    return "contact force not finite or above 1000 N";
-  if (s.contact_object_id() < -1) return "contact id below -1";
-  return nullptr;
+  return check_tool_sample(s.stamp_ns(), s.commanded_position(), s.tool_position(), s.contact_force(),
+                           s.contact_object_id());
 }
 
 }  // namespace mmt::dds

@@ -7,6 +7,7 @@
 #include <limits>
 #include <mutex>
 
+#include "common/bullet/convert.hpp"
 #include "common/error.hpp"
 
 #pragma GCC diagnostic push
@@ -37,18 +38,8 @@ void install_counting_allocator() {
   std::call_once(once, [] { btAlignedAllocSetCustom(counting_alloc, counting_free); });
 }
 
-btVector3 to_bt(const Eigen::Vector3d& v) {
-  return {static_cast<btScalar>(v.x()), static_cast<btScalar>(v.y()), static_cast<btScalar>(v.z())};
-}
-Eigen::Vector3d from_bt(const btVector3& v) {
-  return {static_cast<double>(v.x()), static_cast<double>(v.y()), static_cast<double>(v.z())};
-}
-btTransform to_bt(const Pose& p) {
-  const Eigen::Quaterniond q = p.orientation.normalized();
-  return btTransform(btQuaternion(static_cast<btScalar>(q.x()), static_cast<btScalar>(q.y()),
-                                  static_cast<btScalar>(q.z()), static_cast<btScalar>(q.w())),
-                     to_bt(p.position));
-}
+using bullet::from_bt;
+using bullet::to_bt;
 btTransform translation(const Eigen::Vector3d& p) { return btTransform(btQuaternion::getIdentity(), to_bt(p)); }
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "common/bullet/convert.hpp"
 #include "common/error.hpp"
 
 namespace mmt::controlled {
@@ -12,19 +13,8 @@ namespace {
 constexpr int kFloorId = 0;
 constexpr int kToolId = -2;  // the tool's own user index: never reported as a contact
 
-btVector3 to_bt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-Eigen::Vector3d from_bt(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
-btTransform to_bt(const Pose& p) {
-  const Eigen::Quaterniond& q = p.orientation;
-  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), to_bt(p.position));
-}
-Pose from_bt(const btTransform& t) {
-  const btQuaternion q = t.getRotation();
-  Pose p;
-  p.position = from_bt(t.getOrigin());
-  p.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
-  return p;
-}
+using bullet::from_bt;
+using bullet::to_bt;
 
 struct Body {
   std::unique_ptr<btCollisionShape> shape;

@@ -389,6 +389,57 @@ std::string first_fault(const HapticLoop& loop, const NetworkThread& network, co
   return telemetry;
 }
 
+// Evaluation only: the local model against the truth once the remote box rested (`model_objects`, the worst).
+void add_final_model_error(nlohmann::json& j, const ModelMailbox& mailbox, const Telemetry& tel) {
+  nlohmann::json per = nlohmann::json::array();
+  double worst_mm = -1.0, worst_deg = -1.0;
+  for (int slot = 0; slot < mailbox.object_count(); ++slot) {
+    const Telemetry::FinalError& f = tel.final_error(slot);
+    nlohmann::json o = {{"id", mailbox.object_id(slot)}, {"model_displacement_m", tel.model_displacement_m(slot)}};
+    if (f.valid) {
+      o["model_error_final_mm"] = f.mm;
+      o["model_error_final_deg"] = f.deg;
+    }
+    per.push_back(o);
+    if (!f.valid) continue;
+    worst_mm = std::max(worst_mm, f.mm);
+    worst_deg = std::max(worst_deg, f.deg);
+  }
+  j["model_objects"] = per;
+  if (worst_mm >= 0.0) {
+    j["model_error_final_mm"] = worst_mm;
+    j["model_error_final_deg"] = worst_deg;
+  }
+}
+
+// The haptic loop's figures (summary `haptic`).
+nlohmann::json haptic_json(const MasterConfig& c, const HapticLoop& loop, const PhysicsWorld& world) {
+  const HapticStats& hs = loop.stats();
+  const RateLoopStats& ls = loop.loop_stats();
+  nlohmann::json j;
+  j = {{"ticks", hs.ticks},
+                 {"rate_hz", ls.rate_hz()},
+                 {"target_rate_hz", c.rate_hz},
+                 {"period_us", stats_json(hs.period_ns, 1e-3)},
+                 {"gaps_over_ms",  // ticks that came this long after the previous one (loop stalls)
+                  {{"2", hs.period_ns.count_above(2'000'000)},
+                   {"5", hs.period_ns.count_above(5'000'000)},
+                   {"20", hs.period_ns.count_above(20'000'000)}}},
+                 {"period_error_us", stats_json(ls.wake_late_ns, 1e-3)},
+                 {"compute_us", stats_json(ls.compute_ns, 1e-3)},
+                 {"overruns", ls.overruns},
+                 {"skipped", ls.skipped},
+                 {"realtime", loop.realtime_status().empty()},
+                 {"realtime_note", loop.realtime_status().empty() ? "SCHED_FIFO" : loop.realtime_status()},
+                 {"memory_locked", loop.memory_locked()},
+                 {"dropped_substeps", world.dropped_substeps()},
+                 {"device_faults", hs.device_faults},
+                 {"bodies_refused", hs.bodies_refused},
+                 {"seqlock_gave_up", hs.seqlock_gave_up},
+                 {"telemetry_dropped", hs.telemetry_dropped}};
+  return j;
+}
+
 nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const PhysicsWorld& world,
                             const ModelMailbox& mailbox, const NetworkCounters& counters,
                             const NetworkThread& network, const Telemetry& tel, const dds::Participant& participant,
@@ -422,26 +473,7 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
   j["corrections_applied"] = hs.corrections_applied;
   j["corrections_refused"] = hs.corrections_refused;
   j["low_quality_held"] = hs.low_quality_held;
-  j["haptic"] = {{"ticks", hs.ticks},
-                 {"rate_hz", ls.rate_hz()},
-                 {"target_rate_hz", c.rate_hz},
-                 {"period_us", stats_json(hs.period_ns, 1e-3)},
-                 {"gaps_over_ms",  // ticks that came this long after the previous one (loop stalls)
-                  {{"2", hs.period_ns.count_above(2'000'000)},
-                   {"5", hs.period_ns.count_above(5'000'000)},
-                   {"20", hs.period_ns.count_above(20'000'000)}}},
-                 {"period_error_us", stats_json(ls.wake_late_ns, 1e-3)},
-                 {"compute_us", stats_json(ls.compute_ns, 1e-3)},
-                 {"overruns", ls.overruns},
-                 {"skipped", ls.skipped},
-                 {"realtime", loop.realtime_status().empty()},
-                 {"realtime_note", loop.realtime_status().empty() ? "SCHED_FIFO" : loop.realtime_status()},
-                 {"memory_locked", loop.memory_locked()},
-                 {"dropped_substeps", world.dropped_substeps()},
-                 {"device_faults", hs.device_faults},
-                 {"bodies_refused", hs.bodies_refused},
-                 {"seqlock_gave_up", hs.seqlock_gave_up},
-                 {"telemetry_dropped", hs.telemetry_dropped}};
+  j["haptic"] = haptic_json(c, loop, world);
   if (tel.model_error_um().count() > 0) j["model_error_mm"] = stats_json(tel.model_error_um(), 1e-3);
   j["model_error_skipped_stale_truth"] = tel.model_error_stale();
   if (tel.pose_age_us().count() > 0) j["pose_age_ms"] = stats_json(tel.pose_age_us(), 1e-3);
@@ -470,27 +502,7 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
     t["correction_step_max_n"] = hs.max_correction_step_n;
     j["transparency"] = t;
   }
-  if (c.evaluate) {  // evaluation only: the local model against the truth once the remote box rested
-    nlohmann::json per = nlohmann::json::array();
-    double worst_mm = -1.0, worst_deg = -1.0;
-    for (int slot = 0; slot < mailbox.object_count(); ++slot) {
-      const Telemetry::FinalError& f = tel.final_error(slot);
-      nlohmann::json o = {{"id", mailbox.object_id(slot)}, {"model_displacement_m", tel.model_displacement_m(slot)}};
-      if (f.valid) {
-        o["model_error_final_mm"] = f.mm;
-        o["model_error_final_deg"] = f.deg;
-      }
-      per.push_back(o);
-      if (!f.valid) continue;
-      worst_mm = std::max(worst_mm, f.mm);
-      worst_deg = std::max(worst_deg, f.deg);
-    }
-    j["model_objects"] = per;
-    if (worst_mm >= 0.0) {
-      j["model_error_final_mm"] = worst_mm;
-      j["model_error_final_deg"] = worst_deg;
-    }
-  }
+  if (c.evaluate) add_final_model_error(j, mailbox, tel);
   const dds::EndpointHealth ph = network.pose_health();
   j["poses_deadline_missed"] = ph.deadline_missed;
   j["poses_liveliness_lost"] = ph.liveliness_lost;

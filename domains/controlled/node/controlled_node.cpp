@@ -118,6 +118,26 @@ std::unique_ptr<FrameSource> make_source(const ControlledConfig& c, SyntheticSou
   throw ConfigError("unknown source '" + c.source + "'; use synthetic, pcd:DIR, openni[:URI] or freenect");
 }
 
+namespace {
+// The teleoperation options: the slave and the remote world's own physics.
+void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave) {
+  cli.choice("slave", &slave, {"sim", "none"},
+             "the slave (controller model C') executing mmt/operator: sim (a tool in the remote world; the default "
+             "with --scenario teleop) or none (the default otherwise)");
+  cli.option("world-friction", "MU", &c.world_friction,
+             "box-floor Coulomb coefficient of the remote world (default: the object library's)", 0.0, 5.0);
+  cli.option("world-mass-scale", "S", &c.world_mass_scale, "remote box mass = the library's mass times S", 0.05, 20.0);
+  cli.option("slave-max-force", "N", &c.slave_config.impedance.max_force_n, "the slave's actuation force limit",
+             0.1, 100.0);
+  cli.option("slave-stiffness", "N/M", &c.slave_config.impedance.stiffness_n_per_m,
+             "the slave's impedance stiffness (default 500, the master's rendering stiffness)", 1.0, 10000.0);
+  cli.option("slave-command-filter", "HZ", &c.slave_config.impedance.command_filter_hz,
+             "cut-off of the low-pass the slave's reference follows the commands through (0 = off)", 0.0, 500.0);
+  cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
+             "hold still when no operator command arrived for S seconds", 0.001, 60.0);
+}
+}  // namespace
+
 std::optional<ControlledConfig> parse_controlled_args(int argc, const char* const* argv) {
   ControlledConfig c;
   std::string scenario = "static";
@@ -135,20 +155,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
              "synthetic scenario (default static); teleop: the box rests in a simulated remote world until the "
              "slave pushes it; hidden: translate with a panel hiding the box completely from 2 to 3 s");
   std::string slave = "auto";
-  cli.choice("slave", &slave, {"sim", "none"},
-             "the slave (controller model C') executing mmt/operator: sim (a tool in the remote world; the default "
-             "with --scenario teleop) or none (the default otherwise)");
-  cli.option("world-friction", "MU", &c.world_friction,
-             "box-floor Coulomb coefficient of the remote world (default: the object library's)", 0.0, 5.0);
-  cli.option("world-mass-scale", "S", &c.world_mass_scale, "remote box mass = the library's mass times S", 0.05, 20.0);
-  cli.option("slave-max-force", "N", &c.slave_config.impedance.max_force_n, "the slave's actuation force limit",
-             0.1, 100.0);
-  cli.option("slave-stiffness", "N/M", &c.slave_config.impedance.stiffness_n_per_m,
-             "the slave's impedance stiffness (default 500, the master's rendering stiffness)", 1.0, 10000.0);
-  cli.option("slave-command-filter", "HZ", &c.slave_config.impedance.command_filter_hz,
-             "cut-off of the low-pass the slave's reference follows the commands through (0 = off)", 0.0, 500.0);
-  cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
-             "hold still when no operator command arrived for S seconds", 0.001, 60.0);
+  add_teleop_options(cli, c, slave);
   cli.option("object", "SPEC", &c.object,
              "object(s) to track: an object-library NAME or box:LxWxH in metres, several separated by commas "
              "(the first as --init says, the others detected; default box:0.21x0.09x0.06)");

@@ -153,8 +153,11 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   double push_distance = 0.10;
   cli.option("sim-push-distance", "M", &push_distance, "push script: how far to push the box, m (environment)",
              0.005, 1.0);
-  cli.flag("evaluate", &c.evaluate,
-           "subscribe to mmt/ground_truth and measure the model error (evaluation only: the model never sees it)");
+  bool evaluate = false, no_evaluate = false;
+  cli.flag("evaluate", &evaluate,
+           "measure the model error against mmt/ground_truth (the default; evaluation only: the truth goes to the "
+           "telemetry thread, never to the model, the proxy or the device)");
+  cli.flag("no-evaluate", &no_evaluate, "do not subscribe to mmt/ground_truth at all");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
   cli.option("seed", "N", &seed, "seed of the simulated operator", 0, 2147483647);
   int fault_after = 0;
@@ -171,6 +174,8 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   // Off until a slave exists (unless --push): without one nothing remote follows the operator's push, so a
   // pushed local box would only drift from the tracked one until the corrections pull it back.
   if (push && no_push) throw ConfigError("--push and --no-push exclude each other");
+  if (evaluate && no_evaluate) throw ConfigError("--evaluate and --no-evaluate exclude each other");
+  c.evaluate = !no_evaluate;
   c.push = push ? PushMode::kOn : no_push ? PushMode::kOff : PushMode::kWithSlave;
   c.physics.pushable = push;
   c.sim.script = script == "push" ? SimScript::Push : SimScript::Press;

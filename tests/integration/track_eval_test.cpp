@@ -2,9 +2,11 @@
 // poses CSV has its documented header, a sweep writes its CSV, and bad input exits 2.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "tests/support/process.hpp"
 
@@ -48,6 +50,22 @@ TEST(TrackEval, SweepWritesOneCsvRowPerValue) {
   int lines = 0;
   for (std::string line; std::getline(csv, line);) ++lines;
   EXPECT_EQ(lines, 3);  // header + two filters
+}
+
+// A long run stops promptly on SIGTERM (as on Ctrl-C): it writes the metrics of the frames it tracked and exits
+// non-zero (130), instead of running on until kill -9.
+TEST(TrackEval, AStopSignalEndsTheRunWritesWhatWasDoneAndExitsNonZero) {
+  const std::string dir = make_temp_dir("track-eval-stop");
+  Process p({MMT_TRACK_EVAL_BIN, "--scenario", "translate", "--frames", "100000", "--json", dir + "/run.json"});
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ASSERT_TRUE(p.signal(SIGTERM));
+  const ProcessResult r = p.wait(10);
+  EXPECT_FALSE(r.timed_out) << "did not stop within 10 s of SIGTERM";
+  EXPECT_EQ(r.exit_code, 130) << r.output;
+  const auto j = read_json(dir + "/run.json");
+  ASSERT_TRUE(j.is_object()) << r.output;
+  EXPECT_GT(j["metrics"]["frames"].get<int>(), 10);
+  EXPECT_LT(j["metrics"]["frames"].get<int>(), 100000);
 }
 
 TEST(TrackEval, BadInputExitsTwo) {

@@ -1,6 +1,7 @@
 #include "domains/controlled/eval/track_eval.hpp"
 
 #include "common/error.hpp"
+#include "common/signals.hpp"
 #include "domains/controlled/sensing/detection.hpp"
 #include "common/summary.hpp"
 
@@ -17,6 +18,10 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
   Cloud object;
   StageTimes stages;
   for (int i = 0; config.frames == 0 || i < config.frames; ++i) {
+    if (stop_requested()) {
+      run.interrupted = true;
+      break;
+    }
     std::optional<Frame> frame = source.next();
     if (!frame) break;
     if (!frame->truth_in_sensor)

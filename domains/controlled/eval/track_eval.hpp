@@ -29,10 +29,12 @@ struct EvalRun {
   TrackingMetrics metrics;
   Histogram preprocess_ns, track_ns, total_ns, particles;
   double detection_error_mm = 0, detection_error_deg = 0;  //!< with init_detect
+  bool interrupted = false;  //!< a stop signal (Ctrl-C, SIGTERM) ended the run early: the metrics cover what ran
   nlohmann::json to_json(const EvalConfig& config) const;
 };
 
-//! Runs the experiment; RuntimeError when the source has no ground truth or no floor is found.
+//! Runs the experiment; RuntimeError when the source has no ground truth or no floor is found. Stops early (and
+//! says so in `interrupted`) when a stop signal arrives.
 EvalRun run_eval(FrameSource& source, const EvalConfig& config);
 
 }  // namespace mmt::controlled

@@ -10,6 +10,7 @@
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/main_support.hpp"
+#include "common/signals.hpp"
 #include "common/summary.hpp"
 #include "domains/controlled/sensing/object_library.hpp"
 #include "domains/controlled/sensing/sources/pcd_sequence.hpp"
@@ -111,8 +112,11 @@ std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std
       throw mmt::ConfigError("--sweep " + key + ": '" + v + "' is not a number");
     }
     std::fprintf(stderr, "\r[%zu/%zu] %s=%s on %s ...", i + 1, values.size(), key.c_str(), v.c_str(), scenario.c_str());
-    rows.push_back({v, run_one(o, t, scenario)});
+    mc::EvalRun run = run_one(o, t, scenario);
+    if (run.interrupted) break;  // a stop signal: keep the rows that completed
+    rows.push_back({v, std::move(run)});
   }
+  if (rows.empty()) return rows;
   std::fprintf(stderr, "\n");
   std::filesystem::create_directories(dir);
   const std::string stem = dir + "/sweep_" + key + "_" + scenario;
@@ -150,13 +154,19 @@ std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std
 
 // Thesis figures: sweeps over particles, leaf and covariance; per-filter time, delay curves and static FFT.
 void figures(Options o, const std::string& dir) {
-  sweep(o, "particles=250,500,1000,2000,4000", "static", dir);
-  sweep(o, "particles=250,500,1000,2000,4000", "translate", dir);
-  sweep(o, "leaf=5,10,15,20", "static", dir);
-  sweep(o, "leaf=5,10,15,20", "translate", dir);
-  sweep(o, "covariance=5,10,15,20,30", "translate", dir);
+  // Each sweep writes its figures as it completes; a stop signal ends the series after the figures done so far.
+  for (const auto& [spec, scenario] : {std::pair{"particles=250,500,1000,2000,4000", "static"},
+                                       {"particles=250,500,1000,2000,4000", "translate"},
+                                       {"leaf=5,10,15,20", "static"},
+                                       {"leaf=5,10,15,20", "translate"},
+                                       {"covariance=5,10,15,20,30", "translate"}}) {
+    sweep(o, spec, scenario, dir);
+    if (mmt::stop_requested()) return;
+  }
   const auto moving = sweep(o, "filter=basic,kld,wa,kld-wa,kalman,pcl-kld", "translate", dir);
+  if (mmt::stop_requested()) return;
   const auto still = sweep(o, "filter=basic,kld,wa,kld-wa,kalman,pcl-kld", "static", dir);
+  if (mmt::stop_requested() || moving.empty() || still.empty()) return;
   // Filtering-delay curves: x position per frame for each filter against the truth (translate).
   {
     std::ofstream csv(dir + "/delay_translate.csv");
@@ -240,18 +250,26 @@ int main(int argc, char** argv) {
     o.tracker.covariance_m = o.covariance_mm * 1e-3;
     o.tracker.seed = static_cast<std::uint64_t>(o.seed);
     mc::parse_scenario(o.scenario);  // validate early
+    // A stop signal (Ctrl-C, SIGTERM) ends any of the runs below early: what completed is written, exit 130.
+    const auto interrupted = [](const std::string& what) {
+      mmt::log::warn("interrupted: %s", what.c_str());
+      return 130;
+    };
     if (!o.figures.empty()) {
       figures(o, o.figures);
+      if (mmt::stop_requested()) return interrupted("the figures completed so far are in " + o.figures);
       std::printf("figures written to %s\n", o.figures.c_str());
       return 0;
     }
     if (!o.sweep.empty()) {
       const std::string dir = o.json_out.empty() ? "track-eval" : std::filesystem::path(o.json_out).parent_path().string();
       sweep(o, o.sweep, o.scenario, dir.empty() ? "." : dir);
+      if (mmt::stop_requested()) return interrupted("the values completed so far are in " + (dir.empty() ? "." : dir));
       std::printf("sweep written to %s\n", (dir.empty() ? "." : dir).c_str());
       return 0;
     }
     const mc::EvalRun run = run_one(o, o.tracker, o.scenario);
+    if (run.interrupted && run.estimates.empty()) return interrupted("no frame was tracked");
     mc::EvalConfig c;
     c.tracker = o.tracker;
     c.init_detect = o.init == "detect";
@@ -260,6 +278,10 @@ int main(int argc, char** argv) {
     if (!o.json_out.empty()) mmt::write_json_file(o.json_out, j);
     if (!o.poses_out.empty()) write_poses(o.poses_out, run);
     const auto& m = run.metrics;
+    if (run.interrupted) {
+      mmt::log::warn("interrupted after %zu frames: the metrics cover those", run.estimates.size());
+      return 130;
+    }
     std::printf("%s on %s, %d frames: trans rms [%.2f %.2f %.2f] mm, rot rms [%.2f %.2f %.2f] deg, mean %.2f mm / "
                 "%.2f deg, success %.0f%%, jitter %.3f mm / %.3f deg, delay %.2f frames, track %.2f ms (p99 %.2f)\n",
                 o.tracker.filter.c_str(), c.source_name.c_str(), m.frames, m.trans_rms_mm.x(), m.trans_rms_mm.y(),

@@ -15,7 +15,7 @@ RUN /src/docker/install-deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . /src
 RUN rm -rf /src/build* \
  && cmake -S /src -B /src/build -G Ninja -DCMAKE_BUILD_TYPE=Release \
- && cmake --build /src/build --target mmt-controlled mmt-master
+ && cmake --build /src/build --target mmt-controlled mmt-master mmt-track-eval
 
 ENV PATH=/src/build/bin:$PATH
 WORKDIR /src

@@ -3,10 +3,10 @@
 #   CONTROLLED_NETEM delays controlled -> master (poses, discovery), MASTER_NETEM master -> controlled.
 # Run from the repository root:
 #   CONTROLLED_NETEM="delay 200ms 10ms" DURATION=30 docker-compose -f docker/docker-compose.yml up --build
+# Environment: CONTROLLED_NETEM, MASTER_NETEM (tc-netem specs), DURATION (controlled, s, default 30),
+# MASTER_DURATION (master, s, default 32: a little longer, so it sees the whole stream), SCENARIO.
 # Summaries land in docker/out/. The in-process equivalent is `--netem` on the receiving side (README
 # "Delay experiments").
-version: "3.8"
-
 x-mmt: &mmt
   build:
     context: ..
@@ -28,7 +28,7 @@ services:
 
   master:
     <<: *mmt
-    cap_add: [NET_ADMIN, SYS_NICE]  # tc qdisc; SCHED_FIFO for the 1 kHz haptic thread
+    cap_add: [NET_ADMIN, SYS_NICE, IPC_LOCK]  # tc qdisc; SCHED_FIFO and mlockall for the 1 kHz haptic thread
     environment:
       FASTRTPS_DEFAULT_PROFILES_FILE: /src/qos/compose.xml
       NETEM: ${MASTER_NETEM:-}

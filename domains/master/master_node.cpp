@@ -191,6 +191,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
     throw ConfigError("--static-friction must be >= --dynamic-friction (stick/slip hysteresis)");
   view::validate(c.view, c.common.duration_s > 0);
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
+  check_writable_file("--summary-json", c.common.summary_json);
   return c;
 }
 

@@ -44,6 +44,16 @@ TEST_P(ExitCodes, MissingQosFileFromTheEnvironmentExitsTwo) {
   EXPECT_NE(r.output.find("/nonexistent/env.xml"), std::string::npos) << r.output;
 }
 
+// An output that could not be written is found at start (exit 2), not after the run with its results lost.
+TEST_P(ExitCodes, UnwritableSummaryIsRefusedAtStart) {
+  for (const char* path : {"/nonexistent/s.json", "/proc/s.json"}) {
+    const auto r = run_process({GetParam(), "--duration", "30", "--summary-json", path}, 20);
+    EXPECT_EQ(r.exit_code, 2) << path << ": " << r.output;
+    EXPECT_NE(r.output.find("--summary-json"), std::string::npos) << r.output;
+    EXPECT_FALSE(r.timed_out) << "the run started instead";
+  }
+}
+
 TEST_P(ExitCodes, MalformedQosFileExitsTwo) {
   const std::string dir = make_temp_dir("qos");
   std::ofstream(dir + "/bad.xml") << "<dds><profiles><participant profile_name=";

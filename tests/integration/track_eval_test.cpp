@@ -73,6 +73,23 @@ TEST(TrackEval, BadInputExitsTwo) {
   EXPECT_EQ(run_process({MMT_TRACK_EVAL_BIN, "--scenario", "wobble"}, 20).exit_code, 2);
   EXPECT_EQ(run_process({MMT_TRACK_EVAL_BIN, "--sweep", "particles=ten"}, 20).exit_code, 2);
   EXPECT_EQ(run_process({MMT_TRACK_EVAL_BIN, "--sequence", "/nonexistent/dir"}, 20).exit_code, 2);
+  // Outputs are checked before minutes of work: an unwritable --json, --poses-out or --figures is exit 2 at once.
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--json", "/nonexistent/r.json"},
+                                              {"--poses-out", "/proc/p.csv"},
+                                              {"--figures", "/proc/figures"}}) {
+    const auto r = run_process({MMT_TRACK_EVAL_BIN, "--frames", "100000", bad[0], bad[1]}, 20);
+    EXPECT_EQ(r.exit_code, 2) << bad[0] << ": " << r.output;
+    EXPECT_NE(r.output.find(bad[0]), std::string::npos) << r.output;
+  }
+}
+
+// A malformed object library given with --objects is an error even when none of its entries is named.
+TEST(ControlledArgs, AMalformedObjectLibraryIsRefusedEvenUnused) {
+  const std::string dir = make_temp_dir("objects");
+  std::ofstream(dir + "/bad.yaml") << "objects: [";
+  const auto r = run_process({MMT_CONTROLLED_BIN, "--duration", "30", "--objects", dir + "/bad.yaml"}, 20);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.yaml"), std::string::npos) << r.output;
 }
 
 }  // namespace

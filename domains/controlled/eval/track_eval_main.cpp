@@ -250,6 +250,15 @@ int main(int argc, char** argv) {
     o.tracker.covariance_m = o.covariance_mm * 1e-3;
     o.tracker.seed = static_cast<std::uint64_t>(o.seed);
     mc::parse_scenario(o.scenario);  // validate early
+    // Outputs are checked before the run, so that minutes of work are never lost to an unwritable path.
+    if (o.sweep.empty()) {
+      mmt::check_writable_file("--json", o.json_out);
+    } else {  // a sweep writes into the --json file's folder (created when missing)
+      const std::string parent = std::filesystem::path(o.json_out).parent_path().string();
+      mmt::check_writable_dir("--json", o.json_out.empty() ? "track-eval" : parent.empty() ? "." : parent);
+    }
+    mmt::check_writable_file("--poses-out", o.poses_out);
+    mmt::check_writable_dir("--figures", o.figures);
     // A stop signal (Ctrl-C, SIGTERM) ends any of the runs below early: what completed is written, exit 130.
     const auto interrupted = [](const std::string& what) {
       mmt::log::warn("interrupted: %s", what.c_str());

@@ -227,6 +227,9 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.tracker.covariance_m = covariance_mm * 1e-3;
   c.tracker.seed = static_cast<std::uint64_t>(seed);
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
+  check_writable_file("--summary-json", c.common.summary_json);
+  // A library given with --objects is read now, even when no entry of it is named: a bad file is an error.
+  if (!c.objects_file.empty()) (void)ObjectLibrary::load(c.objects_file);
   return c;
 }
 

@@ -136,6 +136,67 @@ void add_plane(ActiveSet& s, const Plane& plane) {
   s.rebuild_ignore();
 }
 
+// Stages 3 and 4 of GodObjectProxy::update: the proxy moves toward the device position `x` through up to
+// kMaxSweeps sweeps, each hit adding a constraint plane, with friction holding it where it touched (`anchored`:
+// it was in contact last tick). Leaves `proxy` where it stops.
+struct Constrained {
+  ActiveSet active;
+  std::array<double, 3> mu{};  // the planes' final multipliers: which still push
+  bool slipping = false;
+  int sweeps = 0;
+};
+
+Constrained constrain(const PhysicsWorld& world, const ProxyConfig& config, Eigen::Vector3d& proxy,
+                      const Eigen::Vector3d& x, bool anchored, bool was_slipping) {
+  const double r = config.radius_m;
+  const double eps = config.epsilon_m;
+  // Friction holds the proxy where it was in contact: last tick's position, or where it lands this tick.
+  Eigen::Vector3d anchor = proxy;
+  Constrained c;
+  c.slipping = was_slipping;
+  ActiveSet& active = c.active;
+  std::array<SweepHit, kMaxHitsPerSweep> hits;
+  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+    Eigen::Vector3d goal = release_and_project(active, proxy, x, c.mu);
+    if (active.count > 0 && active.count < 3 && config.static_friction > 0.0) {
+      goal = apply_friction(active, goal, x, anchor, config.static_friction, config.dynamic_friction, c.slipping);
+    }
+    const Eigen::Vector3d d = goal - proxy;
+    if (d.squaredNorm() < 1e-24) break;
+    ++c.sweeps;
+    // The swept sphere includes the ε skin: Bullet reports a hit only where the segment really reaches contact.
+    const int n = world.sweep_sphere_all(r + eps, proxy, goal, active.ignore_list(), hits);
+    // Earliest contact along the sweep, measured on each hit's tangent plane: exact on faces, and never past
+    // the body, since a convex body lies behind its tangent plane.
+    double best_t = 1.0;
+    Plane best;
+    for (int i = 0; i < n; ++i) {
+      const SweepHit& h = hits[static_cast<std::size_t>(i)];
+      const double approach = h.normal.dot(d);
+      if (approach >= 0.0) continue;  // not moving toward this surface
+      const double offset = h.normal.dot(h.point) + r + eps;  // h.point is on the real surface
+      const double t = std::max(0.0, (offset - h.normal.dot(proxy)) / approach);
+      if (t < best_t) {
+        best_t = t;
+        best = Plane{h.normal, offset, h.contact_id};
+      }
+    }
+    if (best.contact_id == kNoContact) {
+      proxy = goal;
+      break;
+    }
+    proxy += best_t * d;
+    add_plane(active, best);
+    if (!anchored) {
+      anchor = proxy;
+      anchored = true;
+    }
+    if (active.count == 3) break;
+  }
+  release_and_project(active, proxy, x, c.mu);  // final multipliers: which planes still push
+  return c;
+}
+
 }  // namespace
 
 GodObjectProxy::GodObjectProxy(const ProxyConfig& config) : config_(config) {
@@ -185,52 +246,12 @@ ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vecto
   out.push_out_m = (proxy_ - before_push).norm();
 
   // 3. Up to three sweeps toward the goal, each hit adding a constraint plane; 4. friction on the goal.
+  const Constrained c = constrain(world, config_, proxy_, device_pos, last_contact_ != kNoContact, slipping_);
+  const ActiveSet& active = c.active;
+  const std::array<double, 3>& mu = c.mu;
+  const bool slipping = c.slipping;
+  out.sweeps = c.sweeps;
   const Eigen::Vector3d& x = device_pos;
-  // Friction holds the proxy where it was in contact: last tick's position, or where it lands this tick.
-  Eigen::Vector3d anchor = proxy_;
-  bool anchored = last_contact_ != kNoContact;
-  ActiveSet active;
-  std::array<double, 3> mu{};
-  std::array<SweepHit, kMaxHitsPerSweep> hits;
-  bool slipping = slipping_;
-  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
-    Eigen::Vector3d goal = release_and_project(active, proxy_, x, mu);
-    if (active.count > 0 && active.count < 3 && config_.static_friction > 0.0) {
-      goal = apply_friction(active, goal, x, anchor, config_.static_friction, config_.dynamic_friction, slipping);
-    }
-    const Eigen::Vector3d d = goal - proxy_;
-    if (d.squaredNorm() < 1e-24) break;
-    ++out.sweeps;
-    // The swept sphere includes the ε skin: Bullet reports a hit only where the segment really reaches contact.
-    const int n = world.sweep_sphere_all(r + eps, proxy_, goal, active.ignore_list(), hits);
-    // Earliest contact along the sweep, measured on each hit's tangent plane: exact on faces, and never past
-    // the body, since a convex body lies behind its tangent plane.
-    double best_t = 1.0;
-    Plane best;
-    for (int i = 0; i < n; ++i) {
-      const SweepHit& h = hits[static_cast<std::size_t>(i)];
-      const double approach = h.normal.dot(d);
-      if (approach >= 0.0) continue;  // not moving toward this surface
-      const double offset = h.normal.dot(h.point) + r + eps;  // h.point is on the real surface
-      const double t = std::max(0.0, (offset - h.normal.dot(proxy_)) / approach);
-      if (t < best_t) {
-        best_t = t;
-        best = Plane{h.normal, offset, h.contact_id};
-      }
-    }
-    if (best.contact_id == kNoContact) {
-      proxy_ = goal;
-      break;
-    }
-    proxy_ += best_t * d;
-    add_plane(active, best);
-    if (!anchored) {
-      anchor = proxy_;
-      anchored = true;
-    }
-    if (active.count == 3) break;
-  }
-  release_and_project(active, proxy_, x, mu);  // final multipliers: which planes still push
 
   // 5. Force on the operator.
   const double k = config_.stiffness_n_per_m;

@@ -33,13 +33,11 @@ Pose closest_symmetric(const Pose& estimate, const Pose& truth) {
   return best;
 }
 
-TrackingMetrics compute_metrics(const std::vector<Pose>& est, const std::vector<Pose>& truth,
-                                const Eigen::Vector3d& box_size) {
-  MMT_THROW_UNLESS(est.size() == truth.size(), "metrics: one estimate per truth");
-  TrackingMetrics m;
-  m.frames = static_cast<int>(est.size());
-  if (est.empty()) return m;
+namespace {
 
+// Per-frame accuracy: RMS and mean errors (over the box's symmetries), success rate, ADD-S AUC.
+void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, const Eigen::Vector3d& box_size,
+              TrackingMetrics& m) {
   // Model points for ADD-S: the box surface at ~1 cm.
   const auto model_cloud = sample_box_surface(box_size, 0.01);
   std::vector<Eigen::Vector3d> model;
@@ -87,6 +85,11 @@ TrackingMetrics compute_metrics(const std::vector<Pose>& est, const std::vector<
   }
   m.adds_auc = auc / 100.0;
 
+}
+
+// Static jitter over consecutive frames whose truth did not move; returns the frames where it moved.
+std::vector<std::size_t> static_jitter(const std::vector<Pose>& est, const std::vector<Pose>& truth,
+                                       TrackingMetrics& m) {
   // Static jitter: consecutive frames whose truth did not move.
   double jt = 0, jr = 0;
   std::vector<std::size_t> moving;
@@ -105,9 +108,14 @@ TrackingMetrics compute_metrics(const std::vector<Pose>& est, const std::vector<
     m.static_jitter_deg = jr / m.static_pairs * kRadToDeg;
   }
   m.moving_frames = static_cast<int>(moving.size());
+  return moving;
 
-  // Filtering delay: the lag L (0..10 frames, refined by a parabola) minimising the estimate's distance to the
-  // truth L frames earlier, over moving frames; the pose distance combines position and rotation (1° ~ 1 mm).
+}
+
+// Filtering delay: the lag L (0..10 frames, refined by a parabola) minimising the estimate's distance to the
+// truth L frames earlier, over moving frames; the pose distance combines position and rotation (1° ~ 1 mm).
+void filter_delay(const std::vector<Pose>& est, const std::vector<Pose>& truth,
+                  const std::vector<std::size_t>& moving, TrackingMetrics& m) {
   if (moving.size() >= 10) {
     std::array<double, 11> cost{};
     for (int lag = 0; lag <= 10; ++lag) {
@@ -133,6 +141,18 @@ TrackingMetrics compute_metrics(const std::vector<Pose>& est, const std::vector<
     }
     m.filter_delay_frames = delay;
   }
+}
+
+}  // namespace
+
+TrackingMetrics compute_metrics(const std::vector<Pose>& est, const std::vector<Pose>& truth,
+                                const Eigen::Vector3d& box_size) {
+  MMT_THROW_UNLESS(est.size() == truth.size(), "metrics: one estimate per truth");
+  TrackingMetrics m;
+  m.frames = static_cast<int>(est.size());
+  if (est.empty()) return m;
+  accuracy(est, truth, box_size, m);
+  filter_delay(est, truth, static_jitter(est, truth, m), m);
   return m;
 }
 

@@ -3,6 +3,7 @@
 #   sim/       the synthetic Kinect scene and the remote world: the only producers of truth besides recordings
 #   tracking/  the tracker seam and its implementations                                (mmt::tracking)
 #   slave/     the slave (controller model C') of teleoperation                        (mmt::slave)
+#   estimation/ friction and mass of pushed boxes learned at the slave, the deadband   (mmt::estimation)
 #   node/      the controlled node and its view; mmt-controlled                        (mmt::controlled)
 #   eval/      metrics and mmt-track-eval                                              (mmt::eval)
 # The build enforces the contract: tracking links neither sim nor eval (ground truth never reaches a tracker),
@@ -23,6 +24,7 @@ pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 add_subdirectory(sensing)
 add_subdirectory(sim)
 add_subdirectory(tracking)
+add_subdirectory(estimation)
 add_subdirectory(slave)
 add_subdirectory(node)
 add_subdirectory(eval)

@@ -47,6 +47,7 @@ bool HapticLoop::tick(Nanos now_ns) {
     slots_ = std::max(slots_, nb->slot + 1);
   }
   apply_corrections(now_ns);
+  apply_parameters();
   if (const int push = push_request_.exchange(-1, std::memory_order_relaxed); push >= 0) {
     world_.set_pushable(push == 1);
     pushable_.store(push == 1, std::memory_order_relaxed);
@@ -114,15 +115,14 @@ bool HapticLoop::tick(Nanos now_ns) {
   return true;
 }
 
-// Where the operator looks: the first body's centre and the middle of its face toward −x (device frame).
+// Where the operator looks: the first body's centre and its axis-aligned half extents (device frame).
 void HapticLoop::show_target(int body) {
   const Pose pose = world_.body_pose(body);
   const Eigen::Vector3d half = 0.5 * world_.body_size(body);
-  const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
-  const double reach_x = std::abs(r(0, 0)) * half.x() + std::abs(r(0, 1)) * half.y() + std::abs(r(0, 2)) * half.z();
+  const Eigen::Vector3d half_env = pose.orientation.toRotationMatrix().cwiseAbs() * half;
   device_.show_target(mapping_.to_device(pose.position));
-  device_.show_push_face(mapping_.to_device(pose.position - Eigen::Vector3d(reach_x, 0.0, 0.0)),
-                         mapping_.scale > 0.0 ? half.z() / mapping_.scale : 0.0);
+  if (mapping_.scale > 0.0)
+    device_.show_extent(mapping_.rotation.conjugate().toRotationMatrix().cwiseAbs() * half_env / mapping_.scale);
 }
 
 void HapticLoop::apply_corrections(Nanos now_ns) {
@@ -151,6 +151,26 @@ void HapticLoop::apply_corrections(Nanos now_ns) {
     }
     if (world_.set_target(body, t.pose(), t.velocity(), t.spin(), age_s)) ++stats_.corrections_applied;
     else ++stats_.corrections_refused;
+  }
+}
+
+// Learned mass and friction: the world ramps them in (no force step while the operator pushes).
+void HapticLoop::apply_parameters() {
+  for (int s = 0; s < slots_; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    const int body = body_of_slot_[i];
+    auto& p = mailbox_.parameters(s);
+    const std::uint64_t version = p.version();
+    if (body < 0 || version == applied_parameters_[i]) continue;
+    BodyParameters value;
+    const auto read = p.try_load(value, kSeqLockAttempts);
+    if (read == SeqLock<BodyParameters>::Read::kBusy) {
+      ++stats_.seqlock_gave_up;
+      continue;
+    }
+    applied_parameters_[i] = version;
+    if (read == SeqLock<BodyParameters>::Read::kValue && world_.set_parameters(body, value.mass_kg, value.friction))
+      ++stats_.model_updates_applied;
   }
 }
 

@@ -153,6 +153,10 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   double push_distance = 0.10;
   cli.option("sim-push-distance", "M", &push_distance, "push script: how far to push the box, m (environment)",
              0.005, 1.0);
+  std::string pattern = "forward";
+  cli.choice("sim-push-pattern", &pattern, {"forward", "alternate"},
+             "push script: forward (every push along +x, until the box is out of reach) or alternate (along +y "
+             "and -y in turn: the box shuttles, so any number of pushes fits the workspace)");
   bool evaluate = false, no_evaluate = false;
   cli.flag("evaluate", &evaluate,
            "measure the model error against mmt/ground_truth (the default; evaluation only: the truth goes to the "
@@ -179,6 +183,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   c.push = push ? PushMode::kOn : no_push ? PushMode::kOff : PushMode::kWithSlave;
   c.physics.pushable = push;
   c.sim.script = script == "push" ? SimScript::Push : SimScript::Press;
+  c.sim.push_pattern = pattern == "alternate" ? PushPattern::Alternate : PushPattern::Forward;
   c.sim.push_distance_m = push_distance / c.mapping.scale;  // the simulated hand works in device metres
   c.sim.push_speed_m_s = 0.05 / c.mapping.scale;
   c.sim.push_gap_m = 0.02 / c.mapping.scale;
@@ -262,6 +267,9 @@ class Telemetry {
 
   std::uint64_t operator_published() const { return operator_published_; }
   const TransparencyMeter& transparency() const { return transparency_; }
+  //! At the end of the run: the last push's real distance is measured against the truth now.
+  void finish() { pushes_.finish(truth_); }
+  nlohmann::json pushes_json() const { return pushes_.summary(transparency_); }
   //! Per slot: the model's error once the true box had rested 0.5 s (the latest such moment), mm and degrees.
   struct FinalError {
     bool valid = false;
@@ -306,7 +314,8 @@ class Telemetry {
     s.contact_object_id(latest_->contact_id);
     s.buttons(latest_->buttons);
     if (operator_writer_->write(s)) ++operator_published_;
-    transparency_.sent(latest_->tick, Eigen::Vector3d(latest_->force.data()), latest_->contact_id);
+    const int push = pushes_.on_sample(latest_->stamp_ns, latest_->contact_id, mailbox_, truth_);
+    transparency_.sent(latest_->tick, Eigen::Vector3d(latest_->force.data()), latest_->contact_id, push);
     latest_.reset();
   }
 
@@ -373,6 +382,7 @@ class Telemetry {
   std::unique_ptr<dds::Writer<mmt::msg::NodeStatus>> status_writer_;
   CsvLog haptic_log_, model_log_;
   TransparencyMeter transparency_;
+  PushMeter pushes_;
   const double max_truth_age_s_;
   std::optional<TelemetrySample> latest_;
   std::optional<TelemetrySample> view_haptic_;  // the newest tick, kept for the view across quiet periods
@@ -479,6 +489,9 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
   j["corrections_applied"] = hs.corrections_applied;
   j["corrections_refused"] = hs.corrections_refused;
   j["low_quality_held"] = hs.low_quality_held;
+  j["model_updates_received"] = counters.model_updates_received.load();
+  j["model_updates_rejected"] = counters.model_updates_rejected.load();
+  j["model_updates_applied"] = hs.model_updates_applied;
   j["haptic"] = haptic_json(c, loop, world);
   if (tel.model_error_um().count() > 0) j["model_error_mm"] = stats_json(tel.model_error_um(), 1e-3);
   j["model_error_skipped_stale_truth"] = tel.model_error_stale();
@@ -507,6 +520,7 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
     t["force_step_max_n"] = hs.max_force_step_n;
     t["correction_step_max_n"] = hs.max_correction_step_n;
     j["transparency"] = t;
+    j["pushes"] = tel.pushes_json();
   }
   if (c.evaluate) add_final_model_error(j, mailbox, tel);
   const dds::EndpointHealth ph = network.pose_health();
@@ -571,6 +585,7 @@ nlohmann::json run_master(const MasterConfig& c) {
   if (!fault.empty()) tel.publish_status(start, fault);
   const std::optional<view::ViewStats> view_stats = view ? std::optional(view->stop()) : std::nullopt;
 
+  tel.finish();
   nlohmann::json j =
       summary_json(c, loop, world, mailbox, counters, network, tel, participant, to_seconds(mono_now_ns() - start));
   if (view_stats) j["view"] = view::view_json(*view_stats);

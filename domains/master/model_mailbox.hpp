@@ -1,8 +1,8 @@
 #pragma once
 // The hand-off between the master's network thread (DDS) and its haptic thread, lock-free both ways:
 //  - new bodies: the network thread builds a Bullet body off the real-time path and queues it (SpscRing);
-//  - per object slot, two SeqLocks: the latest tracked pose (network → haptic) and the local model's pose
-//    (haptic → telemetry). Ground truth never enters this mailbox: the telemetry thread keeps it (--evaluate).
+//  - per object slot, three SeqLocks: the latest tracked pose (network → haptic), the local model's pose
+//    (haptic → telemetry) and learned mass and friction (network → haptic). Ground truth never enters this mailbox: the telemetry thread keeps it (--evaluate).
 // Slots are handed out in discovery order by the network thread, which alone owns the object-id → slot map.
 #include <array>
 #include <atomic>
@@ -35,6 +35,13 @@ struct PoseSample {
   Eigen::Vector3d spin() const { return {angular_velocity[0], angular_velocity[1], angular_velocity[2]}; }
 };
 
+//! Learned mass and friction of a body (network → haptic), and the descriptor revision that carried them.
+struct BodyParameters {
+  double mass_kg = 0.0;
+  double friction = 0.0;
+  std::uint32_t revision = 0;
+};
+
 struct NewBody {
   int slot = -1;
   std::unique_ptr<PreparedBody> body;
@@ -61,6 +68,7 @@ class ModelMailbox {
   const std::array<double, 3>& box_size(int slot) const { return sizes_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& target(int slot) { return target_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& model(int slot) { return model_[static_cast<std::size_t>(slot)]; }
+  SeqLock<BodyParameters>& parameters(int slot) { return parameters_[static_cast<std::size_t>(slot)]; }
 
  private:
   std::array<std::uint32_t, kMaxObjects> ids_{};
@@ -69,6 +77,7 @@ class ModelMailbox {
   SpscRing<NewBody, kMaxObjects> new_bodies_;
   std::array<SeqLock<PoseSample>, kMaxObjects> target_;
   std::array<SeqLock<PoseSample>, kMaxObjects> model_;
+  std::array<SeqLock<BodyParameters>, kMaxObjects> parameters_;
 };
 
 }  // namespace mmt::master

@@ -1,6 +1,7 @@
 #include "domains/master/network_input.hpp"
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 
 #include "common/dds/convert.hpp"
@@ -24,7 +25,10 @@ void NetworkInput::on_scene(const mmt::msg::SceneInfo& scene) {
 
 void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   ++counters_.objects_received;
-  if (mailbox_.slot_of(d.object_id())) return;  // a repeat (e.g. after a reconnect): already modelled
+  if (const auto slot = mailbox_.slot_of(d.object_id())) {
+    if (d.model_revision() > revision_[static_cast<std::size_t>(*slot)]) on_update(*slot, d);
+    return;  // else a repeat (e.g. after a reconnect): already modelled
+  }
   const char* why = dds::check(d);
   if (!why && d.shape() != mmt::msg::SHAPE_BOX) why = "only boxes are modelled";
   if (why) return reject_object(d, why);
@@ -36,8 +40,9 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   } catch (const ConfigError& e) {
     return reject_object(d, e.what());
   }
-  if (!mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()}))
-    return reject_object(d, "the model is full");
+  const auto slot = mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()});
+  if (!slot) return reject_object(d, "the model is full");
+  revision_[static_cast<std::size_t>(*slot)] = d.model_revision();  // a late joiner starts with the latest
   const std::string source = d.initial_pose_source().to_string();
   (source == "truth" ? counters_.truth_start : counters_.detected_start) = true;
   log::info("discovered object %u '%s' (%.3f x %.3f x %.3f m, %.2f kg, first pose from %s)", d.object_id(),
@@ -76,6 +81,25 @@ void NetworkInput::on_pose(const mmt::msg::ObjectPose& s, bool truth) {
   mailbox_.target(*slot).store(sample);
 }
 
+
+// A learned update: only mass and friction may change; the body keeps its shape and its pose.
+void NetworkInput::on_update(int slot, const mmt::msg::ObjectDescriptor& d) {
+  const char* why = dds::check(d);
+  const std::array<double, 3>& had = mailbox_.box_size(slot);
+  if (!why && (d.shape() != mmt::msg::SHAPE_BOX || std::abs(d.box_size().x() - had[0]) > 1e-9 ||
+               std::abs(d.box_size().y() - had[1]) > 1e-9 || std::abs(d.box_size().z() - had[2]) > 1e-9))
+    why = "a model update may change mass and friction only, not the shape";
+  if (why) {
+    if (++counters_.model_updates_rejected <= 5)
+      log::warn("model update %u of object %u rejected: %s", d.model_revision(), d.object_id(), why);
+    return;
+  }
+  revision_[static_cast<std::size_t>(slot)] = d.model_revision();
+  mailbox_.parameters(slot).store({d.mass(), d.friction(), d.model_revision()});
+  ++counters_.model_updates_received;
+  log::info("object %u: model revision %u, friction %.3f, mass %.3f kg", d.object_id(), d.model_revision(),
+            d.friction(), d.mass());
+}
 
 void NetworkInput::reject_object(const mmt::msg::ObjectDescriptor& d, const char* why) {
   // The first few are logged; a flood is only counted (the summary and mmt/status carry the count).

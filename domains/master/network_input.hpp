@@ -3,7 +3,8 @@
 // its readers and hands each one here; the fuzz target and the unit tests feed decoded samples the same way.
 // Every sample passes dds::check first; a rejected one is counted and goes no further: not into the model, not
 // into a PoseGate (so a flood of invalid samples cannot push the real stream out). Discovery builds bodies off
-// the haptic thread, poses go to the mailbox, ground truth (only with a TruthBoard, --evaluate) to the board.
+// the haptic thread, a descriptor with a newer model revision carries learned mass and friction to the body it
+// has (the geometry must not change), poses go to the mailbox, ground truth (only with a TruthBoard, --evaluate) to the board.
 // One thread calls the on_*() methods; the counters may be read from any thread.
 #include <atomic>
 #include <array>
@@ -35,6 +36,8 @@ struct NetworkCounters {
   std::atomic<bool> scene_received{false};
   std::atomic<bool> detected_start{false};  // some object's first pose came from detection
   std::atomic<bool> truth_start{false};     // some object's first pose came from the truth
+  std::atomic<std::uint64_t> model_updates_received{0};  // descriptors with a new model revision, valid
+  std::atomic<std::uint64_t> model_updates_rejected{0};  // ... invalid, or changing what an update may not
   std::atomic<std::uint64_t> slave_received{0};
   std::atomic<std::uint64_t> slave_rejected{0};
 };
@@ -62,12 +65,14 @@ class NetworkInput {
 
  private:
   void reject_object(const mmt::msg::ObjectDescriptor& d, const char* why);
+  void on_update(int slot, const mmt::msg::ObjectDescriptor& d);
 
   ModelMailbox& mailbox_;
   TruthBoard* truth_board_;
   NetworkCounters& counters_;
   PoseGate pose_gate_, truth_gate_;
   SpscRing<SlaveSample, 1024> slave_states_;
+  std::array<std::uint32_t, ModelMailbox::kMaxObjects> revision_{};  // the latest model revision per slot
 };
 
 }  // namespace mmt::master

@@ -152,6 +152,10 @@ struct PreparedBody::Impl {
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
   double mass_kg = 0.0;
   double friction = 0.0;
+  // A learned update of mass and friction, ramped in from (from_*) by `progress` in [0, 1].
+  double from_mass_kg = 0.0, from_friction = 0.0, to_mass_kg = 0.0, to_friction = 0.0;
+  double progress = 1.0;
+  void ramp_parameters(double g, double dt, double rate_n_per_s);
   // Destroyed in reverse: body, then motion state, then shape.
   std::unique_ptr<btBoxShape> shape;
   std::unique_ptr<btDefaultMotionState> motion_state;
@@ -215,6 +219,8 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
                    "PhysicsConfig.push_damping_n_s_per_m must be > 0");
   MMT_THROW_UNLESS(config.max_extrapolation_s >= 0.0 && std::isfinite(config.max_extrapolation_s),
                    "PhysicsConfig.max_extrapolation_s must be >= 0");
+  MMT_THROW_UNLESS(config.parameter_force_rate_n_per_s > 0.0 && std::isfinite(config.parameter_force_rate_n_per_s),
+                   "PhysicsConfig.parameter_force_rate_n_per_s must be > 0");
   MMT_THROW_UNLESS(config.floor_friction >= 0.0 && std::isfinite(config.floor_friction),
                    "PhysicsConfig.floor_friction must be >= 0");
   MMT_THROW_UNLESS(config.floor_half_extent_m > 0.0 && std::isfinite(config.floor_half_extent_m),
@@ -371,6 +377,33 @@ Eigen::Vector3d moved_point(const Pose& a, const Pose& b, const Eigen::Vector3d&
 }
 }  // namespace
 
+
+// Learned parameters enter by a linear path from the old to the new values, at a pace that keeps the friction
+// force μ·m·g changing by at most rate·dt per step: its slope along the path is bounded by
+// g·(|Δμ|·max m + max μ·|Δm|), so the felt force of a sliding push cannot step however large the update.
+void PreparedBody::Impl::ramp_parameters(double g, double dt, double rate_n_per_s) {
+  if (progress >= 1.0) return;
+  const double dmu = std::abs(to_friction - from_friction), dm = std::abs(to_mass_kg - from_mass_kg);
+  const double slope = g * (dmu * std::max(from_mass_kg, to_mass_kg) + std::max(from_friction, to_friction) * dm);
+  progress = slope > 0.0 ? std::min(1.0, progress + rate_n_per_s * dt / slope) : 1.0;
+  friction = from_friction + progress * (to_friction - from_friction);
+  mass_kg = from_mass_kg + progress * (to_mass_kg - from_mass_kg);
+}
+
+bool PhysicsWorld::set_parameters(int index, double mass_kg, double friction) {
+  PreparedBody::Impl& b = impl_->body(index);
+  if (!(mass_kg > 0.0 && std::isfinite(mass_kg) && friction >= 0.0 && std::isfinite(friction))) return false;
+  b.from_mass_kg = b.mass_kg;
+  b.from_friction = b.friction;
+  b.to_mass_kg = mass_kg;
+  b.to_friction = friction;
+  b.progress = 0.0;
+  return true;
+}
+
+double PhysicsWorld::body_mass_kg(int index) const { return impl_->body(index).mass_kg; }
+double PhysicsWorld::body_friction(int index) const { return impl_->body(index).friction; }
+
 int PhysicsWorld::step() {
   Impl& w = *impl_;
   const double dt = config_.step_s;
@@ -408,6 +441,7 @@ int PhysicsWorld::step() {
       b.correction_shift_m = touched ? (moved_point(b.pose, next, b.force_point) - b.force_point).norm() : 0.0;
       b.pose = next;
     }
+    b.ramp_parameters(g, dt, config_.parameter_force_rate_n_per_s);
     // 3. Quasi-static pushing on the floor: only force beyond static friction moves the box.
     if (touched && config_.pushable) {
       const Eigen::Vector2d tangential = b.force.head<2>();

@@ -14,6 +14,7 @@
 //   3. pushing: the operator's reaction force slides the box on the floor (quasi-static Coulomb model): the
 //      horizontal force beyond μ·(m·g + downward push) moves it at excess / push_damping. The push moves the
 //      target as well (the remote robot is expected to push the real box alike); the next tracked pose rules.
+//      μ and m start as the descriptor's and may be replaced by learned ones (set_parameters(), ramped).
 // A body whose poses stopped arriving for stale_after_s is stale(): it stays where dead reckoning left it.
 //
 // Contact ids, used by every query here and by GodObjectProxy:
@@ -53,6 +54,8 @@ struct PhysicsConfig {
   double push_damping_n_s_per_m = 2.0;       //!< sliding speed per N of force beyond friction, N·s/m (> 0):
                                              //!< adds b·v to the felt force (0.1 N at 5 cm/s) that a real
                                              //!< sliding box does not resist with; 4 ms time constant at 500 N/m
+  double parameter_force_rate_n_per_s = 20.0; //!< a learned mass or friction enters so that μ·m·g changes by at
+                                             //!< most this, N/s (> 0): 0.02 N per 1 ms step, below the JND
   double floor_friction = 1.0;               //!< the floor's factor: μ(box, floor) = the box's friction × this, >= 0
   double floor_half_extent_m = 5.0;          //!< floor is (2h × 2h × 0.1) m, top face at z = 0
   int max_bodies = 64;                       //!< capacity reserved in the constructor (>= 1)
@@ -133,6 +136,13 @@ class PhysicsWorld {
   //! How far the latest step()'s correction moved the point where the proxy touches body `index` (0 when it was
   //! not touched): times the proxy stiffness, the part of this tick's force change that corrections caused.
   double correction_shift_m(int index) const;
+  //! Learned parameters (the slave's estimate): mass (> 0) and friction (>= 0) replace the body's along a ramp
+  //! that changes its friction force by at most parameter_force_rate_n_per_s (no step in a felt push). A
+  //! non-finite or out-of-range value is refused (false, nothing changes); never allocates.
+  bool set_parameters(int index, double mass_kg, double friction);
+  //! The parameters the push model uses now (mid-ramp: between the old and the new).
+  double body_mass_kg(int index) const;
+  double body_friction(int index) const;
   //! Whether the operator's push slides bodies (on once a slave executes the operator's commands).
   void set_pushable(bool pushable);
   //! The tracker lost the body: it stays where it is now (no dead reckoning, no correction), and its target

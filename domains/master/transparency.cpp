@@ -1,6 +1,7 @@
 #include "domains/master/transparency.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "common/summary.hpp"
 
@@ -10,9 +11,15 @@ TransparencyMeter::TransparencyMeter(const std::string& log_dir)
     : log_(log_dir, "transparency",
            "command_seq,felt_x,felt_y,felt_z,felt_contact,slave_x,slave_y,slave_z,slave_contact,error_n") {}
 
-void TransparencyMeter::sent(std::uint64_t seq, const Eigen::Vector3d& f, int contact_id) {
-  sent_[seq % kRemembered] = Sent{seq, {f.x(), f.y(), f.z()}, contact_id};
+void TransparencyMeter::sent(std::uint64_t seq, const Eigen::Vector3d& f, int contact_id, int push) {
+  sent_[seq % kRemembered] = Sent{seq, {f.x(), f.y(), f.z()}, contact_id, push < kMaxPushes ? push : -1};
 }
+
+double TransparencyMeter::push_rms_n(int push) const {
+  const auto i = static_cast<std::size_t>(push);
+  return push_pairs_[i] > 0 ? std::sqrt(push_sum_sq_[i] / static_cast<double>(push_pairs_[i])) : 0.0;
+}
+std::uint64_t TransparencyMeter::push_pairs(int push) const { return push_pairs_[static_cast<std::size_t>(push)]; }
 
 void TransparencyMeter::received(const SlaveSample& s) {
   if (s.holding || s.command_seq == 0) return;
@@ -30,6 +37,10 @@ void TransparencyMeter::received(const SlaveSample& s) {
   felt_sum_ += felt.norm();
   slave_sum_ += met.norm();
   ++pairs_;
+  if (k.push >= 0) {
+    push_sum_sq_[static_cast<std::size_t>(k.push)] += e * e;
+    ++push_pairs_[static_cast<std::size_t>(k.push)];
+  }
   if (log_.enabled())
     log_.row("%llu,%.4f,%.4f,%.4f,%d,%.4f,%.4f,%.4f,%d,%.4f", static_cast<unsigned long long>(s.command_seq),
              felt.x(), felt.y(), felt.z(), k.contact, met.x(), met.y(), met.z(), s.contact_id, e);
@@ -46,6 +57,83 @@ nlohmann::json TransparencyMeter::summary() const {
           {"unmatched", unmatched_},
           {"felt_force_mean_n", felt_sum_ / n},
           {"slave_force_mean_n", slave_sum_ / n}};
+}
+
+namespace {
+std::optional<std::array<double, 2>> xy(const SeqLock<PoseSample>& lock) {
+  const std::optional<PoseSample> p = lock.load();
+  if (!p) return std::nullopt;
+  return std::array<double, 2>{p->position[0], p->position[1]};
+}
+double distance(const std::array<double, 2>& a, const std::array<double, 2>& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1]);
+}
+}  // namespace
+
+int PushMeter::on_sample(Nanos now_ns, int contact_id, ModelMailbox& mailbox, const TruthBoard* truth) {
+  if (active_) {
+    Push& p = pushes_[static_cast<std::size_t>(count_ - 1)];
+    if (contact_id == static_cast<int>(p.object_id)) {
+      p.last_contact_ns = now_ns;
+      if (const auto m = xy(mailbox.model(p.slot))) p.model_end = *m;
+    } else if (to_seconds(now_ns - p.last_contact_ns) > kGapS) {
+      active_ = false;
+    }
+    if (active_) return count_ - 1;
+  }
+  if (contact_id <= 0 || count_ >= static_cast<int>(pushes_.size())) return -1;
+  int slot = -1;
+  for (int s = 0; s < mailbox.object_count(); ++s)
+    if (mailbox.object_id(s) == static_cast<std::uint32_t>(contact_id)) slot = s;
+  const auto model = slot >= 0 ? xy(mailbox.model(slot)) : std::nullopt;
+  if (!model) return -1;
+  Push& p = pushes_[static_cast<std::size_t>(count_)];
+  p = Push{static_cast<std::uint32_t>(contact_id), slot, now_ns, now_ns, *model, *model, {}, false, -1.0};
+  if (truth)
+    if (const auto t = xy(truth->slot(slot))) {
+      p.truth_start = *t;
+      p.has_truth = true;
+    }
+  // The object rested since its previous push: the truth now ends that push's real distance.
+  for (int i = count_ - 1; i >= 0; --i) {
+    Push& before = pushes_[static_cast<std::size_t>(i)];
+    if (before.object_id != p.object_id) continue;
+    if (before.has_truth && p.has_truth) before.remote_m = distance(before.truth_start, p.truth_start);
+    break;
+  }
+  active_ = true;
+  return count_++;
+}
+
+void PushMeter::finish(const TruthBoard* truth) {
+  active_ = false;
+  if (!truth) return;
+  for (int i = 0; i < count_; ++i) {
+    Push& p = pushes_[static_cast<std::size_t>(i)];
+    if (p.remote_m >= 0.0 || !p.has_truth) continue;
+    if (const auto t = xy(truth->slot(p.slot))) p.remote_m = distance(p.truth_start, *t);
+  }
+}
+
+nlohmann::json PushMeter::summary(const TransparencyMeter& transparency) const {
+  nlohmann::json list = nlohmann::json::array();
+  const Nanos t0 = count_ > 0 ? pushes_[0].start_ns : 0;
+  for (int i = 0; i < count_; ++i) {
+    const Push& p = pushes_[static_cast<std::size_t>(i)];
+    const double local_mm = distance(p.model_start, p.model_end) * 1e3;
+    nlohmann::json o = {{"object_id", p.object_id},
+                        {"start_s", to_seconds(p.start_ns - t0)},
+                        {"duration_s", to_seconds(p.last_contact_ns - p.start_ns)},
+                        {"local_push_mm", local_mm},
+                        {"force_error_rms_n", transparency.push_rms_n(i)},
+                        {"pairs", transparency.push_pairs(i)}};
+    if (p.remote_m >= 0.0) {
+      o["remote_push_mm"] = p.remote_m * 1e3;
+      o["mismatch_mm"] = std::abs(local_mm - p.remote_m * 1e3);
+    }
+    list.push_back(o);
+  }
+  return list;
 }
 
 }  // namespace mmt::master

@@ -3,6 +3,9 @@
 // operator felt with command k against the contact force the slave met while executing command k. Pairing by the
 // command's seq makes the figure independent of the delay: neither side's time stamps are compared. Only pairs
 // where either side is in contact count (free motion is 0 N against 0 N). Telemetry thread only; no allocation.
+// PushMeter cuts the run into pushes (the operator touching an object, gaps under kGapS merged) and says per
+// push how far the local model moved the object and how far the real one went (the truth, --evaluate), and the
+// force error of the commands sent during it — the figures of the estimation experiment (README).
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -10,7 +13,9 @@
 
 #include "common/csv_log.hpp"
 #include "common/histogram.hpp"
+#include "domains/master/model_mailbox.hpp"
 #include "domains/master/network_input.hpp"
+#include "domains/master/truth_board.hpp"
 
 namespace mmt::master {
 
@@ -19,7 +24,8 @@ class TransparencyMeter {
   //! With a directory, every pair also goes to DIR/transparency.csv (--log).
   explicit TransparencyMeter(const std::string& log_dir = "");
   //! Command `seq` went out; the operator felt `felt_force_n` with it (contact_id -1 when not in contact).
-  void sent(std::uint64_t seq, const Eigen::Vector3d& felt_force_n, int contact_id);
+  //! `push` is the push in progress (PushMeter), or -1.
+  void sent(std::uint64_t seq, const Eigen::Vector3d& felt_force_n, int contact_id, int push = -1);
   //! A slave state: pairs it with its command when that command is still remembered.
   void received(const SlaveSample& s);
 
@@ -27,6 +33,10 @@ class TransparencyMeter {
   double rms_n() const;
   //! {force_error_n {rms, p99, max, count}, pairs, unmatched, felt_force_mean_n, slave_force_mean_n}
   nlohmann::json summary() const;
+  static constexpr int kMaxPushes = 256;
+  //! Force error RMS of the pairs whose command went out during push `push` (0 without pairs), and their count.
+  double push_rms_n(int push) const;
+  std::uint64_t push_pairs(int push) const;
 
  private:
   static constexpr std::size_t kRemembered = 4096;  // 16 s of commands at 250 Hz: far beyond any round trip
@@ -34,12 +44,41 @@ class TransparencyMeter {
     std::uint64_t seq = 0;
     std::array<double, 3> force{};
     std::int32_t contact = -1;
+    std::int32_t push = -1;
   };
+  std::array<double, kMaxPushes> push_sum_sq_{};
+  std::array<std::uint64_t, kMaxPushes> push_pairs_{};
   std::array<Sent, kRemembered> sent_{};
   Histogram error_un_;  // |felt − slave| per pair, µN
   double sum_sq_ = 0.0, felt_sum_ = 0.0, slave_sum_ = 0.0;
   std::uint64_t pairs_ = 0, unmatched_ = 0;
   CsvLog log_;
+};
+
+class PushMeter {
+ public:
+  static constexpr double kGapS = 0.3;  //!< contact gaps shorter than this belong to one push
+  //! One operator sample (telemetry thread): the felt contact now; the model and (when given) the truth are read
+  //! for the touched object. Returns the push in progress (its index), or -1.
+  int on_sample(Nanos now_ns, int contact_id, ModelMailbox& mailbox, const TruthBoard* truth);
+  //! At the end of the run: closes the last push (its real distance is measured against the truth now).
+  void finish(const TruthBoard* truth);
+  //! [{object_id, start_s, duration_s, local_push_mm, remote_push_mm (with truth), mismatch_mm,
+  //!   force_error_rms_n, pairs}], times from the first push.
+  nlohmann::json summary(const TransparencyMeter& transparency) const;
+
+ private:
+  struct Push {
+    std::uint32_t object_id = 0;
+    int slot = -1;
+    Nanos start_ns = 0, last_contact_ns = 0;
+    std::array<double, 2> model_start{}, model_end{}, truth_start{};
+    bool has_truth = false;
+    double remote_m = -1.0;  // set when the next push starts (the object rests between pushes)
+  };
+  std::array<Push, TransparencyMeter::kMaxPushes> pushes_{};
+  int count_ = 0;
+  bool active_ = false;
 };
 
 }  // namespace mmt::master

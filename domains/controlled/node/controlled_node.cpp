@@ -20,6 +20,7 @@
 #include "domains/controlled/sensing/sources/openni_source.hpp"
 #include "domains/controlled/sensing/sources/pcd_sequence.hpp"
 #include "domains/controlled/sim/synthetic_source.hpp"
+#include "domains/controlled/estimation/deadband.hpp"
 #include "domains/controlled/tracking/loss_monitor.hpp"
 #include "domains/controlled/slave/contact_fusion.hpp"
 #include "domains/controlled/node/view.hpp"
@@ -103,6 +104,10 @@ struct Track {
   ContactFusion contact;  // the slave's touches correct the published pose along the contact normal
   LossMonitor loss;       // says when the object is lost; then its last good pose is held
   Pose held_in_sensor;    // the last pose tracked with support
+  // Learned parameters (a box of the remote world, with estimation): what was sent, and how often.
+  std::optional<PerceptualDeadband> deadband;
+  std::uint32_t model_revision = 0;
+  std::uint64_t offered_samples = 0;  // the estimate's sample count at the last offer
 };
 
 }  // namespace
@@ -120,7 +125,7 @@ std::unique_ptr<FrameSource> make_source(const ControlledConfig& c, SyntheticSou
 
 namespace {
 // The teleoperation options: the slave and the remote world's own physics.
-void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave) {
+void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave, bool& no_estimation) {
   cli.choice("slave", &slave, {"sim", "none"},
              "the slave (controller model C') executing mmt/operator: sim (a tool in the remote world; the default "
              "with --scenario teleop) or none (the default otherwise)");
@@ -135,6 +140,11 @@ void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave)
              "cut-off of the low-pass the slave's reference follows the commands through (0 = off)", 0.0, 500.0);
   cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
              "hold still when no operator command arrived for S seconds", 0.001, 60.0);
+  cli.flag("no-estimation", &no_estimation,
+           "do not learn the pushed box's friction and mass at the slave (estimation is on with the slave)");
+  cli.option("estimation-deadband", "FRACTION", &c.deadband.fraction,
+             "send a learned parameter only when it changed by more than FRACTION of the value sent (default 0.1)",
+             0.001, 1.0);
 }
 }  // namespace
 
@@ -155,7 +165,8 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
              "synthetic scenario (default static); teleop: the box rests in a simulated remote world until the "
              "slave pushes it; hidden: translate with a panel hiding the box completely from 2 to 3 s");
   std::string slave = "auto";
-  add_teleop_options(cli, c, slave);
+  bool no_estimation = false;
+  add_teleop_options(cli, c, slave, no_estimation);
   cli.option("object", "SPEC", &c.object,
              "object(s) to track: an object-library NAME or box:LxWxH in metres, several separated by commas "
              "(the first as --init says, the others detected; default box:0.21x0.09x0.06)");
@@ -210,6 +221,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   view::validate(c.view, c.common.duration_s > 0 || c.frames > 0);
   c.synthetic.scenario = parse_scenario(scenario);
   c.slave_config.log_dir = c.common.log_dir;
+  c.slave_config.estimation = !no_estimation;
   const bool teleop = c.synthetic.scenario == Scenario::Teleop;
   c.slave = slave == "sim" || (slave == "auto" && teleop && c.source == "synthetic");
   if (c.slave && !(teleop && c.source == "synthetic"))
@@ -345,6 +357,41 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
   return st;
 }
 
+// One mmt/objects instance: the library's parameters at revision 0, the latest sent estimate after.
+mmt::msg::ObjectDescriptor descriptor(const Track& t, const Startup& st) {
+  mmt::msg::ObjectDescriptor d;
+  d.object_id(t.id);
+  d.name(t.entry.name);
+  d.shape(mmt::msg::SHAPE_BOX);
+  d.box_size(dds::to_wire(t.entry.dimensions_m));
+  d.mass(t.deadband ? t.deadband->sent_mass_kg() : t.entry.mass_kg);
+  d.friction(t.deadband ? t.deadband->sent_friction() : t.entry.friction);
+  d.restitution(t.entry.restitution);
+  d.initial_pose(dds::to_wire(st.sensor_in_env * t.start_in_sensor));
+  d.stamp_ns(wall_now_ns());
+  d.initial_pose_source(t.init);
+  d.model_revision(t.model_revision);
+  return d;
+}
+
+// Learned parameters: each new estimate passes the perceptual deadband; one that would be felt re-publishes the
+// object's descriptor with the next model revision (KEEP_LAST 1, transient-local: late joiners get the latest).
+void publish_model_updates(Startup& st, const Slave& slave, Writers& out) {
+  for (std::size_t k = 0; k < st.tracks.size(); ++k) {
+    Track& t = st.tracks[k];
+    if (!t.deadband) continue;
+    const std::optional<SlaveEstimate> e = slave.estimate(static_cast<int>(k));
+    if (!e || e->parameters.samples == t.offered_samples) continue;
+    t.offered_samples = e->parameters.samples;
+    if (!t.deadband->offer(e->parameters)) continue;
+    ++t.model_revision;
+    out.objects->write(descriptor(t, st));
+    log::info("object %u: learned friction %.3f (confidence %.2f), mass %.3f kg (%.2f); model revision %u sent",
+              t.id, e->parameters.friction, e->parameters.friction_confidence, e->parameters.mass_kg,
+              e->parameters.mass_confidence, t.model_revision);
+  }
+}
+
 // Stage 2: mmt/scene and one mmt/objects instance per tracked object (reliable, transient-local).
 void announce(const FrameSource& source, const Preprocessor& pre, const Startup& st, Writers& out) {
   const Intrinsics& in = source.intrinsics();
@@ -365,20 +412,7 @@ void announce(const FrameSource& source, const Preprocessor& pre, const Startup&
   info.intrinsics(ci);
   info.pose_rate_hz(in.fps);
   out.scene->write(info);
-  for (const Track& t : st.tracks) {
-    mmt::msg::ObjectDescriptor d;
-    d.object_id(t.id);
-    d.name(t.entry.name);
-    d.shape(mmt::msg::SHAPE_BOX);
-    d.box_size(dds::to_wire(t.entry.dimensions_m));
-    d.mass(t.entry.mass_kg);
-    d.friction(t.entry.friction);
-    d.restitution(t.entry.restitution);
-    d.initial_pose(dds::to_wire(st.sensor_in_env * t.start_in_sensor));
-    d.stamp_ns(wall_now_ns());
-    d.initial_pose_source(t.init);
-    out.objects->write(d);
-  }
+  for (const Track& t : st.tracks) out.objects->write(descriptor(t, st));
 }
 
 // Stage 3: acquisition and preprocessing at the source rate on their own thread; the tracker takes the latest.
@@ -466,8 +500,9 @@ class Acquisition {
 class TrackingStep {
  public:
   TrackingStep(Startup& st, const Intrinsics& in, Writers& out, double tool_radius_m, const FloorRemoval& floor,
-               const DetectionConfig& detection)
-      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), floor_(floor), detection_(detection) {}
+               const DetectionConfig& detection, Slave* slave)
+      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), floor_(floor), detection_(detection),
+        slave_(slave) {}
 
   //! Returns the first object's result (the view, the status and the particle statistics follow it).
   TrackResult run(const Prepared& item, std::optional<double>& error_mm) {
@@ -527,6 +562,9 @@ class TrackingStep {
     const Eigen::Vector3d w = lost ? Eigen::Vector3d::Zero() : Eigen::Vector3d(r * tr.spin);
     if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env, v, w, tr.quality)))
       ++t.published;
+    // The slave's estimator learns only while the tracker sees the box slide (its horizontal speed).
+    if (slave_ && !lost && std::hypot(v.x(), v.y()) > kMovingSpeedMPerS)
+      slave_->observe_motion(static_cast<int>(k), item.capture_ns);
     const std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : t.static_truth_in_sensor;
     if (truth) evaluate(t, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);
     return tr;
@@ -563,6 +601,7 @@ class TrackingStep {
   }
 
   static constexpr double kToolMarginM = 0.01;  // the tool's points: within this of its sphere or rod
+  static constexpr double kMovingSpeedMPerS = 0.01;  // a tracked box slower than this is not sliding
 
   Startup& st_;
   const Intrinsics& in_;
@@ -570,6 +609,7 @@ class TrackingStep {
   double tool_radius_m_;
   const FloorRemoval& floor_;
   DetectionConfig detection_;
+  Slave* slave_;
   Cloud without_tool_;
 };
 
@@ -666,6 +706,34 @@ nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source
   return j;
 }
 
+// The summary's `estimation`: per box of the remote world, what was learned and what was sent.
+nlohmann::json estimation_json(const Startup& st, const Slave& slave) {
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t k = 0; k < st.tracks.size(); ++k) {
+    const Track& t = st.tracks[k];
+    if (!t.deadband) continue;
+    const SlaveEstimate e = slave.estimate(static_cast<int>(k)).value_or(SlaveEstimate{});
+    const bool any = e.parameters.samples > 0;
+    list.push_back({{"id", t.id},
+                    {"friction", any ? e.parameters.friction : t.entry.friction},
+                    {"mass_kg", any ? e.parameters.mass_kg : t.entry.mass_kg},
+                    {"friction_confidence", e.parameters.friction_confidence},
+                    {"mass_confidence", e.parameters.mass_confidence},
+                    {"friction_sigma", e.parameters.friction_sigma},
+                    {"mass_sigma_kg", e.parameters.mass_sigma_kg},
+                    {"prior_friction", t.entry.friction},
+                    {"prior_mass_kg", t.entry.mass_kg},
+                    {"samples", e.parameters.samples},
+                    {"sliding_s", e.sliding_s},
+                    {"updates_sent", t.deadband->sent()},
+                    {"updates_suppressed", t.deadband->suppressed()},
+                    {"model_revision", t.model_revision},
+                    {"converged_after_s", e.converged_after_s >= 0.0 ? nlohmann::json(e.converged_after_s)
+                                                                      : nlohmann::json(nullptr)}});
+  }
+  return list;
+}
+
 // The remote world of --scenario teleop: the scene's box as a dynamic body with the world's own parameters.
 std::unique_ptr<RemoteWorld> make_remote_world(const ControlledConfig& c) {
   if (c.synthetic.scenario != Scenario::Teleop || c.source != "synthetic") return nullptr;
@@ -680,6 +748,17 @@ std::unique_ptr<RemoteWorld> make_remote_world(const ControlledConfig& c) {
   wc.tool_mass_kg = c.slave_config.impedance.tool_mass_kg;
   wc.step_s = 1.0 / c.slave_config.rate_hz;
   return std::make_unique<RemoteWorld>(wc, std::vector<RemoteBox>{box});
+}
+
+// The slave's configuration with the estimator's priors: the library's values of the world's box.
+SlaveConfig slave_config(const ControlledConfig& c) {
+  SlaveConfig sc = c.slave_config;
+  sc.priors.clear();
+  FrictionMassConfig prior;
+  prior.prior_friction = c.object_entry.friction;
+  prior.prior_mass_kg = c.object_entry.mass_kg;
+  sc.priors.push_back(prior);
+  return sc;
 }
 
 // What the synthetic Kinect sees of the remote world now: its boxes, and the tool when a slave holds one.
@@ -720,7 +799,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   std::unique_ptr<FrameSource> source = make_source(c, live_view(world.get(), c.slave));
   dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
   Writers out(participant);
-  std::unique_ptr<Slave> slave = c.slave ? std::make_unique<Slave>(c.slave_config, *world, participant) : nullptr;
+  std::unique_ptr<Slave> slave = c.slave ? std::make_unique<Slave>(slave_config(c), *world, participant) : nullptr;
   std::vector<Pose> world_start;
   for (int i = 0; world && i < world->box_count(); ++i) world_start.push_back(world->box_pose(i));
   const Intrinsics in = source->intrinsics();
@@ -750,7 +829,11 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
 
   // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
   // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
-  TrackingStep step(st, in, out, c.tool_radius_m, pre.floor(), c.detection);
+  TrackingStep step(st, in, out, c.tool_radius_m, pre.floor(), c.detection, slave.get());
+  if (slave && c.slave_config.estimation)  // the remote world's boxes are the first tracks, in order
+    for (int k = 0; k < world->box_count() && k < static_cast<int>(st.tracks.size()); ++k)
+      st.tracks[static_cast<std::size_t>(k)].deadband.emplace(c.deadband, st.tracks[static_cast<std::size_t>(k)].entry.friction,
+                                                              st.tracks[static_cast<std::size_t>(k)].entry.mass_kg);
   Histogram track_ns, particles;
   std::uint64_t tracked = 0, status_seq = 0;
   double quality = 1.0;
@@ -767,6 +850,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
       const Nanos t0 = mono_now_ns();
       std::optional<double> error_mm;
       const TrackResult r = step.run(*item, error_mm);
+      if (slave) publish_model_updates(st, *slave, out);
       const Nanos track_time = mono_now_ns() - t0;
       track_ns.record(track_time);
       ++tracked;
@@ -807,6 +891,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
                                   recorder.get());
   if (view_stats) j["view"] = view::view_json(*view_stats);
   if (slave) j["slave"] = slave->summary();
+  if (slave && c.slave_config.estimation) j["estimation"] = estimation_json(st, *slave);
   if (world) j["world"] = world_json(*world, world_start);
   if (!fault.empty()) {
     j["error"] = fault;

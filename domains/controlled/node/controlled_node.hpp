@@ -18,6 +18,7 @@
 #include "domains/controlled/sim/synthetic_scene.hpp"
 #include "domains/controlled/sim/synthetic_source.hpp"
 #include "domains/controlled/sim/remote_world.hpp"
+#include "domains/controlled/estimation/deadband.hpp"
 #include "domains/controlled/slave/slave.hpp"
 
 namespace mmt::controlled {
@@ -47,7 +48,8 @@ struct ControlledConfig {
   bool slave = false;                            //!< --slave sim: execute mmt/operator on the remote world
   double world_friction = -1.0;                  //!< --world-friction: box–floor μ of the remote world (< 0: the library's)
   double world_mass_scale = 1.0;                 //!< --world-mass-scale: remote mass = library mass × this
-  SlaveConfig slave_config;
+  SlaveConfig slave_config;                      //!< its `estimation`: --no-estimation turns it off
+  DeadbandConfig deadband;                       //!< --estimation-deadband
   double tool_radius_m = 0.005;                  //!< the slave tool's sphere: the master's proxy radius
   view::ViewOptions view;                        //!< --view, --screenshot
 };

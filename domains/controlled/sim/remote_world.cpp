@@ -123,6 +123,10 @@ RemoteWorld::~RemoteWorld() = default;
 
 int RemoteWorld::box_count() const { return static_cast<int>(impl_->boxes.size()); }
 
+std::uint32_t RemoteWorld::box_id(int i) const {
+  return static_cast<std::uint32_t>(impl_->boxes.at(static_cast<std::size_t>(i)).body->getUserIndex());
+}
+
 Pose RemoteWorld::box_pose(int i) const {
   btTransform t;
   impl_->boxes.at(static_cast<std::size_t>(i)).motion->getWorldTransform(t);

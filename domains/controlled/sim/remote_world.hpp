@@ -76,6 +76,8 @@ class RemoteWorld {
   //! Box i's pose now (the slave's thread).
   Pose box_pose(int i) const;
   int box_count() const;
+  //! Box i's object id.
+  std::uint32_t box_id(int i) const;
   //! The latest step's state (any thread).
   WorldSnapshot snapshot() const;
   std::uint64_t steps() const { return steps_; }

@@ -3,4 +3,4 @@
 add_library(mmt_slave STATIC command_gate.cpp contact_fusion.cpp impedance.cpp slave.cpp)
 add_library(mmt::slave ALIAS mmt_slave)
 target_include_directories(mmt_slave PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mmt_slave PUBLIC mmt::common mmt::sim PRIVATE mmt::warnings)
+target_link_libraries(mmt_slave PUBLIC mmt::common mmt::sim mmt::estimation PRIVATE mmt::warnings)

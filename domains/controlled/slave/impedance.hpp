@@ -33,6 +33,7 @@ class ImpedanceController {
   Eigen::Vector3d update(const Eigen::Vector3d& command, const Eigen::Vector3d& position,
                          const Eigen::Vector3d& velocity, double dt);
   const Eigen::Vector3d& reference() const { return reference_; }
+  const Eigen::Vector3d& reference_velocity() const { return reference_velocity_; }
   //! The last update() was clipped to max_force.
   bool saturated() const { return saturated_; }
   double damping() const { return damping_; }

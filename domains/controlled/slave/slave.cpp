@@ -18,16 +18,36 @@ Slave::Slave(const SlaveConfig& config, RemoteWorld& world, dds::Participant& pa
       hold_at_(world.tool().position),
       log_(config.log_dir, "slave",
            "stamp_ns,command_seq,holding,command_x,command_y,command_z,tool_x,tool_y,tool_z,force_x,force_y,force_z,"
-           "contact_id") {
+           "contact_id"),
+      estimation_log_(config.estimation ? config.log_dir : std::string(), "estimation",
+                      "stamp_ns,object_id,push_n,accel_m_s2,down_n,friction,mass_kg,friction_confidence,"
+                      "mass_confidence") {
   MMT_THROW_UNLESS(config.command_timeout_s > 0.0, "--slave-command-timeout must be > 0");
   MMT_THROW_UNLESS(config.rate_hz > 0.0 && config.publish_every >= 1, "slave rate must be > 0");
   controller_.reset(hold_at_);
+  if (config.estimation) {
+    MMT_THROW_UNLESS(static_cast<int>(config.priors.size()) == world.box_count(),
+                     "estimation: one prior per box of the remote world");
+    observers_.reserve(config.priors.size());
+    for (const FrictionMassConfig& prior : config.priors) observers_.emplace_back(config.observer, prior);
+  }
+  for (auto& m : moving_ns_) m.store(-1);
+  converged_s_.fill(-1.0);
   tool_.store({{hold_at_.x(), hold_at_.y(), hold_at_.z()}, {}, -1});
 }
 
 Slave::Reading Slave::reading() const {
   const PlainReading p = tool_.load().value_or(PlainReading{});
   return {{p.position[0], p.position[1], p.position[2]}, {p.force[0], p.force[1], p.force[2]}, p.contact_id};
+}
+
+void Slave::observe_motion(int index, Nanos stamp_ns) {
+  if (index >= 0 && index < static_cast<int>(moving_ns_.size())) moving_ns_[static_cast<std::size_t>(index)].store(stamp_ns);
+}
+
+std::optional<SlaveEstimate> Slave::estimate(int index) const {
+  if (index < 0 || index >= static_cast<int>(observers_.size())) return std::nullopt;
+  return estimates_[static_cast<std::size_t>(index)].load();
 }
 
 void Slave::run(const std::atomic<bool>& stop) {
@@ -69,7 +89,30 @@ void Slave::tick(Nanos now_ns) {
                after.contact_id});
   if (after.contact_id >= 0) contact_force_mn_.record(static_cast<std::int64_t>(after.contact_force.norm() * 1e3));
   else if (cmd) tracking_error_um_.record(static_cast<std::int64_t>((after.position - cmd->position).norm() * 1e6));
+  estimate_tick(now_ns, dt);
   if (++ticks_ % static_cast<std::uint64_t>(config_.publish_every) == 0) publish(now_ns, cmd);
+}
+
+// Every box's observer sees every tick (its filters run on), but only the touched box learns.
+void Slave::estimate_tick(Nanos now_ns, double dt) {
+  if (start_ns_ == 0) start_ns_ = now_ns;
+  const ToolState& tool = world_.tool();
+  for (std::size_t i = 0; i < observers_.size(); ++i) {
+    const Nanos moving = moving_ns_[i].load(std::memory_order_relaxed);
+    const double age = moving > 0 ? to_seconds(now_ns - moving) : -1.0;
+    const bool touching = tool.contact_id == static_cast<int>(world_.box_id(static_cast<int>(i)));
+    PushObserver& o = observers_[i];
+    if (!o.update(tool.contact_force, tool.velocity, controller_.reference_velocity(), touching, age, dt)) continue;
+    SlaveEstimate e{o.estimator().estimate(), o.sliding_s(), converged_s_[i]};
+    if (e.converged_after_s < 0.0 && e.parameters.friction_confidence >= 0.5 && e.parameters.mass_confidence >= 0.5)
+      e.converged_after_s = converged_s_[i] = to_seconds(now_ns - start_ns_);
+    estimates_[i].store(e);
+    if (estimation_log_.enabled())
+      estimation_log_.row("%lld,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f", static_cast<long long>(now_ns),
+                          world_.box_id(static_cast<int>(i)), o.last_push_n(), o.last_accel_m_s2(), o.last_down_n(),
+                          e.parameters.friction, e.parameters.mass_kg, e.parameters.friction_confidence,
+                          e.parameters.mass_confidence);
+  }
 }
 
 void Slave::publish(Nanos now_ns, const std::optional<Command>& cmd) {

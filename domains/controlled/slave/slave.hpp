@@ -5,7 +5,13 @@
 // controller, steps the remote world, and publishes a SlaveState every publish_every ticks (500 Hz by default).
 // The tool's position is what a robot knows of its own end effector (forward kinematics), so the tracker may
 // use it to ignore the tool's points; nothing here reads the boxes' truth.
+// Estimation (on by default): per box a PushObserver learns friction and mass from the wrist sensor and the
+// tool's kinematics while it pushes the box, gated by the tracker's "it moves" (observe_motion()); estimate()
+// hands the latest to any thread.
+#include <array>
 #include <atomic>
+#include <optional>
+#include <vector>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -13,6 +19,7 @@
 #include "common/csv_log.hpp"
 #include "common/histogram.hpp"
 #include "common/lockfree.hpp"
+#include "domains/controlled/estimation/push_observer.hpp"
 #include "domains/controlled/sim/remote_world.hpp"
 #include "domains/controlled/slave/command_gate.hpp"
 #include "domains/controlled/slave/impedance.hpp"
@@ -25,7 +32,18 @@ struct SlaveConfig {
   double command_timeout_s = 0.1;  //!< --slave-command-timeout: hold still after this long without a command
   double rate_hz = 1000.0;         //!< control and world rate
   int publish_every = 2;           //!< mmt/slave every this many ticks (500 Hz)
-  std::string log_dir;             //!< --log DIR: slave.csv, one row per published state
+  std::string log_dir;             //!< --log DIR: slave.csv, one row per published state; estimation.csv
+  bool estimation = true;          //!< --no-estimation: learn nothing
+  PushObserverConfig observer;
+  //! Per box of the world, in its order: the prior the estimator starts from (the object library's values).
+  std::vector<FrictionMassConfig> priors;
+};
+
+//! One box's estimate as the slave thread last published it.
+struct SlaveEstimate {
+  ParameterEstimate parameters;
+  double sliding_s = 0.0;          //!< pushing time learned from, s
+  double converged_after_s = -1.0; //!< run time when both confidences first reached 0.5, s (−1: not yet)
 };
 
 class Slave {
@@ -43,6 +61,10 @@ class Slave {
   };
   Reading reading() const;
   Eigen::Vector3d tool_position() const { return reading().position; }
+  //! The tracker saw world box `index` moving in the frame captured at `stamp_ns` (system clock; any thread).
+  void observe_motion(int index, Nanos stamp_ns);
+  //! Box `index`'s latest estimate (any thread); nothing without estimation or before its first sample.
+  std::optional<SlaveEstimate> estimate(int index) const;
   //! After run(): why it stopped on an error (empty when it did not).
   const std::string& error() const { return error_; }
   //! The summary's `slave` object (after run()).
@@ -51,6 +73,7 @@ class Slave {
  private:
   void tick(Nanos now_ns);
   void publish(Nanos now_ns, const std::optional<Command>& cmd);
+  void estimate_tick(Nanos now_ns, double dt);
 
   SlaveConfig config_;
   RemoteWorld& world_;
@@ -70,6 +93,13 @@ class Slave {
   SeqLock<PlainReading> tool_;
   CsvLog log_;
   std::string error_;
+  // Estimation: one observer per world box (built in the constructor; the loop never allocates).
+  std::vector<PushObserver> observers_;
+  std::array<std::atomic<Nanos>, WorldSnapshot::kMaxBoxes> moving_ns_{};
+  std::array<SeqLock<SlaveEstimate>, WorldSnapshot::kMaxBoxes> estimates_;
+  std::array<double, WorldSnapshot::kMaxBoxes> converged_s_{};
+  Nanos start_ns_ = 0;
+  CsvLog estimation_log_;
 };
 
 }  // namespace mmt::controlled

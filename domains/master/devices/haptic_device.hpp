@@ -45,12 +45,9 @@ class HapticDevice {
   //! Where the operator is looking (device frame, m), e.g. the object to touch. Real hands ignore it; only
   //! simulated operators use it to aim their script.
   virtual void show_target(const Eigen::Vector3d& target_device_frame) { (void)target_device_frame; }
-  //! The same object's face toward −x (its middle, device frame, m) and its half height (device m): where a
-  //! simulated operator pushes it along +x from.
-  virtual void show_push_face(const Eigen::Vector3d& face_device_frame, double half_height) {
-    (void)face_device_frame;
-    (void)half_height;
-  }
+  //! The same object's axis-aligned half extents (device frame, m): where a simulated operator finds the face
+  //! to push.
+  virtual void show_extent(const Eigen::Vector3d& half_extent_device_frame) { (void)half_extent_device_frame; }
 };
 
 }  // namespace mmt::master

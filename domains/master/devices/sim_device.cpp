@@ -85,6 +85,8 @@ SimOperatorDevice::SimOperatorDevice(const SimOperatorConfig& config, const Devi
   set_point_max_ = spec.workspace_max + Eigen::Vector3d::Constant(c.press_travel_m);
   start_cycle();
   if (c.script == SimScript::Push) {
+    MMT_THROW_UNLESS(c.push_speed_variation >= 0.0 && c.push_speed_variation <= 0.9 && c.push_speed_hz > 0.0,
+                     "SimOperatorConfig: push speed variation must be in [0, 0.9] and its rate > 0");
     MMT_THROW_UNLESS(c.push_distance_m > 0.0 && c.push_speed_m_s > 0.0 && c.push_gap_m > 0.0 && c.rest_s >= 0.0,
                      "SimOperatorConfig: push distance, speed and gap must be > 0, rest >= 0");
     phase_ = SimPhase::Reach;
@@ -92,13 +94,13 @@ SimOperatorDevice::SimOperatorDevice(const SimOperatorConfig& config, const Devi
 }
 
 void SimOperatorDevice::show_target(const Eigen::Vector3d& target_device_frame) {
-  if (target_device_frame.allFinite()) target_ = target_device_frame;
+  if (!target_device_frame.allFinite()) return;
+  target_ = target_device_frame;
+  target_shown_ = true;
 }
 
-void SimOperatorDevice::show_push_face(const Eigen::Vector3d& face_device_frame, double half_height) {
-  if (!face_device_frame.allFinite() || !std::isfinite(half_height)) return;
-  face_ = face_device_frame;
-  face_half_height_ = half_height;
+void SimOperatorDevice::show_extent(const Eigen::Vector3d& half_extent_device_frame) {
+  if (half_extent_device_frame.allFinite()) half_extent_ = half_extent_device_frame;
 }
 
 bool SimOperatorDevice::read(DeviceState& state) {
@@ -219,10 +221,20 @@ void SimOperatorDevice::run_script(double dt) {
   }
 }
 
+Eigen::Vector3d SimOperatorDevice::direction_of(std::uint64_t push) const {
+  if (config_.push_pattern == PushPattern::Forward) return Eigen::Vector3d::UnitX();
+  return push % 2 == 0 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
+}
+
+Eigen::Vector3d SimOperatorDevice::face() const {
+  const Eigen::Vector3d d = direction_of(pushes_);
+  return target_ - half_extent_.cwiseProduct(d.cwiseAbs()).norm() * d;
+}
+
 // Above the point push_gap before the face, at the height the press script approaches from.
 Eigen::Vector3d SimOperatorDevice::reach_point() const {
-  return Eigen::Vector3d(face_.x() - config_.push_gap_m, face_.y(),
-                         face_.z() + face_half_height_ + config_.approach_height_m);
+  const Eigen::Vector3d f = face() - config_.push_gap_m * direction_of(pushes_);
+  return Eigen::Vector3d(f.x(), f.y(), f.z() + half_extent_.z() + config_.approach_height_m);
 }
 
 void SimOperatorDevice::run_push_script(double dt) {
@@ -231,8 +243,10 @@ void SimOperatorDevice::run_push_script(double dt) {
     phase_ = next;
     phase_time_s_ = 0.0;
   };
-  if (!face_.allFinite()) return;  // nothing to push seen yet: stay put
+  if (!half_extent_.allFinite() || !target_shown_) return;  // nothing to push seen yet: stay put
   const double step = config_.approach_speed_m_s * dt;
+  const Eigen::Vector3d d = direction_of(pushes_);
+  const Eigen::Vector3d f = face();
   switch (phase_) {
     case SimPhase::Reach: {
       const Eigen::Vector3d goal = reach_point();
@@ -244,27 +258,37 @@ void SimOperatorDevice::run_push_script(double dt) {
       break;
     }
     case SimPhase::Descend: {
-      const Eigen::Vector3d goal(reach_point().x(), face_.y(), face_.z());
-      if (move_toward(set_point_, goal, step) && (hand_x_ - goal).norm() < kArrive_m) {
-        push_start_x_ = face_.x();
-        push_set_start_x_ = set_point_.x();
+      const Eigen::Vector3d start = f - config_.push_gap_m * d;
+      if (move_toward(set_point_, start, step) && (hand_x_ - start).norm() < kArrive_m) {
+        push_start_ = f.dot(d);
+        push_set_start_ = set_point_.dot(d);
         enter(SimPhase::Push);
       }
       break;
     }
-    case SimPhase::Push:
-      set_point_.x() += config_.push_speed_m_s * dt;
-      set_point_.y() = face_.y();
-      if (face_.x() - push_start_x_ >= config_.push_distance_m) {
+    case SimPhase::Push: {
+      // Along d at push speed; across it, the set-point follows the face's middle (the box may drift sideways).
+      const Eigen::Vector3d across = (f - set_point_) - (f - set_point_).dot(d) * d;
+      // A hand does not push at one speed: it surges and eases (push_speed_variation at push_speed_hz).
+      const double speed = config_.push_speed_m_s *
+                           (1.0 + config_.push_speed_variation * std::sin(2.0 * M_PI * config_.push_speed_hz * phase_time_s_));
+      set_point_ += speed * dt * d + Eigen::Vector3d(across.x(), across.y(), 0.0);
+      // Alternating, the first push goes half as far: the box then shuttles ±distance/2 about where it started.
+      const double distance = config_.push_pattern == PushPattern::Alternate && pushes_ == 0
+                                  ? 0.5 * config_.push_distance_m
+                                  : config_.push_distance_m;
+      if (f.dot(d) - push_start_ >= distance) {
         ++pushes_;
         enter(SimPhase::Release);
-      } else if (set_point_.x() - push_set_start_x_ > config_.push_distance_m + 4.0 * config_.push_gap_m) {
+      } else if (set_point_.dot(d) - push_set_start_ > distance + 4.0 * config_.push_gap_m) {
         ++aborted_;  // the box did not follow: stop pushing
+        ++pushes_;   // and push from the other side next (alternating), as after a push
         enter(SimPhase::Release);
       }
       break;
+    }
     case SimPhase::Release:
-      set_point_.x() -= step;
+      set_point_ -= step * direction_of(pushes_ - 1);  // back along the push just made (pushes_ counts it)
       if (phase_time_s_ * config_.approach_speed_m_s >= config_.push_gap_m) enter(SimPhase::Retreat);
       break;
     case SimPhase::Retreat: {

@@ -27,13 +27,18 @@
 namespace mmt::master {
 
 enum class SimPhase { Approach, Press, Hold, Slide, Lift, Reach, Descend, Push, Release, Retreat, Rest, Done };
-//! press: the script above (touch the top, slide on it); push: push the box along +x in teleoperation —
-//!   Reach    above a point `push_gap_m` before the middle of the box's −x face (show_push_face)
+//! press: the script above (touch the top, slide on it); push: push the box in teleoperation, along +x
+//! (PushPattern::Forward) or along +y and −y in turn (Alternate: the first push goes half as far, then the box
+//! shuttles ±push_distance/2 about its start, so any number of pushes fits the workspace) —
+//!   Reach    above a point `push_gap_m` before the middle of the face the push starts from (the box's centre
+//!            and extent from show_target and show_extent)
 //!   Descend  to the face's mid height
-//!   Push     along +x at push_speed until the box (as the local model shows it) moved push_distance
+//!   Push     along the direction at push_speed (surging by ±push_speed_variation at push_speed_hz, as a hand
+//!            does) until the box (as the local model shows it) moved push_distance
 //!   Release  back by push_gap, Retreat up to the reach height, Rest for rest_s, then the next push; Done when the
 //!            next reach point is outside the workspace.
 enum class SimScript { Press, Push };
+enum class PushPattern { Forward, Alternate };
 const char* to_string(SimPhase phase);
 
 struct SimOperatorConfig {
@@ -60,6 +65,9 @@ struct SimOperatorConfig {
   double push_speed_m_s = 0.05 / 3.0;     //!< push: set-point speed while pushing, device m/s (> 0)
   double push_gap_m = 0.02 / 3.0;         //!< push: start this far before the face, device m (> 0)
   double rest_s = 1.0;                    //!< push: still time after each push, s (>= 0)
+  PushPattern push_pattern = PushPattern::Forward;
+  double push_speed_variation = 0.5;      //!< push: relative amplitude of the hand's surges, [0, 0.9]
+  double push_speed_hz = 2.0;             //!< push: their rate, Hz (> 0)
 };
 
 class SimOperatorDevice final : public HapticDevice {
@@ -73,7 +81,7 @@ class SimOperatorDevice final : public HapticDevice {
   //! A non-finite force is refused (false) and the hand feels zero force this tick.
   bool write(const Eigen::Vector3d& force_n) override;
   void show_target(const Eigen::Vector3d& target_device_frame) override;
-  void show_push_face(const Eigen::Vector3d& face_device_frame, double half_height) override;
+  void show_extent(const Eigen::Vector3d& half_extent_device_frame) override;
   std::uint64_t pushes() const { return pushes_; }            //!< completed pushes (push script)
 
   SimPhase phase() const { return phase_; }
@@ -96,6 +104,8 @@ class SimOperatorDevice final : public HapticDevice {
   void z_force_control(double dt);
   void run_push_script(double dt);
   Eigen::Vector3d reach_point() const;
+  Eigen::Vector3d direction_of(std::uint64_t push) const;  // push number `push`'s direction, device frame
+  Eigen::Vector3d face() const;            // the middle of the face this push starts from, device frame
   Eigen::Vector3d approach_point() const;
 
   SimOperatorConfig config_;
@@ -120,10 +130,10 @@ class SimOperatorDevice final : public HapticDevice {
   double cycle_press_speed_ = 0.0;
   double cycle_slide_ = 0.0;
 
-  Eigen::Vector3d face_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  double face_half_height_ = 0.0;
-  double push_start_x_ = 0.0;      // the face's x when Push began
-  double push_set_start_x_ = 0.0;  // the set-point's x when Push began
+  Eigen::Vector3d half_extent_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  bool target_shown_ = false;
+  double push_start_ = 0.0;      // the face's coordinate along the push when Push began
+  double push_set_start_ = 0.0;  // the set-point's coordinate along the push when Push began
   std::uint64_t pushes_ = 0;
   std::uint64_t cycles_ = 0;
   std::uint64_t ticks_ = 0;

@@ -22,3 +22,5 @@ mmt_unit_test(controlled_slave_tests
   LIBS mmt::slave)
 
 mmt_unit_test(controlled_node_tests SOURCES node/controlled_args_test.cpp LIBS mmt::controlled)
+
+mmt_unit_test(controlled_estimation_tests SOURCES estimation/estimation_test.cpp LIBS mmt::estimation)

@@ -491,5 +491,55 @@ TEST(HapticProxy, UpdateDoesNotAllocateAfterWarmUp) {
   std::cout << "[ info ] update()+step(): " << us << " us per tick (mean of 1000)\n";
 }
 
+// A learned update arrives while the operator pushes the box: its friction force is ramped in, so the felt force
+// changes smoothly. The case that would step: friction drops (μ·m·g from 2.4 to 0.9 N) under a steady push — at
+// once, the excess would slide the face 0.75 mm in one tick and the force would drop by k times that.
+TEST(HapticProxy, LearnedParametersInContactDoNotStepTheFeltForce) {
+  PhysicsConfig config;
+  config.pushable = true;
+  PhysicsWorld world(config);
+  const int box = add_box(world, 6, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.06, 0.0, 0.02), 0.6, 0.4);
+  GodObjectProxy proxy;
+  Eigen::Vector3d device(0.04 - kR + 0.0, 0.0, 0.02);
+  double previous = -1.0, max_step = 0.0;
+  bool updated = false;
+  for (int i = 0; i < 3000; ++i) {
+    if (i == 1500) updated = world.set_parameters(box, 0.3, 0.3);
+    device.x() += 0.02 * config.step_s;  // the hand keeps pushing at 2 cm/s
+    const ProxyOutput out = proxy.update(world, device);
+    if (out.in_contact) world.apply_force(out.contact_id, -out.force, out.contact_point);
+    world.step();
+    if (i > 1000 && previous >= 0.0) max_step = std::max(max_step, std::abs(out.force.norm() - previous));
+    previous = out.force.norm();
+  }
+  ASSERT_TRUE(updated);
+  EXPECT_NEAR(world.body_mass_kg(box), 0.3, 1e-12);
+  EXPECT_NEAR(world.body_friction(box), 0.3, 1e-12);
+  EXPECT_GT(previous, 0.5);  // still pushing, now against 0.3·0.3·9.81 N of friction
+  // The correction-step limit of teleoperation (README): 0.05 N per tick.
+  EXPECT_LE(max_step, 0.05);
+}
+
+// The ramp itself: μ·m·g changes by at most parameter_force_rate_n_per_s per step and ends at the new values.
+TEST(PhysicsWorldParameters, RampBoundsTheFrictionForceRateAndRefusesNonsense) {
+  PhysicsConfig config;
+  PhysicsWorld world(config);
+  const int box = add_box(world, 6, Eigen::Vector3d(0.04, 0.04, 0.04), at(0.06, 0.0, 0.02), 0.3, 0.5);
+  EXPECT_FALSE(world.set_parameters(box, -1.0, 0.5));
+  EXPECT_FALSE(world.set_parameters(box, 0.3, std::nan("")));
+  ASSERT_TRUE(world.set_parameters(box, 0.6, 0.8));
+  double before = world.body_mass_kg(box) * world.body_friction(box) * 9.81, max_rate = 0.0;
+  int steps = 0;
+  while (std::abs(world.body_mass_kg(box) - 0.6) > 1e-12 && steps < 10000) {
+    world.step();
+    const double now = world.body_mass_kg(box) * world.body_friction(box) * 9.81;
+    max_rate = std::max(max_rate, std::abs(now - before) / config.step_s);
+    before = now;
+    ++steps;
+  }
+  EXPECT_NEAR(world.body_friction(box), 0.8, 1e-12);
+  EXPECT_LE(max_rate, config.parameter_force_rate_n_per_s * (1.0 + 1e-9));
+  EXPECT_GT(steps, 100);  // (4.71 − 1.47) N at 20 N/s: about 160 steps
+}
 }  // namespace
 }  // namespace mmt::master

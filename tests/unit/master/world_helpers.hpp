@@ -18,4 +18,10 @@ inline int add_box(PhysicsWorld& w, std::uint32_t id, const Eigen::Vector3d& siz
   return w.add(PhysicsWorld::prepare_box(id, size, 0.5, 0.5, 0.0, pose));
 }
 
+//! A box of the given mass and friction, no restitution.
+inline int add_box(PhysicsWorld& w, std::uint32_t id, const Eigen::Vector3d& size, const Pose& pose, double mass_kg,
+                   double friction) {
+  return w.add(PhysicsWorld::prepare_box(id, size, mass_kg, friction, 0.0, pose));
+}
+
 }  // namespace mmt::master::fixtures

@@ -23,7 +23,8 @@ struct TeleopRun {
 };
 
 TeleopRun run_teleop(const std::string& domain, int seconds, const std::vector<std::string>& both_args = {},
-                     const std::vector<std::string>& controlled_args = {}) {
+                     const std::vector<std::string>& controlled_args = {},
+                     const std::vector<std::string>& master_args = {}) {
   const std::string dir = make_temp_dir("teleop");
   std::vector<std::string> m = {MMT_MASTER_BIN, "--duration", std::to_string(seconds + 2), "--domain", domain,
                                 "--sim-script", "push", "--evaluate", "--rt-priority", "0",
@@ -31,6 +32,7 @@ TeleopRun run_teleop(const std::string& domain, int seconds, const std::vector<s
   std::vector<std::string> c = {MMT_CONTROLLED_BIN, "--duration", std::to_string(seconds), "--domain", domain,
                                 "--scenario", "teleop", "--summary-json", dir + "/controlled.json"};
   m.insert(m.end(), both_args.begin(), both_args.end());
+  m.insert(m.end(), master_args.begin(), master_args.end());
   c.insert(c.end(), both_args.begin(), both_args.end());
   c.insert(c.end(), controlled_args.begin(), controlled_args.end());
   TeleopRun r;
@@ -112,6 +114,39 @@ TEST(Teleop, InvalidCommandsAreRefused) {
   EXPECT_GT(cj["slave"]["commands_out_of_workspace"].get<int>(), 200);
   EXPECT_EQ(cj["slave"]["commands_accepted"].get<int>(), 0);
   EXPECT_LT(cj["world"]["objects"][0]["displacement_m"].get<double>(), 0.001);
+}
+
+// Estimation (issue: the model learns the remote world): the remote box has μ 0.8 and twice the library's mass;
+// the slave learns them from its pushes, the master applies them, and the pushes after that feel and go alike.
+TEST(Teleop, AMismatchedWorldIsLearnedAndThePushesThenMatch) {
+  const TeleopRun r = run_teleop("147", 34, {"--netem", "delay 40ms 2ms"},
+                                 {"--world-friction", "0.8", "--world-mass-scale", "2"},
+                                 {"--sim-push-pattern", "alternate"});
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  ASSERT_TRUE(r.cj.contains("estimation")) << r.cj.dump(1);
+  const auto& e = r.cj["estimation"][0];
+  const double mu = e["friction"].get<double>(), mass = e["mass_kg"].get<double>();
+  // μ·m sets the friction force the master renders: learned closely. How it splits into μ and m rests on the
+  // small inertial term and is not yet reliable (README, Estimation: the targets of 10 % and 15 % are missed).
+  EXPECT_NEAR(mu * mass, 0.8 * 0.6, 0.1 * 0.8 * 0.6) << e.dump();
+  EXPECT_GE(e["updates_sent"].get<int>(), 1);
+  EXPECT_GE(r.mj["model_updates_applied"].get<int>(), 1);
+  EXPECT_EQ(r.mj["model_updates_rejected"].get<int>(), 0);
+  const auto& pushes = r.mj["pushes"];
+  ASSERT_GE(pushes.size(), 4u) << r.mj.dump(1);
+  // Learned within three pushes (the half push and two more): the ones after feel and go as the real box does.
+  const double first_rms = pushes[0]["force_error_rms_n"].get<double>();
+  double sum_rms = 0.0;
+  int after = 0;
+  for (std::size_t i = 3; i < pushes.size(); ++i) {
+    if (!pushes[i].contains("mismatch_mm") || pushes[i]["duration_s"].get<double>() < 1.0) continue;  // cut by the end
+    EXPECT_LE(pushes[i]["mismatch_mm"].get<double>(), 5.0) << pushes[i].dump();
+    sum_rms += pushes[i]["force_error_rms_n"].get<double>();
+    ++after;
+  }
+  ASSERT_GE(after, 1) << pushes.dump(1);
+  EXPECT_LT(sum_rms / after, 0.5 * first_rms) << pushes.dump(1);
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ struct FrictionMassConfig {
   double prior_friction = 0.5;       //!< the library's μ (>= 0)
   double prior_mass_kg = 0.3;        //!< the library's mass, kg (> 0)
   double prior_sigma_rel = 1.0;      //!< prior standard deviation of μ·m and m, relative to the prior (> 0)
-  double noise_n = 0.05;             //!< standard deviation of one sample's force residual, N (> 0)
+  double noise_n = 0.1;              //!< standard deviation of one sample's force residual (floor noise), N (> 0)
   double memory_s = 30.0;            //!< forgetting: weight e^(−t/memory) after t seconds of samples (> 0)
   double gravity = 9.81;             //!< m/s² (> 0)
 };

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The estimation experiment (README "Estimation"): the remote world has μ 0.8 and twice the library's mass
-# (0.5 and 0.30 kg for the default box); the simulated operator pushes the box 10 cm at a time along ±y
-# (--sim-push-pattern alternate: the first push goes 5 cm, then the box shuttles), 40 ms each way. One run
+# (0.5 and 0.30 kg for the default box); the simulated operator pushes the box 10 cm at a time along ±x
+# (--sim-push-pattern alternate: the first push goes 5 cm, then the box shuttles; --workspace-scale 4 puts both
+# faces in reach), 40 ms each way. One run
 # without estimation, one with; prints per push |local − remote push distance| and the force error RMS.
 # Environment: SECONDS_PER_RUN (default 75: eleven pushes), OUT_DIR.
 set -euo pipefail
@@ -17,7 +18,7 @@ for mode in without with; do
   mkdir -p "$dir"
   extra=()
   if [ "$mode" = without ]; then extra=(--no-estimation); fi
-  "$BIN/mmt-master" --duration $((RUN_S + 2)) --domain $domain --sim-script push --sim-push-pattern alternate \
+  "$BIN/mmt-master" --duration $((RUN_S + 2)) --domain $domain --sim-script push --sim-push-pattern alternate --workspace-scale 4 \
     --evaluate "${netem[@]}" --stale-after 1.04 --summary-json "$dir/master.json" >"$dir/master.log" 2>&1 &
   master=$!
   sleep 1

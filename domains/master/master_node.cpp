@@ -155,8 +155,9 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
              0.005, 1.0);
   std::string pattern = "forward";
   cli.choice("sim-push-pattern", &pattern, {"forward", "alternate"},
-             "push script: forward (every push along +x, until the box is out of reach) or alternate (along +y "
-             "and -y in turn: the box shuttles, so any number of pushes fits the workspace)");
+             "push script: forward (every push along +x, until the box is out of reach) or alternate (along +x "
+             "and -x in turn, the first half as far: the box shuttles about its start; the default box needs "
+             "--workspace-scale 4 for both faces to be in reach)");
   bool evaluate = false, no_evaluate = false;
   cli.flag("evaluate", &evaluate,
            "measure the model error against mmt/ground_truth (the default; evaluation only: the truth goes to the "

@@ -119,9 +119,9 @@ TEST(Teleop, InvalidCommandsAreRefused) {
 // Estimation (issue: the model learns the remote world): the remote box has μ 0.8 and twice the library's mass;
 // the slave learns them from its pushes, the master applies them, and the pushes after that feel and go alike.
 TEST(Teleop, AMismatchedWorldIsLearnedAndThePushesThenMatch) {
-  const TeleopRun r = run_teleop("147", 34, {"--netem", "delay 40ms 2ms"},
+  const TeleopRun r = run_teleop("147", 40, {"--netem", "delay 40ms 2ms"},
                                  {"--world-friction", "0.8", "--world-mass-scale", "2"},
-                                 {"--sim-push-pattern", "alternate"});
+                                 {"--sim-push-pattern", "alternate", "--workspace-scale", "4"});
   ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
   ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
   ASSERT_TRUE(r.cj.contains("estimation")) << r.cj.dump(1);
@@ -134,12 +134,12 @@ TEST(Teleop, AMismatchedWorldIsLearnedAndThePushesThenMatch) {
   EXPECT_GE(r.mj["model_updates_applied"].get<int>(), 1);
   EXPECT_EQ(r.mj["model_updates_rejected"].get<int>(), 0);
   const auto& pushes = r.mj["pushes"];
-  ASSERT_GE(pushes.size(), 4u) << r.mj.dump(1);
-  // Learned within three pushes (the half push and two more): the ones after feel and go as the real box does.
+  ASSERT_GE(pushes.size(), 5u) << r.mj.dump(1);
+  // Learned within four pushes (the half push and three more): the ones after feel and go as the real box does.
   const double first_rms = pushes[0]["force_error_rms_n"].get<double>();
   double sum_rms = 0.0;
   int after = 0;
-  for (std::size_t i = 3; i < pushes.size(); ++i) {
+  for (std::size_t i = 4; i < pushes.size(); ++i) {
     if (!pushes[i].contains("mismatch_mm") || pushes[i]["duration_s"].get<double>() < 1.0) continue;  // cut by the end
     EXPECT_LE(pushes[i]["mismatch_mm"].get<double>(), 5.0) << pushes[i].dump();
     sum_rms += pushes[i]["force_error_rms_n"].get<double>();

@@ -11,7 +11,9 @@ namespace mmt::controlled {
 
 struct DeadbandConfig {
   double fraction = 0.10;        //!< --estimation-deadband: relative change that is felt, (0, 1]
-  double min_confidence = 0.5;   //!< both parameters at least this confident, [0, 1]
+  //! Both parameters at least this confident, [0, 1]: 0.3 is a standard deviation of 7 %, under the deadband,
+  //! so what is sent is a change the operator would feel, not noise.
+  double min_confidence = 0.3;
 };
 
 class PerceptualDeadband {

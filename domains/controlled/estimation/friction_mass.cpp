@@ -41,7 +41,12 @@ void FrictionMassEstimator::add(double push_n, double accel_m_s2, double instrum
   const double denominator = lambda + phi.dot(pz);
   if (!(std::abs(denominator) > 1e-12)) return;
   const Eigen::Vector2d k = pz / denominator;
-  theta_ += k * (y - phi.dot(theta_));
+  const double residual = y - phi.dot(theta_);
+  const double w = std::max(1.0 / static_cast<double>(samples_ + 1), 1.0 - lambda);
+  residual_var_ += w * (residual * residual - residual_var_);
+  if (samples_ > 0) residual_cov1_ += w * (residual * last_residual_ - residual_cov1_);
+  last_residual_ = residual;
+  theta_ += k * residual;
   p_ = (p_ - k * (phi.transpose() * p_)) / lambda;
   // Without excitation (a ≈ 0 while sliding steadily) forgetting would inflate P along m without bound.
   for (int i = 0; i < 2; ++i)
@@ -61,8 +66,11 @@ ParameterEstimate FrictionMassEstimator::estimate() const {
   e.mass_kg = m;
   e.friction = theta_.x() / m;
   const Eigen::Vector2d j(1.0 / m, -theta_.x() / (m * m));  // ∂μ/∂θ
-  // The IV recursion's P is not symmetric; its symmetric part stands in for the covariance.
-  const Eigen::Matrix2d cov = 0.5 * (p_ + p_.transpose());
+  // The IV recursion's P is not symmetric; its symmetric part stands in for the covariance, scaled by what the
+  // residuals say of the noise (see the header).
+  const double rho = residual_var_ > 0.0 ? std::clamp(residual_cov1_ / residual_var_, 0.0, 0.95) : 0.0;
+  const double inflation = std::max(residual_var_, 1e-6) * (1.0 + rho) / (1.0 - rho);
+  const Eigen::Matrix2d cov = 0.5 * (p_ + p_.transpose()) * (samples_ > 1 ? inflation : 1.0);
   e.friction_sigma = std::sqrt(std::abs(j.dot(cov * j)));
   e.mass_sigma_kg = std::sqrt(std::abs(cov(1, 1)));
   // A friction near 0 has no meaningful relative spread: judge it against the prior's scale instead.

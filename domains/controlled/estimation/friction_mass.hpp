@@ -11,7 +11,9 @@
 // reference acceleration (what it was commanded to do), correlated with the box's acceleration but not with the
 // floor's noise.
 // Samples are normalised by the measurement noise σ so that P is the covariance of θ; the standard deviation of
-// μ = θ₀/θ₁ follows by the delta method. A parameter's confidence is 1 − σ_rel/0.1 clamped to [0, 1]: 1 with no
+// μ = θ₀/θ₁ follows by the delta method. The floor's noise is neither as small nor as white as σ says: the
+// covariance is scaled by the residuals' own variance (in units of σ²) and by the AR(1) inflation (1 + ρ)/(1 − ρ)
+// of their lag-one correlation ρ, both tracked over the same memory, so the confidence stays honest. A parameter's confidence is 1 − σ_rel/0.1 clamped to [0, 1]: 1 with no
 // doubt left, 0 at a relative standard deviation of 10 % (the perceptual deadband's default). The prior is the
 // object library's values with a broad covariance. Pure computation, no allocation; SI units.
 #include <Eigen/Core>
@@ -55,6 +57,9 @@ class FrictionMassEstimator {
   Eigen::Matrix2d p_;
   Eigen::Matrix2d p_max_;  // the prior: forgetting never makes the estimate less certain than it started
   std::uint64_t samples_ = 0;
+  double residual_var_ = 1.0;  // of the normalised a-priori residuals (1: as σ says)
+  double residual_cov1_ = 0.0; // their lag-one covariance
+  double last_residual_ = 0.0;
 };
 
 }  // namespace mmt::controlled

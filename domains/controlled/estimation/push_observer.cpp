@@ -57,7 +57,8 @@ bool PushObserver::update(const Eigen::Vector3d& tool_force_n, const Eigen::Vect
   last_push_n_ = push;
   last_accel_ = accel.dot(u);
   last_down_n_ = -f2_.z();  // signed: a push that lifts lightens the box
-  estimator_.add(last_push_n_, last_accel_, reference_accel.dot(u), last_down_n_, period);
+  last_instrument_ = reference_accel.dot(u);
+  estimator_.add(last_push_n_, last_accel_, last_instrument_, last_down_n_, period);
   sliding_s_ += period;
   return true;
 }

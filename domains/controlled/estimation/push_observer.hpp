@@ -43,6 +43,7 @@ class PushObserver {
   double last_push_n() const { return last_push_n_; }
   double last_accel_m_s2() const { return last_accel_; }
   double last_down_n() const { return last_down_n_; }
+  double last_instrument_m_s2() const { return last_instrument_; }
 
  private:
   PushObserverConfig config_;
@@ -55,7 +56,7 @@ class PushObserver {
   double contact_s_ = 0.0;   // how long the raw signals have said "sliding" without a break
   double since_sample_s_ = 0.0;
   double sliding_s_ = 0.0;
-  double last_push_n_ = 0.0, last_accel_ = 0.0, last_down_n_ = 0.0;
+  double last_push_n_ = 0.0, last_accel_ = 0.0, last_down_n_ = 0.0, last_instrument_ = 0.0;
 };
 
 }  // namespace mmt::controlled

@@ -7,6 +7,7 @@
 #include "common/rate_loop.hpp"
 #include "common/summary.hpp"
 #include "common/thread.hpp"
+#include "domains/controlled/estimation/deadband.hpp"
 
 namespace mmt::controlled {
 
@@ -20,7 +21,7 @@ Slave::Slave(const SlaveConfig& config, RemoteWorld& world, dds::Participant& pa
            "stamp_ns,command_seq,holding,command_x,command_y,command_z,tool_x,tool_y,tool_z,force_x,force_y,force_z,"
            "contact_id"),
       estimation_log_(config.estimation ? config.log_dir : std::string(), "estimation",
-                      "stamp_ns,object_id,push_n,accel_m_s2,down_n,friction,mass_kg,friction_confidence,"
+                      "stamp_ns,object_id,push_n,accel_m_s2,reference_accel_m_s2,down_n,friction,mass_kg,friction_confidence,"
                       "mass_confidence") {
   MMT_THROW_UNLESS(config.command_timeout_s > 0.0, "--slave-command-timeout must be > 0");
   MMT_THROW_UNLESS(config.rate_hz > 0.0 && config.publish_every >= 1, "slave rate must be > 0");
@@ -104,12 +105,14 @@ void Slave::estimate_tick(Nanos now_ns, double dt) {
     PushObserver& o = observers_[i];
     if (!o.update(tool.contact_force, tool.velocity, controller_.reference_velocity(), touching, age, dt)) continue;
     SlaveEstimate e{o.estimator().estimate(), o.sliding_s(), converged_s_[i]};
-    if (e.converged_after_s < 0.0 && e.parameters.friction_confidence >= 0.5 && e.parameters.mass_confidence >= 0.5)
+    const double enough = DeadbandConfig{}.min_confidence;
+    if (e.converged_after_s < 0.0 && e.parameters.friction_confidence >= enough && e.parameters.mass_confidence >= enough)
       e.converged_after_s = converged_s_[i] = to_seconds(now_ns - start_ns_);
     estimates_[i].store(e);
     if (estimation_log_.enabled())
-      estimation_log_.row("%lld,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f", static_cast<long long>(now_ns),
-                          world_.box_id(static_cast<int>(i)), o.last_push_n(), o.last_accel_m_s2(), o.last_down_n(),
+      estimation_log_.row("%lld,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f", static_cast<long long>(now_ns),
+                          world_.box_id(static_cast<int>(i)), o.last_push_n(), o.last_accel_m_s2(),
+                          o.last_instrument_m_s2(), o.last_down_n(),
                           e.parameters.friction, e.parameters.mass_kg, e.parameters.friction_confidence,
                           e.parameters.mass_confidence);
   }

@@ -43,7 +43,7 @@ struct SlaveConfig {
 struct SlaveEstimate {
   ParameterEstimate parameters;
   double sliding_s = 0.0;          //!< pushing time learned from, s
-  double converged_after_s = -1.0; //!< run time when both confidences first reached 0.5, s (−1: not yet)
+  double converged_after_s = -1.0; //!< run time when both confidences first reached the deadband's minimum, s (−1: not yet)
 };
 
 class Slave {

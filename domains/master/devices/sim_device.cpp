@@ -223,7 +223,7 @@ void SimOperatorDevice::run_script(double dt) {
 
 Eigen::Vector3d SimOperatorDevice::direction_of(std::uint64_t push) const {
   if (config_.push_pattern == PushPattern::Forward) return Eigen::Vector3d::UnitX();
-  return push % 2 == 0 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
+  return push % 2 == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d(-Eigen::Vector3d::UnitX());
 }
 
 Eigen::Vector3d SimOperatorDevice::face() const {

@@ -39,8 +39,8 @@ TEST(FrictionMassEstimator, LearnsFrictionAndMassFromNoisyPushesWithFrictionNois
   const ParameterEstimate got = e.estimate();
   EXPECT_NEAR(got.friction, 0.8, 0.08);
   EXPECT_NEAR(got.mass_kg, 0.6, 0.09);
-  EXPECT_GT(got.friction_confidence, 0.5);
-  EXPECT_GT(got.mass_confidence, 0.5);
+  EXPECT_GT(got.friction_confidence, DeadbandConfig{}.min_confidence);  // enough to be sent
+  EXPECT_GT(got.mass_confidence, DeadbandConfig{}.min_confidence);
   EXPECT_EQ(got.samples, 600u);
 }
 

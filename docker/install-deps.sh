@@ -10,6 +10,8 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # math, point clouds, physics
   libeigen3-dev libpcl-dev libbullet-dev
+  # recordings: 16-bit depth PNG
+  libpng-dev
   # sensors and devices
   libopenni2-dev libfreenect-dev libhidapi-dev libusb-1.0-0-dev
   # configuration and summaries

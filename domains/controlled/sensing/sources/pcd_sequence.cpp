@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "domains/controlled/sensing/sources/depth_image.hpp"
 
 namespace mmt::controlled {
 
@@ -18,6 +19,32 @@ std::string pcd_frame_name(std::uint64_t index) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%06llu.pcd", static_cast<unsigned long long>(index));
   return name;
+}
+
+std::string png_frame_name(std::uint64_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "depth_%06llu.png", static_cast<unsigned long long>(index));
+  return name;
+}
+
+std::vector<Nanos> read_stamps_file(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("cannot read " + path.string());
+  std::vector<Nanos> stamps;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (number == 1 && line.rfind("frame", 0) == 0) continue;  // the header
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    long long frame = 0, ns = 0;
+    char comma = 0;
+    std::istringstream fields(line);
+    if (!(fields >> frame >> comma >> ns) || comma != ',' || frame != static_cast<long long>(stamps.size()) || ns <= 0 ||
+        (!stamps.empty() && ns < stamps.back()))
+      throw ConfigError(path.string() + " line " + std::to_string(number) +
+                        ": expected 'frame,capture_ns' with frames from 0 in order and stamps that never go back");
+    stamps.push_back(ns);
+  }
+  return stamps;
 }
 
 std::vector<Pose> read_motion_file(const fs::path& path) {
@@ -82,37 +109,67 @@ Intrinsics read_intrinsics_json(const fs::path& path) {
 
 void write_intrinsics_json(const fs::path& path, const Intrinsics& k) {
   const nlohmann::json j = {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy},
-                            {"cx", k.cx},       {"cy", k.cy},         {"fps", k.fps}};
+                            {"cx", k.cx},       {"cy", k.cy},         {"fps", k.fps},
+                            {"depth_scale", kDepthScalePerMetre}};
   std::ofstream out(path);
   out << j.dump(2) << "\n";
   if (!out) throw RuntimeError("cannot write " + path.string());
 }
 
-PcdSource::PcdSource(const PcdSourceConfig& config) : config_(config) {
-  const std::string where = "--source pcd:" + config.dir.string();
-  std::error_code ec;
-  if (!fs::is_directory(config.dir, ec)) throw ConfigError(where + ": no such directory");
-  const std::regex pattern(R"(frame_(\d{6})\.pcd)");
+namespace {
+// The frame files of one naming pattern, in order; ConfigError when a number is missing.
+std::vector<fs::path> numbered_files(const fs::path& dir, const std::regex& pattern, const std::string& where,
+                                     std::string (*name_of)(std::uint64_t)) {
   std::vector<std::pair<std::uint64_t, fs::path>> found;
-  for (const auto& e : fs::directory_iterator(config.dir)) {
+  for (const auto& e : fs::directory_iterator(dir)) {
     std::smatch m;
     const std::string name = e.path().filename().string();
     if (std::regex_match(name, m, pattern)) found.emplace_back(std::stoull(m[1].str()), e.path());
   }
-  if (found.empty()) throw ConfigError(where + ": no frame_NNNNNN.pcd files");
   std::sort(found.begin(), found.end());
+  std::vector<fs::path> files;
   for (std::size_t i = 0; i < found.size(); ++i) {
     if (found[i].first != found[0].first + i)
-      throw ConfigError(where + ": frame " + pcd_frame_name(found[0].first + i) + " is missing");
-    files_.push_back(found[i].second);
+      throw ConfigError(where + ": frame " + name_of(found[0].first + i) + " is missing");
+    files.push_back(found[i].second);
   }
-  for (const auto& f : files_) headers_.push_back(check_pcd_file(f));  // PCL's reader trusts a header: check first
-  if (fs::exists(config.dir / "intrinsics.json")) intrinsics_ = read_intrinsics_json(config.dir / "intrinsics.json");
+  return files;
+}
+}  // namespace
+
+PcdSource::PcdSource(const PcdSourceConfig& config) : config_(config) {
+  const std::string where = "--source pcd:" + config.dir.string();
+  std::error_code ec;
+  if (!fs::is_directory(config.dir, ec)) throw ConfigError(where + ": no such directory");
+  files_ = numbered_files(config.dir, std::regex(R"(depth_(\d{6})\.png)"), where, png_frame_name);
+  png_ = !files_.empty();
+  if (!png_) files_ = numbered_files(config.dir, std::regex(R"(frame_(\d{6})\.pcd)"), where, pcd_frame_name);
+  if (files_.empty()) throw ConfigError(where + ": no depth_NNNNNN.png or frame_NNNNNN.pcd files");
+  // PCL's reader trusts a header: check first. A PNG is checked when read (libpng validates as it decodes).
+  if (!png_)
+    for (const auto& f : files_) headers_.push_back(check_pcd_file(f));
+  if (fs::exists(config.dir / "intrinsics.json")) {
+    intrinsics_ = read_intrinsics_json(config.dir / "intrinsics.json");
+    std::ifstream in(config.dir / "intrinsics.json");
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.contains("depth_scale")) {
+      if (!j["depth_scale"].is_number() || !(j["depth_scale"].get<double>() > 0))
+        throw ConfigError((config.dir / "intrinsics.json").string() + ": 'depth_scale' must be a positive number");
+      depth_scale_ = j["depth_scale"].get<double>();
+    }
+  }
+  const auto count_must_match = [&](std::size_t n, const char* file) {
+    if (n != files_.size())
+      throw ConfigError(where + ": " + file + " has " + std::to_string(n) + " entries for " +
+                        std::to_string(files_.size()) + " frames; they must match one to one");
+  };
   if (fs::exists(config.dir / "ground_truth.motion")) {
     truth_ = read_motion_file(config.dir / "ground_truth.motion");
-    if (truth_.size() != files_.size())
-      throw ConfigError(where + ": ground_truth.motion has " + std::to_string(truth_.size()) + " poses for " +
-                        std::to_string(files_.size()) + " frames; they must match one to one");
+    count_must_match(truth_.size(), "ground_truth.motion");
+  }
+  if (fs::exists(config.dir / "frames.csv")) {
+    stamps_ = read_stamps_file(config.dir / "frames.csv");
+    count_must_match(stamps_.size(), "frames.csv");
   }
 }
 
@@ -121,9 +178,22 @@ std::optional<Frame> PcdSource::next() {
   Frame f;
   f.seq = index_;
   f.cloud = std::make_shared<Cloud>();
-  // pcl::io reads every PCD encoding (ascii, binary, binary_compressed) and any extra fields (rgba, label).
-  read_pcd_cloud(files_[index_], headers_[index_], *f.cloud);
+  if (png_) {
+    const DepthImage depth = read_depth_png(files_[index_]);
+    if (depth.width != intrinsics_.width || depth.height != intrinsics_.height)
+      throw ConfigError(files_[index_].string() + ": " + std::to_string(depth.width) + " x " +
+                        std::to_string(depth.height) + " pixels, but intrinsics.json says " +
+                        std::to_string(intrinsics_.width) + " x " + std::to_string(intrinsics_.height));
+    cloud_from_depth(depth, intrinsics_, depth_scale_, *f.cloud);
+  } else {
+    // pcl::io reads every PCD encoding (ascii, binary, binary_compressed) and any extra fields (rgba, label).
+    read_pcd_cloud(files_[index_], headers_[index_], *f.cloud);
+  }
   if (!truth_.empty()) f.truth_in_sensor = truth_[index_];
+  if (!stamps_.empty()) {
+    if (index_ == 0) first_delivered_ns_ = wall_now_ns();
+    f.capture_ns = first_delivered_ns_ + (stamps_[index_] - stamps_[0]);
+  }
   ++index_;
   return f;
 }
@@ -132,7 +202,8 @@ Recorder::Recorder(const fs::path& dir, const Intrinsics& intrinsics) : dir_(dir
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) throw ConfigError("--record " + dir.string() + ": cannot create the directory");
-  if (fs::exists(dir / pcd_frame_name(0)) || fs::exists(dir / "ground_truth.motion"))
+  if (fs::exists(dir / pcd_frame_name(0)) || fs::exists(dir / png_frame_name(0)) ||
+      fs::exists(dir / "ground_truth.motion"))
     throw ConfigError("--record " + dir.string() + ": already holds a recording; choose an empty directory");
   write_intrinsics_json(dir / "intrinsics.json", intrinsics);
   writer_ = std::thread([this] { run(); });
@@ -203,8 +274,26 @@ void Recorder::write_now(const Frame& frame) {
   }
   if (with_truth_ != frame.truth_in_sensor.has_value())
     throw RuntimeError("recording " + dir_.string() + ": the source's truth came and went; the motion file would misalign");
-  const fs::path file = dir_ / pcd_frame_name(written_);
-  if (pcl::io::savePCDFileBinary(file.string(), *frame.cloud) != 0) throw RuntimeError("cannot write " + file.string());
+  if (written_ == 0) png_ = frame.cloud->isOrganized();
+  if (png_ != frame.cloud->isOrganized())
+    throw RuntimeError("recording " + dir_.string() + ": the source's frames changed from organised to not; a "
+                       "replay reads one format");
+  if (png_) {  // as the sensor gives it: a 16-bit depth image
+    write_depth_png(dir_ / png_frame_name(written_), depth_from_cloud(*frame.cloud));
+  } else {
+    const fs::path file = dir_ / pcd_frame_name(written_);
+    if (pcl::io::savePCDFileBinary(file.string(), *frame.cloud) != 0) throw RuntimeError("cannot write " + file.string());
+  }
+  // The stamps are all-or-nothing as the truth is: a source that stamps its first frame stamps them all.
+  if (written_ == 0 && frame.capture_ns > 0) {
+    stamps_.open(dir_ / "frames.csv");
+    stamps_ << "frame,capture_ns\n";
+  }
+  if (stamps_.is_open()) {
+    stamps_ << written_ << "," << frame.capture_ns << "\n";
+    stamps_.flush();
+    if (!stamps_) throw RuntimeError("cannot write " + (dir_ / "frames.csv").string());
+  }
   if (with_truth_) {
     motion_ << motion_line(*frame.truth_in_sensor) << "\n";
     motion_.flush();

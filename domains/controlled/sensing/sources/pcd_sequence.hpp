@@ -1,9 +1,11 @@
 #pragma once
-// On-disk layout of a recorded sequence (../shared/DESIGN.md, "pcd:DIR"): frame_%06d.pcd (organized or not;
-// ascii, binary or binary_compressed), an optional ground_truth.motion — one row-major 3×4 [R|t] per line, the
+// On-disk layout of a recorded sequence (../shared/DESIGN.md, "pcd:DIR"): the frames as depth_%06d.png (16-bit
+// depth, depth_scale units per metre, default 5000: the TUM/ICG layout; what Recorder writes, 0.6 MB a frame) or
+// frame_%06d.pcd (organized or not; ascii, binary or binary_compressed), an optional frames.csv
+// "frame,capture_ns" (the capture stamps; a replay keeps their spacing), an optional ground_truth.motion — one row-major 3×4 [R|t] per line, the
 // box pose in the camera frame (box frame at the box centre, x along the longest edge, z along the shortest), the
 // layout of the Choi & Christensen benchmark's motion files — and an optional intrinsics.json
-// {"width","height","fx","fy","cx","cy","fps"} (Kinect v1 defaults when absent).
+// {"width","height","fx","fy","cx","cy","fps","depth_scale"} (Kinect v1 defaults when absent).
 // PcdSource replays such a directory; Recorder writes one from any source, so a user captures once and replays
 // every experiment.
 #include <condition_variable>
@@ -22,6 +24,11 @@ namespace mmt::controlled {
 
 //! "frame_000042.pcd"
 std::string pcd_frame_name(std::uint64_t index);
+//! "depth_000042.png"
+std::string png_frame_name(std::uint64_t index);
+//! frames.csv: one capture stamp per frame; ConfigError naming the file and line when a line is malformed or the
+//! stamps go back in time.
+std::vector<Nanos> read_stamps_file(const std::filesystem::path& path);
 //! Poses of a ground_truth.motion file; ConfigError naming the file and line when a line is not 12 numbers or
 //! its rotation is not orthonormal.
 std::vector<Pose> read_motion_file(const std::filesystem::path& path);
@@ -35,7 +42,9 @@ struct PcdSourceConfig {
   std::filesystem::path dir;
 };
 
-//! Replays DIR frame by frame (loaded lazily); ends after the last frame. Caller-paced at intrinsics().fps.
+//! Replays DIR frame by frame (loaded lazily); ends after the last frame. Caller-paced at intrinsics().fps. With
+//! frames.csv each frame's capture stamp is the first frame's delivery time plus its recorded offset, so a
+//! tracker's motion model sees the recording's time, however fast it is replayed.
 class PcdSource final : public FrameSource {
  public:
   //! ConfigError when DIR has no frames, a frame number is missing, a frame is corrupt or truncated
@@ -51,13 +60,17 @@ class PcdSource final : public FrameSource {
   PcdSourceConfig config_;
   Intrinsics intrinsics_;
   std::vector<std::filesystem::path> files_;
-  std::vector<PcdHeader> headers_;  // of files_, checked once when opened
+  std::vector<PcdHeader> headers_;  // of files_, checked once when opened (PCD frames)
+  bool png_ = false;                 // depth_NNNNNN.png frames
+  double depth_scale_ = 5000.0;      // their units per metre
   std::vector<Pose> truth_;  // empty, or one per frame
+  std::vector<Nanos> stamps_;  // empty, or one per frame
+  Nanos first_delivered_ns_ = 0;
   std::size_t index_ = 0;
 };
 
-//! Writes frames as a pcd:DIR sequence (binary PCD, the truth when the source knows it) on its own thread, so
-//! disk writes (≈ 4 MB a frame) never slow the acquisition: write() queues the frame (blocking only when
+//! Writes frames as a pcd:DIR sequence (16-bit depth PNG for organised frames, binary PCD otherwise; the capture
+//! stamps; the truth when the source knows it) on its own thread, so disk writes never slow the acquisition: write() queues the frame (blocking only when
 //! kMaxQueued frames are waiting) and the destructor drains the queue. The truth file is all-or-nothing: a
 //! frame without truth after frames with it is a RuntimeError, so a replay never misaligns.
 class Recorder {
@@ -79,8 +92,9 @@ class Recorder {
   void write_now(const Frame& frame);
 
   std::filesystem::path dir_;
-  std::ofstream motion_;
+  std::ofstream motion_, stamps_;
   bool with_truth_ = false;
+  bool png_ = true;  // the format, fixed by the first frame
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Frame> queue_;

@@ -12,6 +12,7 @@
 #include "domains/controlled/sensing/sources/kinect_depth.hpp"
 #include "domains/controlled/sensing/sources/openni_source.hpp"
 #include "domains/controlled/sensing/sources/pcd_header.hpp"
+#include "domains/controlled/sensing/sources/depth_image.hpp"
 #include "domains/controlled/sensing/sources/pcd_sequence.hpp"
 #include "domains/controlled/sim/synthetic_source.hpp"
 #include "tests/support/process.hpp"
@@ -28,30 +29,58 @@ SyntheticConfig translating() {
   return c;
 }
 
+// Frames stamped 1/30 s apart from 1 s, as the acquisition stamps them.
 void record(const fs::path& dir, int frames, const SyntheticConfig& config = translating()) {
   SyntheticSource source(config);
   Recorder rec(dir, source.intrinsics());
-  for (int i = 0; i < frames; ++i) rec.write(*source.next());
+  for (int i = 0; i < frames; ++i) {
+    Frame f = *source.next();
+    f.capture_ns = 1'000'000'000 + i * 33'333'333;
+    rec.write(f);
+  }
 }
 
-TEST(PcdSequence, RecordThenReplayGivesTheSameCloudsAndTruth) {
+// The older layout: binary PCD frames (still read).
+void record_pcd(const fs::path& dir, int frames) {
+  SyntheticSource source(translating());
+  for (int i = 0; i < frames; ++i)
+    pcl::io::savePCDFileBinary((dir / pcd_frame_name(static_cast<std::uint64_t>(i))).string(), *source.next()->cloud);
+}
+
+// A recording is 16-bit depth PNGs (0.2 mm steps), the capture stamps and the truth: the replay gives the same
+// clouds to 0.1 mm, frames spaced as they were captured, and at most 1 MB a frame on disk.
+TEST(PcdSequence, RecordThenReplayGivesTheSameCloudsStampsAndTruth) {
   const fs::path dir = test::make_temp_dir("pcd-roundtrip");
   record(dir, 4);
+  EXPECT_TRUE(fs::exists(dir / png_frame_name(3)));
+  EXPECT_LE(fs::file_size(dir / png_frame_name(0)), 1'000'000u);
   SyntheticSource reference(translating());
   PcdSource replay(PcdSourceConfig{dir});
   EXPECT_EQ(replay.frame_count(), 4u);
+  Nanos first = 0;
   for (int i = 0; i < 4; ++i) {
     const auto want = reference.next();
     const auto got = replay.next();
     ASSERT_TRUE(got.has_value());
     ASSERT_EQ(got->cloud->width, 640u);
     ASSERT_EQ(got->cloud->height, 480u);
+    if (i == 0) first = got->capture_ns;
+    EXPECT_EQ(got->capture_ns - first, i * 33'333'333LL);
+    int compared = 0;
     for (std::size_t k = 0; k < want->cloud->size(); k += 97) {
       const auto& a = (*want->cloud)[k];
       const auto& b = (*got->cloud)[k];
-      if (std::isnan(a.z)) EXPECT_TRUE(std::isnan(b.z));
-      else EXPECT_EQ(a.z, b.z);
+      if (std::isnan(a.z)) {
+        EXPECT_TRUE(std::isnan(b.z));
+        continue;
+      }
+      constexpr float kHalfStep = 0.5f / 5000.0f + 2e-6f;  // half a 0.2 mm step, plus float rounding
+      EXPECT_NEAR(a.z, b.z, kHalfStep);
+      EXPECT_NEAR(a.x, b.x, kHalfStep);
+      EXPECT_NEAR(a.y, b.y, kHalfStep);
+      ++compared;
     }
+    EXPECT_GT(compared, 100);
     ASSERT_TRUE(got->truth_in_sensor.has_value());
     EXPECT_LT(translation_distance(*got->truth_in_sensor, *want->truth_in_sensor), 1e-6);
     EXPECT_LT(rotation_angle(*got->truth_in_sensor, *want->truth_in_sensor), 1e-6);
@@ -91,7 +120,7 @@ TEST(PcdSequence, TruthFileWithAnotherFrameCountIsAConfigError) {
     PcdSource src(PcdSourceConfig{dir});
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("4 poses for 3 frames"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ground_truth.motion has 4 entries for 3 frames"), std::string::npos) << e.what();
   }
 }
 
@@ -101,8 +130,9 @@ TEST(PcdSequence, MissingDirectoryGapsAndBadMotionLinesAreConfigErrors) {
   EXPECT_THROW(PcdSource(PcdSourceConfig{empty}), ConfigError);
   const fs::path gap = test::make_temp_dir("pcd-gap");
   record(gap, 3);
-  fs::remove(gap / pcd_frame_name(1));
+  fs::remove(gap / png_frame_name(1));
   fs::remove(gap / "ground_truth.motion");
+  fs::remove(gap / "frames.csv");
   EXPECT_THROW(PcdSource(PcdSourceConfig{gap}), ConfigError);
   const fs::path bad = test::make_temp_dir("pcd-badmotion");
   std::ofstream(bad / "m.motion") << "1 0 0 0 0 1 0 0 0 0 1\n";  // 11 numbers
@@ -117,7 +147,7 @@ using test::expect_config_error;
 // naming the frame and what is wrong with it.
 TEST(PcdSequence, CorruptOrTruncatedFrameIsAConfigErrorNamingIt) {
   const fs::path dir = test::make_temp_dir("pcd-corrupt");
-  record(dir, 3);
+  record_pcd(dir, 3);
   const fs::path frame = dir / pcd_frame_name(1);
   const auto size = fs::file_size(frame);
   fs::resize_file(frame, size / 2);
@@ -210,6 +240,42 @@ TEST(PcdSequence, MotionLinesAreRowMajorRotationThenTranslation) {
   ASSERT_EQ(back.size(), 1u);
   EXPECT_LT(translation_distance(back[0], p), 1e-9);
   EXPECT_LT(rotation_angle(back[0], p), 1e-7);
+}
+
+TEST(PcdSequence, CorruptDepthImageOrBadStampsAreConfigErrorsNamingTheFile) {
+  const fs::path dir = test::make_temp_dir("png-corrupt");
+  record(dir, 2);
+  const fs::path frame = dir / png_frame_name(1);
+  fs::resize_file(frame, fs::file_size(frame) / 2);
+  PcdSource src(PcdSourceConfig{dir});
+  ASSERT_TRUE(src.next().has_value());
+  expect_config_error([&] { (void)src.next(); }, frame.string() + ": not a readable PNG");
+  std::ofstream(dir / "frames.csv") << "frame,capture_ns\n0,2000\n1,1000\n";  // goes back in time
+  expect_config_error([&] { PcdSource s2(PcdSourceConfig{dir}); }, (dir / "frames.csv").string() + " line 3");
+}
+
+TEST(DepthImage, CloudToDepthAndBackIsThePinholeModelAndRefusesUnorganisedClouds) {
+  Intrinsics k;
+  Cloud organised(4, 2);
+  for (std::size_t i = 0; i < organised.size(); ++i) {
+    const int u = static_cast<int>(i % 4), v = static_cast<int>(i / 4);
+    const float z = 0.5f + 0.25f * static_cast<float>(i);
+    organised[i] = {static_cast<float>((u - k.cx) / k.fx) * z, static_cast<float>((v - k.cy) / k.fy) * z, z};
+  }
+  organised[3].z = std::numeric_limits<float>::quiet_NaN();
+  const DepthImage d = depth_from_cloud(organised);
+  EXPECT_EQ(d.pixels[0], 2500);  // 0.5 m at 5000 per metre
+  EXPECT_EQ(d.pixels[3], 0);     // no reading
+  Cloud back;
+  cloud_from_depth(d, k, kDepthScalePerMetre, back);
+  ASSERT_EQ(back.width, 4u);
+  ASSERT_EQ(back.height, 2u);
+  EXPECT_TRUE(std::isnan(back[3].z));
+  EXPECT_NEAR(back[5].x, organised[5].x, 1e-6f);
+  EXPECT_NEAR(back[5].z, organised[5].z, 1e-6f);
+  Cloud sparse;
+  sparse.push_back({0.0f, 0.0f, 1.0f});
+  EXPECT_THROW(depth_from_cloud(sparse), ConfigError);
 }
 
 TEST(PcdSequence, RecorderRefusesADirectoryThatHoldsARecording) {

@@ -50,6 +50,52 @@ TEST(TrackEval, SweepWritesOneCsvRowPerValue) {
   int lines = 0;
   for (std::string line; std::getline(csv, line);) ++lines;
   EXPECT_EQ(lines, 3);  // header + two filters
+  // The JSON has every run's metrics; the figures are drawn with data (an empty plot is an error now) — the
+  // per-filter figure once had every y at 0 ("empty y range").
+  const auto j = read_json(dir + "/s.json");
+  ASSERT_TRUE(j.is_object()) << r.output;
+  EXPECT_EQ(j["sweep"], "filter");
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][1]["value"], "kalman");
+  EXPECT_GT(j["runs"][1]["metrics"]["trans_mean_mm"].get<double>(), 0.0);
+  EXPECT_EQ(r.output.find("empty"), std::string::npos) << r.output;
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    EXPECT_GT(std::filesystem::file_size(dir + "/sweep_filter_static_error.png"), 1000u);
+    EXPECT_GT(std::filesystem::file_size(dir + "/sweep_filter_static_time.png"), 1000u);
+  }
+}
+
+// A sweep value out of range is refused before any run, with the command line's own range.
+TEST(TrackEval, ASweepIsValidatedBeforeTheFirstRun) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = run_process({MMT_TRACK_EVAL_BIN, "--sweep", "particles=1000,2000,5"}, 20);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("'5' is not an integer in [10, 100000]"), std::string::npos) << r.output;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << "it ran the values before";
+}
+
+// A recording without ground truth (as every real one is) is evaluated for what it can tell.
+TEST(TrackEval, ASequenceWithoutTruthReportsRateQualityJitterAndDrift) {
+  const std::string dir = make_temp_dir("truthless");
+  const auto rec = run_process({MMT_CONTROLLED_BIN, "--scenario", "static", "--frames", "20", "--record",
+                                dir + "/rec", "--domain", "133"},
+                               60);
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  std::filesystem::remove(dir + "/rec/ground_truth.motion");
+  const auto r = run_process({MMT_TRACK_EVAL_BIN, "--sequence", dir + "/rec", "--json", dir + "/run.json"}, 60);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json(dir + "/run.json");
+  EXPECT_FALSE(j["ground_truth"].get<bool>());
+  EXPECT_FALSE(j.contains("metrics"));
+  const auto& t = j["without_truth"];
+  EXPECT_EQ(t["frames"].get<int>(), 20);
+  EXPECT_LT(t["jitter_mm"].get<double>(), 3.0);  // a still box
+  EXPECT_GT(t["quality_mean"].get<double>(), 0.3);
+  EXPECT_EQ(t["frames_lost"].get<int>(), 0);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 30.0, 3.0);  // the recorded capture stamps
+  const auto truth_start = run_process({MMT_TRACK_EVAL_BIN, "--sequence", dir + "/rec", "--init", "truth"}, 60);
+  EXPECT_EQ(truth_start.exit_code, 2) << truth_start.output;
+  EXPECT_NE(truth_start.output.find("use --init detect"), std::string::npos) << truth_start.output;
 }
 
 // A long run stops promptly on SIGTERM (as on Ctrl-C): it writes the metrics of the frames it tracked and exits

@@ -2,6 +2,8 @@
 // Offline tracking experiments (mmt-track-eval, thesis chapter 5 with absolute ground truth): run a tracker over
 // every frame of a source as fast as it goes — the same preprocessing as mmt-controlled (floor learned on the
 // first frame, range-aware height cut, voxel grid: the shared Preprocessor) — and score it with metrics.hpp.
+// A source without ground truth (a real recording) is evaluated for what it can tell: rate and timing, the
+// tracker's quality, frames lost (LossMonitor), and jitter and drift (meaningful when the scene is still).
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,6 +13,7 @@
 #include "domains/controlled/sensing/preprocess.hpp"
 #include "domains/controlled/sensing/source.hpp"
 #include "domains/controlled/tracking/tracker_factory.hpp"
+#include "domains/controlled/tracking/loss_monitor.hpp"
 
 namespace mmt::controlled {
 
@@ -22,9 +25,22 @@ struct EvalConfig {
   std::string source_name;    //!< for the report
 };
 
+//! Without truth: what the estimates alone say. jitter: RMS distance of the positions from their mean and RMS
+//! angle from the mean orientation; drift: first to last estimate. Both measure noise only on a still scene.
+struct TruthlessMetrics {
+  int frames = 0;
+  double jitter_mm = 0.0, jitter_deg = 0.0, drift_mm = 0.0, drift_deg = 0.0;
+  double quality_mean = 0.0, quality_min = 1.0;
+  std::uint64_t frames_lost = 0, loss_events = 0;
+  nlohmann::json to_json() const;
+};
+
 struct EvalRun {
   std::vector<Pose> estimates;   //!< box in the camera frame, per frame
-  std::vector<Pose> truths;
+  std::vector<Pose> truths;      //!< empty when the source has no truth
+  std::vector<double> qualities;
+  bool has_truth() const { return !truths.empty(); }
+  TruthlessMetrics truthless;
   std::vector<Nanos> stamps_ns;
   TrackingMetrics metrics;
   Histogram preprocess_ns, track_ns, total_ns, particles;
@@ -33,8 +49,8 @@ struct EvalRun {
   nlohmann::json to_json(const EvalConfig& config) const;
 };
 
-//! Runs the experiment; RuntimeError when the source has no ground truth or no floor is found. Stops early (and
-//! says so in `interrupted`) when a stop signal arrives.
+//! Runs the experiment; RuntimeError when no floor is found, when the truth comes and goes, or when --init truth
+//! meets a source without truth. Stops early (and says so in `interrupted`) when a stop signal arrives.
 EvalRun run_eval(FrameSource& source, const EvalConfig& config);
 
 }  // namespace mmt::controlled

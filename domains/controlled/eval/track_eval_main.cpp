@@ -1,6 +1,8 @@
 // mmt-track-eval: offline tracking experiments with ground truth (thesis chapter 5). One run writes metrics and
 // timing as JSON and the poses as CSV; --sweep KEY=V1,V2,... repeats it over a parameter and writes a CSV plus
 // gnuplot PNGs; --figures DIR reproduces the thesis's figures (Fig. 5.1–5.17) in one go.
+#include <algorithm>
+#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -73,11 +75,27 @@ void write_poses(const std::string& path, const mc::EvalRun& run) {
   }
 }
 
+// Runs a gnuplot script and reads what gnuplot says: a plot with no data ("empty x range", "empty y range") is
+// a broken figure, not a warning to scroll past.
 void gnuplot(const std::string& script) {
-  FILE* p = popen("gnuplot 2>&1", "w");
+  char path[] = "/tmp/mmt-gnuplot-XXXXXX";
+  const int fd = mkstemp(path);
+  if (fd < 0) throw mmt::RuntimeError("cannot write a gnuplot script to /tmp");
+  {
+    std::ofstream out(path);
+    out << script;
+  }
+  close(fd);
+  FILE* p = popen(("gnuplot " + std::string(path) + " 2>&1").c_str(), "r");
   if (p == nullptr) throw mmt::RuntimeError("cannot run gnuplot (install gnuplot-nox)");
-  std::fputs(script.c_str(), p);
-  if (pclose(p) != 0) mmt::log::warn("gnuplot reported an error; see above");
+  std::string said;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) said += buf;
+  const int rc = pclose(p);
+  std::remove(path);
+  if (said.find("empty x range") != std::string::npos || said.find("empty y range") != std::string::npos)
+    throw mmt::RuntimeError("gnuplot drew an empty plot (a figure without data):\n" + said);
+  if (rc != 0 || !said.empty()) mmt::log::warn("gnuplot: %s", said.c_str());
 }
 
 bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
@@ -87,32 +105,66 @@ struct SweepRow {
   mc::EvalRun run;
 };
 
+// A sweep, checked as the command line's own options are (same ranges, same choices) before anything runs.
+struct SweepSpec {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+std::string trimmed(double x) {
+  std::ostringstream o;
+  o << x;
+  return o.str();
+}
+
+SweepSpec parse_sweep(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos)
+    throw mmt::ConfigError("--sweep '" + spec + "': use KEY=V1,V2,... (KEY: particles|leaf|covariance|filter)");
+  SweepSpec s;
+  s.key = spec.substr(0, eq);
+  s.values = mmt::split_list("--sweep", spec.substr(eq + 1));
+  const auto number = [&](const std::string& v, double lo, double hi, bool integer) {
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end != '\0' || !(x >= lo && x <= hi) || (integer && x != std::floor(x)))
+      throw mmt::ConfigError("--sweep " + s.key + ": '" + v + "' is not " + (integer ? "an integer" : "a number") +
+                             " in [" + trimmed(lo) + ", " + trimmed(hi) + "] (as --" + s.key + ")");
+  };
+  static const std::vector<std::string> filters = {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"};
+  for (const std::string& v : s.values) {
+    if (s.key == "particles") number(v, 10, 100000, true);
+    else if (s.key == "leaf") number(v, 2.0, 50.0, false);
+    else if (s.key == "covariance") number(v, 0.1, 200.0, false);
+    else if (s.key == "filter") {
+      if (std::find(filters.begin(), filters.end(), v) == filters.end())
+        throw mmt::ConfigError("--sweep filter: '" + v + "' is none of basic|kld|wa|kld-wa|kalman|pcl-kld");
+    } else {
+      throw mmt::ConfigError("--sweep: unknown key '" + s.key + "'; use particles|leaf|covariance|filter");
+    }
+  }
+  return s;
+}
+
+mc::TrackerSettings with_value(mc::TrackerSettings t, const std::string& key, const std::string& v) {
+  if (key == "particles") t.particles = std::stoi(v);
+  else if (key == "leaf") t.leaf_m = std::stod(v) * 1e-3;
+  else if (key == "covariance") t.covariance_m = std::stod(v) * 1e-3;
+  else t.filter = v;
+  return t;
+}
+
 // Sweeps one parameter; writes DIR/sweep_KEY[_scenario].csv and error/time PNGs.
 std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std::string& scenario,
                             const std::string& dir) {
-  const auto eq = spec.find('=');
-  if (eq == std::string::npos) throw mmt::ConfigError("--sweep '" + spec + "': use KEY=V1,V2,... (KEY: particles|leaf|covariance|filter)");
-  const std::string key = spec.substr(0, eq);
-  std::vector<std::string> values;
-  std::stringstream ss(spec.substr(eq + 1));
-  for (std::string v; std::getline(ss, v, ',');)
-    if (!v.empty()) values.push_back(v);
-  if (values.empty()) throw mmt::ConfigError("--sweep '" + spec + "': no values");
+  const SweepSpec parsed = parse_sweep(spec);
+  const std::string& key = parsed.key;
+  const std::vector<std::string>& values = parsed.values;
   std::vector<SweepRow> rows;
   for (std::size_t i = 0; i < values.size(); ++i) {
-    mc::TrackerSettings t = o.tracker;
     const std::string& v = values[i];
-    try {
-      if (key == "particles") t.particles = std::stoi(v);
-      else if (key == "leaf") t.leaf_m = std::stod(v) * 1e-3;
-      else if (key == "covariance") t.covariance_m = std::stod(v) * 1e-3;
-      else if (key == "filter") t.filter = v;
-      else throw mmt::ConfigError("--sweep: unknown key '" + key + "'; use particles|leaf|covariance|filter");
-    } catch (const std::invalid_argument&) {
-      throw mmt::ConfigError("--sweep " + key + ": '" + v + "' is not a number");
-    }
     std::fprintf(stderr, "\r[%zu/%zu] %s=%s on %s ...", i + 1, values.size(), key.c_str(), v.c_str(), scenario.c_str());
-    mc::EvalRun run = run_one(o, t, scenario);
+    mc::EvalRun run = run_one(o, with_value(o.tracker, key, v), scenario);
     if (run.interrupted) break;  // a stop signal: keep the rows that completed
     rows.push_back({v, std::move(run)});
   }
@@ -134,19 +186,24 @@ std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std
     }
   }
   if (have_gnuplot()) {
+    // A filter sweep is categorical: row number as x, the value as its tic (xtic() comes last in `using`).
     const bool categorical = key == "filter";
-    const std::string x = categorical ? "0:xtic(1)" : "1";
-    const std::string style = categorical ? "with linespoints" : "with linespoints";
+    const auto col = [&](int c) { return categorical ? "0:" + std::to_string(c) + ":xtic(1)" : "1:" + std::to_string(c); };
+    const std::string style = categorical ? "with points pt 7 ps 1.5" : "with linespoints";  // no lines between kinds
     std::ostringstream g;
     g << "set datafile separator ','\nset terminal pngcairo size 900,560\nset grid\nset key top left\n"
-      << "set xlabel '" << key << "'\n";
+      << "set xlabel '" << key << "'\n" << (key == "particles" ? "set logscale x 2\n" : "")
+      << (categorical ? "set offsets 0.5, 0.5, 0, 0\n" : "");
+    // Millimetres on the left axis, degrees on the right: one number line for both hid the smaller.
     g << "set output '" << stem << "_error.png'\nset title 'Tracking error vs " << key << " (" << scenario
-      << ")'\nset ylabel 'mean error'\nplot '" << stem << ".csv' every ::1 using " << x << ":2 " << style
-      << " title 'translation [mm]', '' every ::1 using " << x << ":3 " << style << " title 'rotation [deg]'\n";
+      << ")'\nset ylabel 'mean translation error [mm]'\nset y2label 'mean rotation error [deg]'\nset ytics nomirror\n"
+      << "set y2tics\nplot '" << stem << ".csv' every ::1 using " << col(2) << " " << style << " title "
+      << "'translation [mm]', '' every ::1 using " << col(3) << " axes x1y2 " << style << " title 'rotation [deg]'\n";
+    g << "unset y2label\nunset y2tics\nset ytics mirror\n";
     g << "set output '" << stem << "_time.png'\nset title 'Processing time vs " << key << " (" << scenario
-      << ")'\nset ylabel 'ms per frame'\nplot '" << stem << ".csv' every ::1 using " << x << ":10 " << style
-      << " title 'tracking mean', '' every ::1 using " << x << ":11 " << style
-      << " title 'tracking p99', '' every ::1 using " << x << ":12 " << style << " title 'preprocessing mean'\n";
+      << ")'\nset ylabel 'ms per frame'\nplot '" << stem << ".csv' every ::1 using " << col(10) << " " << style
+      << " title 'tracking mean', '' every ::1 using " << col(11) << " " << style << " title 'tracking p99', '' "
+      << "every ::1 using " << col(12) << " " << style << " title 'preprocessing mean'\n";
     gnuplot(g.str());
   }
   return rows;
@@ -167,6 +224,8 @@ void figures(Options o, const std::string& dir) {
   if (mmt::stop_requested()) return;
   const auto still = sweep(o, "filter=basic,kld,wa,kld-wa,kalman,pcl-kld", "static", dir);
   if (mmt::stop_requested() || moving.empty() || still.empty()) return;
+  if (!moving.front().run.has_truth() || !still.front().run.has_truth())
+    throw mmt::ConfigError("--figures: the delay and spectrum figures need ground truth, which the source lacks");
   // Filtering-delay curves: x position per frame for each filter against the truth (translate).
   {
     std::ofstream csv(dir + "/delay_translate.csv");
@@ -208,8 +267,9 @@ void figures(Options o, const std::string& dir) {
       g << ", '' using 1:" << i + 3 << " with lines title '" << moving[i].value << "'";
     g << "\nset output '" << dir << "/fft_static_error.png'\nset title 'Spectrum of the static x error'\n"
       << "set xlabel 'Hz'\nset ylabel 'magnitude [mm]'\nset logscale y\nplot '" << dir << "/fft_static_error.csv'";
+    // every ::2: past the header and the DC term (the mean error, ~1e-16 after its removal) that stretched the axis.
     for (std::size_t i = 0; i < still.size(); ++i)
-      g << (i ? ", ''" : "") << " using 1:" << i + 2 << " with lines title '" << still[i].value << "'";
+      g << (i ? ", ''" : "") << " every ::2 using 1:" << i + 2 << " with lines title '" << still[i].value << "'";
     g << "\n";
     gnuplot(g.str());
   }
@@ -223,7 +283,9 @@ int main(int argc, char** argv) {
     mmt::CliParser cli("mmt-track-eval",
                        "Offline tracking experiments with ground truth (thesis chapter 5): metrics, sweeps, plots.");
     cli.option("scenario", "NAME", &o.scenario, "built-in synthetic scenario (default translate)");
-    cli.option("sequence", "DIR", &o.sequence, "a recorded pcd sequence with ground_truth.motion instead");
+    cli.option("sequence", "DIR", &o.sequence,
+               "a recorded pcd:DIR sequence instead; without ground_truth.motion it reports rate, timing, quality, "
+               "frames lost, jitter and drift");
     cli.choice("filter", &o.tracker.filter, {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"},
                "tracker (default kalman)");
     cli.option("particles", "N", &o.tracker.particles, "particles (maximum for the KLD filters)", 10, 100000);
@@ -239,7 +301,9 @@ int main(int argc, char** argv) {
     cli.option("object", "SPEC", &o.object, "box:LxWxH in metres (default box:0.21x0.09x0.06)");
     cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
     cli.option("json", "FILE", &o.json_out, "write metrics, timing and configuration as JSON");
-    cli.option("sweep", "KEY=V,...", &o.sweep, "repeat over particles|leaf|covariance|filter values; CSV + PNG");
+    cli.option("sweep", "KEY=V,...", &o.sweep,
+               "repeat over particles|leaf|covariance|filter values; CSV + PNG beside the --json file (default "
+               "folder track-eval), and every run's metrics in the --json file");
     cli.option("figures", "DIR", &o.figures, "reproduce the thesis's figures (sweeps, delay, FFT) into DIR");
     if (!cli.parse(n, v)) {
       std::fputs(cli.help().c_str(), stdout);
@@ -250,12 +314,14 @@ int main(int argc, char** argv) {
     o.tracker.covariance_m = o.covariance_mm * 1e-3;
     o.tracker.seed = static_cast<std::uint64_t>(o.seed);
     mc::parse_scenario(o.scenario);  // validate early
+    if (!o.sweep.empty()) parse_sweep(o.sweep);  // before any run: a bad value must not cost the runs before it
     // Outputs are checked before the run, so that minutes of work are never lost to an unwritable path.
     if (o.sweep.empty()) {
       mmt::check_writable_file("--json", o.json_out);
-    } else {  // a sweep writes into the --json file's folder (created when missing)
+    } else {  // a sweep writes its CSV and figures into the --json file's folder (created when missing), and the JSON
       const std::string parent = std::filesystem::path(o.json_out).parent_path().string();
       mmt::check_writable_dir("--json", o.json_out.empty() ? "track-eval" : parent.empty() ? "." : parent);
+      mmt::check_writable_file("--json", o.json_out);
     }
     mmt::check_writable_file("--poses-out", o.poses_out);
     mmt::check_writable_dir("--figures", o.figures);
@@ -272,7 +338,20 @@ int main(int argc, char** argv) {
     }
     if (!o.sweep.empty()) {
       const std::string dir = o.json_out.empty() ? "track-eval" : std::filesystem::path(o.json_out).parent_path().string();
-      sweep(o, o.sweep, o.scenario, dir.empty() ? "." : dir);
+      const std::vector<SweepRow> rows = sweep(o, o.sweep, o.scenario, dir.empty() ? "." : dir);
+      if (!o.json_out.empty()) {  // what completed, also after a stop signal
+        nlohmann::json runs = nlohmann::json::array();
+        for (const SweepRow& r : rows) {
+          mc::EvalConfig c;
+          c.tracker = with_value(o.tracker, parse_sweep(o.sweep).key, r.value);
+          c.init_detect = o.init == "detect";
+          c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
+          nlohmann::json j = r.run.to_json(c);
+          j["value"] = r.value;
+          runs.push_back(j);
+        }
+        mmt::write_json_file(o.json_out, {{"sweep", parse_sweep(o.sweep).key}, {"scenario", o.scenario}, {"runs", runs}});
+      }
       if (mmt::stop_requested()) return interrupted("the values completed so far are in " + (dir.empty() ? "." : dir));
       std::printf("sweep written to %s\n", (dir.empty() ? "." : dir).c_str());
       return 0;
@@ -286,17 +365,21 @@ int main(int argc, char** argv) {
     const nlohmann::json j = run.to_json(c);
     if (!o.json_out.empty()) mmt::write_json_file(o.json_out, j);
     if (!o.poses_out.empty()) write_poses(o.poses_out, run);
-    const auto& m = run.metrics;
     if (run.interrupted) {
       mmt::log::warn("interrupted after %zu frames: the metrics cover those", run.estimates.size());
       return 130;
     }
-    std::printf("%s on %s, %d frames: trans rms [%.2f %.2f %.2f] mm, rot rms [%.2f %.2f %.2f] deg, mean %.2f mm / "
-                "%.2f deg, success %.0f%%, jitter %.3f mm / %.3f deg, delay %.2f frames, track %.2f ms (p99 %.2f)\n",
-                o.tracker.filter.c_str(), c.source_name.c_str(), m.frames, m.trans_rms_mm.x(), m.trans_rms_mm.y(),
-                m.trans_rms_mm.z(), m.rot_rms_deg.x(), m.rot_rms_deg.y(), m.rot_rms_deg.z(), m.trans_mean_mm,
-                m.rot_mean_deg, 100 * m.success_rate, m.static_jitter_mm, m.static_jitter_deg, m.filter_delay_frames,
-                run.track_ns.mean() * 1e-6, static_cast<double>(run.track_ns.quantile(0.99)) * 1e-6);
+    if (!run.has_truth()) {
+      const auto& t = run.truthless;
+      std::printf("%s on %s, %d frames without ground truth: quality %.2f mean (min %.2f), %llu frames lost, "
+                  "jitter %.3f mm / %.3f deg, drift %.2f mm / %.2f deg (noise measures on a still scene), track "
+                  "%.2f ms (p99 %.2f)\n",
+                  o.tracker.filter.c_str(), c.source_name.c_str(), t.frames, t.quality_mean, t.quality_min,
+                  static_cast<unsigned long long>(t.frames_lost), t.jitter_mm, t.jitter_deg, t.drift_mm, t.drift_deg,
+                  run.track_ns.mean() * 1e-6, static_cast<double>(run.track_ns.quantile(0.99)) * 1e-6);
+      return 0;
+    }
+    const auto& m = run.metrics;
     return 0;
   });
 }

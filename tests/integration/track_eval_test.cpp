@@ -74,6 +74,21 @@ TEST(TrackEval, ASweepIsValidatedBeforeTheFirstRun) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << "it ran the values before";
 }
 
+// Detection that finds no cluster of the object's size fails (exit 1) naming the candidates, unless asked.
+TEST(TrackEval, DetectionOfTheWrongSizeFailsNamingTheCandidates) {
+  const std::string dir = make_temp_dir("mismatch");
+  const auto rec = run_process({MMT_CONTROLLED_BIN, "--scenario", "static", "--frames", "3", "--record",
+                                dir + "/rec", "--domain", "134"}, 60);
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  const auto bad = run_process({MMT_CONTROLLED_BIN, "--source", "pcd:" + dir + "/rec", "--object",
+                                "box:0.30x0.12x0.06", "--domain", "134"}, 60);
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("the closest: 0.21"), std::string::npos) << bad.output;
+  const auto accepted = run_process({MMT_CONTROLLED_BIN, "--source", "pcd:" + dir + "/rec", "--object",
+                                     "box:0.30x0.12x0.06", "--accept-size-mismatch", "--domain", "134"}, 60);
+  EXPECT_EQ(accepted.exit_code, 0) << accepted.output;
+}
+
 // A recording without ground truth (as every real one is) is evaluated for what it can tell.
 TEST(TrackEval, ASequenceWithoutTruthReportsRateQualityJitterAndDrift) {
   const std::string dir = make_temp_dir("truthless");

@@ -86,6 +86,8 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
         dc.expected_size = config.tracker.box_size_m;
         const auto det = detect_box(*frame->cloud, pre.floor().floor(), pre.floor().cut_height_m(), dc);
         if (!det) throw RuntimeError("--init detect: no object found in the first frame of " + source.description());
+        if (!det->size_matches && !config.accept_size_mismatch)
+          throw RuntimeError(source.description() + ": " + det->mismatch("the --object box", config.tracker.box_size_m));
         initial = det->box.pose;
         if (with_truth) {
           run.detection_error_mm = translation_distance(initial, *frame->truth_in_sensor) * 1e3;

@@ -21,6 +21,7 @@ struct EvalConfig {
   TrackerSettings tracker;
   FloorRemovalConfig floor;
   bool init_detect = false;   //!< start from detection (§3.4) instead of the first frame's truth
+  bool accept_size_mismatch = false;  //!< track the closest cluster even when its size is not the object's
   int frames = 0;             //!< frames to run (0 = until the source ends)
   std::string source_name;    //!< for the report
 };

@@ -33,6 +33,7 @@ struct Options {
   double leaf_mm = 10.0, covariance_mm = 15.0;
   mc::TrackerSettings tracker;
   std::string object = "box:0.21x0.09x0.06";
+  bool accept_size_mismatch = false;
 };
 
 std::unique_ptr<mc::FrameSource> make_eval_source(const Options& o, const std::string& scenario) {
@@ -57,6 +58,7 @@ mc::EvalRun run_one(const Options& o, const mc::TrackerSettings& t, const std::s
   c.tracker = t;
   c.frames = default_frames(o);
   c.init_detect = o.init == "detect";
+  c.accept_size_mismatch = o.accept_size_mismatch;
   c.source_name = source->description();
   return mc::run_eval(*source, c);
 }
@@ -75,9 +77,10 @@ void write_poses(const std::string& path, const mc::EvalRun& run) {
   }
 }
 
-// Runs a gnuplot script and reads what gnuplot says: a plot with no data ("empty x range", "empty y range") is
-// a broken figure, not a warning to scroll past.
-void gnuplot(const std::string& script) {
+// Runs a gnuplot script and reads what gnuplot says: a plot of several values that gnuplot finds empty ("empty x
+// range"), or all at zero ("empty y range [0:0]"), is a broken figure, not a warning to scroll past. A sweep of
+// one value draws a single point, whose ranges are empty by nature.
+void gnuplot(const std::string& script, bool several_values = true) {
   char path[] = "/tmp/mmt-gnuplot-XXXXXX";
   const int fd = mkstemp(path);
   if (fd < 0) throw mmt::RuntimeError("cannot write a gnuplot script to /tmp");
@@ -93,7 +96,8 @@ void gnuplot(const std::string& script) {
   while (std::fgets(buf, sizeof buf, p) != nullptr) said += buf;
   const int rc = pclose(p);
   std::remove(path);
-  if (said.find("empty x range") != std::string::npos || said.find("empty y range") != std::string::npos)
+  if ((several_values && said.find("empty x range") != std::string::npos) ||
+      said.find("empty y range [0:0]") != std::string::npos)
     throw mmt::RuntimeError("gnuplot drew an empty plot (a figure without data):\n" + said);
   if (rc != 0 || !said.empty()) mmt::log::warn("gnuplot: %s", said.c_str());
 }
@@ -204,7 +208,7 @@ std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std
       << ")'\nset ylabel 'ms per frame'\nplot '" << stem << ".csv' every ::1 using " << col(10) << " " << style
       << " title 'tracking mean', '' every ::1 using " << col(11) << " " << style << " title 'tracking p99', '' "
       << "every ::1 using " << col(12) << " " << style << " title 'preprocessing mean'\n";
-    gnuplot(g.str());
+    gnuplot(g.str(), rows.size() > 1);
   }
   return rows;
 }
@@ -299,6 +303,8 @@ int main(int argc, char** argv) {
     cli.choice("init", &o.init, {"detect", "truth"},
                "initial pose: detection in the first frame (default), or the first frame's truth");
     cli.option("object", "SPEC", &o.object, "box:LxWxH in metres (default box:0.21x0.09x0.06)");
+    cli.flag("accept-size-mismatch", &o.accept_size_mismatch,
+             "--init detect: track the closest cluster even when its size is not --object's (default: exit 1)");
     cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
     cli.option("json", "FILE", &o.json_out, "write metrics, timing and configuration as JSON");
     cli.option("sweep", "KEY=V,...", &o.sweep,

@@ -176,6 +176,8 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   cli.choice("init", &init, {"detect", "truth"},
              "initial pose: detect (default: detection in the first frame) or truth (evaluation only: the "
              "source's ground truth, when it knows it)");
+  cli.flag("accept-size-mismatch", &c.detection.accept_size_mismatch,
+           "track the closest cluster even when its size is not the object's (default: exit 1 naming the candidates)");
   cli.option("roi", "BOX", &roi, "crop XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX (m, sensor frame) before preprocessing");
   cli.option("env-origin", "X,Y,Z", &env_origin,
              "environment origin (m, sensor frame, projected onto the floor; default: where the optical axis meets it)");
@@ -332,9 +334,11 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     add_track(c.object_entry, *first.truth_in_sensor, "truth");
   } else {
     const Detection det = detect_or_throw(*first.cloud, floor, c.detection, c.box_size_m, c.object_entry.name);
+    if (!det.size_matches && !c.detection.accept_size_mismatch)
+      throw RuntimeError(det.mismatch(c.object_entry.name, c.box_size_m));
     if (!det.size_matches)
-      log::warn("detected size differs from '%s' by %.1f mm (tolerance %.1f mm)", c.object_entry.name.c_str(),
-                det.size_error_m * 1e3, c.detection.size_tolerance_m * 1e3);
+      log::warn("--accept-size-mismatch: tracking a cluster %.1f mm off '%s' (tolerance %.1f mm)",
+                det.size_error_m * 1e3, c.object_entry.name.c_str(), c.detection.size_tolerance_m * 1e3);
     st.detection = detection_json(det, first.truth_in_sensor);
     add_track(c.object_entry, det.box.pose, "detection");
   }

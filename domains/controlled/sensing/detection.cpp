@@ -145,6 +145,21 @@ std::string Detection::describe() const {
   return buf;
 }
 
+std::string Detection::mismatch(const std::string& name, const Eigen::Vector3d& expected) const {
+  char line[200];
+  std::snprintf(line, sizeof line, "no cluster in the first frame is like '%s' (%.3f x %.3f x %.3f m); the closest: ",
+                name.c_str(), expected.x(), expected.y(), expected.z());
+  std::string text = line;
+  for (std::size_t i = 0; i < best.size(); ++i) {
+    const DetectionCandidate& k = best[i];
+    std::snprintf(line, sizeof line, "%s%.3f x %.3f x %.3f m at [%.2f %.2f %.2f] (%zu points)", i ? "; " : "",
+                  k.size.x(), k.size.y(), k.size.z(), k.position.x(), k.position.y(), k.position.z(), k.points);
+    text += line;
+  }
+  return text + ". Give the object's size (--object box:LxWxH or a library entry), aim the camera, or pass "
+                "--accept-size-mismatch to track the closest anyway";
+}
+
 std::optional<Detection> detect_box(const Cloud& frame, const Plane& floor, double floor_cut_m,
                                     const DetectionConfig& c) {
   MMT_THROW_UNLESS(c.leaf_m > 0 && c.cluster_tolerance_m > c.leaf_m && c.min_cluster_points > 0 &&
@@ -177,6 +192,7 @@ std::optional<Detection> detect_box(const Cloud& frame, const Plane& floor, doub
   double best_score = INFINITY;
   std::optional<OrientedBox> best;
   std::size_t candidates = 0;
+  std::vector<std::pair<double, DetectionCandidate>> weighed;
   for (const auto& idx : clusters) {
     Cloud part;
     for (int i : idx.indices) part.push_back((*down)[static_cast<std::size_t>(i)]);
@@ -189,6 +205,7 @@ std::optional<Detection> detect_box(const Cloud& frame, const Plane& floor, doub
     }
     if (c.expected_size) score += 4.0 * (box.size - *c.expected_size).cwiseAbs().sum();
     ++candidates;
+    weighed.push_back({score, {box.size, box.pose.position, part.size()}});
     if (score < best_score) best_score = score, best = box;
   }
   if (!best) return std::nullopt;
@@ -204,6 +221,8 @@ std::optional<Detection> detect_box(const Cloud& frame, const Plane& floor, doub
   }
   d.box = fit_box_on_floor(*d.points, floor);
   d.candidates = candidates;
+  std::sort(weighed.begin(), weighed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 0; i < weighed.size() && i < 3; ++i) d.best.push_back(weighed[i].second);
   if (c.expected_size) {
     d.size_error_m = (d.box.size - *c.expected_size).cwiseAbs().maxCoeff();
     d.size_matches = d.size_error_m <= c.size_tolerance_m;

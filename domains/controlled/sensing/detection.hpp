@@ -39,6 +39,14 @@ struct DetectionConfig {
   double search_radius_m = 0.35;          //!< around the expected position, along the floor
   std::optional<Eigen::Vector3d> expected_size;                //!< library edges (sorted); prefer clusters like it
   double size_tolerance_m = 0.02;         //!< per edge; beyond it the detection reports a mismatch
+  bool accept_size_mismatch = false;      //!< --accept-size-mismatch: track the closest cluster anyway
+};
+
+//! A cluster detection weighed, for the message when none is the object sought.
+struct DetectionCandidate {
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();      //!< fitted edges, sorted, m
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  //!< centre, sensor frame, m
+  std::size_t points = 0;                              //!< at the clustering leaf
 };
 
 struct Detection {
@@ -47,7 +55,10 @@ struct Detection {
   std::size_t candidates = 0;     //!< clusters considered
   double size_error_m = 0.0;      //!< max per-edge |detected − expected|; 0 without an expected size
   bool size_matches = true;       //!< size_error_m <= size_tolerance_m
+  std::vector<DetectionCandidate> best;  //!< the best three clusters, best first
   std::string describe() const;   //!< one line for the log
+  //! Why this is not the object `name` of edges `expected`: the best candidates and their sizes, and the fixes.
+  std::string mismatch(const std::string& name, const Eigen::Vector3d& expected) const;
 };
 
 //! Detects the object in `frame` (organized or not, sensor frame) resting on `floor`; points at most

@@ -65,6 +65,13 @@ TEST(Detection, ReportsASizeMismatchWithTheLibraryEntry) {
   ASSERT_TRUE(d.has_value());
   EXPECT_FALSE(d->size_matches);
   EXPECT_GT(d->size_error_m, 0.05);
+  // The message names what was sought, the candidates with their sizes, and the fixes.
+  const std::string why = d->mismatch("ycb-x", *dc.expected_size);
+  EXPECT_NE(why.find("'ycb-x' (0.300 x 0.200 x 0.100 m)"), std::string::npos) << why;
+  ASSERT_FALSE(d->best.empty());
+  EXPECT_NEAR(d->best.front().size.x(), 0.21, 0.02);
+  EXPECT_NE(why.find("0.2"), std::string::npos) << why;
+  EXPECT_NE(why.find("--accept-size-mismatch"), std::string::npos) << why;
 }
 
 TEST(Detection, PrefersTheClusterNearTheExpectedPlace) {

@@ -31,6 +31,17 @@ std::string range_text(T min, T max) {
   return s.str();
 }
 
+// "(default V)" from the bound variable's value at registration (the config struct's default), unless the help
+// already says what the default is.
+template <typename T>
+std::string with_default(std::string help, const T& value) {
+  if (help.find("default") != std::string::npos) return help;
+  std::ostringstream s;
+  s << value;
+  if (s.str().empty()) return help;
+  return help + " (default " + s.str() + ")";
+}
+
 }  // namespace
 
 CliParser::CliParser(std::string program, std::string description)
@@ -41,7 +52,8 @@ void CliParser::flag(std::string name, bool* out, std::string help) {
 }
 
 void CliParser::option(std::string name, std::string metavar, std::string* out, std::string help) {
-  custom(std::move(name), std::move(metavar), [out](std::string_view v) { *out = std::string(v); }, std::move(help));
+  custom(std::move(name), std::move(metavar), [out](std::string_view v) { *out = std::string(v); },
+         with_default(std::move(help), *out));
 }
 
 void CliParser::option(std::string name, std::string metavar, double* out, std::string help, double min, double max) {
@@ -51,7 +63,7 @@ void CliParser::option(std::string name, std::string metavar, double* out, std::
     if (x < min || x > max)
       throw ConfigError("--" + n + ": " + std::string(v) + " is out of range " + range_text(min, max));
     *out = x;
-  }, std::move(help) + " " + range_text(min, max));
+  }, with_default(std::move(help), *out) + " " + range_text(min, max));
 }
 
 void CliParser::option(std::string name, std::string metavar, int* out, std::string help, int min, int max) {
@@ -61,7 +73,7 @@ void CliParser::option(std::string name, std::string metavar, int* out, std::str
     if (x < min || x > max)
       throw ConfigError("--" + n + ": " + std::string(v) + " is out of range " + range_text(min, max));
     *out = x;
-  }, std::move(help) + " " + range_text(min, max));
+  }, with_default(std::move(help), *out) + " " + range_text(min, max));
 }
 
 void CliParser::choice(std::string name, std::string* out, std::vector<std::string> choices, std::string help) {
@@ -76,7 +88,8 @@ void CliParser::choice(std::string name, std::string* out, std::vector<std::stri
       }
     }
     throw ConfigError("--" + n + ": unknown value '" + std::string(v) + "'; use one of " + list);
-  }, std::move(help));
+  }, std::find(choices.begin(), choices.end(), *out) != choices.end() ? with_default(std::move(help), *out)
+                                                                        : std::move(help));
 }
 
 void CliParser::custom(std::string name, std::string metavar, std::function<void(std::string_view)> set,

@@ -89,6 +89,25 @@ TEST(TrackEval, DetectionOfTheWrongSizeFailsNamingTheCandidates) {
   EXPECT_EQ(accepted.exit_code, 0) << accepted.output;
 }
 
+// --log DIR: one acquisition row per frame and one tracking row per frame and object.
+TEST(ControlledLog, WritesPerFrameTimingPoseQualityAndParticles) {
+  const std::string dir = make_temp_dir("controlled-log");
+  const auto r = run_process({MMT_CONTROLLED_BIN, "--scenario", "two-objects", "--frames", "12", "--log", dir,
+                              "--domain", "135"}, 60);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto lines = [](const std::string& path) {
+    std::ifstream in(path);
+    std::vector<std::string> out;
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+  };
+  const auto acq = lines(dir + "/acquisition.csv"), trk = lines(dir + "/tracking.csv");
+  ASSERT_EQ(acq.size(), 13u);  // header + 12 frames
+  ASSERT_EQ(trk.size(), 25u);  // header + 12 frames x 2 objects
+  EXPECT_EQ(trk[0], "frame,capture_ns,object_id,x,y,z,qw,qx,qy,qz,vx,vy,vz,quality,particles,points,track_ms,lost");
+  EXPECT_EQ(trk[2].substr(0, 2), "0,");
+}
+
 // A recording without ground truth (as every real one is) is evaluated for what it can tell.
 TEST(TrackEval, ASequenceWithoutTruthReportsRateQualityJitterAndDrift) {
   const std::string dir = make_temp_dir("truthless");

@@ -9,6 +9,7 @@
 #include "common/dds/convert.hpp"
 #include "common/dds/names.hpp"
 #include "common/dds/participant.hpp"
+#include "common/csv_log.hpp"
 #include "common/error.hpp"
 #include "common/latest.hpp"
 #include "common/log.hpp"
@@ -424,7 +425,9 @@ class Acquisition {
  public:
   Acquisition(const ControlledConfig& c, FrameSource& source, Preprocessor& pre, Recorder* recorder,
               const Slave* slave)
-      : c_(c), source_(source), pre_(pre), recorder_(recorder), slave_(slave) {}
+      : c_(c), source_(source), pre_(pre), recorder_(recorder), slave_(slave),
+        log_(c.common.log_dir, "acquisition", "frame,capture_ns,preprocess_ms,roi_ms,floor_ms,voxel_ms,object_points,"
+                                              "replaced_unread") {}
 
   //! Runs on its own thread until the source ends, a limit, a signal or abort(); never throws (the error is
   //! kept for error()).
@@ -487,7 +490,13 @@ class Acquisition {
     floor_ns.record(stages.floor_ns);
     voxel_ns.record(stages.voxel_ns);
     acquired.fetch_add(1);
-    if (slot.put(std::move(p))) dropped.fetch_add(1);
+    const std::size_t points = p.object->size();
+    const bool replaced = slot.put(std::move(p));  // the tracker had not taken the previous frame: it is dropped
+    if (replaced) dropped.fetch_add(1);
+    if (log_.enabled())  // --log DIR: one row per acquired frame
+      log_.row("%llu,%lld,%.3f,%.3f,%.3f,%.3f,%zu,%d", static_cast<unsigned long long>(frame.seq),
+               static_cast<long long>(frame.capture_ns), to_millis(mono_now_ns() - t0), to_millis(stages.roi_ns),
+               to_millis(stages.floor_ns), to_millis(stages.voxel_ns), points, replaced ? 1 : 0);
   }
 
   const ControlledConfig& c_;
@@ -495,6 +504,7 @@ class Acquisition {
   Preprocessor& pre_;
   Recorder* recorder_;
   const Slave* slave_;
+  CsvLog log_;
   std::atomic<bool> abort_{false};
   std::string error_;
   bool config_error_ = false;
@@ -504,9 +514,11 @@ class Acquisition {
 class TrackingStep {
  public:
   TrackingStep(Startup& st, const Intrinsics& in, Writers& out, double tool_radius_m, const FloorRemoval& floor,
-               const DetectionConfig& detection, Slave* slave)
+               const DetectionConfig& detection, Slave* slave, const std::string& log_dir)
       : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), floor_(floor), detection_(detection),
-        slave_(slave) {}
+        slave_(slave),
+        log_(log_dir, "tracking",
+             "frame,capture_ns,object_id,x,y,z,qw,qx,qy,qz,vx,vy,vz,quality,particles,points,track_ms,lost") {}
 
   //! Returns the first object's result (the view, the status and the particle statistics follow it).
   TrackResult run(const Prepared& item, std::optional<double>& error_mm) {
@@ -539,6 +551,7 @@ class TrackingStep {
       points = &t.input;
     }
     if (t.loss.lost()) redetect(k, item, *points);
+    const Nanos t0 = mono_now_ns();
     TrackResult tr;
     if (t.loss.lost()) {
       tr.pose_in_sensor = t.held_in_sensor;  // said, not hidden: the last good pose, quality 0
@@ -566,6 +579,12 @@ class TrackingStep {
     const Eigen::Vector3d w = lost ? Eigen::Vector3d::Zero() : Eigen::Vector3d(r * tr.spin);
     if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env, v, w, tr.quality)))
       ++t.published;
+    if (log_.enabled())  // --log DIR: one row per object and frame (environment frame)
+      log_.row("%llu,%lld,%u,%.6f,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f,%.5f,%.5f,%.5f,%.4f,%d,%zu,%.3f,%d",
+               static_cast<unsigned long long>(item.seq), static_cast<long long>(item.capture_ns), t.id,
+               pose_env.position.x(), pose_env.position.y(), pose_env.position.z(), pose_env.orientation.w(),
+               pose_env.orientation.x(), pose_env.orientation.y(), pose_env.orientation.z(), v.x(), v.y(), v.z(),
+               tr.quality, tr.particles, points->size(), to_millis(mono_now_ns() - t0), lost ? 1 : 0);
     // The slave's estimator learns only while the tracker sees the box slide (its horizontal speed).
     if (slave_ && !lost && std::hypot(v.x(), v.y()) > kMovingSpeedMPerS)
       slave_->observe_motion(static_cast<int>(k), item.capture_ns);
@@ -614,6 +633,7 @@ class TrackingStep {
   const FloorRemoval& floor_;
   DetectionConfig detection_;
   Slave* slave_;
+  CsvLog log_;
   Cloud without_tool_;
 };
 
@@ -833,7 +853,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
 
   // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
   // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
-  TrackingStep step(st, in, out, c.tool_radius_m, pre.floor(), c.detection, slave.get());
+  TrackingStep step(st, in, out, c.tool_radius_m, pre.floor(), c.detection, slave.get(), c.common.log_dir);
   if (slave && c.slave_config.estimation)  // the remote world's boxes are the first tracks, in order
     for (int k = 0; k < world->box_count() && k < static_cast<int>(st.tracks.size()); ++k)
       st.tracks[static_cast<std::size_t>(k)].deadband.emplace(c.deadband, st.tracks[static_cast<std::size_t>(k)].entry.friction,

@@ -44,6 +44,20 @@ TEST(CliParser, HelpReturnsFalseAndListsOptions) {
   EXPECT_NE(cli.help().find("exit codes"), std::string::npos);
 }
 
+// The help shows each option's default: the bound field's value when the option was declared.
+TEST(CliParser, HelpShowsTheDefaultsOfTheBoundFields) {
+  Parsed p;
+  CliParser cli("prog", "desc");
+  cli.choice("mode", &p.mode, {"a", "b"}, "mode");
+  cli.option("count", "N", &p.count, "count", 1, 10);
+  double gain = 0.25;
+  cli.option("gain", "G", &gain, "gain (default: the profile's)", 0.0, 1.0);
+  const std::string h = cli.help();
+  EXPECT_NE(h.find("mode (default a)"), std::string::npos) << h;
+  EXPECT_NE(h.find("count (default 3) [1, 10]"), std::string::npos) << h;
+  EXPECT_EQ(h.find("(default 0.25)"), std::string::npos) << "a help that names its default keeps its own words";
+}
+
 void expect_error(std::vector<const char*> args, const std::string& fragment) {
   Parsed p;
   test::expect_config_error([&] { parse(p, args); }, fragment);

@@ -29,6 +29,7 @@
 #include <set>
 #include <thread>
 
+#include "common/dds/dds_log.hpp"
 #include "common/dds/names.hpp"
 #include "common/error.hpp"
 #include "common/thread.hpp"
@@ -187,9 +188,13 @@ void load_qos_profiles(const std::string& path) {
   if (!std::filesystem::is_regular_file(path))
     throw ConfigError("QoS file '" + path + "' does not exist or is not a file; " + kFix);
   if (!std::ifstream(path).good()) throw ConfigError("QoS file '" + path + "' cannot be read; " + kFix);
-  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK)
-    throw ConfigError("QoS file '" + path +
-                      "' is not valid Fast DDS 2.9 XML (the XMLPARSER message above names the bad element); " + kFix);
+  install_dds_log();
+  QuietDdsLog quiet;  // a bad file's messages go into our error, not above it
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+    const std::string said = recent_dds_messages();
+    throw ConfigError("QoS file '" + path + "' is not valid Fast DDS 2.9 XML" +
+                      (said.empty() ? std::string() : " (Fast DDS: " + said + ")") + "; " + kFix);
+  }
   loaded.insert(key);
 }
 
@@ -307,7 +312,11 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
   }
   if (participant_ == nullptr)
     throw RuntimeError("could not create the DDS participant from profile '" + std::string(profile::kParticipant) +
-                       "' in '" + qos_file + "' (see the Fast DDS message above)");
+                       "' in '" + qos_file + "'" +
+                       [] {
+                         const std::string said = recent_dds_messages();
+                         return said.empty() ? std::string() : " (Fast DDS: " + said + ")";
+                       }());
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {

@@ -1,6 +1,8 @@
 #include "common/view/scene_view.hpp"
 
 #include <chrono>
+#include <cstring>
+#include <mutex>
 #include <cstdlib>
 #include <filesystem>
 
@@ -11,6 +13,9 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/visualization/pcl_visualizer.h>
+#include <vtkLogger.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
 #include <vtkPNGWriter.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
@@ -25,6 +30,34 @@ namespace mmt::view {
 namespace {
 
 namespace pv = pcl::visualization;
+
+// VTK's messages through our log, less the deprecation notices: VTK 9.1 reports each call PCL 1.13's visualizer
+// still makes to a deprecated shader API, some 40 a second, none of which a user can act on.
+class QuietVtkOutput final : public vtkOutputWindow {
+ public:
+  static QuietVtkOutput* New();
+  vtkTypeMacro(QuietVtkOutput, vtkOutputWindow);
+  void DisplayText(const char* text) override {
+    if (text == nullptr || std::strstr(text, "was deprecated") != nullptr) return;
+    log::warn("VTK: %s", text);
+  }
+  void DisplayErrorText(const char* text) override { DisplayText(text); }
+  void DisplayWarningText(const char* text) override { DisplayText(text); }
+  void DisplayGenericWarningText(const char* text) override { DisplayText(text); }
+  void DisplayDebugText(const char*) override {}
+};
+vtkStandardNewMacro(QuietVtkOutput);
+
+void install_quiet_vtk_output() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    auto out = vtkSmartPointer<QuietVtkOutput>::New();
+    vtkOutputWindow::SetInstance(out);
+    // VTK 9 also logs each message through its own logger (coloured, to stderr): the output window above is the
+    // one channel left.
+    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+  });
+}
 
 pcl::PointXYZ to_pcl(const Eigen::Vector3d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
@@ -114,6 +147,7 @@ void SceneView::run() {
   // machine the view must yield to the tracker and the haptic loop, never the other way round.
   setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
   try {
+    install_quiet_vtk_output();
     auto renderer = vtkSmartPointer<vtkRenderer>::New();
     auto window = vtkSmartPointer<vtkRenderWindow>::New();
     window->AddRenderer(renderer);

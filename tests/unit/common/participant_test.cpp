@@ -45,7 +45,8 @@ TEST(QosLoading, UnknownElementRejectsTheFile) {
   const auto path = write_temp("history.xml",
                                "<dds><profiles><data_writer profile_name=\"hw\"><qos><history><kind>KEEP_LAST</kind>"
                                "</history></qos></data_writer></profiles></dds>");
-  expect_config_error([&] { load_qos_profiles(path); }, "is not valid");
+  // Our error quotes what Fast DDS's parser said (it used to be printed, coloured, above an error pointing at it).
+  expect_config_error([&] { load_qos_profiles(path); }, "is not valid Fast DDS 2.9 XML (Fast DDS: XMLPARSER: ");
 }
 
 TEST(QosLoading, FileWithoutTheParticipantProfileIsAConfigError) {

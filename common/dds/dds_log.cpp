@@ -1,0 +1,75 @@
+#include "common/dds/dds_log.hpp"
+
+#include <fastdds/dds/log/Log.hpp>
+
+#include <atomic>
+#include <deque>
+#include <mutex>
+
+#include "common/log.hpp"
+
+namespace mmt::dds {
+namespace {
+
+namespace flog = eprosima::fastdds::dds;
+
+std::atomic<int> quiet{0};
+
+std::mutex& recent_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::deque<std::string>& recent() {
+  static std::deque<std::string> r;
+  return r;
+}
+
+class Consumer final : public flog::LogConsumer {
+ public:
+  void Consume(const flog::Log::Entry& e) override {
+    const char* category = e.context.category != nullptr ? e.context.category : "?";
+    const std::string line = std::string(category) + ": " + e.message;
+    if (quiet.load() == 0) {
+      if (e.kind == flog::Log::Kind::Error) log::error("Fast DDS %s", line.c_str());
+      else log::warn("Fast DDS %s", line.c_str());
+    }
+    std::lock_guard lock(recent_mutex());
+    recent().push_back(line);
+    while (recent().size() > 8) recent().pop_front();
+  }
+};
+
+}  // namespace
+
+void install_dds_log() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    flog::Log::ClearConsumers();
+    flog::Log::RegisterConsumer(std::make_unique<Consumer>());
+    flog::Log::SetVerbosity(flog::Log::Kind::Warning);
+  });
+}
+
+QuietDdsLog::QuietDdsLog() {
+  flog::Log::Flush();  // what was logged before is printed as usual
+  {
+    std::lock_guard lock(recent_mutex());
+    recent().clear();
+  }
+  ++quiet;
+}
+
+QuietDdsLog::~QuietDdsLog() {
+  flog::Log::Flush();
+  --quiet;
+}
+
+std::string recent_dds_messages() {
+  flog::Log::Flush();
+  std::lock_guard lock(recent_mutex());
+  std::string out;
+  for (const std::string& m : recent()) out += (out.empty() ? "" : "; ") + m;
+  return out;
+}
+
+}  // namespace mmt::dds

@@ -37,7 +37,7 @@ struct Options {
 };
 
 std::unique_ptr<mc::FrameSource> make_eval_source(const Options& o, const std::string& scenario) {
-  if (!o.sequence.empty()) return std::make_unique<mc::PcdSource>(mc::PcdSourceConfig{o.sequence});
+  if (!o.sequence.empty()) return std::make_unique<mc::PcdSource>(mc::PcdSourceConfig{o.sequence, "--sequence "});
   mc::SyntheticConfig s;
   s.scenario = mc::parse_scenario(scenario);
   s.seed = static_cast<std::uint64_t>(o.seed);

@@ -138,7 +138,7 @@ std::vector<fs::path> numbered_files(const fs::path& dir, const std::regex& patt
 }  // namespace
 
 PcdSource::PcdSource(const PcdSourceConfig& config) : config_(config) {
-  const std::string where = "--source pcd:" + config.dir.string();
+  const std::string where = config.option + config.dir.string();
   std::error_code ec;
   if (!fs::is_directory(config.dir, ec)) throw ConfigError(where + ": no such directory");
   files_ = numbered_files(config.dir, std::regex(R"(depth_(\d{6})\.png)"), where, png_frame_name);
@@ -200,6 +200,7 @@ std::optional<Frame> PcdSource::next() {
 
 Recorder::Recorder(const fs::path& dir, const Intrinsics& intrinsics) : dir_(dir) {
   std::error_code ec;
+  created_dir_ = !fs::exists(dir, ec);
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) throw ConfigError("--record " + dir.string() + ": cannot create the directory");
   if (fs::exists(dir / pcd_frame_name(0)) || fs::exists(dir / png_frame_name(0)) ||
@@ -216,6 +217,12 @@ Recorder::~Recorder() {
   }
   cv_.notify_all();
   writer_.join();
+  // A run that recorded nothing (it failed before its first frame) leaves no half recording behind.
+  if (written_ == 0) {
+    std::error_code ec;
+    fs::remove(dir_ / "intrinsics.json", ec);
+    if (created_dir_ && fs::is_empty(dir_, ec)) fs::remove(dir_, ec);
+  }
 }
 
 void Recorder::write(const Frame& frame) {

@@ -40,6 +40,7 @@ void write_intrinsics_json(const std::filesystem::path& path, const Intrinsics& 
 
 struct PcdSourceConfig {
   std::filesystem::path dir;
+  std::string option = "--source pcd:";  //!< how the user named it, for errors (mmt-track-eval: "--sequence ")
 };
 
 //! Replays DIR frame by frame (loaded lazily); ends after the last frame. Caller-paced at intrinsics().fps. With
@@ -95,6 +96,7 @@ class Recorder {
   std::ofstream motion_, stamps_;
   bool with_truth_ = false;
   bool png_ = true;  // the format, fixed by the first frame
+  bool created_dir_ = false;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Frame> queue_;

@@ -278,6 +278,16 @@ TEST(DepthImage, CloudToDepthAndBackIsThePinholeModelAndRefusesUnorganisedClouds
   EXPECT_THROW(depth_from_cloud(sparse), ConfigError);
 }
 
+TEST(PcdSequence, ARecorderThatWroteNothingLeavesNoHalfRecording) {
+  const fs::path dir = fs::path(test::make_temp_dir("pcd-nothing")) / "rec";
+  { Recorder rec(dir, Intrinsics{}); }
+  EXPECT_FALSE(fs::exists(dir));
+  const fs::path kept = test::make_temp_dir("pcd-kept");  // a folder the user made stays, empty
+  { Recorder rec(kept, Intrinsics{}); }
+  EXPECT_TRUE(fs::is_directory(kept));
+  EXPECT_FALSE(fs::exists(kept / "intrinsics.json"));
+}
+
 TEST(PcdSequence, RecorderRefusesADirectoryThatHoldsARecording) {
   const fs::path dir = test::make_temp_dir("pcd-twice");
   record(dir, 1);

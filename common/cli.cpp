@@ -157,7 +157,29 @@ void add_common_options(CliParser& cli, CommonOptions& o) {
   cli.option("log", "DIR", &o.log_dir, "write CSV streams (per frame / per tick) into DIR");
   cli.custom("netem", "SPEC", [&o](std::string_view v) { o.netem = netem::parse_netem_spec(v); },
              "emulate the network on what this node receives, tc-netem syntax, e.g. \"delay 50ms 5ms loss 1%\" "
-             "(loopback UDP only while set)");
+             "(UDP on 127.0.0.1 only while set, or on --interface)");
+  cli.custom("interface", "ADDR", [&o](std::string_view v) {
+    const std::vector<double> q = parse_number_list("--interface", v, 4, '.', "; use an IPv4 address, e.g. 10.0.0.2");
+    for (const double x : q)
+      if (x < 0 || x > 255 || x != std::floor(x)) throw ConfigError("--interface " + std::string(v) + ": not an IPv4 address");
+    o.interface_address = std::string(v);
+  }, "send and receive DDS only on this IPv4 address (two machines; with --netem the emulator binds it)");
+  cli.custom("discovery-server", "ADDR:PORT", [&o](std::string_view v) {
+    const auto colon = v.rfind(':');
+    const std::string addr(v.substr(0, colon == std::string_view::npos ? 0 : colon));
+    const std::vector<double> q =
+        colon == std::string_view::npos ? std::vector<double>{} : parse_number_list("--discovery-server", addr, 4, '.');
+    int port = 0;
+    const auto port_text = colon == std::string_view::npos ? std::string_view{} : v.substr(colon + 1);
+    const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+    bool ok = q.size() == 4 && ec == std::errc() && end == port_text.data() + port_text.size() && port > 0 && port < 65536;
+    for (const double x : q) ok = ok && x >= 0 && x <= 255 && x == std::floor(x);
+    if (!ok)
+      throw ConfigError("--discovery-server '" + std::string(v) +
+                        "': use ADDR:PORT with an IPv4 address, e.g. 203.0.113.7:11811 (where `fastdds discovery -i 0 "
+                        "-l ADDR -p PORT` runs)");
+    o.discovery_server = std::string(v);
+  }, "discover peers through the Fast DDS Discovery Server (id 0) at ADDR:PORT, no multicast (qos/wan.xml)");
 }
 
 std::vector<std::string> split_list(std::string_view option, std::string_view text, char separator) {

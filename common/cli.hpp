@@ -58,6 +58,8 @@ struct CommonOptions {
   std::string summary_json;     //!< write the machine-readable summary here at exit (empty = don't)
   std::string log_dir;          //!< write CSV streams here (empty = don't)
   std::optional<netem::NetemSpec> netem;  //!< emulate this link on everything the participant receives
+  std::string interface_address;  //!< --interface ADDR: DDS (and the emulator) on this IPv4 address only
+  std::string discovery_server;   //!< --discovery-server ADDR:PORT: a Fast DDS Discovery Server (id 0) instead
 };
 
 void add_common_options(CliParser& cli, CommonOptions& options);

@@ -53,7 +53,14 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
     netem_stats = std::make_shared<netem::NetemStats>();
     netem_stats->tap = options.wire_tap;
     netem_stats->drop_if = options.drop_if;
-    t.user_transports.push_back(netem::make_netem_transport(*options.netem, netem_stats));
+    t.user_transports.push_back(netem::make_netem_transport(
+        *options.netem, netem_stats, options.discovery_server.empty() ? options.interface_address : "*"));
+  } else if (!options.interface_address.empty()) {
+    auto d = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    // Fast DDS 2.9.1: a Discovery Server client restricted by a whitelist never completes discovery (measured
+    // between namespaces; eProsima/Fast-DDS#3285 describes the same); with a server, every interface is used.
+    if (options.discovery_server.empty()) d->interfaceWhiteList = {options.interface_address};
+    t.user_transports.push_back(d);
   } else if (options.transport == Transport::kUdpLoopback) {
     auto d = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     d->interfaceWhiteList = {"127.0.0.1"};
@@ -63,6 +70,8 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
     t.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     udp = false;
   }
+  // On another host's interface the profile's peers (LAN, WAN) are the ones to keep.
+  if (!options.interface_address.empty()) return;
   // The profile's initial peers are for its own transports (qos/mmt.xml's: UDP on 127.0.0.1). SHM-only
   // participants need Fast DDS's default, the multicast locator that SHM emulates.
   qos.wire_protocol().builtin.initialPeersList.clear();
@@ -71,6 +80,22 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
     eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
     qos.wire_protocol().builtin.initialPeersList.push_back(peer);
   }
+}
+
+// Client of a Discovery Server: `fastdds discovery -i 0` has the well-known GUID prefix of server id 0.
+void apply_discovery_server(fdds::DomainParticipantQos& qos, const std::string& address_port) {
+  namespace rtps = eprosima::fastrtps::rtps;
+  const auto colon = address_port.rfind(':');
+  rtps::RemoteServerAttributes server;
+  server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");
+  rtps::Locator_t locator;
+  rtps::IPLocator::setIPv4(locator, address_port.substr(0, colon));
+  locator.port = static_cast<std::uint32_t>(std::stoi(address_port.substr(colon + 1)));
+  server.metatrafficUnicastLocatorList.push_back(locator);
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+  discovery.m_DiscoveryServers.clear();
+  discovery.m_DiscoveryServers.push_back(server);
 }
 
 int profile_domain(const std::string& qos_file) {
@@ -274,7 +299,8 @@ MMT_DDS_INSTANTIATE(mmt::msg::NodeStatus);
 #undef MMT_DDS_INSTANTIATE
 
 Participant::Participant(const std::string& qos_file, int domain, const ParticipantOptions& options)
-    : qos_file_(qos_file), bypasses_closed_(options.netem || options.transport != Transport::kProfile) {
+    : qos_file_(qos_file),
+      bypasses_closed_(options.netem || options.transport != Transport::kProfile || !options.interface_address.empty()) {
   load_qos_profiles(qos_file);
   reannouncer_ = std::make_unique<Reannouncer>([this] {
     // Not while an endpoint is being created (Fast DDS enables it outside its own locks) or deleted.
@@ -293,7 +319,7 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
   if (factory->get_participant_qos_from_profile(profile::kParticipant, qos) != ReturnCode_t::RETCODE_OK)
     throw ConfigError("QoS file '" + qos_file + "' has no participant profile '" + profile::kParticipant + "'; " +
                       kFix);
-  if (bypasses_closed_ || !options.properties.empty()) {
+  if (bypasses_closed_ || !options.properties.empty() || !options.discovery_server.empty()) {
     if (bypasses_closed_) {
       // Intraprocess delivery is a process-wide setting; turning it off only costs same-process peers a copy.
       auto lib = eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
@@ -301,6 +327,7 @@ Participant::Participant(const std::string& qos_file, int domain, const Particip
       eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
       apply_transport(qos, options, netem_stats_);
     }
+    if (!options.discovery_server.empty()) apply_discovery_server(qos, options.discovery_server);
     for (const auto& [name, value] : options.properties) qos.properties().properties().emplace_back(name, value);
     participant_ = factory->create_participant(
         static_cast<fdds::DomainId_t>(domain >= 0 ? domain : profile_domain(qos_file)), qos, listener, mask);

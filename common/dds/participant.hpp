@@ -87,6 +87,10 @@ struct ParticipantOptions {
   std::vector<std::pair<std::string, std::string>> properties{};
   //! With `netem`: drops every received datagram for which it returns true (tests that lose one message).
   std::function<bool(const unsigned char* bytes, std::size_t size)> drop_if{};
+  //! Two machines: UDPv4 on this address only (and the emulator's, with `netem`), the profile's peers kept.
+  std::string interface_address{};
+  //! "ADDR:PORT" of a Fast DDS Discovery Server (id 0): this participant becomes its client.
+  std::string discovery_server{};
 };
 
 //! QoS health of an endpoint since it was created.

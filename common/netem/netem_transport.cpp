@@ -26,16 +26,18 @@ Nanos steady_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClock::now().time_since_epoch()).count();
 }
 
-std::shared_ptr<rtps::UDPv4TransportDescriptor> loopback_udp() {
+std::shared_ptr<rtps::UDPv4TransportDescriptor> bound_udp(const std::string& address) {
   auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList = {"127.0.0.1"};  // this emulator never sends off the host
+  // Only the address asked for (another host's interface, --interface), "*" every interface, else never off
+  // this host.
+  if (address != "*") udp->interfaceWhiteList = {address.empty() ? std::string("127.0.0.1") : address};
   udp->maxInitialPeersRange = kLoopbackPeersRange;  // a chaining transport takes the peers' ports from here
   return udp;
 }
 
 struct NetemDescriptor final : rtps::ChainingTransportDescriptor {
-  NetemDescriptor(const NetemSpec& s, std::shared_ptr<NetemStats> st)
-      : ChainingTransportDescriptor(loopback_udp()), spec(s), stats(std::move(st)) {}
+  NetemDescriptor(const NetemSpec& s, std::shared_ptr<NetemStats> st, const std::string& address)
+      : ChainingTransportDescriptor(bound_udp(address)), spec(s), stats(std::move(st)) {}
   rtps::TransportInterface* create_transport() const override;
 
   NetemSpec spec;
@@ -174,8 +176,9 @@ nlohmann::json netem_json(const NetemSpec& spec, const NetemStats& stats) {
 }
 
 std::shared_ptr<rtps::TransportDescriptorInterface> make_netem_transport(const NetemSpec& spec,
-                                                                        std::shared_ptr<NetemStats> stats) {
-  return std::make_shared<NetemDescriptor>(spec, std::move(stats));
+                                                                        std::shared_ptr<NetemStats> stats,
+                                                                        const std::string& interface_address) {
+  return std::make_shared<NetemDescriptor>(spec, std::move(stats), interface_address);
 }
 
 }  // namespace mmt::netem

@@ -45,7 +45,8 @@ struct NetemStats {
 nlohmann::json netem_json(const NetemSpec& spec, const NetemStats& stats);
 
 //! A transport descriptor for DomainParticipantQos::transport().user_transports.
+//! `interface_address`: the UDP address it binds; empty = 127.0.0.1 (this host only); "*" = every interface.
 std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> make_netem_transport(
-    const NetemSpec& spec, std::shared_ptr<NetemStats> stats);
+    const NetemSpec& spec, std::shared_ptr<NetemStats> stats, const std::string& interface_address = "");
 
 }  // namespace mmt::netem

@@ -539,7 +539,10 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
 nlohmann::json run_master(const MasterConfig& c) {
   auto device = make_device(c);
   validate(c.mapping, c.proxy, device->spec());
-  dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
+  dds::Participant participant(c.common.qos_file, c.common.domain,
+                               {.netem = c.common.netem,
+                                .interface_address = c.common.interface_address,
+                                .discovery_server = c.common.discovery_server});
 
   ModelMailbox mailbox;
   std::unique_ptr<TruthBoard> truth = c.evaluate ? std::make_unique<TruthBoard>() : nullptr;

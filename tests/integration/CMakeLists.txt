@@ -30,3 +30,16 @@ add_dependencies(security_tests mmt-controlled mmt-master)
 set_target_properties(security_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(security_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120 FIXTURES_REQUIRED mmt_security)
+
+# Two hosts in one machine (network namespaces on a bridge): the LAN profile with multicast discovery at 40 ms
+# each way, the WAN profile through a Discovery Server at 40 and 250 ms. Skipped (77) without CAP_NET_ADMIN.
+foreach(run lan:40 wan:40 wan:250)
+  string(REPLACE ":" ";" parts ${run})
+  list(GET parts 0 mode)
+  list(GET parts 1 delay)
+  set(name Hosts.${mode}_profile_streams_between_two_namespaces_at_${delay}ms)
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND} -E env DELAY_MS=${delay}
+            ${PROJECT_SOURCE_DIR}/tests/hosts/two_hosts.sh ${mode} $<TARGET_FILE_DIR:mmt-master> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS "integration;hosts" RUN_SERIAL TRUE TIMEOUT 90 SKIP_RETURN_CODE 77)
+endforeach()

@@ -821,7 +821,10 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   // The source first: a missing device or recording is a configuration error, reported before DDS starts.
   std::unique_ptr<RemoteWorld> world = make_remote_world(c);
   std::unique_ptr<FrameSource> source = make_source(c, live_view(world.get(), c.slave));
-  dds::Participant participant(c.common.qos_file, c.common.domain, {.netem = c.common.netem});
+  dds::Participant participant(c.common.qos_file, c.common.domain,
+                               {.netem = c.common.netem,
+                                .interface_address = c.common.interface_address,
+                                .discovery_server = c.common.discovery_server});
   Writers out(participant);
   std::unique_ptr<Slave> slave = c.slave ? std::make_unique<Slave>(slave_config(c), *world, participant) : nullptr;
   std::vector<Pose> world_start;

@@ -1,0 +1,207 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  mmt QoS across the internet (the 8000 km case MMT exists for): controlled and master on hosts that multicast does
+  not join, addresses not known when this file is written. UDPv4 only, no SHM, no multicast at all.
+  Discovery goes through a Fast DDS Discovery Server: one host runs
+      fastdds discovery -i 0 -l ADDR -p PORT          (package fastdds-tools)
+  and both executables get the option discovery-server ADDR:PORT (server id 0; README, "Two machines"). Without it the
+  participants fall back to SIMPLE discovery by unicast to <initialPeersList> (add the other host there) — the
+  alternative when a server is not wanted. Open UDP PORT on the server's host and the participants' ports
+  (7400 + 250·domain + 10 + 2·participant id and + 1, i.e. 11660-11661, 11662-11663 … for domain 17) on both.
+  Periods are sized for 100-500 ms round trips: a lease of 10 s (announced every 1 s) survives seconds of loss; the
+  writers' heartbeats stay at 100 ms (a lost sample is repaired one round trip plus 100 ms later).
+  The endpoint profiles below are the same as qos/mmt.xml's; keep them in step.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="mmt_participant" is_default_profile="true">
+      <!-- Non-default: domain 17 keeps mmt away from other DDS apps on domain 0. -->
+      <domainId>17</domainId>
+      <rtps>
+        <name>mmt</name>
+        <!-- Non-default: UDPv4 only, no SHM (the peers are never on one host). -->
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>udp</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <!-- Non-default (20 s / 3 s): long enough for a 500 ms round trip with loss. -->
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+          <!-- Non-default: no multicast anywhere (the internet does not carry it). -->
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- mmt/scene: sent once, must arrive, late joiners need it (thesis §4.3 "discovery" packets). -->
+    <data_writer profile_name="scene_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <!-- Non-default: disable data-sharing so every sample takes the transport path (SHM/UDP) that the
+             latency benchmark measures and the network emulator can delay. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <!-- Non-default (3 s): repair a lost discovery sample within ~100 ms instead of seconds. -->
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
+    </data_writer>
+    <data_reader profile_name="scene_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <!-- Non-default (reader default is best-effort/volatile): must match the writer and get the history. -->
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- mmt/objects: keyed by object_id, the latest descriptor of every object, late joiners included. -->
+    <data_writer profile_name="objects_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <!-- Non-default: max_instances is 10 by default; a scene may hold more objects. -->
+        <resourceLimitsQos>
+          <max_samples>256</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <!-- Non-default (3 s): repair a lost discovery sample within ~100 ms instead of seconds. -->
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
+    </data_writer>
+    <data_reader profile_name="objects_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>256</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- mmt/poses and mmt/ground_truth: per-frame maintenance; the next frame supersedes a lost one, so
+         best-effort (a reliable writer could block the tracking thread) and only the latest per object. -->
+    <data_writer profile_name="poses_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>256</max_samples><max_instances>256</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <!-- Non-default (writer default is reliable): never block or retransmit a stale pose. -->
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <!-- Non-default (writer default is transient-local): a late joiner wants the next pose, not an old one. -->
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <!-- Non-default (infinite): a tracker that stops publishing (30 Hz, p99 ~30 ms) is counted within 200 ms.
+             Must be <= the reader's deadline, or the pair never matches. -->
+        <deadline><period><nanosec>200000000</nanosec></period></deadline>
+        <!-- Non-default (infinite lease): a frozen or cut-off controlled node is seen as not alive after 1 s,
+             well before the 3 s participant lease; announced every 250 ms so one lost announcement is harmless. -->
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec></lease_duration>
+          <announcement_period><nanosec>250000000</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="poses_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>256</max_samples><max_instances>256</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <!-- Non-default: a pose gap over 250 ms (several lost frames, a stalled tracker or a paused link) counts as
+             a missed deadline in the master's status and summary; >= the writer's 200 ms so they match. -->
+        <deadline><period><nanosec>250000000</nanosec></period></deadline>
+        <!-- Non-default: accept the writer's 1 s automatic liveliness (a reader lease must be >= the writer's). -->
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+
+    <!-- mmt/operator: 1 kHz device/proxy state, latest wins. -->
+    <data_writer profile_name="operator_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="operator_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- mmt/slave: the slave's state at >= 250 Hz, best effort; the master pairs each sample with the
+         operator command it executed (transparency), so its reader keeps a few. -->
+    <data_writer profile_name="slave_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="slave_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- mmt/status: 1 Hz monitoring from both nodes; keep a few so two nodes' samples do not evict each other. -->
+    <data_writer profile_name="status_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="status_reader">
+      <!-- Non-default depth: two writers (controlled and master) share the topic. -->
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>

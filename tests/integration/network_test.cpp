@@ -192,7 +192,7 @@ TEST(Docker, EntrypointAppliesNetemFromTheEnvironment) {
   EXPECT_EQ(glob.output, "tc qdisc add dev eth1 root netem delay *\nexec true\n");
 }
 
-// qos/compose.xml and qos/lan.xml are parsed only (a participant from them would send off this host): UDPv4
+// qos/compose.xml, qos/lan.xml and qos/wan.xml are parsed only (a participant from them would send off this host): UDPv4
 // alone (netem must see every packet), compose's unicast peers are the service names, and both files carry
 // every profile of qos/mmt.xml.
 TEST(Docker, ComposeAndLanProfilesAreUdpOnlyAndComplete) {
@@ -204,12 +204,14 @@ def profiles(path):
     return root, {e.get('profile_name') for e in root.iter() if e.get('profile_name')}
 src = sys.argv[1]
 _, want = profiles(src + '/qos/mmt.xml')
-for name in ('compose', 'lan'):
+for name in ('compose', 'lan', 'wan'):
     root, have = profiles(src + '/qos/' + name + '.xml')
     assert want <= have, (name, want - have)
     types = [t.text for t in root.iterfind('.//d:transport_descriptor/d:type', ns)]
     assert types == ['UDPv4'], (name, types)
     assert root.find('.//d:useBuiltinTransports', ns).text == 'false', name
+wan = ET.parse(src + '/qos/wan.xml').getroot()
+assert wan.find('.//d:avoid_builtin_multicast', ns).text == 'true'
 peers = [a.text for a in ET.parse(src + '/qos/compose.xml').getroot().iterfind('.//d:initialPeersList//d:address', ns)]
 assert sorted(peers) == ['controlled', 'master'], peers
 )";

@@ -58,6 +58,21 @@ TEST(CliParser, HelpShowsTheDefaultsOfTheBoundFields) {
   EXPECT_EQ(h.find("(default 0.25)"), std::string::npos) << "a help that names its default keeps its own words";
 }
 
+TEST(CliParser, InterfaceAndDiscoveryServerAreCheckedAddresses) {
+  Parsed p;
+  ASSERT_TRUE(parse(p, {"--interface", "10.0.0.2", "--discovery-server", "203.0.113.7:11811"}));
+  EXPECT_EQ(p.common.interface_address, "10.0.0.2");
+  EXPECT_EQ(p.common.discovery_server, "203.0.113.7:11811");
+  for (const char* bad : {"10.0.0", "10.0.0.256", "a.b.c.d"}) {
+    Parsed q;
+    test::expect_config_error([&] { parse(q, {"--interface", bad}); }, "--interface");
+  }
+  for (const char* bad : {"203.0.113.7", "203.0.113.7:0", "203.0.113.7:70000", "host:11811"}) {
+    Parsed q;
+    test::expect_config_error([&] { parse(q, {"--discovery-server", bad}); }, "use ADDR:PORT");
+  }
+}
+
 void expect_error(std::vector<const char*> args, const std::string& fragment) {
   Parsed p;
   test::expect_config_error([&] { parse(p, args); }, fragment);

@@ -167,8 +167,12 @@ void add_common_options(CliParser& cli, CommonOptions& o) {
   cli.custom("discovery-server", "ADDR:PORT", [&o](std::string_view v) {
     const auto colon = v.rfind(':');
     const std::string addr(v.substr(0, colon == std::string_view::npos ? 0 : colon));
-    const std::vector<double> q =
-        colon == std::string_view::npos ? std::vector<double>{} : parse_number_list("--discovery-server", addr, 4, '.');
+    std::vector<double> q;
+    try {
+      if (colon != std::string_view::npos) q = parse_number_list("--discovery-server", addr, 4, '.');
+    } catch (const ConfigError&) {
+      q.clear();  // reported below, with the fix
+    }
     int port = 0;
     const auto port_text = colon == std::string_view::npos ? std::string_view{} : v.substr(colon + 1);
     const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);

@@ -53,6 +53,7 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
     netem_stats = std::make_shared<netem::NetemStats>();
     netem_stats->tap = options.wire_tap;
     netem_stats->drop_if = options.drop_if;
+    // A Discovery Server is another host: the emulator then uses every interface (see the README, Two machines).
     t.user_transports.push_back(netem::make_netem_transport(
         *options.netem, netem_stats, options.discovery_server.empty() ? options.interface_address : "*"));
   } else if (!options.interface_address.empty()) {
@@ -70,8 +71,8 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
     t.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     udp = false;
   }
-  // On another host's interface the profile's peers (LAN, WAN) are the ones to keep.
-  if (!options.interface_address.empty()) return;
+  // Off this host (an interface of its own, a Discovery Server) the profile's peers are the ones to keep.
+  if (!options.interface_address.empty() || !options.discovery_server.empty()) return;
   // The profile's initial peers are for its own transports (qos/mmt.xml's: UDP on 127.0.0.1). SHM-only
   // participants need Fast DDS's default, the multicast locator that SHM emulates.
   qos.wire_protocol().builtin.initialPeersList.clear();

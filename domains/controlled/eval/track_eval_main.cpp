@@ -213,6 +213,22 @@ std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std
   return rows;
 }
 
+// The --json file of a sweep: {sweep, scenario, runs [{value, metrics, timing, config, ...}]}.
+void write_sweep_json(const Options& o, const std::vector<SweepRow>& rows) {
+  const std::string key = parse_sweep(o.sweep).key;
+  nlohmann::json runs = nlohmann::json::array();
+  for (const SweepRow& r : rows) {
+    mc::EvalConfig c;
+    c.tracker = with_value(o.tracker, key, r.value);
+    c.init_detect = o.init == "detect";
+    c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
+    nlohmann::json j = r.run.to_json(c);
+    j["value"] = r.value;
+    runs.push_back(j);
+  }
+  mmt::write_json_file(o.json_out, {{"sweep", key}, {"scenario", o.scenario}, {"runs", runs}});
+}
+
 // Thesis figures: sweeps over particles, leaf and covariance; per-filter time, delay curves and static FFT.
 void figures(Options o, const std::string& dir) {
   // Each sweep writes its figures as it completes; a stop signal ends the series after the figures done so far.
@@ -345,19 +361,7 @@ int main(int argc, char** argv) {
     if (!o.sweep.empty()) {
       const std::string dir = o.json_out.empty() ? "track-eval" : std::filesystem::path(o.json_out).parent_path().string();
       const std::vector<SweepRow> rows = sweep(o, o.sweep, o.scenario, dir.empty() ? "." : dir);
-      if (!o.json_out.empty()) {  // what completed, also after a stop signal
-        nlohmann::json runs = nlohmann::json::array();
-        for (const SweepRow& r : rows) {
-          mc::EvalConfig c;
-          c.tracker = with_value(o.tracker, parse_sweep(o.sweep).key, r.value);
-          c.init_detect = o.init == "detect";
-          c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
-          nlohmann::json j = r.run.to_json(c);
-          j["value"] = r.value;
-          runs.push_back(j);
-        }
-        mmt::write_json_file(o.json_out, {{"sweep", parse_sweep(o.sweep).key}, {"scenario", o.scenario}, {"runs", runs}});
-      }
+      if (!o.json_out.empty()) write_sweep_json(o, rows);  // what completed, also after a stop signal
       if (mmt::stop_requested()) return interrupted("the values completed so far are in " + (dir.empty() ? "." : dir));
       std::printf("sweep written to %s\n", (dir.empty() ? "." : dir).c_str());
       return 0;

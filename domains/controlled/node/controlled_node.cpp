@@ -730,6 +730,25 @@ nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source
   return j;
 }
 
+// The recording's last frames reach the disk; what went wrong, or nothing.
+std::string flush_recording(Recorder& recorder) {
+  try {
+    recorder.flush();
+    return "";
+  } catch (const std::exception& e) {
+    return std::string("recording: ") + e.what();
+  }
+}
+
+// Estimation: the remote world's boxes are the first tracks, in order; each gets its deadband, starting from what
+// the master models now (the library's values).
+void arm_deadbands(Startup& st, const RemoteWorld& world, const DeadbandConfig& config) {
+  for (int k = 0; k < world.box_count() && k < static_cast<int>(st.tracks.size()); ++k) {
+    Track& t = st.tracks[static_cast<std::size_t>(k)];
+    t.deadband.emplace(config, t.entry.friction, t.entry.mass_kg);
+  }
+}
+
 // The summary's `estimation`: per box of the remote world, what was learned and what was sent.
 nlohmann::json estimation_json(const Startup& st, const Slave& slave) {
   nlohmann::json list = nlohmann::json::array();
@@ -857,10 +876,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
   // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
   TrackingStep step(st, in, out, c.tool_radius_m, pre.floor(), c.detection, slave.get(), c.common.log_dir);
-  if (slave && c.slave_config.estimation)  // the remote world's boxes are the first tracks, in order
-    for (int k = 0; k < world->box_count() && k < static_cast<int>(st.tracks.size()); ++k)
-      st.tracks[static_cast<std::size_t>(k)].deadband.emplace(c.deadband, st.tracks[static_cast<std::size_t>(k)].entry.friction,
-                                                              st.tracks[static_cast<std::size_t>(k)].entry.mass_kg);
+  if (slave && c.slave_config.estimation) arm_deadbands(st, *world, c.deadband);
   Histogram track_ns, particles;
   std::uint64_t tracked = 0, status_seq = 0;
   double quality = 1.0;
@@ -902,13 +918,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   const bool config_fault = fault.empty() && acq.config_error();
   if (fault.empty()) fault = acq.error();
   if (fault.empty() && slave) fault = slave->error();
-  if (recorder && fault.empty()) {
-    try {
-      recorder->flush();
-    } catch (const std::exception& e) {
-      fault = std::string("recording: ") + e.what();
-    }
-  }
+  if (recorder && fault.empty()) fault = flush_recording(*recorder);
   if (!fault.empty()) publish_status(out, status_seq++, start, tracked, track_ns, acq, st, quality, fault);
 
   const double elapsed = to_seconds(mono_now_ns() - start);

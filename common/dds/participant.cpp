@@ -71,8 +71,16 @@ void apply_transport(fdds::DomainParticipantQos& qos, const ParticipantOptions& 
     t.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     udp = false;
   }
-  // Off this host (an interface of its own, a Discovery Server) the profile's peers are the ones to keep.
-  if (!options.interface_address.empty() || !options.discovery_server.empty()) return;
+  // Off this host (an interface of its own, a Discovery Server) the profile's peers are the ones to keep, less
+  // any on 127.0.0.1 (a loopback profile's, e.g. qos/secure.xml's): with none left Fast DDS announces by multicast.
+  if (!options.interface_address.empty() || !options.discovery_server.empty()) {
+    auto& peers = qos.wire_protocol().builtin.initialPeersList;
+    eprosima::fastrtps::rtps::LocatorList_t kept;
+    for (const auto& l : peers)
+      if (!eprosima::fastrtps::rtps::IPLocator::isLocal(l)) kept.push_back(l);
+    peers = kept;
+    return;
+  }
   // The profile's initial peers are for its own transports (qos/mmt.xml's: UDP on 127.0.0.1). SHM-only
   // participants need Fast DDS's default, the multicast locator that SHM emulates.
   qos.wire_protocol().builtin.initialPeersList.clear();

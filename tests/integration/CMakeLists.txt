@@ -43,3 +43,10 @@ foreach(run lan:40 wan:40 wan:250)
             ${PROJECT_SOURCE_DIR}/tests/hosts/two_hosts.sh ${mode} $<TARGET_FILE_DIR:mmt-master> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES LABELS "integration;hosts" RUN_SERIAL TRUE TIMEOUT 90 SKIP_RETURN_CODE 77)
 endforeach()
+# DDS Security across the hosts: the secured pair streams; an unsecured master on the third namespace gets nothing.
+add_test(NAME Hosts.secured_pair_streams_between_namespaces_and_an_unsecured_host_gets_nothing
+  COMMAND ${CMAKE_COMMAND} -E env DELAY_MS=40
+          ${PROJECT_SOURCE_DIR}/tests/hosts/two_hosts.sh secure $<TARGET_FILE_DIR:mmt-master> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/security)
+set_tests_properties(Hosts.secured_pair_streams_between_namespaces_and_an_unsecured_host_gets_nothing PROPERTIES
+  LABELS "integration;hosts;security" RUN_SERIAL TRUE TIMEOUT 90 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED mmt_security)

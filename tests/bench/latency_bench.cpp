@@ -5,6 +5,10 @@
 // qos/mmt.xml. Latency = reader's steady clock at take() minus the writer's just before write(); one process, so
 // one clock. Prints a table and writes JSON. A figure, not a test: issue 6's targets (p50 <= 60 us, p99 <= 300 us
 // without emulation) are reported, never enforced; security's cost is the ratio to the plain UDP case of this run.
+#include <fcntl.h>
+#include <sched.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -31,12 +35,34 @@ struct BenchConfig {
   std::string json_file;
   std::string netem;         // optional emulation on both participants (UDP cases only)
   std::string security_dir;  // optional: also the secured UDP case, with the files of scripts/make-security.sh
+  // optional: "NS_A:ADDR_A,NS_B:ADDR_B" — the UDP case between two network namespaces (two hosts in one machine):
+  // each participant is created inside its namespace on its address; one process, so still one clock.
+  std::string hosts;
 };
+
+// Creates `make()`'s participant with this thread inside network namespace `ns` (its sockets and threads stay
+// there), then returns the thread to where it was.
+template <typename F>
+auto in_namespace(const std::string& ns, F make) {
+  const int home = open("/proc/thread-self/ns/net", O_RDONLY);
+  const int there = open(("/var/run/netns/" + ns).c_str(), O_RDONLY);
+  if (home < 0 || there < 0 || setns(there, CLONE_NEWNET) != 0) {
+    if (home >= 0) close(home);
+    if (there >= 0) close(there);
+    throw ConfigError("--hosts: cannot enter network namespace '" + ns + "' (ip netns add it; needs CAP_SYS_ADMIN)");
+  }
+  close(there);
+  auto made = make();
+  setns(home, CLONE_NEWNET);
+  close(home);
+  return made;
+}
 
 struct Case {
   const char* name;
   dds::Transport transport;
   bool secure;
+  bool hosts = false;  //!< between the --hosts namespaces
 };
 
 // The properties of qos/secure.xml for one identity (controlled or master) of a make-security.sh directory.
@@ -79,8 +105,22 @@ CaseResult run_case(const BenchConfig& c, const Case& k, double rate_hz) {
     controlled_options.properties = security_properties(c.security_dir, "controlled");
     master_options.properties = security_properties(c.security_dir, "master");
   }
-  dds::Participant controlled(c.qos_file, c.domain, controlled_options);
-  dds::Participant master(c.qos_file, c.domain, master_options);
+  std::unique_ptr<dds::Participant> controlled_p, master_p;
+  if (k.hosts) {
+    const std::vector<std::string> sides = split_list("--hosts", c.hosts);
+    const auto side = [&](const std::string& s) { return std::pair{s.substr(0, s.find(':')), s.substr(s.find(':') + 1)}; };
+    const auto [ns_a, addr_a] = side(sides[0]);
+    const auto [ns_b, addr_b] = side(sides[1]);
+    controlled_options.interface_address = addr_a;
+    master_options.interface_address = addr_b;
+    controlled_p = in_namespace(ns_a, [&] { return std::make_unique<dds::Participant>(c.qos_file, c.domain, controlled_options); });
+    master_p = in_namespace(ns_b, [&] { return std::make_unique<dds::Participant>(c.qos_file, c.domain, master_options); });
+  } else {
+    controlled_p = std::make_unique<dds::Participant>(c.qos_file, c.domain, controlled_options);
+    master_p = std::make_unique<dds::Participant>(c.qos_file, c.domain, master_options);
+  }
+  dds::Participant& controlled = *controlled_p;
+  dds::Participant& master = *master_p;
   auto pose_w = controlled.make_writer<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesWriter);
   auto op_r = controlled.make_reader<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorReader);
   auto pose_r = master.make_reader<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesReader);
@@ -149,6 +189,9 @@ int run(int argc, char** argv) {
   cli.option("netem", "SPEC", &c.netem, "also emulate this link on both UDP participants, e.g. \"delay 50ms 5ms\"");
   cli.option("secure", "DIR", &c.security_dir,
              "also measure UDP with DDS Security, identities from DIR (scripts/make-security.sh DIR)");
+  cli.option("hosts", "NS_A:ADDR_A,NS_B:ADDR_B", &c.hosts,
+             "also measure UDP between two network namespaces (ip netns), each participant on its address; use "
+             "with --qos qos/lan.xml (tests/hosts/latency.sh sets them up)");
   if (!cli.parse(argc, argv)) {
     std::fputs(cli.help().c_str(), stdout);
     return 0;
@@ -157,6 +200,11 @@ int run(int argc, char** argv) {
   if (!c.security_dir.empty()) check_security_dir(c.security_dir);
   std::vector<Case> cases_to_run{{"udp", dds::Transport::kUdpLoopback, false}, {"shm", dds::Transport::kShm, false}};
   if (!c.security_dir.empty()) cases_to_run.push_back({"udp+sec", dds::Transport::kUdpLoopback, true});
+  if (!c.hosts.empty()) {
+    if (split_list("--hosts", c.hosts).size() != 2 || c.hosts.find(':') == std::string::npos)
+      throw ConfigError("--hosts '" + c.hosts + "': use NS_A:ADDR_A,NS_B:ADDR_B");
+    cases_to_run.push_back({"hosts", dds::Transport::kProfile, false, true});
+  }
   c.qos_file = dds::resolve_qos_file(c.qos_file, MMT_DEFAULT_QOS_FILE);
 
   nlohmann::json cases = nlohmann::json::array();

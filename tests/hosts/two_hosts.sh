@@ -26,11 +26,12 @@ cleanup() {
 }
 trap cleanup EXIT
 ip netns add $m; ip netns add $s
-ip -n $s link add br$tag type bridge; ip -n $s link set br$tag up
+ip -n $s link add br$tag type bridge 2>/dev/null || skip "cannot create a bridge in a namespace (kernel without bridge support)"
+ip -n $s link set br$tag up
 ip -n $s addr add $sa/24 dev br$tag
 for h in c m; do
   ns=$c; [ $h = m ] && ns=$m
-  ip link add v$h$tag netns $ns type veth peer name s$h$tag netns $s
+  ip link add v$h$tag netns $ns type veth peer name s$h$tag netns $s 2>/dev/null || skip "cannot create veth pairs"
   ip -n $s link set s$h$tag master br$tag; ip -n $s link set s$h$tag up
   ip -n $ns link set v$h$tag up; ip -n $ns link set lo up
 done
@@ -42,6 +43,7 @@ case $mode in
     qos=$src/qos/lan.xml; cargs=(--interface $ca); margs=(--interface $ma) ;;
   wan)  # no multicast route at all: discovery must go through the server
     qos=$src/qos/wan.xml
+    command -v fastdds >/dev/null || { echo "no fastdds CLI (package fastdds-tools) for the Discovery Server"; exit 1; }
     ip netns exec $c fastdds discovery -i 0 -l $ca -p 11811 >"$work/server.log" 2>&1 & pids+=($!)
     sleep 1
     cargs=(--interface $ca --discovery-server $ca:11811); margs=(--interface $ma --discovery-server $ca:11811) ;;

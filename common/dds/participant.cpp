@@ -198,8 +198,18 @@ struct Endpoint::LivenessListener final : fdds::DataReaderListener {
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
     if (s.not_alive_count_change > 0) lost.fetch_add(static_cast<std::uint64_t>(s.not_alive_count_change));
   }
+  void on_data_available(fdds::DataReader*) override {
+    if (data) data();
+  }
   std::atomic<std::uint64_t> lost{0};
+  std::function<void()> data;  // set before the data_available mask is (on_data_available below)
 };
+
+void Endpoint::on_data_available(std::function<void()> notify) {
+  if (reader_ == nullptr) return;
+  listener_->data = std::move(notify);
+  reader_->set_listener(listener_.get(), fdds::StatusMask::liveliness_changed() << fdds::StatusMask::data_available());
+}
 
 std::string resolve_qos_file(const std::string& cli_value, const std::string& fallback) {
   std::string chosen = cli_value;

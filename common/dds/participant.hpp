@@ -109,6 +109,9 @@ class Endpoint {
   int matched() const;
   //! Deadline and liveliness counters (the deadline and liveliness QoS come from the profile).
   EndpointHealth health() const;
+  //! Readers: calls `notify` on Fast DDS's receive thread when data arrives (a listener), instead of leaving it
+  //! to the StatusCondition. For the latency benchmark's comparison; the nodes wait on a ReadySet.
+  void on_data_available(std::function<void()> notify);
 
  protected:
   Endpoint(Participant& p, eprosima::fastdds::dds::DataWriter* w, eprosima::fastdds::dds::DataReader* r);

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <thread>
 
 #include "common/cli.hpp"
@@ -38,6 +39,9 @@ struct BenchConfig {
   // optional: "NS_A:ADDR_A,NS_B:ADDR_B" — the UDP case between two network namespaces (two hosts in one machine):
   // each participant is created inside its namespace on its address; one process, so still one clock.
   std::string hosts;
+  // How samples are taken: "wait" (a WaitSet on the readers' status conditions, as the nodes do), "poll" (take()
+  // every 50 µs, never sleeping on a condition) or "listener" (on_data_available, on Fast DDS's receive thread).
+  std::string reader_wake = "wait";
 };
 
 // Creates `make()`'s participant with this thread inside network namespace `ns` (its sockets and threads stay
@@ -136,14 +140,33 @@ CaseResult run_case(const BenchConfig& c, const Case& k, double rate_hz) {
 
   CaseResult r;
   std::atomic<bool> stop{false};
+  std::mutex taken;  // listener mode: the two readers' callbacks may run on different receive threads
+  if (c.reader_wake == "listener") {
+    pose_r->on_data_available([&] {
+      mmt::msg::ObjectPose p;
+      std::lock_guard lock(taken);
+      while (pose_r->take(p)) r.poses_ns.record(mono_now_ns() - p.publish_stamp_ns());
+    });
+    op_r->on_data_available([&] {
+      mmt::msg::OperatorState o;
+      std::lock_guard lock(taken);
+      while (op_r->take(o)) r.operator_ns.record(mono_now_ns() - o.stamp_ns());
+    });
+  }
   std::thread reader([&] {
     dds::ReadySet ready;
     ready.attach(*pose_r);
     ready.attach(*op_r);
     mmt::msg::ObjectPose p;
     mmt::msg::OperatorState o;
+    const bool poll = c.reader_wake == "poll";
+    if (c.reader_wake == "listener") {  // the takes happen in the listeners; this thread only waits for the end
+      while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      return;
+    }
     while (!stop.load()) {
-      ready.wait(0.05);
+      if (poll) std::this_thread::sleep_for(std::chrono::microseconds(50));
+      else ready.wait(0.05);
       while (pose_r->take(p)) r.poses_ns.record(mono_now_ns() - p.publish_stamp_ns());
       while (op_r->take(o)) r.operator_ns.record(mono_now_ns() - o.stamp_ns());
     }
@@ -189,6 +212,9 @@ int run(int argc, char** argv) {
   cli.option("netem", "SPEC", &c.netem, "also emulate this link on both UDP participants, e.g. \"delay 50ms 5ms\"");
   cli.option("secure", "DIR", &c.security_dir,
              "also measure UDP with DDS Security, identities from DIR (scripts/make-security.sh DIR)");
+  cli.choice("reader-wake", &c.reader_wake, {"wait", "poll", "listener"},
+             "how samples are taken: wait (a WaitSet, as the nodes do), poll (take() every 50 us) or listener "
+             "(on_data_available on Fast DDS's receive thread)");
   cli.option("hosts", "NS_A:ADDR_A,NS_B:ADDR_B", &c.hosts,
              "also measure UDP between two network namespaces (ip netns), each participant on its address; use "
              "with --qos qos/lan.xml (tests/hosts/latency.sh sets them up)");
@@ -245,6 +271,7 @@ int run(int argc, char** argv) {
   if (!c.json_file.empty())
     write_json_file(c.json_file, {{"bench", "latency"},
                                   {"seconds_per_case", c.seconds_per_case},
+                                  {"reader_wake", c.reader_wake},
                                   {"targets_us", {{"p50", 60}, {"p99", 300}}},
                                   {"cases", cases},
                                   {"security_cost", cost}});

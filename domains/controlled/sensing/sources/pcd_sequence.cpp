@@ -15,17 +15,17 @@ namespace mmt::controlled {
 
 namespace fs = std::filesystem;
 
-std::string pcd_frame_name(std::uint64_t index) {
-  char name[32];
-  std::snprintf(name, sizeof name, "frame_%06llu.pcd", static_cast<unsigned long long>(index));
+namespace {
+// "PREFIX_000042.EXT": the one naming of numbered frame files.
+std::string numbered_name(const char* prefix, std::uint64_t index, const char* ext) {
+  char name[48];
+  std::snprintf(name, sizeof name, "%s_%06llu.%s", prefix, static_cast<unsigned long long>(index), ext);
   return name;
 }
+}  // namespace
 
-std::string png_frame_name(std::uint64_t index) {
-  char name[32];
-  std::snprintf(name, sizeof name, "depth_%06llu.png", static_cast<unsigned long long>(index));
-  return name;
-}
+std::string pcd_frame_name(std::uint64_t index) { return numbered_name("frame", index, "pcd"); }
+std::string png_frame_name(std::uint64_t index) { return numbered_name("depth", index, "png"); }
 
 std::vector<Nanos> read_stamps_file(const fs::path& path) {
   std::ifstream in(path);

@@ -390,6 +390,14 @@ int main(int argc, char** argv) {
       return 0;
     }
     const auto& m = run.metrics;
+    std::printf("%s on %s, %d frames: trans rms [%.2f %.2f %.2f] mm, rot rms [%.2f %.2f %.2f] deg, mean %.2f mm / "
+                "%.2f deg, success %.0f%%, jitter %.3f mm / %.3f deg, delay %.2f frames, track %.2f ms (p99 %.2f), "
+                "%.0f particles\n",
+                o.tracker.filter.c_str(), c.source_name.c_str(), m.frames, m.trans_rms_mm.x(), m.trans_rms_mm.y(),
+                m.trans_rms_mm.z(), m.rot_rms_deg.x(), m.rot_rms_deg.y(), m.rot_rms_deg.z(), m.trans_mean_mm,
+                m.rot_mean_deg, 100 * m.success_rate, m.static_jitter_mm, m.static_jitter_deg, m.filter_delay_frames,
+                run.track_ns.mean() * 1e-6, static_cast<double>(run.track_ns.quantile(0.99)) * 1e-6,
+                run.particles.mean());
     return 0;
   });
 }

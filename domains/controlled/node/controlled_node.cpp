@@ -162,7 +162,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   cli.option("source", "SRC", &c.source,
              "depth source: synthetic (default, built-in Kinect v1 scene), pcd:DIR, openni[:URI|FILE.oni], freenect");
   cli.choice("scenario", &scenario,
-             {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects", "teleop", "hidden"},
+             {"static", "translate", "rotate", "combined", "fast", "faster", "occlusion", "two-objects", "teleop", "hidden"},
              "synthetic scenario (default static); teleop: the box rests in a simulated remote world until the "
              "slave pushes it; hidden: translate with a panel hiding the box completely from 2 to 3 s");
   std::string slave = "auto";

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "common/cli.hpp"
@@ -100,7 +101,17 @@ void VoxelGrid::filter(const Cloud& in, Cloud& out) {
 void VoxelGrid::filter(const Cloud& in, const std::vector<std::uint8_t>& keep, Cloud& out) {
   MMT_DEMAND(keep.size() == in.size(), "one keep flag per point");
   clear();
-  for (std::size_t i = 0; i < in.size(); ++i)
+  // Few points survive the floor cut: skip eight flags at a time where none is set.
+  const std::size_t n = in.size();
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, keep.data() + i, sizeof word);
+    if (word == 0) continue;
+    for (std::size_t j = i; j < i + 8; ++j)
+      if (keep[j]) add(in[j]);
+  }
+  for (; i < n; ++i)
     if (keep[i]) add(in[i]);
   emit(out);
 }
@@ -186,29 +197,30 @@ bool FloorRemoval::learn(const Cloud& first) {
 std::size_t FloorRemoval::mark_above(const Cloud& cloud, std::vector<std::uint8_t>& keep) const {
   MMT_DEMAND(floor_.has_value(), "learn() the floor before removing it");
   keep.resize(cloud.size());
-  const Eigen::Vector3f n = floor_->normal.cast<float>();
+  const float nx = static_cast<float>(floor_->normal.x()), ny = static_cast<float>(floor_->normal.y()),
+              nz = static_cast<float>(floor_->normal.z());
   const auto d = static_cast<float>(floor_->d);
   const auto cut = static_cast<float>(cut_height_);
-  const auto k = static_cast<float>(config_.noise_sigmas);
+  const auto k2 = static_cast<float>(config_.noise_sigmas * config_.noise_sigmas);
   const auto a = static_cast<float>(config_.axial_noise_a_m);
   const auto b = static_cast<float>(config_.axial_noise_b_per_m);
   const auto q = static_cast<float>(config_.quantization_per_m / std::sqrt(12.0));  // σ of a uniform step
+  // Above the cut: h > max(cut, k·σ(z)·|n·p|/|p|). Squared (both sides are ≥ 0 once h > 0), so there is no sqrt
+  // and no branch, and the loop vectorises; NaN points compare false and are dropped without a test of their own.
+  const pcl::PointXYZ* pts = cloud.points.data();
+  std::uint8_t* out = keep.data();
+  const std::size_t n = cloud.size();
   std::size_t kept = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud[i];
-    if (!finite(p)) {
-      keep[i] = 0;
-      continue;
-    }
-    const float along_normal = n.x() * p.x + n.y() * p.y + n.z() * p.z;
-    const float height = along_normal + d;
-    const float range = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
-    // Axial noise and quantisation (along the ray) seen as height: σ(z)·|cos(ray, normal)|.
-    const float z2 = p.z * p.z;
-    const float sigma = std::sqrt((a + b * z2) * (a + b * z2) + (q * z2) * (q * z2));
-    const float noise_cut = k * sigma * std::abs(along_normal) / std::max(range, 1e-6f);
-    const bool above = height > std::max(cut, noise_cut);
-    keep[i] = above;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float x = pts[i].x, y = pts[i].y, z = pts[i].z;
+    const float along = nx * x + ny * y + nz * z;
+    const float h = along + d;
+    const float z2 = z * z;
+    const float s = a + b * z2, qz = q * z2;
+    const float sigma2 = s * s + qz * qz;
+    const float r2 = x * x + y * y + z2;
+    const bool above = (h > cut) & (h > 0.0f) & (h * h * r2 > k2 * sigma2 * along * along);
+    out[i] = above;
     kept += above;
   }
   return kept;
@@ -249,7 +261,16 @@ void Preprocessor::process(const Cloud& frame, Cloud& out, StageTimes& times) {
   const bool crop = (config_.roi.min.array().isFinite() || config_.roi.max.array().isFinite()).any();
   if (crop) {
     in_roi_.resize(frame.size());
-    for (std::size_t i = 0; i < frame.size(); ++i) in_roi_[i] = config_.roi.contains(frame[i]);
+    // Bounds in locals: the byte stores may alias anything, and the compiler would reload them every point.
+    const float x0 = config_.roi.min.x(), x1 = config_.roi.max.x(), y0 = config_.roi.min.y(),
+                y1 = config_.roi.max.y(), z0 = config_.roi.min.z(), z1 = config_.roi.max.z();
+    const pcl::PointXYZ* pts = frame.points.data();
+    std::uint8_t* flags = in_roi_.data();
+    const std::size_t n = frame.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const float x = pts[i].x, y = pts[i].y, z = pts[i].z;
+      flags[i] = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1) & (z >= z0) & (z <= z1);
+    }
   }
   const auto t1 = Clock::now();
   floor_.mark_above(frame, keep_);

@@ -54,7 +54,7 @@ double smooth_step(double u) { return 0.5 * (1.0 - std::cos(M_PI * std::clamp(u,
 
 
 constexpr Scenario kScenarios[] = {Scenario::Static,   Scenario::Translate, Scenario::Rotate,    Scenario::Combined,
-                                   Scenario::Fast,     Scenario::Occlusion, Scenario::TwoObjects, Scenario::Teleop,
+                                   Scenario::Fast,     Scenario::Faster,    Scenario::Occlusion, Scenario::TwoObjects, Scenario::Teleop,
                                    Scenario::Hidden};
 
 // Ray parameter of the entry into a sphere of radius r centred at c (ray o + t·d, world frame), or +inf.
@@ -86,6 +86,7 @@ const char* scenario_name(Scenario s) {
     case Scenario::Rotate: return "rotate";
     case Scenario::Combined: return "combined";
     case Scenario::Fast: return "fast";
+    case Scenario::Faster: return "faster";
     case Scenario::Occlusion: return "occlusion";
     case Scenario::TwoObjects: return "two-objects";
     case Scenario::Teleop: return "teleop";
@@ -102,7 +103,8 @@ SyntheticScene::SyntheticScene(const SyntheticConfig& config) : config_(config) 
   MMT_THROW_UNLESS(config_.camera_pitch_deg > 5.0 && config_.camera_pitch_deg < 90.0,
                    "synthetic scene: camera pitch must be in (5, 90) degrees");
   MMT_THROW_UNLESS((config_.box_size_m.array() > 0.0).all(), "synthetic scene: box edges must be positive");
-  MMT_THROW_UNLESS(config_.hold_s >= 0.0 && config_.move_s > 0.0 && config_.fast_move_s > 0.0,
+  MMT_THROW_UNLESS(config_.hold_s >= 0.0 && config_.move_s > 0.0 && config_.fast_move_s > 0.0 &&
+                       config_.faster_move_s > 0.0,
                    "synthetic scene: hold >= 0 and move > 0");
   MMT_THROW_UNLESS((config_.occluder_size_m.array() > 0.0).all() && (config_.second_box_size_m.array() > 0.0).all(),
                    "synthetic scene: occluder and second box edges must be positive");
@@ -164,8 +166,10 @@ Pose on_floor(double x, double y, double height, double yaw) {
 
 Pose SyntheticScene::box_in_world(double t) const {
   const auto& c = config_;
-  const bool fast = c.scenario == Scenario::Fast;
-  const double s = motion_profile(t, c.hold_s, fast ? c.fast_move_s : c.move_s);
+  const double move_s = c.scenario == Scenario::Fast     ? c.fast_move_s
+                        : c.scenario == Scenario::Faster ? c.faster_move_s
+                                                         : c.move_s;
+  const double s = motion_profile(t, c.hold_s, move_s);
   double x = c.box_start_m.x(), yaw = c.box_start_yaw_deg * kDeg;
   switch (c.scenario) {
     case Scenario::Translate:
@@ -176,7 +180,8 @@ Pose SyntheticScene::box_in_world(double t) const {
       x += s * c.combined_distance_m;
       yaw += s * c.combined_angle_deg * kDeg;
       break;
-    case Scenario::Fast: x += s * c.fast_distance_m; break;
+    case Scenario::Fast:
+    case Scenario::Faster: x += s * c.fast_distance_m; break;
     case Scenario::Static:
     case Scenario::Occlusion:
     case Scenario::Teleop: break;

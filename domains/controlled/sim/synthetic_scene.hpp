@@ -3,7 +3,7 @@
 // each pixel. Noise model: axial σ(z) = 1.5 mm + 2.85e-3·z² (z in m), disparity quantisation to 1/8 px
 // (baseline 7.5 cm), random dropouts, no return outside the Kinect range, and edge holes: at a depth
 // discontinuity the farther pixel returns nothing (the structured-light pattern is shadowed or smeared there).
-// Scenarios move the box (translate, rotate, combined, fast), sweep an occluding bar in front of it
+// Scenarios move the box (translate, rotate, combined, fast, faster), sweep an occluding bar in front of it
 // (occlusion), or add a second, static box (two-objects); teleop renders a live world instead (render_world():
 // the remote world's boxes and the slave's tool, a sphere on a thin rod). Everything is seeded: frame i of a
 // scene with a given config is always the same. render() does not read clocks; the caller stamps frames.
@@ -20,7 +20,7 @@
 
 namespace mmt::controlled {
 
-enum class Scenario { Static, Translate, Rotate, Combined, Fast, Occlusion, TwoObjects, Teleop, Hidden };
+enum class Scenario { Static, Translate, Rotate, Combined, Fast, Faster, Occlusion, TwoObjects, Teleop, Hidden };
 Scenario parse_scenario(const std::string& name);  //!< ConfigError listing the valid names when unknown
 const char* scenario_name(Scenario s);
 
@@ -37,7 +37,8 @@ struct SyntheticConfig {
   double combined_distance_m = 0.15;                        //!< combined: along world x while yawing
   double combined_angle_deg = 40.0;                         //!< combined: about the floor normal
   double fast_distance_m = 0.30;                            //!< fast: along world x in fast_move_s
-  double fast_move_s = 0.5;
+  double fast_move_s = 0.5;                                 //!< cosine profile: peaks 0.94 m/s, 5.9 m/s²
+  double faster_move_s = 0.32;                              //!< faster: the same distance, peaks 1.47 m/s, 14.5 m/s²
   double hold_s = 1.0;                                      //!< still time before each movement
   double move_s = 3.0;                                      //!< duration of each movement (there and back)
   //! occlusion: a vertical bar standing on the floor between camera and box, swept along world x across the

@@ -1,7 +1,7 @@
 # mmt::tracking — the tracking seam (tracker.hpp) and its implementations: the particle-filter family with the
 # box likelihood, PCL's KLD tracker, the factory, and the loss monitor. Links neither sim nor eval: a tracker
 # cannot reach ground truth, even by mistake.
-add_library(mmt_tracking STATIC tracker.cpp box_likelihood.cpp particle_filter.cpp pcl_tracker.cpp
+add_library(mmt_tracking STATIC tracker.cpp box_likelihood.cpp imm.cpp particle_filter.cpp pcl_tracker.cpp
   tracker_factory.cpp loss_monitor.cpp)
 add_library(mmt::tracking ALIAS mmt_tracking)
 target_include_directories(mmt_tracking PUBLIC ${PROJECT_SOURCE_DIR})

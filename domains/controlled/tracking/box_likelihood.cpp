@@ -147,10 +147,25 @@ double BoxLikelihood::inlier_fraction(const Pose& pose, double tol) const {
   return static_cast<double>(near) / static_cast<double>(xs_.size());
 }
 
-Pose BoxLikelihood::refine(const Pose& start, int iterations) const {
+double BoxLikelihood::local_fit(const Pose& pose, double tol, double near_m, std::size_t min_near) const {
+  const Eigen::Isometry3f t = pose.inverse().isometry().cast<float>();
+  std::size_t near = 0, in = 0;
+  for (std::size_t i = 0; i < xs_.size(); ++i) {
+    const Eigen::Vector3f q = t * Eigen::Vector3f(xs_[i], ys_[i], zs_[i]);
+    const float d = std::abs(box_surface_distance(q.x(), q.y(), q.z(), half_));
+    near += d < static_cast<float>(near_m);
+    in += d < static_cast<float>(tol);
+  }
+  return near >= min_near && near > 0 ? static_cast<double>(in) / static_cast<double>(near) : 0.0;
+}
+
+Pose BoxLikelihood::refine(const Pose& start, int iterations, double reach_m) const {
   Pose pose = start;
   const Eigen::Vector3d h = half_.cast<double>();
+  const double first = std::max(reach_m, config_.max_distance_m);
   for (int it = 0; it < iterations && all_.size() >= 6; ++it) {
+    const double u = iterations > 1 ? static_cast<double>(it) / (iterations - 1) : 1.0;
+    const double cutoff = first + u * (config_.max_distance_m - first);
     const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
     const Eigen::Matrix3d rt = r.transpose();
     Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
@@ -172,7 +187,7 @@ Pose BoxLikelihood::refine(const Pose& start, int iterations) const {
         g = Eigen::Vector3d::Zero();
         g[axis] = sign[axis] != 0.0 ? sign[axis] : 1.0;
       }
-      if (std::abs(s) > config_.max_distance_m) continue;  // outliers do not pull
+      if (std::abs(s) > cutoff) continue;  // outliers do not pull
       const double weight = 1.0 / (1.0 + config_.coherence_weight * s * s);
       // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame.
       Eigen::Matrix<double, 1, 6> j;

@@ -37,10 +37,16 @@ class BoxLikelihood {
   double log_likelihood(const Eigen::Isometry3f& box_in_sensor) const;
   //! The data term only, per point: fraction of scene points within `tol` of the surface at `pose`.
   double inlier_fraction(const Pose& box_in_sensor, double tol) const;
+  //! How well the box at `pose` explains the points around it: of the scene points within `near_m` of its
+  //! surface, the share within `tol`; 0 when fewer than `min_near` are near. Clutter farther away (another
+  //! object, an occluder) does not lower it, a pose a centimetre off or an object gone from view does.
+  double local_fit(const Pose& box_in_sensor, double tol, double near_m, std::size_t min_near) const;
 
   //! Gauss–Newton refinement of a pose on the data term (robust weights from Eq. 3.3), `iterations` steps with a
-  //! Levenberg damping that keeps directions the visible faces do not constrain where they were.
-  Pose refine(const Pose& start, int iterations) const;
+  //! Levenberg damping that keeps directions the visible faces do not constrain where they were. Points farther
+  //! than the outlier distance do not pull; it starts at `reach_m` (0: max_distance_m) and shrinks linearly to
+  //! max_distance_m over the steps, so a start a few centimetres off is pulled in and the end is as robust.
+  Pose refine(const Pose& start, int iterations, double reach_m = 0.0) const;
 
   std::size_t scene_points() const { return xs_.size(); }
   const BoxLikelihoodConfig& config() const { return config_; }

@@ -1,6 +1,7 @@
 #include "domains/controlled/tracking/particle_filter.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "common/error.hpp"
@@ -98,7 +99,7 @@ struct ParticleFilterTracker::BinTable {
 };
 
 ParticleFilterTracker::ParticleFilterTracker(const ParticleFilterConfig& c)
-    : config_(c), likelihood_(c.likelihood), rng_(c.seed) {
+    : config_(c), likelihood_(c.likelihood), rng_(c.seed), imm_(c.imm) {
   MMT_THROW_UNLESS(c.max_particles >= 10 && c.max_particles <= 1'000'000, "particles must be in [10, 1e6]");
   MMT_THROW_UNLESS(c.min_particles >= 2 && c.min_particles <= c.max_particles,
                    "min particles must be in [2, max particles]");
@@ -111,9 +112,12 @@ ParticleFilterTracker::ParticleFilterTracker(const ParticleFilterConfig& c)
   MMT_THROW_UNLESS(c.wa_alpha > 0.0 && c.wa_alpha <= 1.0, "WA alpha in (0, 1]");
   MMT_THROW_UNLESS(c.kalman_gate_position_m > 0.0 && c.kalman_gate_rotation_rad > 0.0,
                    "Kalman gate floors must be > 0");
-  MMT_THROW_UNLESS(c.kalman_gate_sigmas > 0.0 && c.kalman_accel_position > 0.0 && c.kalman_accel_rotation > 0.0 &&
-                       c.kalman_measurement_position_m > 0.0 && c.kalman_measurement_rotation_rad > 0.0,
-                   "Kalman parameters must be > 0");
+  MMT_THROW_UNLESS(c.kalman_gate_sigmas > 0.0, "Kalman gate sigmas must be > 0");
+  MMT_THROW_UNLESS(c.proposal_iterations >= 0 && c.proposal_iterations <= 100, "proposal iterations in [0, 100]");
+  MMT_THROW_UNLESS(c.proposal_reach_m >= 0.0 && c.proposal_fraction >= 0.0 && c.proposal_fraction <= 1.0 &&
+                       c.proposal_sigma_position_m > 0.0 && c.proposal_sigma_rotation_rad > 0.0,
+                   "proposal: reach >= 0, fraction in [0, 1], sigmas > 0");
+  MMT_THROW_UNLESS(c.confident_fit > 0.0 && c.confident_fit <= 1.0, "confident fit in (0, 1]");
   MMT_THROW_UNLESS(c.threads >= 1 && c.threads <= 256, "threads in [1, 256]");
   pool_ = std::make_unique<WorkerPool>(c.threads);
   const auto n = static_cast<std::size_t>(c.max_particles);
@@ -135,7 +139,7 @@ Pose ParticleFilterTracker::particle(int i) const {
 }
 
 void ParticleFilterTracker::reset(const Pose& initial) {
-  estimate_ = predicted_ = kf_origin_ = initial;
+  estimate_ = predicted_ = proposal_ = initial;
   velocity_.setZero();
   spin_.setZero();
   last_stamp_ = 0;
@@ -146,14 +150,16 @@ void ParticleFilterTracker::reset(const Pose& initial) {
     rot_[static_cast<std::size_t>(i)] = initial.orientation;
     weights_[static_cast<std::size_t>(i)] = 1.0 / n_;
   }
-  for (int k = 0; k < 6; ++k) {
-    const double m = k < 3 ? config_.kalman_measurement_position_m : config_.kalman_measurement_rotation_rad;
-    kf_[k] = KalmanAxis{k < 3 ? initial.position[k] : 0.0, 0.0, m * m, 0.0, 1.0};
-  }
+  imm_.reset(initial);
   initialised_ = true;
 }
 
-void ParticleFilterTracker::sample(double dt) {
+int ParticleFilterTracker::particle_budget(double proposal_fit) const {
+  const bool adaptive = config_.kind == FilterKind::Kalman && config_.adaptive_particles && config_.proposal_iterations > 0;
+  return adaptive && proposal_fit >= config_.confident_fit ? config_.min_particles : config_.max_particles;
+}
+
+void ParticleFilterTracker::sample(double dt, int budget) {
   std::swap(pos_, prev_pos_);
   std::swap(rot_, prev_rot_);
   std::swap(weights_, prev_weights_);
@@ -165,15 +171,26 @@ void ParticleFilterTracker::sample(double dt) {
   const double z = kld_z_;
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, acc);
-  const int motion_every = config_.motion_fraction > 0 ? std::max(1, static_cast<int>(std::lround(1.0 / config_.motion_fraction))) : 0;
+  const auto every = [](double share) {
+    return share > 0 ? std::max(1, static_cast<int>(std::lround(1.0 / share))) : 0;
+  };
+  const int motion_every = every(config_.motion_fraction);
+  const bool proposal = config_.proposal_iterations > 0;
+  const int proposal_every = proposal ? every(config_.proposal_fraction) : 0;
   bins_->clear();
   int k = 0;
   int n = 0;
-  for (; n < config_.max_particles; ++n) {
+  for (; n < budget; ++n) {
     const auto i = static_cast<std::size_t>(n);
-    if (n == 0) {  // the prediction itself is always a hypothesis
-      pos_[i] = predicted_.position;
-      rot_[i] = predicted_.orientation;
+    if (n == 0 || (n == 1 && proposal)) {  // the prediction and the proposal themselves are always hypotheses
+      const Pose& p = n == 0 ? predicted_ : proposal_;
+      pos_[i] = p.position;
+      rot_[i] = p.orientation;
+    } else if (proposal_every > 0 && n % proposal_every == 0) {
+      const Eigen::Vector3d dp(gauss(rng_), gauss(rng_), gauss(rng_));
+      const Eigen::Vector3d dr(gauss(rng_), gauss(rng_), gauss(rng_));
+      pos_[i] = proposal_.position + config_.proposal_sigma_position_m * dp;
+      rot_[i] = (so3_exp(config_.proposal_sigma_rotation_rad * dr) * proposal_.orientation).normalized();
     } else {
       const double u = uniform(rng_);
       const auto parent = static_cast<std::size_t>(
@@ -266,79 +283,57 @@ Pose ParticleFilterTracker::weighted_mean(const Pose& reference, bool gated) con
   return out;
 }
 
-Pose ParticleFilterTracker::kalman_fuse(const Pose& measured, double dt) {
-  // Tangent coordinates: positions as they are, rotations relative to kf_origin_ (re-centred every frame).
-  const Eigen::Vector3d meas_rot = so3_log(measured.orientation * kf_origin_.orientation.conjugate());
-  Pose out;
+void ParticleFilterTracker::gate(double /*dt*/) {
+  // Validation gate per axis: gate·σ of the IMM's combined prediction, floored (fast motion outruns the model).
+  double sig[6];
   for (int k = 0; k < 6; ++k) {
-    KalmanAxis& a = kf_[k];
-    const double q = k < 3 ? config_.kalman_accel_position : config_.kalman_accel_rotation;
-    const double r = k < 3 ? config_.kalman_measurement_position_m : config_.kalman_measurement_rotation_rad;
-    const double z = k < 3 ? measured.position[k] : meas_rot[k - 3];
-    // Predict (constant velocity, white-noise acceleration).
-    const double q2 = q * q;
-    a.x += a.v * dt;
-    const double pxx = a.pxx + 2 * dt * a.pxv + dt * dt * a.pvv + q2 * dt * dt * dt * dt / 4;
-    const double pxv = a.pxv + dt * a.pvv + q2 * dt * dt * dt / 2;
-    const double pvv = a.pvv + q2 * dt * dt;
-    // Update.
-    const double s = pxx + r * r;
-    const double kx = pxx / s, kv = pxv / s;
-    const double innovation = z - a.x;
-    a.x += kx * innovation;
-    a.v += kv * innovation;
-    a.pxx = (1 - kx) * pxx;
-    a.pxv = (1 - kx) * pxv;
-    a.pvv = pvv - kv * pxv;
+    const double floor = k < 3 ? config_.kalman_gate_position_m : config_.kalman_gate_rotation_rad;
+    sig[k] = std::max(floor, config_.kalman_gate_sigmas * imm_.predicted_sigma(k));
   }
-  out.position = Eigen::Vector3d(kf_[0].x, kf_[1].x, kf_[2].x);
-  out.orientation = (so3_exp(Eigen::Vector3d(kf_[3].x, kf_[4].x, kf_[5].x)) * kf_origin_.orientation).normalized();
-  velocity_ = Eigen::Vector3d(kf_[0].v, kf_[1].v, kf_[2].v);
-  spin_ = Eigen::Vector3d(kf_[3].v, kf_[4].v, kf_[5].v);
-  kf_origin_ = out;
-  for (int k = 3; k < 6; ++k) kf_[k].x = 0.0;
-  return out;
+  for (int i = 0; i < n_; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    const Eigen::Vector3d dp = pos_[idx] - predicted_.position;
+    const Eigen::Vector3d dr = so3_log(rot_[idx] * predicted_.orientation.conjugate());
+    gated_[idx] = std::abs(dp.x()) <= sig[0] && std::abs(dp.y()) <= sig[1] && std::abs(dp.z()) <= sig[2] &&
+                  std::abs(dr.x()) <= sig[3] && std::abs(dr.y()) <= sig[4] && std::abs(dr.z()) <= sig[5];
+  }
 }
 
 TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
   MMT_DEMAND(initialised_, "reset() the tracker before update()");
+  using Clock = std::chrono::steady_clock;
+  const auto ns = [](Clock::duration d) { return std::chrono::duration_cast<std::chrono::nanoseconds>(d).count(); };
+  const auto t0 = Clock::now();
   double dt = 1.0 / 30.0;
   if (last_stamp_ != 0 && input.capture_ns > last_stamp_) dt = std::clamp(to_seconds(input.capture_ns - last_stamp_), 1e-3, 0.5);
   last_stamp_ = input.capture_ns;
-  predicted_ = advance(estimate_, velocity_, spin_, dt);
+  const bool kalman = config_.kind == FilterKind::Kalman;
+  predicted_ = kalman ? imm_.predict(dt) : advance(estimate_, velocity_, spin_, dt);
   TrackResult out;
   likelihood_.set_frame(input.object_points, input.frame, input.intrinsics);
   if (likelihood_.scene_points() < 3) {  // nothing to weigh: coast on the motion model
-    estimate_ = predicted_;
+    estimate_ = kalman ? imm_.coast() : predicted_;
     out.pose_in_sensor = estimate_;
+    times_ = FilterStageTimes{ns(Clock::now() - t0), 0, 0, 0};
     return out;
   }
-  sample(dt);
+  double fit = 0.0;
+  proposal_ = predicted_;
+  if (config_.proposal_iterations > 0) {
+    proposal_ = likelihood_.refine(predicted_, config_.proposal_iterations, config_.proposal_reach_m);
+    fit = likelihood_.local_fit(proposal_, 0.01, 0.03, 20);
+  }
+  const auto t1 = Clock::now();
+  sample(dt, particle_budget(fit));
+  const auto t2 = Clock::now();
   weigh();
+  const auto t3 = Clock::now();
 
-  const bool kalman = config_.kind == FilterKind::Kalman;
   bool gated = false;
   if (kalman) {
-    // Validation gate per axis: gate·σ of the innovation (predicted variance + measurement variance), floored.
-    double sig[6];
-    for (int k = 0; k < 6; ++k) {
-      const double r = k < 3 ? config_.kalman_measurement_position_m : config_.kalman_measurement_rotation_rad;
-      const double floor = k < 3 ? config_.kalman_gate_position_m : config_.kalman_gate_rotation_rad;
-      const double pred = kf_[k].pxx + 2 * dt * kf_[k].pxv + dt * dt * kf_[k].pvv;
-      sig[k] = std::max(floor, config_.kalman_gate_sigmas * std::sqrt(pred + r * r));
-    }
-    int inside = 0;
-    for (int i = 0; i < n_; ++i) {
-      const auto idx = static_cast<std::size_t>(i);
-      const Eigen::Vector3d dp = pos_[idx] - predicted_.position;
-      const Eigen::Vector3d dr = so3_log(rot_[idx] * predicted_.orientation.conjugate());
-      const bool ok = std::abs(dp.x()) <= sig[0] && std::abs(dp.y()) <= sig[1] && std::abs(dp.z()) <= sig[2] &&
-                      std::abs(dr.x()) <= sig[3] && std::abs(dr.y()) <= sig[4] && std::abs(dr.z()) <= sig[5];
-      gated_[idx] = ok;
-      inside += ok;
-    }
-    gated = inside > 0;  // everything outside: the object really jumped; fall back to all particles
-  }
+    gate(dt);
+    gated = std::any_of(gated_.begin(), gated_.begin() + n_, [](std::uint8_t g) { return g != 0; });
+  }  // everything outside the gate: the object really jumped; fall back to all particles
   Pose mean = weighted_mean(predicted_, gated);
   if (config_.refine_iterations > 0) mean = likelihood_.refine(mean, config_.refine_iterations);
 
@@ -354,7 +349,9 @@ TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
       estimate_.orientation = predicted_.orientation.slerp(config_.wa_alpha, mean.orientation).normalized();
       break;
     case FilterKind::Kalman:
-      estimate_ = kalman_fuse(mean, dt);
+      estimate_ = imm_.update(mean);
+      velocity_ = imm_.velocity();
+      spin_ = imm_.spin();
       break;
   }
   if (!kalman) {
@@ -368,6 +365,7 @@ TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
   out.spin = spin_;
   out.particles = n_;
   out.quality = likelihood_.inlier_fraction(estimate_, 0.01);
+  times_ = FilterStageTimes{ns(t1 - t0), ns(t2 - t1), ns(t3 - t2), ns(Clock::now() - t3)};
   return out;
 }
 

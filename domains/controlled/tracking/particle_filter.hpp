@@ -11,10 +11,14 @@
 //  kalman  the previous belief, predicted with constant velocity, is the Kalman prediction; the particles are the
 //          measurement. Particles beyond a Mahalanobis gate from the prediction are rejected before the estimate
 //          (so a far pose that fits as well, like a box's 180° symmetric twin, cannot win), then prediction and
-//          measurement are fused per axis in the tangent space with a constant-velocity model (§3.5.4, finished).
-// All variants: a constant-velocity motion model moves part of the particles so moving objects do not trail a
-// frame behind; weights are tempered adaptively so the effective sample size never collapses; the estimate can be
-// refined by a few robust Gauss–Newton steps on the data term (sub-particle accuracy, `refine_iterations`).
+//          measurement are fused by an interacting-multiple-model filter (imm.hpp: still / moving), steady when
+//          still and without lag when moving (§3.5.4, finished; thesis Inference 9). The particle count adapts:
+//          the minimum while the proposal below fits the data, the maximum when it does not.
+// All variants: a data-driven proposal — Gauss–Newton from the predicted pose, its reach annealed from 5 cm down
+// to the likelihood's — places part of the particles where the data are, so fast objects (1.5 m/s) are neither
+// lost nor trailed; a constant-velocity motion model moves part of the rest; weights are tempered adaptively so
+// the effective sample size never collapses; the estimate is refined by a few robust Gauss–Newton steps on the
+// data term (sub-particle accuracy, `refine_iterations`).
 // Seeded and reproducible (a given seed and input give the same output, any thread count); buffers are
 // preallocated to max_particles, and update() does not allocate after the first frames.
 #include <cstdint>
@@ -26,6 +30,7 @@
 #include "common/worker_pool.hpp"
 
 #include "domains/controlled/tracking/box_likelihood.hpp"
+#include "domains/controlled/tracking/imm.hpp"
 #include "domains/controlled/tracking/tracker.hpp"
 
 namespace mmt::controlled {
@@ -54,13 +59,26 @@ struct ParticleFilterConfig {
   double kalman_gate_sigmas = 3.0;         //!< validation gate: this many innovation σ around the prediction…
   double kalman_gate_position_m = 0.03;    //!< …but never tighter than this (fast motion outruns the model)
   double kalman_gate_rotation_rad = 0.5;   //!< …or this: well inside the 90° that separates a box's twins
-  double kalman_accel_position = 0.15;      //!< process noise: random acceleration σ, m/s²
-  double kalman_accel_rotation = 0.5;       //!< rad/s²
-  double kalman_measurement_position_m = 0.002;  //!< measurement σ floor
-  double kalman_measurement_rotation_rad = 0.01;
+  ImmConfig imm;                            //!< the Kalman variant's still / moving fusion
+  // Data-driven proposal (all variants)
+  int proposal_iterations = 4;              //!< Gauss–Newton steps from the prediction before sampling; 0 = off
+  double proposal_reach_m = 0.05;           //!< the first step's outlier distance, annealed to the likelihood's
+  double proposal_fraction = 0.5;           //!< share of the particles sampled around the proposal
+  double proposal_sigma_position_m = 0.003; //!< their σ per axis
+  double proposal_sigma_rotation_rad = 0.015;
+  bool adaptive_particles = true;           //!< kalman: min_particles while the proposal fits, else max_particles
+  double confident_fit = 0.75;              //!< the proposal fits: of the points within 3 cm of it, this share within 1 cm
   BoxLikelihoodConfig likelihood;
   std::uint64_t seed = 1;
   int threads = 2;
+};
+
+//! Wall time of the stages of the latest update(), ns (for benchmarks: the estimate never depends on them).
+struct FilterStageTimes {
+  std::int64_t predict_ns = 0;   //!< motion model and the Gauss–Newton proposal
+  std::int64_t resample_ns = 0;  //!< drawing the new particle set
+  std::int64_t weigh_ns = 0;     //!< the likelihood of every particle, and tempering
+  std::int64_t refine_ns = 0;    //!< gate, weighted mean, Gauss–Newton refinement and the fusion
 };
 
 class ParticleFilterTracker final : public Tracker {
@@ -78,15 +96,16 @@ class ParticleFilterTracker final : public Tracker {
   //! Whether particle i took part in the latest estimate (the Kalman variant's gate; always true otherwise).
   bool in_estimate(int i) const { return config_.kind != FilterKind::Kalman || gated_[static_cast<std::size_t>(i)]; }
   const ParticleFilterConfig& config() const { return config_; }
+  const FilterStageTimes& stage_times() const { return times_; }
+  //! The Kalman variant's probability that the object is moving (IMM), after the latest update.
+  double moving_probability() const { return imm_.moving_probability(); }
 
  private:
-  struct KalmanAxis {
-    double x = 0, v = 0;           // state (tangent coordinate, rate)
-    double pxx = 1, pxv = 0, pvv = 1;
-  };
   struct BinTable;
 
-  void sample(double dt);
+  int particle_budget(double proposal_fit) const;
+  void gate(double dt);
+  void sample(double dt, int budget);
   void weigh();
   Pose weighted_mean(const Pose& reference, bool gated) const;
   Pose kalman_fuse(const Pose& measured, double dt);
@@ -102,13 +121,13 @@ class ParticleFilterTracker final : public Tracker {
   std::vector<std::uint8_t> gated_;
   std::unique_ptr<BinTable> bins_;
   int n_ = 0, prev_n_ = 0;
-  Pose estimate_, predicted_;
+  Pose estimate_, predicted_, proposal_;
   Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();  // m/s, sensor frame
   Eigen::Vector3d spin_ = Eigen::Vector3d::Zero();      // rad/s, sensor frame
   Nanos last_stamp_ = 0;
   bool initialised_ = false;
-  KalmanAxis kf_[6];
-  Pose kf_origin_;  // tangent-space origin of the rotation axes
+  ImmPoseFilter imm_;
+  FilterStageTimes times_;
   std::unique_ptr<WorkerPool> pool_;  // the likelihood's threads (config_.threads), created once
 };
 

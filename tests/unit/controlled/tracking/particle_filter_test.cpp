@@ -150,6 +150,7 @@ TEST(ParticleFilter, KalmanRejectsTheSymmetricTwinThatTheBasicFilterWeighs) {
     ParticleFilterConfig c = small_config(kind);
     c.max_particles = 1000;
     c.sigma_rotation_rad = 1.2;
+    c.proposal_iterations = 0;  // the gate alone: the data-driven proposal would crowd the twin out of any filter
     ParticleFilterTracker pf(c);
     pf.reset(*frames[0].truth_in_sensor);
     VoxelGrid grid(0.01);

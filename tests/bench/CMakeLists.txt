@@ -11,3 +11,7 @@ target_link_libraries(mmt-bench-haptic PRIVATE mmt::master mmt::warnings)
 # Preprocessing time per stage at 5, 10 and 20 mm leaves, first-frame RANSAC and detection (issue 3).
 add_executable(mmt-bench-preprocess preprocess_bench.cpp)
 target_link_libraries(mmt-bench-preprocess PRIVATE mmt::sensing mmt::sim mmt::warnings)
+
+# Tracking time per stage, ours beside pcl-kld, on one and two threads; ratio in the same run (issue 16).
+add_executable(mmt-bench-tracker tracker_bench.cpp)
+target_link_libraries(mmt-bench-tracker PRIVATE mmt::tracking mmt::sensing mmt::sim mmt::warnings)

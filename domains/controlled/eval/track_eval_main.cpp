@@ -31,6 +31,7 @@ struct Options {
   int frames = 0;
   int seed = 1;
   double leaf_mm = 10.0, covariance_mm = 15.0;
+  double peak_speed = 0.0;  // m/s; 0 = the scenario's own
   mc::TrackerSettings tracker;
   std::string object = "box:0.21x0.09x0.06";
   bool accept_size_mismatch = false;
@@ -42,6 +43,12 @@ std::unique_ptr<mc::FrameSource> make_eval_source(const Options& o, const std::s
   s.scenario = mc::parse_scenario(scenario);
   s.seed = static_cast<std::uint64_t>(o.seed);
   s.box_size_m = o.tracker.box_size_m;
+  if (o.peak_speed > 0) {
+    if (s.scenario != mc::Scenario::Fast && s.scenario != mc::Scenario::Faster)
+      throw mmt::ConfigError("--peak-speed (or --sweep speed) needs --scenario fast or faster, not '" + scenario + "'");
+    // The cosine profile over distance D and time T peaks at v = π/2 · D/T (and a = π²/2 · D/T²).
+    s.fast_move_s = s.faster_move_s = M_PI / 2 * s.fast_distance_m / o.peak_speed;
+  }
   return std::make_unique<mc::SyntheticSource>(s);
 }
 
@@ -124,7 +131,7 @@ std::string trimmed(double x) {
 SweepSpec parse_sweep(const std::string& spec) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos)
-    throw mmt::ConfigError("--sweep '" + spec + "': use KEY=V1,V2,... (KEY: particles|leaf|covariance|filter)");
+    throw mmt::ConfigError("--sweep '" + spec + "': use KEY=V1,V2,... (KEY: particles|leaf|covariance|filter|speed)");
   SweepSpec s;
   s.key = spec.substr(0, eq);
   s.values = mmt::split_list("--sweep", spec.substr(eq + 1));
@@ -140,11 +147,12 @@ SweepSpec parse_sweep(const std::string& spec) {
     if (s.key == "particles") number(v, 10, 100000, true);
     else if (s.key == "leaf") number(v, 2.0, 50.0, false);
     else if (s.key == "covariance") number(v, 0.1, 200.0, false);
+    else if (s.key == "speed") number(v, 0.05, 5.0, false);
     else if (s.key == "filter") {
       if (std::find(filters.begin(), filters.end(), v) == filters.end())
         throw mmt::ConfigError("--sweep filter: '" + v + "' is none of basic|kld|wa|kld-wa|kalman|pcl-kld");
     } else {
-      throw mmt::ConfigError("--sweep: unknown key '" + s.key + "'; use particles|leaf|covariance|filter");
+      throw mmt::ConfigError("--sweep: unknown key '" + s.key + "'; use particles|leaf|covariance|filter|speed");
     }
   }
   return s;
@@ -154,8 +162,13 @@ mc::TrackerSettings with_value(mc::TrackerSettings t, const std::string& key, co
   if (key == "particles") t.particles = std::stoi(v);
   else if (key == "leaf") t.leaf_m = std::stod(v) * 1e-3;
   else if (key == "covariance") t.covariance_m = std::stod(v) * 1e-3;
-  else t.filter = v;
-  return t;
+  else if (key == "filter") t.filter = v;
+  return t;  // speed: a property of the scene (with_scene_value)
+}
+
+Options with_scene_value(Options o, const std::string& key, const std::string& v) {
+  if (key == "speed") o.peak_speed = std::stod(v);
+  return o;
 }
 
 // Sweeps one parameter; writes DIR/sweep_KEY[_scenario].csv and error/time PNGs.
@@ -168,7 +181,7 @@ std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std
   for (std::size_t i = 0; i < values.size(); ++i) {
     const std::string& v = values[i];
     std::fprintf(stderr, "\r[%zu/%zu] %s=%s on %s ...", i + 1, values.size(), key.c_str(), v.c_str(), scenario.c_str());
-    mc::EvalRun run = run_one(o, with_value(o.tracker, key, v), scenario);
+    mc::EvalRun run = run_one(with_scene_value(o, key, v), with_value(o.tracker, key, v), scenario);
     if (run.interrupted) break;  // a stop signal: keep the rows that completed
     rows.push_back({v, std::move(run)});
   }
@@ -196,7 +209,9 @@ std::vector<SweepRow> sweep(const Options& o, const std::string& spec, const std
     const std::string style = categorical ? "with points pt 7 ps 1.5" : "with linespoints";  // no lines between kinds
     std::ostringstream g;
     g << "set datafile separator ','\nset terminal pngcairo size 900,560\nset grid\nset key top left\n"
-      << "set xlabel '" << key << "'\n" << (key == "particles" ? "set logscale x 2\n" : "")
+      << "set xlabel '" << (key == "speed" ? "peak speed [m/s]" : key) << "'\n"
+      << (key == "particles" ? "set logscale x 2\n" : "")
+      << (key == "speed" ? "set yrange [0:*]\nset y2range [0:*]\n" : "")  // flat is the result: do not zoom into noise
       << (categorical ? "set offsets 0.5, 0.5, 0, 0\n" : "");
     // Millimetres on the left axis, degrees on the right: one number line for both hid the smaller.
     g << "set output '" << stem << "_error.png'\nset title 'Tracking error vs " << key << " (" << scenario
@@ -236,7 +251,8 @@ void figures(Options o, const std::string& dir) {
                                        {"particles=250,500,1000,2000,4000", "translate"},
                                        {"leaf=5,10,15,20", "static"},
                                        {"leaf=5,10,15,20", "translate"},
-                                       {"covariance=5,10,15,20,30", "translate"}}) {
+                                       {"covariance=5,10,15,20,30", "translate"},
+                                       {"speed=0.25,0.5,1.0,1.5,2.0,2.5", "faster"}}) {
     sweep(o, spec, scenario, dir);
     if (mmt::stop_requested()) return;
   }
@@ -311,6 +327,8 @@ int main(int argc, char** argv) {
     cli.option("particles", "N", &o.tracker.particles, "particles (maximum for the KLD filters)", 10, 100000);
     cli.option("leaf", "MM", &o.leaf_mm, "voxel leaf, mm", 2.0, 50.0);
     cli.option("covariance", "MM", &o.covariance_mm, "sampling sigma of the position, mm", 0.1, 200.0);
+    cli.option("peak-speed", "M/S", &o.peak_speed,
+               "fast|faster: the move's peak speed (its duration follows; default the scenario's 0.94|1.47)", 0.0, 5.0);
     cli.option("refine", "N", &o.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate", 0, 100);
     cli.option("threads", "N", &o.tracker.threads, "tracker threads", 1, 64);
     cli.option("seed", "N", &o.seed, "seed of the scene and the filter", 0, 2147483647);
@@ -324,7 +342,7 @@ int main(int argc, char** argv) {
     cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
     cli.option("json", "FILE", &o.json_out, "write metrics, timing and configuration as JSON");
     cli.option("sweep", "KEY=V,...", &o.sweep,
-               "repeat over particles|leaf|covariance|filter values; CSV + PNG beside the --json file (default "
+               "repeat over particles|leaf|covariance|filter|speed (m/s, fast|faster) values; CSV + PNG beside the --json file (default "
                "folder track-eval), and every run's metrics in the --json file");
     cli.option("figures", "DIR", &o.figures, "reproduce the thesis's figures (sweeps, delay, FFT) into DIR");
     if (!cli.parse(n, v)) {

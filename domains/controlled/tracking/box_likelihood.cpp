@@ -18,9 +18,8 @@ BoxLikelihood::BoxLikelihood(const BoxLikelihoodConfig& c) : config_(c) {
   d_max_ = static_cast<float>(c.max_distance_m);
   log_c_max_ = -std::log1p(w_ * d_max_ * d_max_);
   all_.reserve(4 * c.max_scene_points);
-  xs_.reserve(c.max_scene_points);
-  ys_.reserve(c.max_scene_points);
-  zs_.reserve(c.max_scene_points);
+  for (auto* v : {&xs_, &ys_, &zs_, &mask_}) v->reserve(c.max_scene_points + kBlock);
+  sub_.reserve(c.max_scene_points);
 
   const int g = static_cast<int>(std::lround(std::sqrt(static_cast<double>(c.model_points_per_face))));
   for (int axis = 0; axis < 3 && g > 0; ++axis) {
@@ -56,30 +55,23 @@ void BoxLikelihood::set_frame(const Cloud& points, const Cloud* organized, const
     ys_.push_back(p.y);
     zs_.push_back(p.z);
   }
+  sub_.clear();
+  for (std::size_t i = 0; i < xs_.size(); ++i) sub_.emplace_back(xs_[i], ys_[i], zs_[i]);
+  count_ = xs_.size();
+  mask_.assign(count_, 1.0f);
+  while (xs_.size() % kBlock != 0) {  // whole blocks for the vectorised loop; the padding weighs nothing
+    xs_.push_back(0.0f);
+    ys_.push_back(0.0f);
+    zs_.push_back(0.0f);
+    mask_.push_back(0.0f);
+  }
   have_depth_ = organized != nullptr && organized->height > 1 && intrinsics != nullptr && !xs_.empty();
   if (!have_depth_) return;
+  // The organized frame is read in place: the few thousand lookups per frame fall in the object's image region.
   intrinsics_ = *intrinsics;
-  const auto& in = intrinsics_;
-  int u0 = static_cast<int>(organized->width), u1 = -1, v0 = static_cast<int>(organized->height), v1 = -1;
-  for (std::size_t i = 0; i < xs_.size(); ++i) {
-    if (zs_[i] <= 0.05f) continue;
-    const int u = static_cast<int>(static_cast<float>(in.fx) * xs_[i] / zs_[i] + static_cast<float>(in.cx));
-    const int v = static_cast<int>(static_cast<float>(in.fy) * ys_[i] / zs_[i] + static_cast<float>(in.cy));
-    u0 = std::min(u0, u);
-    u1 = std::max(u1, u);
-    v0 = std::min(v0, v);
-    v1 = std::max(v1, v);
-  }
-  const int m = config_.roi_margin_px;
-  roi_u0_ = std::max(0, u0 - m);
-  roi_v0_ = std::max(0, v0 - m);
-  roi_w_ = std::max(0, std::min(static_cast<int>(organized->width) - 1, u1 + m) - roi_u0_ + 1);
-  roi_h_ = std::max(0, std::min(static_cast<int>(organized->height) - 1, v1 + m) - roi_v0_ + 1);
-  depth_.resize(static_cast<std::size_t>(roi_w_) * static_cast<std::size_t>(roi_h_));
-  for (int v = 0; v < roi_h_; ++v)
-    for (int u = 0; u < roi_w_; ++u)
-      depth_[static_cast<std::size_t>(v * roi_w_ + u)] =
-          (*organized)[static_cast<std::size_t>(v + roi_v0_) * organized->width + static_cast<std::size_t>(u + roi_u0_)].z;
+  organized_ = organized->points.data();
+  image_w_ = static_cast<int>(organized->width);
+  image_h_ = static_cast<int>(organized->height);
 }
 
 double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
@@ -96,19 +88,31 @@ double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
   const float* ys = ys_.data();
   const float* zs = zs_.data();
   // Σ log(1 + w·d²) as the log of products over blocks of 16 points: (1 + w·d_max²)^16 stays far from float
-  // overflow, and one log per block instead of per point makes this loop several times faster.
-  constexpr std::size_t kBlock = 16;
+  // overflow, and one log per block instead of per point makes this loop several times faster. The inner loop is
+  // branch-free over a fixed block so it vectorises (the file is built with -O3 -fno-math-errno).
+  const float hx = half_.x(), hy = half_.y(), hz = half_.z();
+  const float* mask = mask_.data();
   double sum = 0.0;
-  for (std::size_t b = 0; b < n; b += kBlock) {
-    const std::size_t e = std::min(n, b + kBlock);
-    float prod = 1.0f;
-    for (std::size_t i = b; i < e; ++i) {
+  for (std::size_t b = 0; b < n; b += kBlock) {  // n is a multiple of kBlock: padded with masked-out points
+    float factor[kBlock];
+    for (std::size_t k = 0; k < kBlock; ++k) {
+      const std::size_t i = b + k;
       const float x = r00 * xs[i] + r01 * ys[i] + r02 * zs[i] + ox;
       const float y = r10 * xs[i] + r11 * ys[i] + r12 * zs[i] + oy;
       const float z = r20 * xs[i] + r21 * ys[i] + r22 * zs[i] + oz;
-      const float d = std::min(box_surface_distance(x, y, z, half_), d_max);
-      prod *= 1.0f + w * d * d;
+      // |SDF| of the box: outside, the length of the positive part of q; inside, minus its largest component.
+      // max/min as (a + b ± |a − b|)/2: without -ffinite-math-only GCC will not turn comparisons into vector
+      // max/min, and the loop would stay scalar.
+      const float qx = std::abs(x) - hx, qy = std::abs(y) - hy, qz = std::abs(z) - hz;
+      const float ex = 0.5f * (qx + std::abs(qx)), ey = 0.5f * (qy + std::abs(qy)), ez = 0.5f * (qz + std::abs(qz));
+      const float myz = 0.5f * (qy + qz + std::abs(qy - qz));
+      const float m = 0.5f * (qx + myz + std::abs(qx - myz));
+      const float d = std::sqrt(ex * ex + ey * ey + ez * ez) - 0.5f * (m - std::abs(m));
+      const float dc = 0.5f * (d + d_max - std::abs(d - d_max));
+      factor[k] = 1.0f + w * dc * dc * mask[i];
     }
+    float prod = 1.0f;
+    for (std::size_t k = 0; k < kBlock; ++k) prod *= factor[k];
     sum += static_cast<double>(std::log(prod));
   }
   double ll = -sum;
@@ -118,17 +122,17 @@ double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
     const auto tol = static_cast<float>(config_.visibility_tolerance_m);
     const Eigen::Matrix3f r = t.linear();
     const auto fx = static_cast<float>(in.fx), fy = static_cast<float>(in.fy);
-    const auto cx = static_cast<float>(in.cx) - static_cast<float>(roi_u0_) + 0.5f;
-    const auto cy = static_cast<float>(in.cy) - static_cast<float>(roi_v0_) + 0.5f;
+    const auto cx = static_cast<float>(in.cx) + 0.5f;
+    const auto cy = static_cast<float>(in.cy) + 0.5f;
     int misses = 0;
     for (std::size_t k = 0; k < model_points_.size(); ++k) {
       const Eigen::Vector3f p = r * model_points_[k] + t.translation();
       if ((r * model_normals_[k]).dot(p) >= 0.0f || p.z() <= 0.1f) continue;  // back face or behind the camera
       const float uf = fx * p.x() / p.z() + cx, vf = fy * p.y() / p.z() + cy;
-      if (uf < 0.0f || vf < 0.0f) continue;  // outside the kept region: no evidence either way
+      if (uf < 0.0f || vf < 0.0f) continue;  // outside the image: no evidence either way
       const int u = static_cast<int>(uf), v = static_cast<int>(vf);
-      if (u >= roi_w_ || v >= roi_h_) continue;
-      const float measured = depth_[static_cast<std::size_t>(v * roi_w_ + u)];
+      if (u >= image_w_ || v >= image_h_) continue;
+      const float measured = organized_[static_cast<std::size_t>(v) * static_cast<std::size_t>(image_w_) + static_cast<std::size_t>(u)].z;
       misses += std::isfinite(measured) && measured > p.z() + tol;
     }
     ll += static_cast<double>(log_c_max_) * misses;
@@ -137,20 +141,20 @@ double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
 }
 
 double BoxLikelihood::inlier_fraction(const Pose& pose, double tol) const {
-  if (xs_.empty()) return 0.0;
+  if (count_ == 0) return 0.0;
   const Eigen::Isometry3f t = pose.inverse().isometry().cast<float>();
   std::size_t near = 0;
-  for (std::size_t i = 0; i < xs_.size(); ++i) {
+  for (std::size_t i = 0; i < count_; ++i) {
     const Eigen::Vector3f q = t * Eigen::Vector3f(xs_[i], ys_[i], zs_[i]);
     near += box_surface_distance(q.x(), q.y(), q.z(), half_) < static_cast<float>(tol);
   }
-  return static_cast<double>(near) / static_cast<double>(xs_.size());
+  return static_cast<double>(near) / static_cast<double>(count_);
 }
 
 double BoxLikelihood::local_fit(const Pose& pose, double tol, double near_m, std::size_t min_near) const {
   const Eigen::Isometry3f t = pose.inverse().isometry().cast<float>();
   std::size_t near = 0, in = 0;
-  for (std::size_t i = 0; i < xs_.size(); ++i) {
+  for (std::size_t i = 0; i < count_; ++i) {
     const Eigen::Vector3f q = t * Eigen::Vector3f(xs_[i], ys_[i], zs_[i]);
     const float d = std::abs(box_surface_distance(q.x(), q.y(), q.z(), half_));
     near += d < static_cast<float>(near_m);
@@ -159,18 +163,19 @@ double BoxLikelihood::local_fit(const Pose& pose, double tol, double near_m, std
   return near >= min_near && near > 0 ? static_cast<double>(in) / static_cast<double>(near) : 0.0;
 }
 
-Pose BoxLikelihood::refine(const Pose& start, int iterations, double reach_m) const {
+Pose BoxLikelihood::refine(const Pose& start, int iterations, double reach_m, RefinePoints which) const {
+  const std::vector<Eigen::Vector3d>& points = which == RefinePoints::All ? all_ : sub_;
   Pose pose = start;
   const Eigen::Vector3d h = half_.cast<double>();
   const double first = std::max(reach_m, config_.max_distance_m);
-  for (int it = 0; it < iterations && all_.size() >= 6; ++it) {
+  for (int it = 0; it < iterations && points.size() >= 6; ++it) {
     const double u = iterations > 1 ? static_cast<double>(it) / (iterations - 1) : 1.0;
     const double cutoff = first + u * (config_.max_distance_m - first);
     const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
     const Eigen::Matrix3d rt = r.transpose();
     Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
-    for (const Eigen::Vector3d& ps : all_) {
+    for (const Eigen::Vector3d& ps : points) {
       const Eigen::Vector3d pb = rt * (ps - pose.position);
       // Signed distance to the surface and its gradient (box frame).
       const Eigen::Vector3d q = pb.cwiseAbs() - h;
@@ -194,9 +199,10 @@ Pose BoxLikelihood::refine(const Pose& start, int iterations, double reach_m) co
       const Eigen::Vector3d gs = r * g;  // gradient in the sensor frame
       j.head<3>() = -gs.transpose();
       j.tail<3>() = ps.cross(gs).transpose() * -1.0;
-      jtj += weight * j.transpose() * j;
+      jtj.selfadjointView<Eigen::Upper>().rankUpdate(j.transpose(), weight);
       jtr += weight * j.transpose() * s;
     }
+    jtj.triangularView<Eigen::StrictlyLower>() = jtj.transpose();
     const double lambda = 1e-3 * (jtj.trace() / 6.0 + 1e-9);
     jtj.diagonal().array() += lambda;
     const Eigen::Matrix<double, 6, 1> xi = -jtj.ldlt().solve(jtr);

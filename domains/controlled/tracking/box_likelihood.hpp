@@ -23,7 +23,6 @@ struct BoxLikelihoodConfig {
   double visibility_tolerance_m = 0.015;         //!< measured depth this far behind the model surface = free space
   int model_points_per_face = 9;                 //!< negative-evidence samples per face (3 x 3 grid)
   std::size_t max_scene_points = 192;            //!< particles are weighed on at most this many points (refine uses all)
-  int roi_margin_px = 80;                        //!< depth image kept around the scene points, px
 };
 
 class BoxLikelihood {
@@ -46,22 +45,27 @@ class BoxLikelihood {
   //! Levenberg damping that keeps directions the visible faces do not constrain where they were. Points farther
   //! than the outlier distance do not pull; it starts at `reach_m` (0: max_distance_m) and shrinks linearly to
   //! max_distance_m over the steps, so a start a few centimetres off is pulled in and the end is as robust.
-  Pose refine(const Pose& start, int iterations, double reach_m = 0.0) const;
+  //! `which`: every point, or the subsample the particles are weighed on (a quarter of the cost; for a proposal).
+  enum class RefinePoints { All, Subsample };
+  Pose refine(const Pose& start, int iterations, double reach_m = 0.0, RefinePoints which = RefinePoints::All) const;
 
-  std::size_t scene_points() const { return xs_.size(); }
+  std::size_t scene_points() const { return count_; }
   const BoxLikelihoodConfig& config() const { return config_; }
 
  private:
   BoxLikelihoodConfig config_;
   Eigen::Vector3f half_;
   float w_ = 0, d_max_ = 0, log_c_max_ = 0;
-  std::vector<float> xs_, ys_, zs_;  // the (subsampled) points the particles are weighed on
-  std::vector<Eigen::Vector3d> all_;  // every point, for refine()
+  static constexpr std::size_t kBlock = 16;  // points per vectorised block
+  std::vector<float> xs_, ys_, zs_;  // the (subsampled) points the particles are weighed on, padded to kBlock
+  std::vector<float> mask_;          // 1 for a point, 0 for padding
+  std::size_t count_ = 0;            // points before padding
+  std::vector<Eigen::Vector3d> all_, sub_;  // every point, and the subsample, for refine()
   // Negative evidence: model samples (box frame) with outward normals, and a depth image.
   std::vector<Eigen::Vector3f> model_points_, model_normals_;
-  // A compact depth image (m, NaN = no data) of the region around the scene points: small enough to stay in cache.
-  std::vector<float> depth_;
-  int roi_u0_ = 0, roi_v0_ = 0, roi_w_ = 0, roi_h_ = 0;
+  // The organized frame of the latest set_frame() (not owned: it outlives the frame's updates).
+  const pcl::PointXYZ* organized_ = nullptr;
+  int image_w_ = 0, image_h_ = 0;
   bool have_depth_ = false;
   Intrinsics intrinsics_;
 };

@@ -227,7 +227,7 @@ void ParticleFilterTracker::sample(double dt, int budget) {
 
 void ParticleFilterTracker::weigh() {
   const int n = n_;
-  pool_->run(n, [this](int begin, int end) {
+  auto weigh_range = [this](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       const auto idx = static_cast<std::size_t>(i);
       Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
@@ -235,7 +235,15 @@ void ParticleFilterTracker::weigh() {
       t.translation() = pos_[idx].cast<float>();
       log_w_[idx] = likelihood_.log_likelihood(t);
     }
-  });
+  };
+  // A few hundred particles take less time than waking a worker thread (tens of µs, far more when the machine is
+  // busy): only larger sets are split.
+  constexpr int kParallelFrom = 400;
+  if (n < kParallelFrom) {
+    weigh_range(0, n);
+  } else {
+    pool_->run(n, weigh_range);
+  }
   // Temper: the largest β ≤ 1 keeping the effective sample size ≥ target share of n (bisection).
   double lmax = -1e300;
   for (int i = 0; i < n; ++i) lmax = std::max(lmax, log_w_[static_cast<std::size_t>(i)]);
@@ -320,7 +328,8 @@ TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
   double fit = 0.0;
   proposal_ = predicted_;
   if (config_.proposal_iterations > 0) {
-    proposal_ = likelihood_.refine(predicted_, config_.proposal_iterations, config_.proposal_reach_m);
+    proposal_ = likelihood_.refine(predicted_, config_.proposal_iterations, config_.proposal_reach_m,
+                                   BoxLikelihood::RefinePoints::All);
     fit = likelihood_.local_fit(proposal_, 0.01, 0.03, 20);
   }
   const auto t1 = Clock::now();

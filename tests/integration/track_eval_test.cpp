@@ -74,6 +74,16 @@ TEST(TrackEval, ASweepIsValidatedBeforeTheFirstRun) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << "it ran the values before";
 }
 
+// The speed of the scene is the fast scenarios' to set: elsewhere it is refused, naming the scenarios that take it.
+TEST(TrackEval, PeakSpeedNeedsAFastScenario) {
+  const auto r = run_process({MMT_TRACK_EVAL_BIN, "--scenario", "translate", "--peak-speed", "1.0"}, 20);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("needs --scenario fast or faster"), std::string::npos) << r.output;
+  const auto s = run_process({MMT_TRACK_EVAL_BIN, "--scenario", "faster", "--sweep", "speed=1,9"}, 20);
+  EXPECT_EQ(s.exit_code, 2) << s.output;
+  EXPECT_NE(s.output.find("'9' is not a number in [0.05, 5]"), std::string::npos) << s.output;
+}
+
 // Detection that finds no cluster of the object's size fails (exit 1) naming the candidates, unless asked.
 TEST(TrackEval, DetectionOfTheWrongSizeFailsNamingTheCandidates) {
   const std::string dir = make_temp_dir("mismatch");

@@ -13,6 +13,7 @@ mmt_unit_test(controlled_sim_tests
 # The filters' accuracy tests run them through the evaluation runner (eval), as mmt-track-eval does.
 mmt_unit_test(controlled_tracking_tests
   SOURCES tracking/particle_filter_test.cpp tracking/tracker_test.cpp tracking/loss_monitor_test.cpp
+    tracking/imm_test.cpp
   LIBS mmt::tracking mmt::sim mmt::eval)
 
 mmt_unit_test(controlled_eval_tests SOURCES eval/metrics_test.cpp LIBS mmt::eval)

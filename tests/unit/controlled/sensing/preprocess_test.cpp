@@ -119,5 +119,44 @@ TEST(FloorRemoval, KeepsTheBoxAndRemovesTheFloorOfASyntheticFrame) {
   EXPECT_GT(static_cast<double>(kept) / static_cast<double>(box_points), 0.7);  // most of the box survives the cut
 }
 
+// The branch-free, squared form of the range-aware cut keeps exactly the points the written-out rule keeps:
+// height > max(cut, k·σ(z)·|n·p|/|p|), with σ(z)² = (a + b·z²)² + (q·z²)²/12.
+TEST(FloorRemoval, TheVectorisedCutIsTheRangeAwareRule) {
+  SyntheticConfig sc;
+  sc.scenario = Scenario::Translate;
+  const SyntheticScene scene(sc);
+  const Frame f = scene.render(40);
+  VoxelGrid grid(0.015);
+  Cloud down;
+  grid.filter(*f.cloud, down);
+  const FloorRemovalConfig c;
+  FloorRemoval floor(c);
+  ASSERT_TRUE(floor.learn(down));
+  std::vector<std::uint8_t> keep;
+  const std::size_t kept = floor.mark_above(*f.cloud, keep);
+  const Eigen::Vector3d n = floor.floor().normal;
+  std::size_t expected = 0;
+  for (std::size_t i = 0; i < f.cloud->size(); ++i) {
+    const auto& p = (*f.cloud)[i];
+    bool above = false;
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
+      const Eigen::Vector3d x(p.x, p.y, p.z);
+      const double h = floor.floor().signed_distance(x);
+      const double z2 = x.z() * x.z();
+      const double sigma = std::hypot(c.axial_noise_a_m + c.axial_noise_b_per_m * z2,
+                                      c.quantization_per_m / std::sqrt(12.0) * z2);
+      above = h > std::max(floor.cut_height_m(), c.noise_sigmas * sigma * std::abs(n.dot(x)) / x.norm());
+    }
+    expected += above;
+    // Float against double: a point within a micrometre of the cut may go either way.
+    if (above != (keep[i] != 0)) {
+      const Eigen::Vector3d x(p.x, p.y, p.z);
+      EXPECT_LT(std::abs(floor.floor().signed_distance(x) - floor.cut_height_m()), 1e-4) << i;
+    }
+  }
+  EXPECT_GT(kept, 1000u);
+  EXPECT_NEAR(static_cast<double>(kept), static_cast<double>(expected), 3.0);
+}
+
 }  // namespace
 }  // namespace mmt::controlled

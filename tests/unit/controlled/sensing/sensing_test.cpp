@@ -123,6 +123,15 @@ TEST(SyntheticScenarios, FastMoves30cmInHalfASecond) {
   EXPECT_NEAR(translation_distance(s.box_in_world(t0), s.box_in_world(t0 + 0.5)), 0.30, 1e-6);
 }
 
+TEST(SyntheticScenarios, FasterMoves30cmInAThirdOfASecondAtUpTo1point5MetresPerSecond) {
+  const SyntheticScene s = scene_for(Scenario::Faster);
+  const double t0 = s.config().hold_s, move = s.config().faster_move_s, dt = 1e-3;
+  EXPECT_NEAR(translation_distance(s.box_in_world(t0), s.box_in_world(t0 + move)), 0.30, 1e-6);
+  const double mid = t0 + 0.5 * move;
+  const double v = translation_distance(s.box_in_world(mid - dt), s.box_in_world(mid + dt)) / (2 * dt);
+  EXPECT_NEAR(v, 1.47, 0.01);
+}
+
 TEST(SyntheticScenarios, OcclusionBarHidesUpToAboutFortyPercentOfTheBox) {
   SyntheticConfig c;
   c.scenario = Scenario::Occlusion;
@@ -193,7 +202,7 @@ TEST(SyntheticScenarios, UnknownNamesListTheValidOnes) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("two-objects"), std::string::npos) << e.what();
   }
-  for (const char* n : {"static", "translate", "rotate", "combined", "fast", "occlusion", "two-objects"})
+  for (const char* n : {"static", "translate", "rotate", "combined", "fast", "faster", "occlusion", "two-objects"})
     EXPECT_STREQ(scenario_name(parse_scenario(n)), n);
 }
 

@@ -190,8 +190,9 @@ TEST(ParticleFilter, UpdateDoesNotAllocateAfterWarmUp) {
   SyntheticSource source(sc);
   std::vector<Frame> frames;
   for (int i = 0; i < 8; ++i) frames.push_back(*source.next());
-  ParticleFilterConfig c = small_config(FilterKind::Kld);
-  c.threads = 1;
+  for (FilterKind kind : {FilterKind::Kld, FilterKind::Kalman}) {
+  ParticleFilterConfig c = small_config(kind);
+  c.threads = 2;
   ParticleFilterTracker pf(c);
   pf.reset(*frames[0].truth_in_sensor);
   VoxelGrid grid(0.01);
@@ -210,7 +211,86 @@ TEST(ParticleFilter, UpdateDoesNotAllocateAfterWarmUp) {
   test::AllocationCounter allocations;
   for (std::size_t i = 4; i < frames.size(); ++i)
     pf.update(TrackerInput{objects[i], frames[i].cloud.get(), &sc.intrinsics, static_cast<Nanos>(i) * 33'333'333});
-  EXPECT_EQ(allocations.count(), 0u);
+  EXPECT_EQ(allocations.count(), 0u) << filter_kind_name(kind);
+  }
+}
+
+// The faster scenario (peaks 1.47 m/s, 14.5 m/s², up to 5 cm a frame), from detection: neither lost nor trailed.
+TEST(ParticleFilter, KalmanKeepsTheFasterBoxWithoutLag) {
+  const EvalRun r = evaluate(Scenario::Faster, "kalman", 90, 2000);
+  EXPECT_DOUBLE_EQ(r.metrics.success_rate, 1.0);
+  EXPECT_LT(r.metrics.trans_mean_mm, 3.0);
+  EXPECT_LT(r.metrics.filter_delay_frames, 0.5);
+}
+
+// Issue 16's steadiness target on the still box, with the motion it must not lag behind in the same filter.
+TEST(ParticleFilter, KalmanIsSteadyWhenStill) {
+  const EvalRun r = evaluate(Scenario::Static, "kalman", 90, 2000);
+  EXPECT_LT(r.metrics.static_jitter_mm, 0.3);
+  EXPECT_LT(r.metrics.static_jitter_deg, 0.1);
+}
+
+// Past the faster scenario (a peak of 3 m/s, 10 cm a frame, with the minimum of 100 particles) the motion model
+// alone no longer holds the box; the data-driven proposal does.
+TEST(ParticleFilter, TheProposalIsWhatKeepsUpWithTheFasterBox) {
+  SyntheticConfig sc;
+  sc.scenario = Scenario::Faster;
+  sc.faster_move_s = M_PI / 2 * sc.fast_distance_m / 3.0;  // peaks 3 m/s: 10 cm a frame
+  const SyntheticScene scene(sc);
+  PreprocessConfig pc;
+  pc.leaf_m = 0.01;
+  Preprocessor pre(pc);
+  ASSERT_TRUE(pre.learn(*scene.render(0).cloud));
+  auto worst = [&](int proposal_iterations) {
+    ParticleFilterConfig c = small_config(FilterKind::Kalman);
+    c.max_particles = c.min_particles = 100;
+    c.proposal_iterations = proposal_iterations;
+    ParticleFilterTracker pf(c);
+    double worst_mm = 0;
+    Cloud obj;
+    StageTimes t;
+    for (std::uint64_t i = 0; i < 60; ++i) {
+      const Frame f = scene.render(i);
+      if (i == 0) pf.reset(*f.truth_in_sensor);
+      pre.process(*f.cloud, obj, t);
+      const auto r = pf.update(TrackerInput{obj, f.cloud.get(), &sc.intrinsics, static_cast<Nanos>(i) * 33'333'333});
+      worst_mm = std::max(worst_mm, 1e3 * translation_distance(r.pose_in_sensor, *f.truth_in_sensor));
+    }
+    return worst_mm;
+  };
+  const double with = worst(4), without = worst(0);
+  EXPECT_LT(with, 5.0) << "without " << without;
+  EXPECT_GT(without, 2 * with);
+}
+
+// The particle count follows the proposal's fit: the maximum when the belief is far off (a reset 15 cm behind the
+// box, beyond the proposal's reach), the minimum once the proposal explains the points around it.
+TEST(ParticleFilter, KalmanSpendsParticlesOnlyWhenTheProposalDoesNotFit) {
+  SyntheticConfig sc;
+  SyntheticSource source(sc);
+  ParticleFilterConfig c = small_config(FilterKind::Kalman);
+  c.max_particles = 1000;
+  ParticleFilterTracker pf(c);
+  std::vector<Frame> frames;
+  for (int i = 0; i < 4; ++i) frames.push_back(*source.next());
+  VoxelGrid grid(0.01);
+  FloorRemoval floor(FloorRemovalConfig{});
+  Cloud down, obj;
+  grid.filter(*frames[0].cloud, down);
+  ASSERT_TRUE(floor.learn(down));
+  std::vector<std::uint8_t> keep;
+  const auto count = [&](std::size_t i) {
+    floor.mark_above(*frames[i].cloud, keep);
+    grid.filter(*frames[i].cloud, keep, obj);
+    return pf.update(TrackerInput{obj, frames[i].cloud.get(), &sc.intrinsics, static_cast<Nanos>(i) * 33'333'333})
+        .particles;
+  };
+  Pose off = *frames[0].truth_in_sensor;
+  off.position.z() += 0.15;
+  pf.reset(off);
+  EXPECT_EQ(count(0), 1000);
+  pf.reset(*frames[0].truth_in_sensor);
+  for (std::size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(count(i), c.min_particles) << i;
 }
 
 TEST(ParticleFilter, RejectsBadConfiguration) {

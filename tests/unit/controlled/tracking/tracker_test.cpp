@@ -37,6 +37,40 @@ TEST(BoxModel, FloatSurfaceDistanceIsTheGeometryOne) {
       }
 }
 
+// The vectorised, padded data term is Eq. 3.3 summed over the points, whatever their count (here not a multiple
+// of the 16-point block), and the refinement's reach pulls in a start the likelihood's own reach cannot.
+TEST(BoxLikelihood, DataTermIsTheSumOverPointsAndTheReachPullsInAFarStart) {
+  BoxLikelihoodConfig c;
+  BoxLikelihood l(c);
+  Pose truth;
+  truth.position = {0.02, -0.03, 1.0};
+  truth.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.2, 1.0, 0.3).normalized()));
+  Cloud scene;
+  const auto samples = sample_box_surface(c.box_size_m, 0.006);
+  for (const auto& p : *samples) {
+    if (p.z < 0.5f * static_cast<float>(c.box_size_m.z()) - 1e-4f) continue;  // the top face, as a camera sees it
+    const Eigen::Vector3d q = truth * Eigen::Vector3d(p.x, p.y, p.z);
+    scene.push_back(pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())));
+  }
+  scene.resize(std::min<std::size_t>(scene.size(), 187));  // 187 = 11 blocks of 16 and 11 points
+  l.set_frame(scene, nullptr, nullptr);
+  ASSERT_EQ(l.scene_points(), 187u);
+  Pose guess = truth;
+  guess.position += Eigen::Vector3d(0.004, -0.002, 0.003);
+  double expected = 0;
+  for (const auto& p : scene) {
+    const Eigen::Vector3d q = guess.inverse() * Eigen::Vector3d(p.x, p.y, p.z);
+    const double d = std::min(std::abs(signed_box_distance(q, 0.5 * c.box_size_m)), c.max_distance_m);
+    expected -= std::log1p(c.coherence_weight * d * d);
+  }
+  EXPECT_NEAR(l.log_likelihood(guess.isometry().cast<float>()), expected, 1e-3 * std::abs(expected));
+
+  Pose far = truth;
+  far.position += truth.orientation * Eigen::Vector3d(0.0, 0.0, -0.035);  // the top face 3.5 cm below its points
+  EXPECT_GT(translation_distance(l.refine(far, 8), truth), 0.01);       // beyond the 2 cm outlier distance
+  EXPECT_LT(std::abs((truth.inverse() * l.refine(far, 8, 0.05)).position.z()), 0.002);  // the face's normal
+}
+
 TEST(BoxModel, PointsOutsideOthersKeepsEachBoxItsOwnPoints) {
   const Eigen::Vector3d a_size(0.21, 0.09, 0.06), b_size(0.12, 0.08, 0.05);
   Pose a_pose, b_pose;
@@ -46,7 +80,8 @@ TEST(BoxModel, PointsOutsideOthersKeepsEachBoxItsOwnPoints) {
   Cloud both;
   const auto add = [&](const Eigen::Vector3d& size, const Pose& pose) {
     std::size_t n = 0;
-    for (const auto& p : *sample_box_surface(size, 0.005)) {
+    const auto samples = sample_box_surface(size, 0.005);  // named: `*f()` in a range-for would dangle
+    for (const auto& p : *samples) {
       const Eigen::Vector3d x = pose * Eigen::Vector3d(p.x, p.y, p.z);
       both.push_back(pcl::PointXYZ(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())));
       ++n;

@@ -18,7 +18,18 @@ const std::array<Eigen::Quaterniond, 4>& symmetries() {
 }
 }  // namespace
 
-Pose closest_symmetric(const Pose& estimate, const Pose& truth) {
+Pose closest_symmetric(const Pose& estimate, const Pose& truth, Symmetry symmetry) {
+  if (symmetry == Symmetry::None) return estimate;
+  if (symmetry == Symmetry::Axial) {
+    // Every orientation with the same axis (as a line) is the same pose: the closest to the truth is the truth
+    // turned by the least rotation that takes its axis onto the estimate's.
+    const Eigen::Vector3d zt = truth.orientation * Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d ze = estimate.orientation * Eigen::Vector3d::UnitZ();
+    if (ze.dot(zt) < 0) ze = -ze;
+    Pose out = estimate;
+    out.orientation = (Eigen::Quaterniond::FromTwoVectors(zt, ze) * truth.orientation).normalized();
+    return out;
+  }
   Pose best = estimate;
   double best_angle = 1e9;
   for (const auto& s : symmetries()) {
@@ -37,7 +48,7 @@ namespace {
 
 // Per-frame accuracy: RMS and mean errors (over the box's symmetries), success rate, ADD-S AUC.
 void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, const Eigen::Vector3d& box_size,
-              TrackingMetrics& m) {
+              Symmetry symmetry, TrackingMetrics& m) {
   // Model points for ADD-S: the box surface at ~1 cm.
   const auto model_cloud = sample_box_surface(box_size, 0.01);
   std::vector<Eigen::Vector3d> model;
@@ -48,7 +59,7 @@ void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, cons
   int success = 0;
   std::vector<double> adds(est.size());
   for (std::size_t i = 0; i < est.size(); ++i) {
-    const Pose e = closest_symmetric(est[i], truth[i]);
+    const Pose e = closest_symmetric(est[i], truth[i], symmetry);
     const Eigen::Vector3d dt = e.position - truth[i].position;
     t2 += dt.cwiseAbs2();
     const Eigen::Matrix3d re = truth[i].orientation.toRotationMatrix().transpose() * e.orientation.toRotationMatrix();
@@ -88,8 +99,13 @@ void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, cons
 }
 
 // Static jitter over consecutive frames whose truth did not move; returns the frames where it moved.
+// The rotation between two poses of an object with `symmetry`, its unobservable part left out.
+double symmetric_angle(const Pose& a, const Pose& b, Symmetry symmetry) {
+  return rotation_angle(closest_symmetric(a, b, symmetry), b);
+}
+
 std::vector<std::size_t> static_jitter(const std::vector<Pose>& est, const std::vector<Pose>& truth,
-                                       TrackingMetrics& m) {
+                                       Symmetry symmetry, TrackingMetrics& m) {
   // Static jitter: consecutive frames whose truth did not move.
   double jt = 0, jr = 0;
   std::vector<std::size_t> moving;
@@ -97,7 +113,7 @@ std::vector<std::size_t> static_jitter(const std::vector<Pose>& est, const std::
     const bool still = translation_distance(truth[i], truth[i - 1]) < 1e-7 && rotation_angle(truth[i], truth[i - 1]) < 1e-7;
     if (still) {
       jt += translation_distance(est[i], est[i - 1]);
-      jr += box_rotation_angle(est[i], est[i - 1]);
+      jr += symmetric_angle(est[i], est[i - 1], symmetry);
       ++m.static_pairs;
     } else {
       moving.push_back(i);
@@ -115,7 +131,7 @@ std::vector<std::size_t> static_jitter(const std::vector<Pose>& est, const std::
 // Filtering delay: the lag L (0..10 frames, refined by a parabola) minimising the estimate's distance to the
 // truth L frames earlier, over moving frames; the pose distance combines position and rotation (1° ~ 1 mm).
 void filter_delay(const std::vector<Pose>& est, const std::vector<Pose>& truth,
-                  const std::vector<std::size_t>& moving, TrackingMetrics& m) {
+                  const std::vector<std::size_t>& moving, Symmetry symmetry, TrackingMetrics& m) {
   if (moving.size() >= 10) {
     std::array<double, 11> cost{};
     for (int lag = 0; lag <= 10; ++lag) {
@@ -125,7 +141,7 @@ void filter_delay(const std::vector<Pose>& est, const std::vector<Pose>& truth,
         if (i < static_cast<std::size_t>(lag)) continue;
         const Pose& tl = truth[i - static_cast<std::size_t>(lag)];
         const double dp = translation_distance(est[i], tl) * 1e3;
-        const double dr = box_rotation_angle(est[i], tl) * kRadToDeg;
+        const double dr = symmetric_angle(est[i], tl, symmetry) * kRadToDeg;
         c += dp * dp + dr * dr;
         ++used;
       }
@@ -146,13 +162,13 @@ void filter_delay(const std::vector<Pose>& est, const std::vector<Pose>& truth,
 }  // namespace
 
 TrackingMetrics compute_metrics(const std::vector<Pose>& est, const std::vector<Pose>& truth,
-                                const Eigen::Vector3d& box_size) {
+                                const Eigen::Vector3d& box_size, Symmetry symmetry) {
   MMT_THROW_UNLESS(est.size() == truth.size(), "metrics: one estimate per truth");
   TrackingMetrics m;
   m.frames = static_cast<int>(est.size());
   if (est.empty()) return m;
-  accuracy(est, truth, box_size, m);
-  filter_delay(est, truth, static_jitter(est, truth, m), m);
+  accuracy(est, truth, box_size, symmetry, m);
+  filter_delay(est, truth, static_jitter(est, truth, symmetry, m), symmetry, m);
   return m;
 }
 

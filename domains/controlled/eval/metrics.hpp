@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/geometry.hpp"
+#include "domains/controlled/sensing/mesh.hpp"
 
 namespace mmt::controlled {
 
@@ -22,12 +23,15 @@ struct TrackingMetrics {
   nlohmann::json to_json() const;
 };
 
-//! The pose among `estimate`'s box-symmetric equivalents (identity, 180° about x, y, z) closest to `truth`.
-Pose closest_symmetric(const Pose& estimate, const Pose& truth);
+//! The pose among `estimate`'s symmetric equivalents closest to `truth`: for a box the identity and the half-turns
+//! about x, y and z; for an axial object any spin about z and the end-for-end flip (the error left is the angle
+//! between the axes as lines); for none, the estimate.
+Pose closest_symmetric(const Pose& estimate, const Pose& truth, Symmetry symmetry = Symmetry::Box);
 
-//! Metrics of `estimates` against `truths` (same length, one per frame) for a box of full edges `box_size_m`.
+//! Metrics of `estimates` against `truths` (same length, one per frame) for an object of bounding-box edges
+//! `box_size_m` (the ADD-S model) and `symmetry`.
 TrackingMetrics compute_metrics(const std::vector<Pose>& estimates, const std::vector<Pose>& truths,
-                                const Eigen::Vector3d& box_size_m);
+                                const Eigen::Vector3d& box_size_m, Symmetry symmetry = Symmetry::Box);
 
 //! Magnitude spectrum (single-sided, DFT) of a signal sampled at `rate_hz`: pairs (frequency Hz, magnitude).
 std::vector<std::pair<double, double>> magnitude_spectrum(const std::vector<double>& signal, double rate_hz);

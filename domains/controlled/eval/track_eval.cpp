@@ -1,5 +1,7 @@
 #include "domains/controlled/eval/track_eval.hpp"
 
+#include "domains/controlled/tracking/mesh_detection.hpp"
+
 #include "common/error.hpp"
 #include "common/geometry.hpp"
 #include <cmath>
@@ -83,15 +85,22 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
       Pose initial = with_truth ? *frame->truth_in_sensor : Pose{};
       if (config.init_detect) {
         DetectionConfig dc;
-        dc.expected_size = config.tracker.box_size_m;
+        Eigen::Vector3d sorted = config.tracker.box_size_m;  // the detection's edges are sorted, longest first
+        std::sort(sorted.data(), sorted.data() + 3, std::greater<>());
+        dc.expected_size = sorted;
         const auto det = detect_box(*frame->cloud, pre.floor().floor(), pre.floor().cut_height_m(), dc);
         if (!det) throw RuntimeError("--init detect: no object found in the first frame of " + source.description());
         if (!det->size_matches && !config.accept_size_mismatch)
           throw RuntimeError(source.description() + ": " + det->mismatch("the --object box", config.tracker.box_size_m));
         initial = det->box.pose;
+        if (config.tracker.mesh)  // the cluster's box says where; the mesh's own fit says how it is turned
+          initial = place_mesh(config.tracker.mesh, det->box, pre.floor().floor(), *det->points, frame->cloud.get(), &in)
+                        .pose;
         if (with_truth) {
-          run.detection_error_mm = translation_distance(initial, *frame->truth_in_sensor) * 1e3;
-          run.detection_error_deg = box_rotation_angle(initial, *frame->truth_in_sensor) * 180.0 / M_PI;
+          const Pose& truth = *frame->truth_in_sensor;
+          run.detection_error_mm = translation_distance(initial, truth) * 1e3;
+          run.detection_error_deg =
+              rotation_angle(closest_symmetric(initial, truth, config.tracker.symmetry), truth) * 180.0 / M_PI;
         }
       }
       tracker->reset(initial);
@@ -111,7 +120,8 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
     run.stamps_ns.push_back(stamp);
   }
   if (run.estimates.empty()) throw RuntimeError(source.description() + " delivered no frames");
-  if (with_truth) run.metrics = compute_metrics(run.estimates, run.truths, config.tracker.box_size_m);
+  if (with_truth)
+    run.metrics = compute_metrics(run.estimates, run.truths, config.tracker.box_size_m, config.tracker.symmetry);
   run.truthless = truthless_metrics(run.estimates, run.qualities, loss);
   return run;
 }
@@ -143,6 +153,8 @@ nlohmann::json EvalRun::to_json(const EvalConfig& c) const {
                  {"seed", c.tracker.seed},
                  {"threads", c.tracker.threads},
                  {"box_size_m", {c.tracker.box_size_m.x(), c.tracker.box_size_m.y(), c.tracker.box_size_m.z()}},
+                 {"object", c.object_name},
+                 {"symmetry", symmetry_name(c.tracker.symmetry)},
                  {"init", c.init_detect ? "detect" : "truth"},
                  {"frames", estimates.size()}};
   return j;

@@ -24,6 +24,7 @@ struct EvalConfig {
   bool accept_size_mismatch = false;  //!< track the closest cluster even when its size is not the object's
   int frames = 0;             //!< frames to run (0 = until the source ends)
   std::string source_name;    //!< for the report
+  std::string object_name = "box";  //!< --object as given, for the report
 };
 
 //! Without truth: what the estimates alone say. jitter: RMS distance of the positions from their mean and RMS

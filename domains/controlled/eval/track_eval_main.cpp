@@ -34,6 +34,8 @@ struct Options {
   double peak_speed = 0.0;  // m/s; 0 = the scenario's own
   mc::TrackerSettings tracker;
   std::string object = "box:0.21x0.09x0.06";
+  std::string symmetry;                          // empty: box for a box, none for a mesh
+  std::shared_ptr<const mc::TriangleMesh> mesh;  // --object mesh:FILE
   bool accept_size_mismatch = false;
 };
 
@@ -43,6 +45,7 @@ std::unique_ptr<mc::FrameSource> make_eval_source(const Options& o, const std::s
   s.scenario = mc::parse_scenario(scenario);
   s.seed = static_cast<std::uint64_t>(o.seed);
   s.box_size_m = o.tracker.box_size_m;
+  s.object_mesh = o.mesh;
   if (o.peak_speed > 0) {
     if (s.scenario != mc::Scenario::Fast && s.scenario != mc::Scenario::Faster)
       throw mmt::ConfigError("--peak-speed (or --sweep speed) needs --scenario fast or faster, not '" + scenario + "'");
@@ -67,6 +70,7 @@ mc::EvalRun run_one(const Options& o, const mc::TrackerSettings& t, const std::s
   c.init_detect = o.init == "detect";
   c.accept_size_mismatch = o.accept_size_mismatch;
   c.source_name = source->description();
+  c.object_name = o.object;
   return mc::run_eval(*source, c);
 }
 
@@ -237,6 +241,7 @@ void write_sweep_json(const Options& o, const std::vector<SweepRow>& rows) {
     c.tracker = with_value(o.tracker, key, r.value);
     c.init_detect = o.init == "detect";
     c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
+    c.object_name = o.object;
     nlohmann::json j = r.run.to_json(c);
     j["value"] = r.value;
     runs.push_back(j);
@@ -336,7 +341,10 @@ int main(int argc, char** argv) {
                10000000);
     cli.choice("init", &o.init, {"detect", "truth"},
                "initial pose: detection in the first frame (default), or the first frame's truth");
-    cli.option("object", "SPEC", &o.object, "box:LxWxH in metres (default box:0.21x0.09x0.06)");
+    cli.option("object", "SPEC", &o.object,
+               "box:LxWxH in metres, or mesh:FILE (.obj or .ply, metres, closed) (default box:0.21x0.09x0.06)");
+    cli.choice("symmetry", &o.symmetry, {"none", "box", "axial"},
+               "what of the object's pose cannot be seen (default: box for a box, none for a mesh)");
     cli.flag("accept-size-mismatch", &o.accept_size_mismatch,
              "--init detect: track the closest cluster even when its size is not --object's (default: exit 1)");
     cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
@@ -349,7 +357,15 @@ int main(int argc, char** argv) {
       std::fputs(cli.help().c_str(), stdout);
       return 0;
     }
-    o.tracker.box_size_m = mc::parse_box_object(o.object);
+    if (o.object.rfind("mesh:", 0) == 0) {
+      o.mesh = std::make_shared<mc::TriangleMesh>(mc::load_mesh(o.object.substr(5)));
+      o.tracker.mesh = mc::MeshShape::build(*o.mesh);
+      o.tracker.box_size_m = o.mesh->bounds().sizes();
+      o.tracker.symmetry = mc::parse_symmetry(o.symmetry.empty() ? "none" : o.symmetry);
+    } else {
+      o.tracker.box_size_m = mc::parse_box_object(o.object);
+      o.tracker.symmetry = mc::parse_symmetry(o.symmetry.empty() ? "box" : o.symmetry);
+    }
     o.tracker.leaf_m = o.leaf_mm * 1e-3;
     o.tracker.covariance_m = o.covariance_mm * 1e-3;
     o.tracker.seed = static_cast<std::uint64_t>(o.seed);
@@ -390,6 +406,7 @@ int main(int argc, char** argv) {
     c.tracker = o.tracker;
     c.init_detect = o.init == "detect";
     c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
+    c.object_name = o.object;
     const nlohmann::json j = run.to_json(c);
     if (!o.json_out.empty()) mmt::write_json_file(o.json_out, j);
     if (!o.poses_out.empty()) write_poses(o.poses_out, run);

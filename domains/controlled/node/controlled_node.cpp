@@ -557,7 +557,10 @@ class TrackingStep {
       tr.pose_in_sensor = t.held_in_sensor;  // said, not hidden: the last good pose, quality 0
       tr.quality = t.loss.update(0.0, 0, item.seq);
     } else {
-      tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns});
+      // Touched by the slave's tool (its own force sensor, the contact fusion's threshold): it may move any moment.
+      const bool touched = item.tool && item.tool->contact_id == static_cast<int>(t.id) &&
+                           item.tool->contact_force.norm() > ContactFusionConfig{}.min_force_n;
+      tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns, touched});
       tr.quality = t.loss.update(tr.quality, points->size(), item.seq);
       if (t.loss.lost()) {
         tr.pose_in_sensor = t.held_in_sensor;

@@ -1,7 +1,7 @@
 # mmt::sim — the simulated world: the synthetic Kinect scene and source (scripted scenarios, or the live remote
 # world) and the remote world of teleoperation (Bullet, double precision: boxes with the world's own friction
 # and mass, the slave's tool). With recordings, the only producers of ground truth. Bullet stays PRIVATE.
-add_library(mmt_sim STATIC synthetic_scene.cpp remote_world.cpp)
+add_library(mmt_sim STATIC synthetic_scene.cpp mesh_raycaster.cpp remote_world.cpp)
 add_library(mmt::sim ALIAS mmt_sim)
 target_include_directories(mmt_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(mmt_sim SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})

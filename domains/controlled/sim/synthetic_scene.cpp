@@ -100,6 +100,7 @@ SyntheticScene::SyntheticScene(const SyntheticConfig& config) : config_(config) 
   MMT_THROW_UNLESS(in.width > 0 && in.height > 0 && in.fx > 0 && in.fy > 0 && in.fps > 0,
                    "synthetic scene: intrinsics must be positive");
   MMT_THROW_UNLESS(config_.camera_height_m > 0.1, "synthetic scene: the camera must be above the floor");
+  if (config_.object_mesh) raycaster_ = std::make_shared<MeshRaycaster>(*config_.object_mesh);
   MMT_THROW_UNLESS(config_.camera_pitch_deg > 5.0 && config_.camera_pitch_deg < 90.0,
                    "synthetic scene: camera pitch must be in (5, 90) degrees");
   MMT_THROW_UNLESS((config_.box_size_m.array() > 0.0).all(), "synthetic scene: box edges must be positive");
@@ -186,7 +187,11 @@ Pose SyntheticScene::box_in_world(double t) const {
     case Scenario::Occlusion:
     case Scenario::Teleop: break;
   }
-  return on_floor(x, c.box_start_m.y(), c.box_size_m.z(), yaw);
+  return on_floor(x, c.box_start_m.y(), 2.0 * rest_height(), yaw);
+}
+
+double SyntheticScene::rest_height() const {
+  return config_.object_mesh ? -config_.object_mesh->bounds().min().z() : 0.5 * config_.box_size_m.z();
 }
 
 std::optional<Pose> SyntheticScene::second_box_in_world() const {
@@ -212,7 +217,7 @@ std::optional<Pose> SyntheticScene::panel_in_world(double t) const {
 Frame SyntheticScene::render(std::uint64_t index) const {
   const double t = static_cast<double>(index) / config_.intrinsics.fps;
   const Pose box = box_in_world(t);
-  std::vector<SceneBox> boxes{{box, config_.box_size_m}};
+  std::vector<SceneBox> boxes{{box, config_.box_size_m, raycaster_.get()}};
   if (auto second = second_box_in_world()) boxes.push_back({*second, config_.second_box_size_m});
   if (auto bar = occluder_in_world(t)) boxes.push_back({*bar, config_.occluder_size_m});
   if (auto panel = panel_in_world(t)) boxes.push_back({*panel, config_.panel_size_m});
@@ -274,6 +279,14 @@ Frame SyntheticScene::render_shapes(std::uint64_t index, const std::vector<Scene
     const Pose world_to_box = b.pose.inverse();
     const Eigen::Vector3d o_box = world_to_box * sensor_in_world_.position;
     const Eigen::Matrix3d r_bw = world_to_box.orientation.toRotationMatrix();
+    if (b.mesh) {  // the projected rectangle of its bounding box, centred where that box is
+      const Eigen::AlignedBox3d& bb = b.mesh->bounds();
+      Pose centre = b.pose;
+      centre.position = b.pose * bb.center();
+      for_pixels(rect_of(centre, 0.5 * bb.sizes()),
+                 [&](std::size_t i) { return b.mesh->intersect(o_box, r_bw * rays_world_[i]); });
+      continue;
+    }
     const Eigen::Vector3d half = 0.5 * b.size;
     for_pixels(rect_of(b.pose, half), [&](std::size_t i) { return ray_box(o_box, r_bw * rays_world_[i], half); });
   }

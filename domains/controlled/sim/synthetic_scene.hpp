@@ -11,12 +11,15 @@
 // the origin, so the environment frame estimated from the floor coincides with this world frame.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "domains/controlled/sensing/frame.hpp"
+#include "domains/controlled/sensing/mesh.hpp"
+#include "domains/controlled/sim/mesh_raycaster.hpp"
 
 namespace mmt::controlled {
 
@@ -29,6 +32,9 @@ struct SyntheticConfig {
   double camera_height_m = 0.70;                            //!< above the floor
   double camera_pitch_deg = 40.0;                           //!< optical axis below the horizon
   Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};             //!< full edges: x longest, z shortest (height)
+  //! The moving object as a mesh instead of the box (its own frame, resting on the floor on its lowest point;
+  //! box_size_m is then its bounding box). Ray cast exactly against its triangles.
+  std::shared_ptr<const TriangleMesh> object_mesh;
   Eigen::Vector3d box_start_m{-0.125, 0.0, 0.0};            //!< box centre on the floor (z is set to half height)
   double box_start_yaw_deg = 15.0;                          //!< about the floor normal
   Scenario scenario = Scenario::Static;
@@ -97,7 +103,9 @@ class SyntheticScene {
   struct SceneBox {
     Pose pose;
     Eigen::Vector3d size;
+    const MeshRaycaster* mesh = nullptr;  // set: this shape is the mesh, `size` unused
   };
+  double rest_height() const;  // height of the moving object's frame above the floor
   struct SceneSphere {
     Eigen::Vector3d centre;
     double radius;
@@ -111,6 +119,7 @@ class SyntheticScene {
   std::vector<Eigen::Vector3d> rays_world_;  // the same directions in the world frame
   std::vector<float> floor_depth_;           // per pixel depth of the (static) floor, +inf when not seen
   std::vector<float> normal_table_;          // standard-normal quantiles: fast seeded Gaussian noise
+  std::shared_ptr<const MeshRaycaster> raycaster_;  // of config_.object_mesh
 };
 
 }  // namespace mmt::controlled

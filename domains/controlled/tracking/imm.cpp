@@ -69,7 +69,7 @@ Pose ImmPoseFilter::pose_of(const Modes& modes, const std::array<Weights, 2>& mu
   return out;
 }
 
-Pose ImmPoseFilter::predict(double dt) {
+Pose ImmPoseFilter::predict(double dt, bool may_be_still) {
   const double s = config_.switch_probability;
   const auto pi = [s](std::size_t from, std::size_t to) { return from == to ? 1 - s * (kImmModes - 1) : s; };
   for (std::size_t g = 0; g < 2; ++g)  // translation, rotation
@@ -82,6 +82,11 @@ Pose ImmPoseFilter::predict(double dt) {
       const double q = g == 0 ? config_.accel_position[j] : config_.accel_rotation[j];
       for (int k = static_cast<int>(3 * g); k < static_cast<int>(3 * g + 3); ++k)
         predicted_[j][static_cast<std::size_t>(k)] = predict_axis(combined(k, modes_, mix), q, dt, j == 0);
+    }
+  if (!may_be_still)
+    for (auto& c : predicted_mu_) {  // the still mode's share goes to the moving one (it cannot vanish: see update)
+      c[1] += c[0] - 1e-6;
+      c[0] = 1e-6;
     }
   return pose_of(predicted_, predicted_mu_);
 }

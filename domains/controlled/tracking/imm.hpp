@@ -1,8 +1,8 @@
 #pragma once
 // Interacting multiple model (Blom & Bar-Shalom 1988) over a 6-DoF pose: three Kalman filters per axis — "still"
 // (no velocity, a slow random-walk drift: the estimate averages many frames), "moving" (constant velocity, a
-// hand-paced random acceleration) and "manoeuvring" (constant velocity, up to 15 m/s²: it follows the
-// measurement) — mixed every frame by the probability of each mode. It answers the thesis's Inference 9: steady
+// hand-paced random acceleration: smooth velocities, which the master dead-reckons with) and "manoeuvring"
+// (constant velocity, up to 15 m/s²: it follows the measurement) — mixed every frame by the probability of each mode. It answers the thesis's Inference 9: steady
 // when still, without lag when moving. The still mode must have no velocity: a constant-velocity model with a
 // small acceleration explains slow motion as well as the moving one does, wins, and trails it.
 //  - Axes: position (m) and rotation (rad) in the tangent space around the latest estimate, re-centred each frame.
@@ -21,7 +21,7 @@ inline constexpr int kImmModes = 3;
 struct ImmConfig {
   //! Process noise of each mode (still, moving, manoeuvring), increasing: for the still mode the σ of its drift
   //! velocity (m/s, rad/s), for the others the σ of the random acceleration (m/s², rad/s²).
-  std::array<double, kImmModes> accel_position{0.003, 1.0, 30.0};
+  std::array<double, kImmModes> accel_position{0.003, 0.15, 30.0};
   std::array<double, kImmModes> accel_rotation{0.02, 3.0, 60.0};
   double measurement_position_m = 0.001;  //!< σ of one frame's pose measurement
   double measurement_rotation_rad = 0.006;
@@ -34,8 +34,9 @@ class ImmPoseFilter {
   void reset(const Pose& initial);
 
   //! Mixes the modes and predicts them `dt` seconds ahead; returns the combined prediction. Call once per frame,
-  //! then either update() with a measurement or coast().
-  Pose predict(double dt);
+  //! then either update() with a measurement or coast(). `may_be_still` false (something is pushing the object)
+  //! gives the still mode no weight this frame: the switching is conditioned on what the robot knows.
+  Pose predict(double dt, bool may_be_still = true);
   //! σ of the combined prediction on axis k (0–2 position m, 3–5 rotation rad) after predict().
   double predicted_sigma(int axis) const;
   //! Fuses the measured pose into the predicted modes; returns the combined estimate.

@@ -154,6 +154,12 @@ void ParticleFilterTracker::reset(const Pose& initial) {
   initialised_ = true;
 }
 
+Eigen::Vector3d ParticleFilterTracker::observable(const Eigen::Vector3d& dr, const Eigen::Quaterniond& q) const {
+  if (config_.symmetry != Symmetry::Axial) return dr;
+  const Eigen::Vector3d axis = q * Eigen::Vector3d::UnitZ();  // a spin about the object's axis is not seen
+  return dr - dr.dot(axis) * axis;
+}
+
 int ParticleFilterTracker::particle_budget(double proposal_fit) const {
   const bool adaptive = config_.kind == FilterKind::Kalman && config_.adaptive_particles && config_.proposal_iterations > 0;
   return adaptive && proposal_fit >= config_.confident_fit ? config_.min_particles : config_.max_particles;
@@ -188,7 +194,7 @@ void ParticleFilterTracker::sample(double dt, int budget) {
       rot_[i] = p.orientation;
     } else if (proposal_every > 0 && n % proposal_every == 0) {
       const Eigen::Vector3d dp(gauss(rng_), gauss(rng_), gauss(rng_));
-      const Eigen::Vector3d dr(gauss(rng_), gauss(rng_), gauss(rng_));
+      const Eigen::Vector3d dr = observable(Eigen::Vector3d(gauss(rng_), gauss(rng_), gauss(rng_)), proposal_.orientation);
       pos_[i] = proposal_.position + config_.proposal_sigma_position_m * dp;
       rot_[i] = (so3_exp(config_.proposal_sigma_rotation_rad * dr) * proposal_.orientation).normalized();
     } else {
@@ -198,7 +204,7 @@ void ParticleFilterTracker::sample(double dt, int budget) {
                                        cumulative_.begin(),
                                    prev_n_ - 1));
       const Eigen::Vector3d dp(gauss(rng_), gauss(rng_), gauss(rng_));
-      const Eigen::Vector3d dr(gauss(rng_), gauss(rng_), gauss(rng_));
+      const Eigen::Vector3d dr = observable(Eigen::Vector3d(gauss(rng_), gauss(rng_), gauss(rng_)), prev_rot_[parent]);
       pos_[i] = prev_pos_[parent] + config_.sigma_position_m * dp;
       rot_[i] = (so3_exp(config_.sigma_rotation_rad * dr) * prev_rot_[parent]).normalized();
       if (motion_every > 0 && n % motion_every == 0) {
@@ -316,7 +322,7 @@ TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
   if (last_stamp_ != 0 && input.capture_ns > last_stamp_) dt = std::clamp(to_seconds(input.capture_ns - last_stamp_), 1e-3, 0.5);
   last_stamp_ = input.capture_ns;
   const bool kalman = config_.kind == FilterKind::Kalman;
-  predicted_ = kalman ? imm_.predict(dt) : advance(estimate_, velocity_, spin_, dt);
+  predicted_ = kalman ? imm_.predict(dt, !input.touched) : advance(estimate_, velocity_, spin_, dt);
   TrackResult out;
   likelihood_.set_frame(input.object_points, input.frame, input.intrinsics);
   if (likelihood_.scene_points() < 3) {  // nothing to weigh: coast on the motion model
@@ -329,7 +335,7 @@ TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
   proposal_ = predicted_;
   if (config_.proposal_iterations > 0) {
     proposal_ = likelihood_.refine(predicted_, config_.proposal_iterations, config_.proposal_reach_m,
-                                   BoxLikelihood::RefinePoints::All);
+                                   ObjectLikelihood::RefinePoints::All);
     fit = likelihood_.local_fit(proposal_, 0.01, 0.03, 20);
   }
   const auto t1 = Clock::now();

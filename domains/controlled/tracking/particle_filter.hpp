@@ -1,7 +1,7 @@
 #pragma once
 // The thesis's particle-filter family (§3.5.1–3.5.4) over the 6-DoF pose of a known box, in our own code.
 //  basic   SISR: resample the previous belief, perturb with Gaussian noise (σ per axis; rotations in the tangent
-//          space), weigh with BoxLikelihood (Eq. 3.3 + negative evidence), estimate = weighted mean (positions
+//          space), weigh with ObjectLikelihood (Eq. 3.3 + negative evidence), estimate = weighted mean (positions
 //          averaged, quaternions averaged after sign alignment, so ±q and the ±180° wrap are handled).
 //  kld     the same, but the particle count adapts per frame with Fox's KLD-sampling bound
 //          n = (k−1)/(2ε)·{1 − 2/(9(k−1)) + √(2/(9(k−1)))·z_{1−δ}}³ over 6-D bins (Eq. 3.5 corrected).
@@ -29,7 +29,7 @@
 
 #include "common/worker_pool.hpp"
 
-#include "domains/controlled/tracking/box_likelihood.hpp"
+#include "domains/controlled/tracking/object_likelihood.hpp"
 #include "domains/controlled/tracking/imm.hpp"
 #include "domains/controlled/tracking/tracker.hpp"
 
@@ -68,7 +68,8 @@ struct ParticleFilterConfig {
   double proposal_sigma_rotation_rad = 0.015;
   bool adaptive_particles = true;           //!< kalman: min_particles while the proposal fits, else max_particles
   double confident_fit = 0.75;              //!< the proposal fits: of the points within 3 cm of it, this share within 1 cm
-  BoxLikelihoodConfig likelihood;
+  ObjectLikelihoodConfig likelihood;
+  Symmetry symmetry = Symmetry::Box;       //!< axial: no particle is spent on the unobservable spin about z
   std::uint64_t seed = 1;
   int threads = 2;
 };
@@ -104,6 +105,8 @@ class ParticleFilterTracker final : public Tracker {
   struct BinTable;
 
   int particle_budget(double proposal_fit) const;
+  //! A rotation perturbation (sensor frame) without its unobservable part for an object at orientation `q`.
+  Eigen::Vector3d observable(const Eigen::Vector3d& dr, const Eigen::Quaterniond& q) const;
   void gate(double dt);
   void sample(double dt, int budget);
   void weigh();
@@ -112,7 +115,7 @@ class ParticleFilterTracker final : public Tracker {
 
   ParticleFilterConfig config_;
   double kld_z_ = 0.0;  // z_{1−δ}
-  BoxLikelihood likelihood_;
+  ObjectLikelihood likelihood_;
   std::mt19937_64 rng_;
   // Particle sets (structure of arrays): current and previous.
   std::vector<Eigen::Vector3d> pos_, prev_pos_;

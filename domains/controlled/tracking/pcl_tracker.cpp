@@ -40,7 +40,13 @@ PclKldTracker::PclKldTracker(const PclKldConfig& c) : impl_(std::make_unique<Imp
   // Model cloud: the whole box surface in its centre frame, downsampled like the scene.
   VoxelGrid grid(c.leaf_m);
   impl_->reference = std::make_shared<Cloud>();
-  grid.filter(*sample_box_surface(c.box_size_m, c.leaf_m / 3.0), *impl_->reference);
+  Cloud::Ptr model = sample_box_surface(c.box_size_m, c.leaf_m / 3.0);
+  if (c.mesh) {
+    model = std::make_shared<Cloud>();
+    for (const auto& p : sample_mesh_surface(*c.mesh, c.leaf_m / 3.0).points)
+      model->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+  }
+  grid.filter(*model, *impl_->reference);
 }
 
 PclKldTracker::~PclKldTracker() = default;

@@ -7,12 +7,14 @@
 // cores, so the default leaf here is 15 mm: 30 Hz at ~4 mm mean error (README, "Tracking baseline").
 #include <memory>
 
+#include "domains/controlled/sensing/mesh.hpp"
 #include "domains/controlled/tracking/tracker.hpp"
 
 namespace mmt::controlled {
 
 struct PclKldConfig {
   Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< the tracked box, full edges
+  std::shared_ptr<const TriangleMesh> mesh;      //!< or a mesh object: its surface is the model cloud
   double leaf_m = 0.015;                         //!< model (and expected scene) downsampling leaf
   int max_particles = 500;                       //!< KLD upper bound
   int initial_particles = 300;

@@ -19,6 +19,9 @@ struct TrackerInput {
   const Cloud* frame = nullptr;      //!< the full organized frame (for visibility tests), when available
   const Intrinsics* intrinsics = nullptr;
   Nanos capture_ns = 0;              //!< capture stamp (motion models use the time between frames)
+  //! The slave's own force sensor says its tool touches this object: it may start moving at any moment, so a
+  //! tracker must not hold it still (the IMM leaves its still mode out while this is set).
+  bool touched = false;
 };
 
 struct TrackResult {

@@ -15,6 +15,7 @@ std::unique_ptr<Tracker> make_tracker(const TrackerSettings& s) {
     c.initial_particles = std::min(c.initial_particles, s.particles);
     c.step_sigma_m = s.covariance_m;
     c.threads = s.threads;
+    if (s.mesh) c.mesh = s.mesh->mesh;
     return std::make_unique<PclKldTracker>(c);
   }
   ParticleFilterConfig c;
@@ -26,6 +27,8 @@ std::unique_ptr<Tracker> make_tracker(const TrackerSettings& s) {
   c.seed = s.seed;
   c.threads = s.threads;
   c.likelihood.box_size_m = s.box_size_m;
+  c.likelihood.mesh = s.mesh;
+  c.symmetry = s.symmetry;
   return std::make_unique<ParticleFilterTracker>(c);
 }
 

@@ -18,6 +18,8 @@ struct TrackerSettings {
   int refine_iterations = 5;                     //!< robust Gauss–Newton steps on our filters' estimate
   std::uint64_t seed = 1;
   int threads = 2;
+  std::shared_ptr<const MeshShape> mesh;         //!< a mesh object (box_size_m is then its bounding box); null: the box
+  Symmetry symmetry = Symmetry::Box;             //!< what of its pose cannot be seen
 };
 
 inline constexpr const char* kFilterNames = "basic|kld|wa|kld-wa|kalman|pcl-kld";

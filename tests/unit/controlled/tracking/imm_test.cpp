@@ -105,6 +105,28 @@ TEST(Imm, SpinningInPlaceFollowsTheRotationAndKeepsTheCentreStill) {
   EXPECT_LT(t.mean_error_mm, 0.6);   // the centre keeps its still-mode averaging
 }
 
+// A push that starts slowly (3 cm/s, a millimetre a frame: the measurement's own noise) is held back by the still
+// mode for a while; told that the slave touches the object, the filter follows it from the first frame.
+TEST(Imm, ATouchedObjectIsNotHeldStill) {
+  const auto truth = [](double time) { return pose_at(time < 0.5 ? 0.0 : 0.03 * (time - 0.5), 0.2); };
+  const auto lag_mm = [&](bool told) {
+    ImmPoseFilter f{ImmConfig{}};
+    std::mt19937_64 rng(3);
+    f.reset(truth(0.0));
+    double worst = 0;
+    for (int i = 1; i <= 45; ++i) {
+      const double time = i * kDt;
+      f.predict(kDt, !(told && time >= 0.5));
+      const Pose e = f.update(noisy(truth(time), rng));
+      if (time > 0.5) worst = std::max(worst, (truth(time).position.x() - e.position.x()) * 1e3);
+    }
+    return worst;
+  };
+  const double untold = lag_mm(false), told = lag_mm(true);
+  EXPECT_LT(told, 0.75 * untold) << told << " vs " << untold;  // 1.4 against 2.1 mm
+  EXPECT_LT(told, 2.0);
+}
+
 TEST(Imm, CoastingCarriesTheVelocityForward) {
   ImmPoseFilter f{ImmConfig{}};
   run(f, [](double time) { return pose_at(0.5 * time, 0.2); }, 60);

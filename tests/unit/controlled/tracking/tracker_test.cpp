@@ -6,7 +6,7 @@
 
 #include "common/error.hpp"
 #include "domains/controlled/sensing/preprocess.hpp"
-#include "domains/controlled/tracking/box_likelihood.hpp"
+#include "domains/controlled/tracking/object_likelihood.hpp"
 #include "domains/controlled/sim/synthetic_scene.hpp"
 #include "tests/support/alloc_counter.hpp"
 
@@ -39,9 +39,9 @@ TEST(BoxModel, FloatSurfaceDistanceIsTheGeometryOne) {
 
 // The vectorised, padded data term is Eq. 3.3 summed over the points, whatever their count (here not a multiple
 // of the 16-point block), and the refinement's reach pulls in a start the likelihood's own reach cannot.
-TEST(BoxLikelihood, DataTermIsTheSumOverPointsAndTheReachPullsInAFarStart) {
-  BoxLikelihoodConfig c;
-  BoxLikelihood l(c);
+TEST(ObjectLikelihood, DataTermIsTheSumOverPointsAndTheReachPullsInAFarStart) {
+  ObjectLikelihoodConfig c;
+  ObjectLikelihood l(c);
   Pose truth;
   truth.position = {0.02, -0.03, 1.0};
   truth.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.2, 1.0, 0.3).normalized()));

@@ -1,4 +1,4 @@
-#include "domains/controlled/tracking/box_likelihood.hpp"
+#include "domains/controlled/tracking/object_likelihood.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -8,7 +8,7 @@
 
 namespace mmt::controlled {
 
-BoxLikelihood::BoxLikelihood(const BoxLikelihoodConfig& c) : config_(c) {
+ObjectLikelihood::ObjectLikelihood(const ObjectLikelihoodConfig& c) : config_(c) {
   MMT_THROW_UNLESS((c.box_size_m.array() > 0.0).all(), "box likelihood: box edges must be positive");
   MMT_THROW_UNLESS(c.coherence_weight > 0.0 && c.max_distance_m > 0.0, "box likelihood: w and max distance > 0");
   MMT_THROW_UNLESS(c.visibility_tolerance_m > 0.0 && c.model_points_per_face >= 0 && c.max_scene_points >= 10,
@@ -21,6 +21,15 @@ BoxLikelihood::BoxLikelihood(const BoxLikelihoodConfig& c) : config_(c) {
   for (auto* v : {&xs_, &ys_, &zs_, &mask_}) v->reserve(c.max_scene_points + kBlock);
   sub_.reserve(c.max_scene_points);
 
+  mesh_ = c.mesh.get();
+  if (mesh_) {
+    MMT_THROW_UNLESS(mesh_->field.band() >= static_cast<float>(c.max_distance_m) - 1e-6f,
+                     "object likelihood: the mesh's distance field must reach the maximum distance");
+    model_points_ = mesh_->visibility_points;
+    model_normals_ = mesh_->visibility_normals;
+    half_ = (0.5 * mesh_->extent_m).cast<float>();
+    return;
+  }
   const int g = static_cast<int>(std::lround(std::sqrt(static_cast<double>(c.model_points_per_face))));
   for (int axis = 0; axis < 3 && g > 0; ++axis) {
     const int a = (axis + 1) % 3, b = (axis + 2) % 3;
@@ -39,7 +48,7 @@ BoxLikelihood::BoxLikelihood(const BoxLikelihoodConfig& c) : config_(c) {
   }
 }
 
-void BoxLikelihood::set_frame(const Cloud& points, const Cloud* organized, const Intrinsics* intrinsics) {
+void ObjectLikelihood::set_frame(const Cloud& points, const Cloud* organized, const Intrinsics* intrinsics) {
   xs_.clear();
   ys_.clear();
   zs_.clear();
@@ -74,7 +83,36 @@ void BoxLikelihood::set_frame(const Cloud& points, const Cloud* organized, const
   image_h_ = static_cast<int>(organized->height);
 }
 
-double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
+std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, double cell_m, double band_m,
+                                                  double sample_spacing_m) {
+  const SurfaceSamples samples = sample_mesh_surface(mesh, sample_spacing_m);
+  auto shape = std::make_shared<MeshShape>(MeshShape{DistanceField(mesh, cell_m, band_m), {}, {}, mesh.bounds().sizes(),
+                                                     std::make_shared<TriangleMesh>(mesh)});
+  for (std::size_t i = 0; i < samples.points.size(); ++i) {
+    shape->visibility_points.push_back(samples.points[i].cast<float>());
+    shape->visibility_normals.push_back(samples.normals[i].cast<float>());
+  }
+  return shape;
+}
+
+double ObjectLikelihood::mesh_data_term(const Eigen::Isometry3f& t) const {
+  const Eigen::Matrix3f rt = t.linear().transpose();
+  const Eigen::Vector3f o = -(rt * t.translation());
+  const float d_max = d_max_, w = w_;
+  double sum = 0.0;
+  for (std::size_t b = 0; b < xs_.size(); b += kBlock) {
+    float prod = 1.0f;
+    for (std::size_t i = b; i < b + kBlock; ++i) {
+      const Eigen::Vector3f q = rt * Eigen::Vector3f(xs_[i], ys_[i], zs_[i]) + o;
+      const float d = std::min(std::abs(mesh_->field.signed_distance(q.x(), q.y(), q.z())), d_max);
+      prod *= 1.0f + w * d * d * mask_[i];
+    }
+    sum += static_cast<double>(std::log(prod));
+  }
+  return -sum;
+}
+
+double ObjectLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
   // Scene → box frame: p_box = Rᵀ(p − t).
   const Eigen::Matrix3f rt = t.linear().transpose();
   const Eigen::Vector3f o = -(rt * t.translation());
@@ -83,7 +121,7 @@ double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
   const float r20 = rt(2, 0), r21 = rt(2, 1), r22 = rt(2, 2);
   const float ox = o.x(), oy = o.y(), oz = o.z();
   const float d_max = d_max_, w = w_;
-  const std::size_t n = xs_.size();
+  const std::size_t n = mesh_ ? 0 : xs_.size();  // a mesh's data term is mesh_data_term()
   const float* xs = xs_.data();
   const float* ys = ys_.data();
   const float* zs = zs_.data();
@@ -116,6 +154,7 @@ double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
     sum += static_cast<double>(std::log(prod));
   }
   double ll = -sum;
+  if (mesh_) ll = mesh_data_term(t);
 
   if (have_depth_) {
     const auto& in = intrinsics_;
@@ -140,30 +179,53 @@ double BoxLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
   return ll;
 }
 
-double BoxLikelihood::inlier_fraction(const Pose& pose, double tol) const {
+double ObjectLikelihood::inlier_fraction(const Pose& pose, double tol) const {
   if (count_ == 0) return 0.0;
   const Eigen::Isometry3f t = pose.inverse().isometry().cast<float>();
   std::size_t near = 0;
   for (std::size_t i = 0; i < count_; ++i) {
     const Eigen::Vector3f q = t * Eigen::Vector3f(xs_[i], ys_[i], zs_[i]);
-    near += box_surface_distance(q.x(), q.y(), q.z(), half_) < static_cast<float>(tol);
+    near += surface_distance(q.x(), q.y(), q.z()) < static_cast<float>(tol);
   }
   return static_cast<double>(near) / static_cast<double>(count_);
 }
 
-double BoxLikelihood::local_fit(const Pose& pose, double tol, double near_m, std::size_t min_near) const {
+double ObjectLikelihood::local_fit(const Pose& pose, double tol, double near_m, std::size_t min_near) const {
   const Eigen::Isometry3f t = pose.inverse().isometry().cast<float>();
   std::size_t near = 0, in = 0;
   for (std::size_t i = 0; i < count_; ++i) {
     const Eigen::Vector3f q = t * Eigen::Vector3f(xs_[i], ys_[i], zs_[i]);
-    const float d = std::abs(box_surface_distance(q.x(), q.y(), q.z(), half_));
+    const float d = surface_distance(q.x(), q.y(), q.z());
     near += d < static_cast<float>(near_m);
     in += d < static_cast<float>(tol);
   }
   return near >= min_near && near > 0 ? static_cast<double>(in) / static_cast<double>(near) : 0.0;
 }
 
-Pose BoxLikelihood::refine(const Pose& start, int iterations, double reach_m, RefinePoints which) const {
+double ObjectLikelihood::signed_distance(const Eigen::Vector3d& pb, const Eigen::Vector3d& h,
+                                        Eigen::Vector3d& gradient) const {
+  if (mesh_) {
+    Eigen::Vector3f gf;
+    const double s = mesh_->field.signed_distance(pb.cast<float>(), gf);
+    const Eigen::Vector3d g = gf.cast<double>();
+    gradient = g.norm() > 0.1 ? Eigen::Vector3d(g.normalized()) : Eigen::Vector3d::Zero();  // none beyond the band
+    return s;
+  }
+  const Eigen::Vector3d q = pb.cwiseAbs() - h;
+  const Eigen::Vector3d sign = pb.cwiseSign();
+  const Eigen::Vector3d out = q.cwiseMax(0.0);
+  if (out.squaredNorm() > 0.0) {
+    gradient = out.cwiseProduct(sign) / out.norm();
+    return out.norm();
+  }
+  int axis;
+  const double s = q.maxCoeff(&axis);  // negative inside
+  gradient = Eigen::Vector3d::Zero();
+  gradient[axis] = sign[axis] != 0.0 ? sign[axis] : 1.0;
+  return s;
+}
+
+Pose ObjectLikelihood::refine(const Pose& start, int iterations, double reach_m, RefinePoints which) const {
   const std::vector<Eigen::Vector3d>& points = which == RefinePoints::All ? all_ : sub_;
   Pose pose = start;
   const Eigen::Vector3d h = half_.cast<double>();
@@ -177,22 +239,9 @@ Pose BoxLikelihood::refine(const Pose& start, int iterations, double reach_m, Re
     Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
     for (const Eigen::Vector3d& ps : points) {
       const Eigen::Vector3d pb = rt * (ps - pose.position);
-      // Signed distance to the surface and its gradient (box frame).
-      const Eigen::Vector3d q = pb.cwiseAbs() - h;
-      const Eigen::Vector3d sign = pb.cwiseSign();
       Eigen::Vector3d g;
-      double s;
-      const Eigen::Vector3d out = q.cwiseMax(0.0);
-      if (out.squaredNorm() > 0.0) {
-        s = out.norm();
-        g = out.cwiseProduct(sign) / s;
-      } else {
-        int axis;
-        s = q.maxCoeff(&axis);  // negative inside
-        g = Eigen::Vector3d::Zero();
-        g[axis] = sign[axis] != 0.0 ? sign[axis] : 1.0;
-      }
-      if (std::abs(s) > cutoff) continue;  // outliers do not pull
+      const double s = signed_distance(pb, h, g);
+      if (std::abs(s) > cutoff || g.squaredNorm() == 0.0) continue;  // outliers do not pull
       const double weight = 1.0 / (1.0 + config_.coherence_weight * s * s);
       // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame.
       Eigen::Matrix<double, 1, 6> j;

@@ -1,33 +1,60 @@
 #pragma once
-// Likelihood of a box pose given one depth frame, fast enough for thousands of particles per frame.
-//  - Data term (thesis Eq. 3.3): every scene point is moved into the hypothesised box frame and its distance d to
-//    the box surface is read from the closed-form distance field of a box (no search structure, no per-frame
-//    rebuild); each point contributes log C = −log(1 + w·d²), with d clamped at max_distance. Summing logs is the
-//    log of the product of coherences, a robust (Cauchy) per-point likelihood.
+// Likelihood of a rigid object's pose given one depth frame, fast enough for thousands of particles per frame.
+// The object is a box (closed-form distance, the vectorised fast path) or a mesh (a precomputed distance field,
+// distance_field.hpp, read trilinearly).
+//  - Data term (thesis Eq. 3.3): every scene point is moved into the hypothesised object frame and its distance d
+//    to the surface is read from the distance field (no search structure, no per-frame rebuild); each point
+//    contributes log C = −log(1 + w·d²), with d clamped at max_distance. Summing logs is the log of the product of
+//    coherences, a robust (Cauchy) per-point likelihood.
 //  - Negative evidence: model surface points that face the camera at the hypothesised pose are projected into the
 //    depth image; where the sensor saw *behind* them (free space where the box should be) they cost as much as a
 //    scene point at max_distance. Occluded points (something in front) and missing data cost nothing.
 // Scene points are held in structure-of-arrays float buffers, reserved once; log_likelihood() never allocates.
 #include <Eigen/Geometry>
+#include <memory>
 #include <vector>
 
 #include "common/geometry.hpp"
 #include "domains/controlled/sensing/frame.hpp"
+#include "domains/controlled/sensing/mesh.hpp"
+#include "domains/controlled/tracking/distance_field.hpp"
 
 namespace mmt::controlled {
 
-struct BoxLikelihoodConfig {
+//! What the likelihood needs of a mesh object, built once at start and shared by its trackers: the distance field
+//! (2.5 mm cells, exact within the likelihood's 2 cm) and surface samples with normals for the negative evidence.
+struct MeshShape {
+  DistanceField field;
+  std::vector<Eigen::Vector3f> visibility_points, visibility_normals;
+  Eigen::Vector3d extent_m;  //!< of the mesh's axis-aligned bounding box in its frame
+  std::shared_ptr<const TriangleMesh> mesh;
+  static std::shared_ptr<const MeshShape> build(const TriangleMesh& mesh, double cell_m = 0.0025,
+                                                double band_m = 0.02, double sample_spacing_m = 0.02);
+};
+
+struct ObjectLikelihoodConfig {
   Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< full edges
   double coherence_weight = 1.0 / (0.006 * 0.006); //!< w of Eq. 3.3, m⁻² (1/σ² with σ ≈ the sensor noise at 1 m)
   double max_distance_m = 0.02;                  //!< distances beyond this count as this
   double visibility_tolerance_m = 0.015;         //!< measured depth this far behind the model surface = free space
   int model_points_per_face = 9;                 //!< negative-evidence samples per face (3 x 3 grid)
   std::size_t max_scene_points = 192;            //!< particles are weighed on at most this many points (refine uses all)
+  std::shared_ptr<const MeshShape> mesh;         //!< a mesh object; null: the box of box_size_m
 };
 
-class BoxLikelihood {
+//! Unsigned distance from a point in the box frame to the surface of a box with half extents h: the float twin of
+//! mmt::signed_box_distance (common/geometry.hpp) for the vectorised hot loop; a test keeps the two equal.
+inline float box_surface_distance(float x, float y, float z, const Eigen::Vector3f& h) {
+  const float qx = std::abs(x) - h.x(), qy = std::abs(y) - h.y(), qz = std::abs(z) - h.z();
+  const float ox = qx > 0 ? qx : 0, oy = qy > 0 ? qy : 0, oz = qz > 0 ? qz : 0;
+  const float outside2 = ox * ox + oy * oy + oz * oz;
+  const float inside = -(qx > qy ? (qx > qz ? qx : qz) : (qy > qz ? qy : qz));
+  return outside2 > 0 ? std::sqrt(outside2) : inside;
+}
+
+class ObjectLikelihood {
  public:
-  explicit BoxLikelihood(const BoxLikelihoodConfig& config);
+  explicit ObjectLikelihood(const ObjectLikelihoodConfig& config);
 
   //! Loads the frame: the preprocessed points and, optionally, the organized depth image for visibility.
   void set_frame(const Cloud& object_points, const Cloud* organized, const Intrinsics* intrinsics);
@@ -50,10 +77,18 @@ class BoxLikelihood {
   Pose refine(const Pose& start, int iterations, double reach_m = 0.0, RefinePoints which = RefinePoints::All) const;
 
   std::size_t scene_points() const { return count_; }
-  const BoxLikelihoodConfig& config() const { return config_; }
+  const ObjectLikelihoodConfig& config() const { return config_; }
 
  private:
-  BoxLikelihoodConfig config_;
+  float surface_distance(float x, float y, float z) const {  // unsigned, object frame
+    return mesh_ ? std::abs(mesh_->field.signed_distance(x, y, z)) : box_surface_distance(x, y, z, half_);
+  }
+  double mesh_data_term(const Eigen::Isometry3f& t) const;
+  //! Signed distance of a point in the object frame to the surface, and its unit gradient (zero beyond a mesh's band).
+  double signed_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& half, Eigen::Vector3d& gradient) const;
+
+  ObjectLikelihoodConfig config_;
+  const MeshShape* mesh_ = nullptr;  // config_.mesh.get()
   Eigen::Vector3f half_;
   float w_ = 0, d_max_ = 0, log_c_max_ = 0;
   static constexpr std::size_t kBlock = 16;  // points per vectorised block
@@ -69,15 +104,5 @@ class BoxLikelihood {
   bool have_depth_ = false;
   Intrinsics intrinsics_;
 };
-
-//! Unsigned distance from a point in the box frame to the surface of a box with half extents h: the float twin of
-//! mmt::signed_box_distance (common/geometry.hpp) for the vectorised hot loop; a test keeps the two equal.
-inline float box_surface_distance(float x, float y, float z, const Eigen::Vector3f& h) {
-  const float qx = std::abs(x) - h.x(), qy = std::abs(y) - h.y(), qz = std::abs(z) - h.z();
-  const float ox = qx > 0 ? qx : 0, oy = qy > 0 ? qy : 0, oz = qz > 0 ? qz : 0;
-  const float outside2 = ox * ox + oy * oy + oz * oz;
-  const float inside = -(qx > qy ? (qx > qz ? qx : qz) : (qy > qz ? qy : qz));
-  return outside2 > 0 ? std::sqrt(outside2) : inside;
-}
 
 }  // namespace mmt::controlled

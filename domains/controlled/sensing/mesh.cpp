@@ -1,0 +1,197 @@
+#include "domains/controlled/sensing/mesh.hpp"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <cmath>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "common/error.hpp"
+
+namespace mmt::controlled {
+namespace {
+
+// Welds vertices closer than a micrometre: one index per position.
+TriangleMesh weld(const std::vector<Eigen::Vector3d>& raw, const std::vector<std::array<int, 3>>& faces) {
+  std::map<std::array<std::int64_t, 3>, int> index;
+  std::vector<int> remap(raw.size());
+  TriangleMesh out;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const std::array<std::int64_t, 3> key{std::llround(raw[i].x() * 1e6), std::llround(raw[i].y() * 1e6),
+                                          std::llround(raw[i].z() * 1e6)};
+    const auto [it, fresh] = index.emplace(key, static_cast<int>(out.vertices.size()));
+    if (fresh) out.vertices.push_back(raw[i]);
+    remap[i] = it->second;
+  }
+  for (const auto& f : faces) out.faces.push_back({remap[static_cast<std::size_t>(f[0])],
+                                                   remap[static_cast<std::size_t>(f[1])],
+                                                   remap[static_cast<std::size_t>(f[2])]});
+  return out;
+}
+
+}  // namespace
+
+Symmetry parse_symmetry(const std::string& name) {
+  if (name == "none") return Symmetry::None;
+  if (name == "box") return Symmetry::Box;
+  if (name == "axial") return Symmetry::Axial;
+  throw ConfigError("unknown symmetry '" + name + "'; use none|box|axial");
+}
+
+const char* symmetry_name(Symmetry s) {
+  switch (s) {
+    case Symmetry::None: return "none";
+    case Symmetry::Box: return "box";
+    case Symmetry::Axial: return "axial";
+  }
+  return "?";
+}
+
+Eigen::AlignedBox3d TriangleMesh::bounds() const {
+  Eigen::AlignedBox3d b;
+  for (const auto& v : vertices) b.extend(v);
+  return b;
+}
+
+double TriangleMesh::area() const {
+  double a = 0;
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    const auto& t = faces[f];
+    const auto& p = vertices;
+    a += 0.5 * (p[static_cast<std::size_t>(t[1])] - p[static_cast<std::size_t>(t[0])])
+                   .cross(p[static_cast<std::size_t>(t[2])] - p[static_cast<std::size_t>(t[0])])
+                   .norm();
+  }
+  return a;
+}
+
+double TriangleMesh::volume() const {
+  double v = 0;
+  for (const auto& t : faces)
+    v += vertices[static_cast<std::size_t>(t[0])].dot(
+             vertices[static_cast<std::size_t>(t[1])].cross(vertices[static_cast<std::size_t>(t[2])])) / 6.0;
+  return v;
+}
+
+Eigen::Vector3d TriangleMesh::face_normal(std::size_t face) const {
+  const auto& t = faces[face];
+  const Eigen::Vector3d& a = vertices[static_cast<std::size_t>(t[0])];
+  return (vertices[static_cast<std::size_t>(t[1])] - a).cross(vertices[static_cast<std::size_t>(t[2])] - a).normalized();
+}
+
+std::string mesh_fault(const TriangleMesh& m) {
+  if (m.faces.size() < 4) return "it has " + std::to_string(m.faces.size()) + " faces (a closed mesh has 4 or more)";
+  for (std::size_t f = 0; f < m.faces.size(); ++f) {
+    const auto& t = m.faces[f];
+    const Eigen::Vector3d& a = m.vertices[static_cast<std::size_t>(t[0])];
+    const double twice_area = (m.vertices[static_cast<std::size_t>(t[1])] - a)
+                                  .cross(m.vertices[static_cast<std::size_t>(t[2])] - a)
+                                  .norm();
+    if (!(twice_area > 1e-12)) return "face " + std::to_string(f) + " is degenerate (no area)";
+  }
+  // Closed and consistently oriented: every directed edge appears once, and its reverse once.
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& t : m.faces)
+    for (int k = 0; k < 3; ++k) ++directed[{t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]}];
+  std::size_t open = 0, repeated = 0;
+  for (const auto& [edge, count] : directed) {
+    if (count > 1) ++repeated;
+    if (directed.find({edge.second, edge.first}) == directed.end()) ++open;
+  }
+  if (open > 0)
+    return std::to_string(open) + " edges are open (each must be shared by exactly two faces: the mesh is not closed)";
+  if (repeated > 0)
+    return std::to_string(repeated) + " edges are shared by more than two faces or by faces of opposite orientation";
+  const Eigen::Vector3d extent = m.bounds().sizes();
+  std::ostringstream size;
+  size.precision(3);
+  size << extent.x() << " x " << extent.y() << " x " << extent.z() << " m";
+  if (extent.maxCoeff() < 0.01) return "it spans " + size.str() + ", below 1 cm (is it in millimetres? use metres)";
+  if (extent.maxCoeff() > 1.0) return "it spans " + size.str() + ", above 1 m (is it in millimetres? use metres)";
+  if (m.volume() <= 0) return "its faces point inwards (negative volume): list them counter-clockwise seen from outside";
+  return {};
+}
+
+TriangleMesh load_mesh(const std::filesystem::path& path) {
+  const std::string ext = path.extension().string();
+  if (ext != ".obj" && ext != ".ply")
+    throw ConfigError("mesh " + path.string() + ": use a Wavefront .obj or a .ply file");
+  if (!std::filesystem::exists(path)) throw ConfigError("mesh " + path.string() + " does not exist");
+  Assimp::Importer importer;
+  // Texture coordinates and normals are not needed: leaving them out also keeps seams from splitting vertices.
+  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS | aiComponent_TEXCOORDS |
+                                                          aiComponent_COLORS | aiComponent_MATERIALS);
+  const aiScene* scene = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_RemoveComponent |
+                                                              aiProcess_JoinIdenticalVertices |
+                                                              aiProcess_PreTransformVertices);
+  if (scene == nullptr || scene->mNumMeshes == 0)
+    throw ConfigError("mesh " + path.string() + " cannot be read: " +
+                      (scene == nullptr ? importer.GetErrorString() : "it holds no mesh"));
+  std::vector<Eigen::Vector3d> raw;
+  std::vector<std::array<int, 3>> faces;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    const auto base = static_cast<int>(raw.size());
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v)
+      raw.emplace_back(mesh->mVertices[v].x, mesh->mVertices[v].y, mesh->mVertices[v].z);
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines left by the triangulation are not surface
+      faces.push_back({base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+                       base + static_cast<int>(face.mIndices[2])});
+    }
+  }
+  TriangleMesh mesh = weld(raw, faces);
+  const std::string fault = mesh_fault(mesh);
+  if (!fault.empty()) throw ConfigError("mesh " + path.string() + " is refused: " + fault);
+  return mesh;
+}
+
+SurfaceSamples sample_mesh_surface(const TriangleMesh& mesh, double spacing_m, std::uint64_t seed) {
+  std::vector<double> cumulative;
+  double area = 0;
+  for (const auto& t : mesh.faces) {
+    const Eigen::Vector3d& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    cumulative.push_back(area += 0.5 * (mesh.vertices[static_cast<std::size_t>(t[1])] - a)
+                                           .cross(mesh.vertices[static_cast<std::size_t>(t[2])] - a)
+                                           .norm());
+  }
+  SurfaceSamples out;
+  if (area <= 0) return out;
+  const auto n = static_cast<std::size_t>(std::clamp(area / (spacing_m * spacing_m), 24.0, 200000.0));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = std::min(static_cast<std::size_t>(std::lower_bound(cumulative.begin(), cumulative.end(),
+                                                                      u(rng) * area) - cumulative.begin()),
+                            mesh.faces.size() - 1);
+    const auto& t = mesh.faces[k];
+    const Eigen::Vector3d& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    double s = u(rng), r = u(rng);
+    if (s + r > 1) s = 1 - s, r = 1 - r;  // fold the square onto the triangle: uniform by area
+    out.points.push_back(a + s * (mesh.vertices[static_cast<std::size_t>(t[1])] - a) +
+                         r * (mesh.vertices[static_cast<std::size_t>(t[2])] - a));
+    out.normals.push_back(mesh.face_normal(k));
+  }
+  return out;
+}
+
+TriangleMesh box_mesh(const Eigen::Vector3d& size) {
+  TriangleMesh m;
+  const Eigen::Vector3d h = 0.5 * size;
+  for (int i = 0; i < 8; ++i)
+    m.vertices.emplace_back((i & 1 ? 1 : -1) * h.x(), (i & 2 ? 1 : -1) * h.y(), (i & 4 ? 1 : -1) * h.z());
+  // Two triangles per face, counter-clockwise seen from outside.
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.faces.push_back({q[0], q[1], q[2]});
+    m.faces.push_back({q[0], q[2], q[3]});
+  }
+  return m;
+}
+
+}  // namespace mmt::controlled

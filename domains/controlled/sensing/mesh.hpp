@@ -1,0 +1,47 @@
+#pragma once
+// Rigid objects given by a triangle mesh: Wavefront OBJ or PLY, metres, in the object's own frame. Read with assimp
+// (polygons triangulated), then welded by position — textured meshes such as the YCB ones repeat a vertex wherever
+// its texture coordinates change, which would otherwise open every seam — and validated: closed (each edge shared by
+// exactly two faces), no degenerate face, an extent between 1 cm and 1 m. A mesh that fails is a ConfigError naming
+// the file and the fault (the executables exit 2).
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace mmt::controlled {
+
+//! What of an object's pose cannot be seen: nothing; a box's three half-turns about its axes; or an axial
+//! object's spin about its z axis and its end-for-end flip (a can: its axis counts as a line).
+enum class Symmetry { None, Box, Axial };
+Symmetry parse_symmetry(const std::string& name);  //!< "none|box|axial"; ConfigError listing them otherwise
+const char* symmetry_name(Symmetry s);
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;  //!< m, object frame
+  std::vector<std::array<int, 3>> faces;  //!< indices into vertices, counter-clockwise seen from outside
+
+  Eigen::AlignedBox3d bounds() const;
+  double area() const;    //!< m²
+  double volume() const;  //!< m³, by the divergence theorem: positive when the faces point outwards
+  Eigen::Vector3d face_normal(std::size_t face) const;  //!< unit, outward
+};
+
+//! Loads `path` (.obj or .ply) and validates it (validate_mesh); ConfigError naming the file and the fault.
+TriangleMesh load_mesh(const std::filesystem::path& path);
+
+//! The first fault of `mesh` in words ("3 edges are open (…)", "face 12 is degenerate", "it spans 4 mm"), or empty.
+std::string mesh_fault(const TriangleMesh& mesh);
+
+//! Points spread uniformly by area over the surface, about `spacing_m` apart, each with its face's outward normal.
+struct SurfaceSamples {
+  std::vector<Eigen::Vector3d> points, normals;
+};
+SurfaceSamples sample_mesh_surface(const TriangleMesh& mesh, double spacing_m, std::uint64_t seed = 1);
+
+//! The twelve triangles of a box of full edges `size_m` centred on the origin.
+TriangleMesh box_mesh(const Eigen::Vector3d& size_m);
+
+}  // namespace mmt::controlled

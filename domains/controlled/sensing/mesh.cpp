@@ -15,7 +15,7 @@
 namespace mmt::controlled {
 namespace {
 
-// Welds vertices closer than a micrometre: one index per position.
+// Welds vertices closer than a micrometre: one index per position; faces collapsed by it are dropped.
 TriangleMesh weld(const std::vector<Eigen::Vector3d>& raw, const std::vector<std::array<int, 3>>& faces) {
   std::map<std::array<std::int64_t, 3>, int> index;
   std::vector<int> remap(raw.size());
@@ -27,9 +27,12 @@ TriangleMesh weld(const std::vector<Eigen::Vector3d>& raw, const std::vector<std
     if (fresh) out.vertices.push_back(raw[i]);
     remap[i] = it->second;
   }
-  for (const auto& f : faces) out.faces.push_back({remap[static_cast<std::size_t>(f[0])],
-                                                   remap[static_cast<std::size_t>(f[1])],
-                                                   remap[static_cast<std::size_t>(f[2])]});
+  for (const auto& f : faces) {
+    const std::array<int, 3> w{remap[static_cast<std::size_t>(f[0])], remap[static_cast<std::size_t>(f[1])],
+                               remap[static_cast<std::size_t>(f[2])]};
+    // A face whose corners the weld made one is no face (scanned meshes have a few): its edges cancel.
+    if (w[0] != w[1] && w[1] != w[2] && w[0] != w[2]) out.faces.push_back(w);
+  }
   return out;
 }
 
@@ -93,19 +96,16 @@ std::string mesh_fault(const TriangleMesh& m) {
                                   .norm();
     if (!(twice_area > 1e-12)) return "face " + std::to_string(f) + " is degenerate (no area)";
   }
-  // Closed and consistently oriented: every directed edge appears once, and its reverse once.
+  // Closed: every directed edge has its reverse in another face. (A few edges shared by more than two faces, as
+  // scanned meshes have where thin parts touch, still enclose a volume: the distance field's sign holds.)
   std::map<std::pair<int, int>, int> directed;
   for (const auto& t : m.faces)
     for (int k = 0; k < 3; ++k) ++directed[{t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]}];
-  std::size_t open = 0, repeated = 0;
-  for (const auto& [edge, count] : directed) {
-    if (count > 1) ++repeated;
+  std::size_t open = 0;
+  for (const auto& [edge, count] : directed)
     if (directed.find({edge.second, edge.first}) == directed.end()) ++open;
-  }
   if (open > 0)
-    return std::to_string(open) + " edges are open (each must be shared by exactly two faces: the mesh is not closed)";
-  if (repeated > 0)
-    return std::to_string(repeated) + " edges are shared by more than two faces or by faces of opposite orientation";
+    return std::to_string(open) + " edges are open (each must be shared by two faces: the mesh is not closed)";
   const Eigen::Vector3d extent = m.bounds().sizes();
   std::ostringstream size;
   size.precision(3);

@@ -1,8 +1,9 @@
 #pragma once
 // Rigid objects given by a triangle mesh: Wavefront OBJ or PLY, metres, in the object's own frame. Read with assimp
 // (polygons triangulated), then welded by position — textured meshes such as the YCB ones repeat a vertex wherever
-// its texture coordinates change, which would otherwise open every seam — and validated: closed (each edge shared by
-// exactly two faces), no degenerate face, an extent between 1 cm and 1 m. A mesh that fails is a ConfigError naming
+// its texture coordinates change, which would otherwise open every seam; faces the weld collapses are dropped — and
+// validated: closed (each edge met again, reversed, by another face), no degenerate face, faces pointing out, an
+// extent between 1 cm and 1 m. A mesh that fails is a ConfigError naming
 // the file and the fault (the executables exit 2).
 #include <Eigen/Geometry>
 #include <array>

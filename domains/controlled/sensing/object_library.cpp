@@ -1,5 +1,7 @@
 #include "domains/controlled/sensing/object_library.hpp"
 
+#include "domains/controlled/sensing/mesh.hpp"
+
 #include <functional>
 
 #include <cstdlib>
@@ -44,55 +46,18 @@ double number(const YAML::Node& n, const std::string& where, const char* field, 
 
 using Triangles = std::vector<std::array<Eigen::Vector3d, 3>>;
 
-// Wavefront OBJ geometry: "v x y z" and "f i[/t[/n]] ..." (1-based or negative indices), polygons as fans.
-// PCL's OBJ reader is not used: it corrupts the heap on textured meshes such as the YCB ones.
-Triangles read_obj(const fs::path& path, const std::string& where) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(where + ": 'model' mesh " + path.string() + " cannot be read");
-  std::vector<Eigen::Vector3d> v;
-  Triangles tris;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream f(line);
-    std::string tag;
-    f >> tag;
-    if (tag == "v") {
-      Eigen::Vector3d p;
-      if (!(f >> p.x() >> p.y() >> p.z())) throw ConfigError(where + ": bad vertex in " + path.string());
-      v.push_back(p);
-    } else if (tag == "f") {
-      std::vector<std::size_t> ids;
-      for (std::string corner; f >> corner;) {
-        const long i = std::strtol(corner.c_str(), nullptr, 10);
-        const long k = i < 0 ? static_cast<long>(v.size()) + i : i - 1;
-        if (i == 0 || k < 0 || k >= static_cast<long>(v.size()))
-          throw ConfigError(where + ": bad face in " + path.string());
-        ids.push_back(static_cast<std::size_t>(k));
-      }
-      for (std::size_t k = 2; k < ids.size(); ++k) tris.push_back({v[ids[0]], v[ids[k - 1]], v[ids[k]]});
-    }
+// An OBJ or PLY mesh through assimp (mesh.hpp), validated there; its triangles as corner triples.
+Triangles read_mesh(const fs::path& path, const std::string& where) {
+  TriangleMesh mesh;
+  try {
+    mesh = load_mesh(path);
+  } catch (const ConfigError& e) {
+    throw ConfigError(where + ": 'model' " + e.what());
   }
-  return tris;
-}
-
-Triangles read_ply(const fs::path& path, const std::string& where) {
-  pcl::PolygonMesh mesh;
-  if (pcl::io::loadPLYFile(path.string(), mesh) != 0)
-    throw ConfigError(where + ": 'model' mesh " + path.string() + " cannot be read");
-  Cloud v;
-  pcl::fromPCLPointCloud2(mesh.cloud, v);
   Triangles tris;
-  for (const auto& poly : mesh.polygons)
-    for (std::size_t k = 2; k < poly.vertices.size(); ++k) {
-      std::array<Eigen::Vector3d, 3> t;
-      const std::array<pcl::index_t, 3> ids{poly.vertices[0], poly.vertices[k - 1], poly.vertices[k]};
-      for (std::size_t j = 0; j < 3; ++j) {
-        if (ids[j] < 0 || static_cast<std::size_t>(ids[j]) >= v.size())
-          throw ConfigError(where + ": 'model' mesh " + path.string() + " has a bad face");
-        t[j] = v[static_cast<std::size_t>(ids[j])].getVector3fMap().cast<double>();
-      }
-      tris.push_back(t);
-    }
+  for (const auto& f : mesh.faces)
+    tris.push_back({mesh.vertices[static_cast<std::size_t>(f[0])], mesh.vertices[static_cast<std::size_t>(f[1])],
+                    mesh.vertices[static_cast<std::size_t>(f[2])]});
   return tris;
 }
 
@@ -220,7 +185,7 @@ Cloud::Ptr sample_model_cloud(const ObjectEntry& e, double spacing_m, std::uint6
     if (pcl::io::loadPCDFile(e.mesh.string(), *raw) != 0)
       throw ConfigError(where + ": 'model' cloud " + e.mesh.string() + " cannot be read");
   } else {
-    raw = sample_triangles(e.mesh.extension() == ".obj" ? read_obj(e.mesh, where) : read_ply(e.mesh, where),
+    raw = sample_triangles(read_mesh(e.mesh, where),
                            spacing_m, seed);
   }
   if (raw->size() < 4) throw ConfigError(where + ": 'model' " + e.mesh.string() + " has fewer than 4 points");

@@ -30,23 +30,32 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
     return;  // else a repeat (e.g. after a reconnect): already modelled
   }
   const char* why = dds::check(d);
-  if (!why && d.shape() != mmt::msg::SHAPE_BOX) why = "only boxes are modelled";
   if (why) return reject_object(d, why);
   const Eigen::Vector3d size = dds::from_wire(d.box_size());
   std::unique_ptr<PreparedBody> body;
-  try {  // the checks above mirror prepare_box's; this is the backstop, off the haptic thread
-    body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
-                                     dds::from_wire(d.initial_pose()));
+  try {  // the checks above mirror prepare_box's and prepare_hull's; this is the backstop, off the haptic thread
+    if (d.shape() == mmt::msg::SHAPE_CONVEX_HULL) {
+      std::vector<Eigen::Vector3d> hull;
+      hull.reserve(d.hull_points().size());
+      for (const auto& p : d.hull_points()) hull.push_back(dds::from_wire(p));
+      body = PhysicsWorld::prepare_hull(d.object_id(), hull, d.mass(), d.friction(), d.restitution(),
+                                        dds::from_wire(d.initial_pose()));
+    } else {
+      body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
+                                       dds::from_wire(d.initial_pose()));
+    }
   } catch (const ConfigError& e) {
     return reject_object(d, e.what());
   }
   const auto slot = mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()});
   if (!slot) return reject_object(d, "the model is full");
   revision_[static_cast<std::size_t>(*slot)] = d.model_revision();  // a late joiner starts with the latest
+  shape_[static_cast<std::size_t>(*slot)] = static_cast<int>(d.shape());
   const std::string source = d.initial_pose_source().to_string();
   (source == "truth" ? counters_.truth_start : counters_.detected_start) = true;
-  log::info("discovered object %u '%s' (%.3f x %.3f x %.3f m, %.2f kg, first pose from %s)", d.object_id(),
-            d.name().c_str(), size.x(), size.y(), size.z(), d.mass(),
+  log::info("discovered object %u '%s' (%s %.3f x %.3f x %.3f m, %.2f kg, first pose from %s)", d.object_id(),
+            d.name().c_str(), d.shape() == mmt::msg::SHAPE_CONVEX_HULL ? "convex hull in" : "box", size.x(), size.y(),
+            size.z(), d.mass(),
             source.empty() ? "?" : source.c_str());
 }
 
@@ -86,7 +95,8 @@ void NetworkInput::on_pose(const mmt::msg::ObjectPose& s, bool truth) {
 void NetworkInput::on_update(int slot, const mmt::msg::ObjectDescriptor& d) {
   const char* why = dds::check(d);
   const std::array<double, 3>& had = mailbox_.box_size(slot);
-  if (!why && (d.shape() != mmt::msg::SHAPE_BOX || std::abs(d.box_size().x() - had[0]) > 1e-9 ||
+  if (!why && (static_cast<int>(d.shape()) != shape_[static_cast<std::size_t>(slot)] ||
+               std::abs(d.box_size().x() - had[0]) > 1e-9 ||
                std::abs(d.box_size().y() - had[1]) > 1e-9 || std::abs(d.box_size().z() - had[2]) > 1e-9))
     why = "a model update may change mass and friction only, not the shape";
   if (why) {

@@ -73,6 +73,7 @@ class NetworkInput {
   PoseGate pose_gate_, truth_gate_;
   SpscRing<SlaveSample, 1024> slave_states_;
   std::array<std::uint32_t, ModelMailbox::kMaxObjects> revision_{};  // the latest model revision per slot
+  std::array<int, ModelMailbox::kMaxObjects> shape_{};  // the shape each slot was modelled with
 };
 
 }  // namespace mmt::master

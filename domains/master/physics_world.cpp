@@ -1,5 +1,7 @@
 #include "domains/master/physics_world.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -157,7 +159,7 @@ struct PreparedBody::Impl {
   double progress = 1.0;
   void ramp_parameters(double g, double dt, double rate_n_per_s);
   // Destroyed in reverse: body, then motion state, then shape.
-  std::unique_ptr<btBoxShape> shape;
+  std::unique_ptr<btConvexShape> shape;  // a box, or a convex hull
   std::unique_ptr<btDefaultMotionState> motion_state;
   std::unique_ptr<btRigidBody> body;
   // Tracking state.
@@ -264,6 +266,33 @@ PhysicsWorld::~PhysicsWorld() = default;
 std::unique_ptr<PreparedBody> PhysicsWorld::prepare_box(std::uint32_t object_id, const Eigen::Vector3d& size_m,
                                                         double mass_kg, double friction, double restitution,
                                                         const Pose& initial) {
+  return prepare_body(object_id, size_m, {}, mass_kg, friction, restitution, initial);
+}
+
+std::unique_ptr<PreparedBody> PhysicsWorld::prepare_hull(std::uint32_t object_id,
+                                                         const std::vector<Eigen::Vector3d>& points,
+                                                         double mass_kg, double friction, double restitution,
+                                                         const Pose& initial) {
+  MMT_THROW_UNLESS(points.size() >= 4 && points.size() <= 4096, "prepare_hull: 4 to 4096 hull points");
+  Eigen::AlignedBox3d bounds;
+  for (const auto& p : points) {
+    MMT_THROW_UNLESS(finite(p), "prepare_hull: hull points must be finite");
+    bounds.extend(p);
+  }
+  // A flat or collinear set encloses nothing: the proxy would fall through it.
+  const Eigen::Vector3d c = bounds.center();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - c) * (p - c).transpose();
+  MMT_THROW_UNLESS(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / static_cast<double>(points.size()))
+                           .eigenvalues()
+                           .minCoeff() > 1e-8,
+                   "prepare_hull: the hull points are flat (they enclose no volume)");
+  return prepare_body(object_id, bounds.sizes(), points, mass_kg, friction, restitution, initial);
+}
+
+std::unique_ptr<PreparedBody> PhysicsWorld::prepare_body(std::uint32_t object_id, const Eigen::Vector3d& size_m,
+                                                         const std::vector<Eigen::Vector3d>& hull, double mass_kg,
+                                                         double friction, double restitution, const Pose& initial) {
   MMT_THROW_UNLESS(object_id >= 1 && object_id <= static_cast<std::uint32_t>(std::numeric_limits<int>::max()),
                    "prepare_box: object_id must be in [1, INT32_MAX] (0 is the floor)");
   MMT_THROW_UNLESS(finite(size_m) && size_m.minCoeff() > 0.0, "prepare_box: box edges must be > 0");
@@ -280,7 +309,15 @@ std::unique_ptr<PreparedBody> PhysicsWorld::prepare_box(std::uint32_t object_id,
   impl->pose.position = initial.position;
   impl->pose.orientation = initial.orientation.normalized();
   impl->previous_pose = impl->pose;
-  impl->shape = std::make_unique<btBoxShape>(to_bt(0.5 * size_m));
+  if (hull.empty()) {
+    impl->shape = std::make_unique<btBoxShape>(to_bt(0.5 * size_m));
+  } else {
+    auto shape = std::make_unique<btConvexHullShape>();
+    for (const auto& p : hull) shape->addPoint(to_bt(p), false);
+    shape->recalcLocalAabb();
+    shape->optimizeConvexHull();  // keeps the hull's own vertices only: fewer support-map evaluations per sweep
+    impl->shape = std::move(shape);
+  }
   impl->motion_state = std::make_unique<btDefaultMotionState>(to_bt(impl->pose));
   // Kinematic: zero inverse mass, moved only through its motion state.
   btRigidBody::btRigidBodyConstructionInfo info(0, impl->motion_state.get(), impl->shape.get());

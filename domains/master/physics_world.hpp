@@ -109,6 +109,11 @@ class PhysicsWorld {
   static std::unique_ptr<PreparedBody> prepare_box(std::uint32_t object_id, const Eigen::Vector3d& size_m,
                                                    double mass_kg, double friction, double restitution,
                                                    const Pose& initial);
+  //! A convex object given by points of its hull (object frame, m; 4 to 4096, not flat); the body's size is their
+  //! bounding box. The proxy meets the hull as it is (Bullet's support-mapped sweeps). Throws ConfigError.
+  static std::unique_ptr<PreparedBody> prepare_hull(std::uint32_t object_id, const std::vector<Eigen::Vector3d>& points,
+                                                    double mass_kg, double friction, double restitution,
+                                                    const Pose& initial);
   //! Inserts a prepared body and returns its index (0, 1, … in insertion order); sets the box's margin to this
   //! world's. Throws ConfigError on a null body, a duplicate object_id, an edge <= 2·margin, or when full.
   //! Index arguments below throw ConfigError when out of range.
@@ -194,6 +199,9 @@ class PhysicsWorld {
   static std::uint64_t bullet_allocation_count();
 
  private:
+  static std::unique_ptr<PreparedBody> prepare_body(std::uint32_t object_id, const Eigen::Vector3d& size_m,
+                                                    const std::vector<Eigen::Vector3d>& hull, double mass_kg,
+                                                    double friction, double restitution, const Pose& initial);
   struct Impl;
   PhysicsConfig config_;
   std::unique_ptr<Impl> impl_;

@@ -7,7 +7,8 @@ target_link_libraries(integration_tests PRIVATE mmt_test_support mmt::common nlo
                                                 mmt::warnings)
 target_compile_definitions(integration_tests PRIVATE
   MMT_CONTROLLED_BIN="$<TARGET_FILE:mmt-controlled>" MMT_MASTER_BIN="$<TARGET_FILE:mmt-master>"
-  MMT_TRACK_EVAL_BIN="$<TARGET_FILE:mmt-track-eval>" MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  MMT_TRACK_EVAL_BIN="$<TARGET_FILE:mmt-track-eval>" MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MMT_SHARED_DATA_DIR="${MMT_SHARED_DATA_DIR}")
 add_dependencies(integration_tests mmt-controlled mmt-master mmt-track-eval)
 set_target_properties(integration_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60

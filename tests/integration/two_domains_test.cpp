@@ -19,15 +19,17 @@ struct PairRun {
   nlohmann::json cj, mj;
 };
 
-PairRun run_pair(const std::string& domain, const std::string& scenario, int seconds) {
+PairRun run_pair(const std::string& domain, const std::string& scenario, int seconds,
+                 const std::vector<std::string>& controlled_args = {}) {
   const std::string dir = make_temp_dir("e2e-" + scenario);
   Process master({MMT_MASTER_BIN, "--duration", std::to_string(seconds + 2), "--domain", domain, "--summary-json",
                   dir + "/master.json", "--evaluate"});
   std::this_thread::sleep_for(std::chrono::seconds(1));
   PairRun r;
-  r.controlled = run_process({MMT_CONTROLLED_BIN, "--duration", std::to_string(seconds), "--scenario", scenario,
-                              "--domain", domain, "--summary-json", dir + "/controlled.json"},
-                             60);
+  std::vector<std::string> c = {MMT_CONTROLLED_BIN, "--duration", std::to_string(seconds), "--scenario", scenario,
+                                "--domain", domain, "--summary-json", dir + "/controlled.json"};
+  c.insert(c.end(), controlled_args.begin(), controlled_args.end());
+  r.controlled = run_process(c, 60);
   r.master = master.wait(60);
   r.cj = read_json(dir + "/controlled.json");
   r.mj = read_json(dir + "/master.json");
@@ -77,6 +79,27 @@ TEST(TwoDomains, TwoObjectsScenarioTracksAndModelsBothBoxes) {
   EXPECT_EQ(cj["poses_published"].get<double>(), published);
   EXPECT_EQ(mj["objects"].get<int>(), 2);
   EXPECT_GE(mj["poses_received"].get<double>(), 0.9 * published);
+}
+
+// `--object mesh:FILE`: a can, rendered from its mesh, detected, tracked with its axis as a line, announced as its
+// convex hull and modelled as one at the master; a mesh that is not closed (three faces) is refused at start (exit 2).
+TEST(TwoDomains, AMeshObjectIsTrackedAndModelledAsItsHull) {
+  const std::string can = std::string(MMT_SHARED_DATA_DIR) + "/meshes/can_330ml.obj";
+  if (!std::ifstream(can)) GTEST_SKIP() << "real data absent: " << can;
+  const PairRun r = run_pair("66", "translate", 5, {"--object", "mesh:" + can, "--symmetry", "axial"});
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  EXPECT_NE(r.master.output.find("'can_330ml' (convex hull"), std::string::npos) << r.master.output;
+  EXPECT_EQ(r.mj["objects"].get<int>(), 1);
+  ASSERT_TRUE(r.mj.contains("model_error_mm"));
+  EXPECT_LT(r.mj["model_error_mm"]["mean"].get<double>(), 5.0);
+  EXPECT_LT(r.cj["error_mm"]["mean"].get<double>(), 3.0);
+  const std::string dir = make_temp_dir("open-mesh");
+  std::ofstream(dir + "/open.obj") << "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n";
+  const auto bad = run_process({MMT_CONTROLLED_BIN, "--duration", "1", "--domain", "66", "--object",
+                                "mesh:" + dir + "/open.obj"}, 30);
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("open.obj is refused"), std::string::npos) << bad.output;
 }
 
 // `--object A,B`: the second object is found by detection among the points beside the first, then tracked.

@@ -24,12 +24,14 @@
 #include "domains/controlled/estimation/deadband.hpp"
 #include "domains/controlled/tracking/loss_monitor.hpp"
 #include "domains/controlled/slave/contact_fusion.hpp"
+#include "domains/controlled/tracking/mesh_detection.hpp"
 #include "domains/controlled/node/view.hpp"
 
 namespace mmt::controlled {
 namespace {
 
 constexpr std::uint32_t kObjectId = 1;
+constexpr std::size_t kMaxHullPoints = 1024;  // the IDL's bound on ObjectDescriptor.hull_points
 constexpr double kOtherObjectMarginM = 0.02;  // around another tracked box, points are that box's
 
 struct Prepared {
@@ -169,8 +171,12 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   bool no_estimation = false;
   add_teleop_options(cli, c, slave, no_estimation);
   cli.option("object", "SPEC", &c.object,
-             "object(s) to track: an object-library NAME or box:LxWxH in metres, several separated by commas "
-             "(the first as --init says, the others detected; default box:0.21x0.09x0.06)");
+             "object(s) to track: an object-library NAME, box:LxWxH in metres or mesh:FILE (.obj or .ply, metres, "
+             "closed), several separated by commas (the first as --init says, the others detected; default "
+             "box:0.21x0.09x0.06)");
+  std::string symmetry = "none";
+  cli.choice("symmetry", &symmetry, {"none", "axial"},
+             "what of a mesh object's pose cannot be seen: none, or axial (a spin about its z, end for end)");
   cli.option("objects", "FILE", &c.objects_file, "object library (default domains/controlled/sensing/objects.yaml)");
   cli.flag("fast", &c.fast, "pcd source: replay as fast as the pipeline goes (no 30 Hz pacing, no dropped frames)");
   cli.option("record", "DIR", &c.record_dir, "write every acquired frame (and the truth) to DIR, replayable as pcd:DIR");
@@ -204,6 +210,12 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
     if (spec.rfind("box:", 0) == 0) {
       e.name = spec;
       e.dimensions_m = parse_box_object(spec);
+    } else if (spec.rfind("mesh:", 0) == 0) {
+      e.mesh = spec.substr(5);
+      e.name = e.mesh.stem().string().substr(0, 64);  // the IDL's bound on a name
+      e.geometry = std::make_shared<TriangleMesh>(load_mesh(e.mesh));
+      e.dimensions_m = e.geometry->bounds().sizes();
+      e.symmetry = parse_symmetry(symmetry);
     } else {
       e = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(spec);
     }
@@ -236,6 +248,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   }
   c.synthetic.seed = static_cast<std::uint64_t>(seed);
   c.synthetic.box_size_m = c.box_size_m;
+  c.synthetic.object_mesh = c.object_entry.geometry;
   c.floor.ransac.seed = static_cast<std::uint64_t>(seed);
   c.tracker.box_size_m = c.box_size_m;
   c.tracker.leaf_m = leaf_mm * 1e-3;
@@ -314,6 +327,10 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     t.entry = entry;
     TrackerSettings settings = c.tracker;
     settings.box_size_m = entry.dimensions_m;
+    if (entry.geometry) {
+      settings.mesh = MeshShape::build(*entry.geometry);
+      settings.symmetry = entry.symmetry;
+    }
     settings.seed = c.tracker.seed + st.tracks.size() - 1;
     t.tracker = make_tracker(settings);
     t.start_in_sensor = start;
@@ -334,14 +351,21 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
   if (c.init == InitMode::Truth) {
     add_track(c.object_entry, *first.truth_in_sensor, "truth");
   } else {
-    const Detection det = detect_or_throw(*first.cloud, floor, c.detection, c.box_size_m, c.object_entry.name);
+    Eigen::Vector3d expected = c.box_size_m;  // a mesh's bounding box is in its own axes; detection sorts them
+    std::sort(expected.data(), expected.data() + 3, std::greater<>());
+    const Detection det = detect_or_throw(*first.cloud, floor, c.detection, expected, c.object_entry.name);
     if (!det.size_matches && !c.detection.accept_size_mismatch)
-      throw RuntimeError(det.mismatch(c.object_entry.name, c.box_size_m));
+      throw RuntimeError(det.mismatch(c.object_entry.name, expected));
     if (!det.size_matches)
       log::warn("--accept-size-mismatch: tracking a cluster %.1f mm off '%s' (tolerance %.1f mm)",
                 det.size_error_m * 1e3, c.object_entry.name.c_str(), c.detection.size_tolerance_m * 1e3);
     st.detection = detection_json(det, first.truth_in_sensor);
-    add_track(c.object_entry, det.box.pose, "detection");
+    Pose start = det.box.pose;
+    if (c.object_entry.geometry)  // the cluster's box says where; the mesh's own fit says how it is turned
+      start = place_mesh(MeshShape::build(*c.object_entry.geometry), det.box, floor.floor(), *det.points,
+                         first.cloud.get(), &source.intrinsics())
+                  .pose;
+    add_track(c.object_entry, start, "detection");
   }
   for (const ObjectEntry& e : c.more_objects) add_track(e, detect_more(e.name, e.dimensions_m), "detection");
   // Objects the source knows of beside the first (two-objects' second box), unless --object listed them.
@@ -367,8 +391,10 @@ mmt::msg::ObjectDescriptor descriptor(const Track& t, const Startup& st) {
   mmt::msg::ObjectDescriptor d;
   d.object_id(t.id);
   d.name(t.entry.name);
-  d.shape(mmt::msg::SHAPE_BOX);
+  d.shape(t.entry.geometry ? mmt::msg::SHAPE_CONVEX_HULL : mmt::msg::SHAPE_BOX);
   d.box_size(dds::to_wire(t.entry.dimensions_m));
+  if (t.entry.geometry)
+    for (const auto& p : hull_points(*t.entry.geometry, kMaxHullPoints)) d.hull_points().push_back(dds::to_wire(p));
   d.mass(t.deadband ? t.deadband->sent_mass_kg() : t.entry.mass_kg);
   d.friction(t.deadband ? t.deadband->sent_friction() : t.entry.friction);
   d.restitution(t.entry.restitution);

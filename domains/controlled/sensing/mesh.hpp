@@ -42,6 +42,11 @@ struct SurfaceSamples {
 };
 SurfaceSamples sample_mesh_surface(const TriangleMesh& mesh, double spacing_m, std::uint64_t seed = 1);
 
+//! Vertices of the mesh's convex hull, at most `max_points` (the IDL's bound): the support points of the mesh in
+//! `max_points` directions spread evenly over the sphere, duplicates removed. Every point returned is a hull
+//! vertex; with fewer hull vertices than directions the hull is complete.
+std::vector<Eigen::Vector3d> hull_points(const TriangleMesh& mesh, std::size_t max_points);
+
 //! The twelve triangles of a box of full edges `size_m` centred on the origin.
 TriangleMesh box_mesh(const Eigen::Vector3d& size_m);
 

@@ -7,10 +7,12 @@
 // ConfigError naming the file, the entry and the field.
 #include <Eigen/Core>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "domains/controlled/sensing/frame.hpp"
+#include "domains/controlled/sensing/mesh.hpp"
 
 namespace mmt::controlled {
 
@@ -21,6 +23,10 @@ struct ObjectEntry {
   double friction = 0.5;       //!< Coulomb coefficient
   double restitution = 0.1;    //!< [0, 1]
   std::filesystem::path mesh;  //!< empty = the box primitive; else an absolute path to a .pcd, .ply or .obj
+  //! `--object mesh:FILE`: the object is this mesh, in its own frame — tracked with its distance field, sent
+  //! as its convex hull (dimensions_m is then its bounding box, unsorted). Null: a box (library meshes included).
+  std::shared_ptr<const TriangleMesh> geometry;
+  Symmetry symmetry = Symmetry::Box;  //!< none for a mesh unless --symmetry says
 };
 
 class ObjectLibrary {

@@ -61,6 +61,37 @@ TEST(PhysicsWorld, SweepHitNeedsContactAndItsFractionIsConservative) {
   }
 }
 
+// A convex hull is met where its surface is, not at its bounding box: an octagonal prism (a can's hull, radius
+// 3 cm, 10 cm tall) swept at 22.5°, where its face lies 5 mm inside the bounding box; its top at its height.
+TEST(PhysicsWorld, AConvexHullIsMetOnItsSurfaceNotItsBoundingBox) {
+  PhysicsWorld world;
+  std::vector<Eigen::Vector3d> hull;
+  for (int k = 0; k < 8; ++k)
+    for (double z : {-0.05, 0.05})
+      hull.emplace_back(0.03 * std::cos(k * M_PI / 4), 0.03 * std::sin(k * M_PI / 4), z);
+  world.add(PhysicsWorld::prepare_hull(7, hull, 0.3, 0.5, 0.0, at(0.0, 0.0, 0.05)));
+  const Eigen::Vector3d dir(std::cos(M_PI / 8), std::sin(M_PI / 8), 0.0);
+  const Eigen::Vector3d from = Eigen::Vector3d(0, 0, 0.05) + 0.12 * dir, to = Eigen::Vector3d(0, 0, 0.05);
+  const SweepHit side = world.sweep_sphere(kR, from, to);
+  ASSERT_TRUE(side.hit);
+  EXPECT_EQ(side.contact_id, 7);
+  const double reach = (from + side.fraction * (to - from) - to).norm();
+  EXPECT_NEAR(reach, 0.03 * std::cos(M_PI / 8) + kR, 1.2e-3);  // the face at 27.7 mm (the box's would be 32.5)
+  const SweepHit top = world.sweep_sphere(kR, Eigen::Vector3d(0.005, 0, 0.2), Eigen::Vector3d(0.005, 0, 0.05));
+  ASSERT_TRUE(top.hit);
+  EXPECT_NEAR(top.point.z(), 0.1, 1e-3);
+  EXPECT_NEAR(world.body_size(0).z(), 0.1, 1e-12);
+}
+
+TEST(PhysicsWorld, AHullOfTooFewOrFlatPointsIsRefused) {
+  std::vector<Eigen::Vector3d> flat{{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0.1, 0.1, 0}};
+  EXPECT_THROW(PhysicsWorld::prepare_hull(1, flat, 0.3, 0.5, 0.0, at(0, 0, 0.05)), ConfigError);
+  flat.pop_back();
+  EXPECT_THROW(PhysicsWorld::prepare_hull(1, flat, 0.3, 0.5, 0.0, at(0, 0, 0.05)), ConfigError);
+  std::vector<Eigen::Vector3d> bad{{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0, 0, std::nan("")}};
+  EXPECT_THROW(PhysicsWorld::prepare_hull(1, bad, 0.3, 0.5, 0.0, at(0, 0, 0.05)), ConfigError);
+}
+
 TEST(PhysicsWorld, StepPassesAllThreeArgumentsAndCountsNoDropsAtNominalRate) {
   for (const double step : {0.001, 0.0005}) {
     PhysicsConfig cfg;

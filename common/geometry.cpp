@@ -109,4 +109,32 @@ double signed_box_distance(const Eigen::Vector3d& p_box, const Eigen::Vector3d& 
   return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
 }
 
+Symmetry parse_symmetry(const std::string& name) {
+  if (name == "none") return Symmetry::None;
+  if (name == "box") return Symmetry::Box;
+  if (name == "axial") return Symmetry::Axial;
+  throw ConfigError("unknown symmetry '" + name + "'; use none|box|axial");
+}
+
+const char* symmetry_name(Symmetry s) {
+  switch (s) {
+    case Symmetry::None: return "none";
+    case Symmetry::Box: return "box";
+    case Symmetry::Axial: return "axial";
+  }
+  return "?";
+}
+
+double symmetric_rotation_angle(const Pose& a, const Pose& b, Symmetry symmetry) {
+  switch (symmetry) {
+    case Symmetry::None: return rotation_angle(a, b);
+    case Symmetry::Box: return box_rotation_angle(a, b);
+    case Symmetry::Axial: {
+      const Eigen::Vector3d za = a.orientation * Eigen::Vector3d::UnitZ(), zb = b.orientation * Eigen::Vector3d::UnitZ();
+      return std::acos(std::clamp(std::abs(za.dot(zb)), 0.0, 1.0));
+    }
+  }
+  return rotation_angle(a, b);
+}
+
 }  // namespace mmt

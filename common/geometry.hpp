@@ -1,4 +1,5 @@
 #pragma once
+#include <string>
 // Rigid poses and the environment frame (thesis §3.5.5).
 // Sensor (camera) frame: x right, y down, z forward along the optical axis (OpenNI/PCL convention), metres.
 // Environment frame: origin on the floor, z up along the floor normal, x the camera's x axis projected onto the
@@ -26,6 +27,15 @@ double rotation_angle(const Pose& a, const Pose& b);
 //! Geodesic angle minimised over the proper symmetries of a box with distinct edges (identity and 180° about
 //! each axis), rad: a box's pose is only defined up to these.
 double box_rotation_angle(const Pose& a, const Pose& b);
+
+//! What of an object's pose cannot be seen: nothing; a box's three half-turns about its axes; or an axial
+//! object's spin about its z axis and its end-for-end flip (a can: its axis counts as a line).
+enum class Symmetry { None, Box, Axial };
+Symmetry parse_symmetry(const std::string& name);  //!< "none|box|axial"; ConfigError listing them otherwise
+const char* symmetry_name(Symmetry s);
+//! The rotation from b to a with what `symmetry` hides left out, rad: for an axial object the angle between
+//! the axes as lines, for a box the least over its half-turns.
+double symmetric_rotation_angle(const Pose& a, const Pose& b, Symmetry symmetry);
 
 //! SO(3) exponential: the unit quaternion of rotation vector `v` (axis × angle, rad); first order below 1e-12.
 Eigen::Quaterniond so3_exp(const Eigen::Vector3d& v);

@@ -47,6 +47,9 @@ const char* check(const mmt::msg::SceneInfo& s) {
 const char* check(const mmt::msg::ObjectDescriptor& d) {
   if (d.object_id() < 1 || d.object_id() > limits::kMaxObjectId) return "object id not in [1, 2^31-1] (0 is the floor)";
   if (d.shape() != mmt::msg::SHAPE_BOX && d.shape() != mmt::msg::SHAPE_CONVEX_HULL) return "unknown shape";
+  if (d.symmetry() != mmt::msg::SYMMETRY_NONE && d.symmetry() != mmt::msg::SYMMETRY_BOX &&
+      d.symmetry() != mmt::msg::SYMMETRY_AXIAL)
+    return "unknown symmetry";
   const auto& e = d.box_size();
   if (!in(e.x(), limits::kMinEdgeM, limits::kMaxEdgeM) || !in(e.y(), limits::kMinEdgeM, limits::kMaxEdgeM) ||
       !in(e.z(), limits::kMinEdgeM, limits::kMaxEdgeM))

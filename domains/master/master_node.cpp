@@ -369,7 +369,9 @@ class Telemetry {
       return;
     }
     if (to_seconds(now - rest_since_[i]) < kRestS) return;
-    final_[i] = {true, translation_distance(truth, model) * 1e3, box_rotation_angle(truth, model) * 180.0 / M_PI};
+    const Symmetry symmetry = mailbox_.symmetry(static_cast<int>(i));
+    final_[i] = {true, translation_distance(truth, model) * 1e3,
+                 symmetric_rotation_angle(truth, model, symmetry) * 180.0 / M_PI};
   }
 
   const MasterConfig& c_;

@@ -56,8 +56,9 @@ class ModelMailbox {
   std::optional<int> slot_of(std::uint32_t object_id) const;
   //! Registers a new object and queues its body for the haptic thread; nothing when the table is full.
   //! `box_size` (full edges, m) is only for readers that draw the model (mmt-master --view).
+  //! `symmetry`: what of its pose the evaluation leaves out.
   std::optional<int> add_object(std::uint32_t object_id, std::unique_ptr<PreparedBody> body,
-                                const std::array<double, 3>& box_size = {});
+                                const std::array<double, 3>& box_size = {}, Symmetry symmetry = Symmetry::Box);
 
   // --- haptic thread ---
   std::optional<NewBody> take_new_body() { return new_bodies_.pop(); }
@@ -66,6 +67,7 @@ class ModelMailbox {
   int object_count() const { return count_.load(std::memory_order_acquire); }
   std::uint32_t object_id(int slot) const { return ids_[static_cast<std::size_t>(slot)]; }
   const std::array<double, 3>& box_size(int slot) const { return sizes_[static_cast<std::size_t>(slot)]; }
+  Symmetry symmetry(int slot) const { return symmetries_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& target(int slot) { return target_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& model(int slot) { return model_[static_cast<std::size_t>(slot)]; }
   SeqLock<BodyParameters>& parameters(int slot) { return parameters_[static_cast<std::size_t>(slot)]; }
@@ -73,6 +75,7 @@ class ModelMailbox {
  private:
   std::array<std::uint32_t, kMaxObjects> ids_{};
   std::array<std::array<double, 3>, kMaxObjects> sizes_{};
+  std::array<Symmetry, kMaxObjects> symmetries_{};
   std::atomic<int> count_{0};
   SpscRing<NewBody, kMaxObjects> new_bodies_;
   std::array<SeqLock<PoseSample>, kMaxObjects> target_;

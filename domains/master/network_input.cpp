@@ -47,7 +47,10 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   } catch (const ConfigError& e) {
     return reject_object(d, e.what());
   }
-  const auto slot = mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()});
+  const Symmetry symmetry = d.symmetry() == mmt::msg::SYMMETRY_NONE    ? Symmetry::None
+                            : d.symmetry() == mmt::msg::SYMMETRY_AXIAL ? Symmetry::Axial
+                                                                       : Symmetry::Box;
+  const auto slot = mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()}, symmetry);
   if (!slot) return reject_object(d, "the model is full");
   revision_[static_cast<std::size_t>(*slot)] = d.model_revision();  // a late joiner starts with the latest
   shape_[static_cast<std::size_t>(*slot)] = static_cast<int>(d.shape());

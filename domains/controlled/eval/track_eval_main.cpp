@@ -361,10 +361,10 @@ int main(int argc, char** argv) {
       o.mesh = std::make_shared<mc::TriangleMesh>(mc::load_mesh(o.object.substr(5)));
       o.tracker.mesh = mc::MeshShape::build(*o.mesh);
       o.tracker.box_size_m = o.mesh->bounds().sizes();
-      o.tracker.symmetry = mc::parse_symmetry(o.symmetry.empty() ? "none" : o.symmetry);
+      o.tracker.symmetry = mmt::parse_symmetry(o.symmetry.empty() ? "none" : o.symmetry);
     } else {
       o.tracker.box_size_m = mc::parse_box_object(o.object);
-      o.tracker.symmetry = mc::parse_symmetry(o.symmetry.empty() ? "box" : o.symmetry);
+      o.tracker.symmetry = mmt::parse_symmetry(o.symmetry.empty() ? "box" : o.symmetry);
     }
     o.tracker.leaf_m = o.leaf_mm * 1e-3;
     o.tracker.covariance_m = o.covariance_mm * 1e-3;

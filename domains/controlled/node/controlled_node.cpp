@@ -402,6 +402,10 @@ mmt::msg::ObjectDescriptor descriptor(const Track& t, const Startup& st) {
   d.stamp_ns(wall_now_ns());
   d.initial_pose_source(t.init);
   d.model_revision(t.model_revision);
+  const Symmetry sym = t.entry.geometry ? t.entry.symmetry : Symmetry::Box;
+  d.symmetry(sym == Symmetry::None    ? mmt::msg::SYMMETRY_NONE
+             : sym == Symmetry::Axial ? mmt::msg::SYMMETRY_AXIAL
+                                      : mmt::msg::SYMMETRY_BOX);
   return d;
 }
 

@@ -38,22 +38,6 @@ TriangleMesh weld(const std::vector<Eigen::Vector3d>& raw, const std::vector<std
 
 }  // namespace
 
-Symmetry parse_symmetry(const std::string& name) {
-  if (name == "none") return Symmetry::None;
-  if (name == "box") return Symmetry::Box;
-  if (name == "axial") return Symmetry::Axial;
-  throw ConfigError("unknown symmetry '" + name + "'; use none|box|axial");
-}
-
-const char* symmetry_name(Symmetry s) {
-  switch (s) {
-    case Symmetry::None: return "none";
-    case Symmetry::Box: return "box";
-    case Symmetry::Axial: return "axial";
-  }
-  return "?";
-}
-
 Eigen::AlignedBox3d TriangleMesh::bounds() const {
   Eigen::AlignedBox3d b;
   for (const auto& v : vertices) b.extend(v);

@@ -12,13 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "common/geometry.hpp"  // Symmetry
+
 namespace mmt::controlled {
 
-//! What of an object's pose cannot be seen: nothing; a box's three half-turns about its axes; or an axial
-//! object's spin about its z axis and its end-for-end flip (a can: its axis counts as a line).
-enum class Symmetry { None, Box, Axial };
-Symmetry parse_symmetry(const std::string& name);  //!< "none|box|axial"; ConfigError listing them otherwise
-const char* symmetry_name(Symmetry s);
 
 struct TriangleMesh {
   std::vector<Eigen::Vector3d> vertices;  //!< m, object frame

@@ -102,6 +102,22 @@ TEST(TwoDomains, AMeshObjectIsTrackedAndModelledAsItsHull) {
   EXPECT_NE(bad.output.find("open.obj is refused"), std::string::npos) << bad.output;
 }
 
+// five-objects: three boxes (the first moving as in translate), a can and an L bracket built from meshes in the
+// scene; each is detected, tracked blind to the others' points and published, with its own error and cost.
+TEST(TwoDomains, FiveObjectsAreEachDetectedTrackedAndTimed) {
+  const PairRun r = run_pair("67", "five-objects", 4);
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  ASSERT_EQ(r.cj["objects"].size(), 5u) << r.cj.dump(1);
+  for (const auto& o : r.cj["objects"]) {
+    EXPECT_GT(o["poses_published"].get<double>(), 60) << o["name"];
+    ASSERT_TRUE(o.contains("error_mm") && o.contains("tracking_ms")) << o.dump();
+    EXPECT_LT(o["error_mm"]["mean"].get<double>(), 3.0) << o["name"];
+  }
+  EXPECT_EQ(r.mj["objects"].get<int>(), 5);
+  EXPECT_NE(r.master.output.find("'can' (convex hull"), std::string::npos) << r.master.output;
+}
+
 // `--object A,B`: the second object is found by detection among the points beside the first, then tracked.
 TEST(TwoDomains, ListedObjectsAreDetectedAndTracked) {
   const std::string dir = make_temp_dir("objects-list");

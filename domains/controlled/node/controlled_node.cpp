@@ -102,6 +102,12 @@ struct Track {
   const char* init = "detection";  // how the first pose was found: "detection" or "truth"
   VelocityEstimator truth_velocity{1.0};
   Histogram error_um, error_udeg;
+  Histogram track_ns;  // this object's tracker update, per frame
+  // The last few published positions (environment frame) and stamps: the box's speed over a window, for the
+  // slave's estimator — a finite difference over 0.2 s, which neither a filter's lag nor one noisy frame moves.
+  std::array<Eigen::Vector3d, 7> recent_m{};
+  std::array<Nanos, 7> recent_ns{};
+  std::size_t recent_count = 0;
   std::uint64_t published = 0;
   Cloud input;  // the frame's object points less those inside the other tracked boxes (capacity reused)
   ContactFusion contact;  // the slave's touches correct the published pose along the contact normal
@@ -164,7 +170,8 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   cli.option("source", "SRC", &c.source,
              "depth source: synthetic (default, built-in Kinect v1 scene), pcd:DIR, openni[:URI|FILE.oni], freenect");
   cli.choice("scenario", &scenario,
-             {"static", "translate", "rotate", "combined", "fast", "faster", "occlusion", "two-objects", "teleop", "hidden"},
+             {"static", "translate", "rotate", "combined", "fast", "faster", "occlusion", "two-objects", "five-objects", "teleop",
+              "hidden"},
              "synthetic scenario (default static); teleop: the box rests in a simulated remote world until the "
              "slave pushes it; hidden: translate with a panel hiding the box completely from 2 to 3 s");
   std::string slave = "auto";
@@ -249,6 +256,16 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.synthetic.seed = static_cast<std::uint64_t>(seed);
   c.synthetic.box_size_m = c.box_size_m;
   c.synthetic.object_mesh = c.object_entry.geometry;
+  if (c.synthetic.scenario == Scenario::FiveObjects && !c.more_objects.empty()) {
+    if (c.more_objects.size() != 4)
+      throw ConfigError("--scenario five-objects: give --object five objects (A,B,C,D,E), or none for the default");
+    const double slots[4][3] = {{-0.22, 0.24, -30.0}, {0.02, 0.27, 10.0}, {0.22, 0.22, 0.0}, {0.02, 0.45, 20.0}};
+    for (std::size_t k = 0; k < 4; ++k) {
+      const ObjectEntry& e = c.more_objects[k];
+      c.synthetic.still_objects.push_back(
+          {e.dimensions_m, e.geometry, slots[k][0], slots[k][1], slots[k][2], e.name, e.symmetry});
+    }
+  }
   c.floor.ransac.seed = static_cast<std::uint64_t>(seed);
   c.tracker.box_size_m = c.box_size_m;
   c.tracker.leaf_m = leaf_mm * 1e-3;
@@ -338,15 +355,20 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     return t;
   };
   // A further object: detected among the points not inside a box placed before it.
-  const auto detect_more = [&](const std::string& name, const Eigen::Vector3d& size) {
+  const auto detect_more = [&](const ObjectEntry& e) {
     std::vector<BoxRegion> placed;
     for (const Track& t : st.tracks) placed.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
     Cloud rest;
     points_outside_others(*first.cloud, placed, placed.size(), kOtherObjectMarginM, rest);
-    const Detection det = detect_or_throw(rest, floor, c.detection, size, name);
+    Eigen::Vector3d size = e.dimensions_m;  // a mesh's bounding box is in its own axes; detection sorts them
+    std::sort(size.data(), size.data() + 3, std::greater<>());
+    const Detection det = detect_or_throw(rest, floor, c.detection, size, e.name);
     if (!det.size_matches)
-      throw RuntimeError("detection found no box like '" + name + "' beside the objects before it in the first frame");
-    return det.box.pose;
+      throw RuntimeError("detection found no box like '" + e.name + "' beside the objects before it in the first frame");
+    if (!e.geometry) return det.box.pose;
+    return place_mesh(MeshShape::build(*e.geometry), det.box, floor.floor(), *det.points, first.cloud.get(),
+                      &source.intrinsics())
+        .pose;
   };
   if (c.init == InitMode::Truth) {
     add_track(c.object_entry, *first.truth_in_sensor, "truth");
@@ -367,15 +389,23 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
                   .pose;
     add_track(c.object_entry, start, "detection");
   }
-  for (const ObjectEntry& e : c.more_objects) add_track(e, detect_more(e.name, e.dimensions_m), "detection");
+  for (std::size_t k = 0; k < c.more_objects.size(); ++k) {
+    Track& t = add_track(c.more_objects[k], detect_more(c.more_objects[k]), "detection");
+    // five-objects renders the listed objects as its still ones, in order: their truth is known.
+    if (c.synthetic.scenario == Scenario::FiveObjects && k < further.size())
+      t.static_truth_in_sensor = further[k].truth_in_sensor;
+  }
   // Objects the source knows of beside the first (two-objects' second box), unless --object listed them.
   for (const FurtherObject& f : c.more_objects.empty() ? further : std::vector<FurtherObject>{}) {
     ObjectEntry box = c.object_entry;  // the first object's material
     box.dimensions_m = f.size_m;
-    box.name = format_box(box.dimensions_m);
+    box.name = f.name.empty() ? format_box(box.dimensions_m) : f.name;
+    box.geometry = f.mesh;
+    box.symmetry = f.symmetry;
+    box.mesh.clear();
     const bool truth = c.init == InitMode::Truth && f.truth_in_sensor;
     Track& t = truth ? add_track(box, *f.truth_in_sensor, "truth")
-                     : add_track(box, detect_more(box.name, box.dimensions_m), "detection");
+                     : add_track(box, detect_more(box), "detection");
     t.static_truth_in_sensor = f.truth_in_sensor;
   }
   for (Track& t : st.tracks) {
@@ -590,7 +620,9 @@ class TrackingStep {
       // Touched by the slave's tool (its own force sensor, the contact fusion's threshold): it may move any moment.
       const bool touched = item.tool && item.tool->contact_id == static_cast<int>(t.id) &&
                            item.tool->contact_force.norm() > ContactFusionConfig{}.min_force_n;
+      const Nanos u0 = mono_now_ns();
       tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns, touched});
+      t.track_ns.record(mono_now_ns() - u0);
       tr.quality = t.loss.update(tr.quality, points->size(), item.seq);
       if (t.loss.lost()) {
         tr.pose_in_sensor = t.held_in_sensor;
@@ -618,8 +650,9 @@ class TrackingStep {
                pose_env.position.x(), pose_env.position.y(), pose_env.position.z(), pose_env.orientation.w(),
                pose_env.orientation.x(), pose_env.orientation.y(), pose_env.orientation.z(), v.x(), v.y(), v.z(),
                tr.quality, tr.particles, points->size(), to_millis(mono_now_ns() - t0), lost ? 1 : 0);
-    // The slave's estimator learns only while the tracker sees the box slide (its horizontal speed).
-    if (slave_ && !lost && std::hypot(v.x(), v.y()) > kMovingSpeedMPerS)
+    // The slave's estimator learns only while the tracker sees the box slide (its horizontal speed over the
+    // last 0.2 s of tracked positions).
+    if (slave_ && !lost && horizontal_speed(t, pose_env.position, item.capture_ns) > kMovingSpeedMPerS)
       slave_->observe_motion(static_cast<int>(k), item.capture_ns);
     const std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : t.static_truth_in_sensor;
     if (truth) evaluate(t, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);
@@ -654,6 +687,22 @@ class TrackingStep {
     t.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
     t.error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
     if (error_mm) *error_mm = err_mm;
+  }
+
+  // The horizontal speed between the oldest kept position and this one, m/s (0 until the window has filled).
+  static double horizontal_speed(Track& t, const Eigen::Vector3d& p, Nanos stamp) {
+    const std::size_t n = t.recent_m.size();
+    const std::size_t slot = t.recent_count % n;
+    const std::size_t oldest = t.recent_count >= n ? slot : 0;
+    const Eigen::Vector3d from = t.recent_m[oldest];
+    const Nanos from_ns = t.recent_ns[oldest];
+    const bool full = t.recent_count >= n;
+    t.recent_m[slot] = p;
+    t.recent_ns[slot] = stamp;
+    ++t.recent_count;
+    if (!full || stamp <= from_ns) return 0.0;
+    const Eigen::Vector3d d = p - from;
+    return std::hypot(d.x(), d.y()) / to_seconds(stamp - from_ns);
   }
 
   static constexpr double kToolMarginM = 0.01;  // the tool's points: within this of its sphere or rod
@@ -729,6 +778,7 @@ nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source
                              {"offset_mm", {t.contact.offset().x() * 1e3, t.contact.offset().y() * 1e3,
                                             t.contact.offset().z() * 1e3}}};
     (std::string(t.init) == "truth" ? any_truth : any_detection) = true;
+    if (t.track_ns.count() > 0) o["tracking_ms"] = stats_json(t.track_ns, 1e-6);
     if (t.error_um.count() > 0) {
       o["error_mm"] = stats_json(t.error_um, 1e-3);
       o["error_deg"] = stats_json(t.error_udeg, 1e-6);

@@ -197,4 +197,34 @@ TriangleMesh box_mesh(const Eigen::Vector3d& size) {
   return m;
 }
 
+TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& outline, double height_m) {
+  TriangleMesh m;
+  const auto n = static_cast<int>(outline.size());
+  for (double z : {-0.5 * height_m, 0.5 * height_m})
+    for (const auto& p : outline) m.vertices.emplace_back(p.x(), p.y(), z);
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    m.faces.push_back({i, j, n + j});  // the side, outward for a counter-clockwise outline
+    m.faces.push_back({i, n + j, n + i});
+  }
+  for (int i = 1; i + 1 < n; ++i) {
+    m.faces.push_back({0, i + 1, i});          // bottom, facing −z
+    m.faces.push_back({n, n + i, n + i + 1});  // top, facing +z
+  }
+  return m;
+}
+
+TriangleMesh can_mesh() {
+  std::vector<Eigen::Vector2d> outline;
+  for (int k = 0; k < 48; ++k) outline.emplace_back(0.033 * std::cos(k * M_PI / 24), 0.033 * std::sin(k * M_PI / 24));
+  return prism_mesh(outline, 0.115);
+}
+
+TriangleMesh bracket_mesh() {
+  // The L's corner at (−70, −45) mm; the outline fans from the inner corner, which sees every other vertex.
+  const std::vector<Eigen::Vector2d> outline = {{-0.035, -0.010}, {-0.035, 0.045}, {-0.070, 0.045},
+                                                {-0.070, -0.045}, {0.070, -0.045}, {0.070, -0.010}};
+  return prism_mesh(outline, 0.05);
+}
+
 }  // namespace mmt::controlled

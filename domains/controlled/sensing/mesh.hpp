@@ -46,5 +46,12 @@ std::vector<Eigen::Vector3d> hull_points(const TriangleMesh& mesh, std::size_t m
 
 //! The twelve triangles of a box of full edges `size_m` centred on the origin.
 TriangleMesh box_mesh(const Eigen::Vector3d& size_m);
+//! A closed prism centred on the origin, z its axis: `outline` (counter-clockwise, x-y plane) extruded over
+//! `height_m`. Fan-triangulated caps, so the outline must be star-shaped about its first vertex.
+TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& outline, double height_m);
+//! A drink can as the five-objects scenario builds it: radius 33 mm, height 115 mm, 48 sides (as the shared can).
+TriangleMesh can_mesh();
+//! An L bracket lying flat: arms 140 mm along x and 90 mm along y, 35 mm wide, 50 mm tall (as the shared one).
+TriangleMesh bracket_mesh();
 
 }  // namespace mmt::controlled

@@ -9,13 +9,17 @@
 #include <string>
 
 #include "domains/controlled/sensing/frame.hpp"
+#include "domains/controlled/sensing/mesh.hpp"
 
 namespace mmt::controlled {
 
 //! An object a source knows of beside the first (the synthetic two-objects scene's second box).
 struct FurtherObject {
-  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  //!< full edges, longest first
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  //!< full edges, longest first (a mesh: its bounding box)
   std::optional<Pose> truth_in_sensor;                //!< evaluation only; never given to a tracker
+  std::shared_ptr<const TriangleMesh> mesh;           //!< set: the object is this mesh, in its frame
+  std::string name;                                   //!< empty: "box:LxWxH"
+  Symmetry symmetry = Symmetry::Box;
 };
 
 class FrameSource {

@@ -54,7 +54,8 @@ double smooth_step(double u) { return 0.5 * (1.0 - std::cos(M_PI * std::clamp(u,
 
 
 constexpr Scenario kScenarios[] = {Scenario::Static,   Scenario::Translate, Scenario::Rotate,    Scenario::Combined,
-                                   Scenario::Fast,     Scenario::Faster,    Scenario::Occlusion, Scenario::TwoObjects, Scenario::Teleop,
+                                   Scenario::Fast,     Scenario::Faster,    Scenario::Occlusion, Scenario::TwoObjects,
+                                   Scenario::FiveObjects, Scenario::Teleop,
                                    Scenario::Hidden};
 
 // Ray parameter of the entry into a sphere of radius r centred at c (ray o + t·d, world frame), or +inf.
@@ -89,6 +90,7 @@ const char* scenario_name(Scenario s) {
     case Scenario::Faster: return "faster";
     case Scenario::Occlusion: return "occlusion";
     case Scenario::TwoObjects: return "two-objects";
+    case Scenario::FiveObjects: return "five-objects";
     case Scenario::Teleop: return "teleop";
     case Scenario::Hidden: return "hidden";
   }
@@ -101,6 +103,18 @@ SyntheticScene::SyntheticScene(const SyntheticConfig& config) : config_(config) 
                    "synthetic scene: intrinsics must be positive");
   MMT_THROW_UNLESS(config_.camera_height_m > 0.1, "synthetic scene: the camera must be above the floor");
   if (config_.object_mesh) raycaster_ = std::make_shared<MeshRaycaster>(*config_.object_mesh);
+  if (config_.scenario == Scenario::FiveObjects) {
+    still_ = config_.still_objects;
+    if (still_.empty()) {  // behind the moving box's path, apart from each other
+      const auto can = std::make_shared<TriangleMesh>(can_mesh());
+      const auto bracket = std::make_shared<TriangleMesh>(bracket_mesh());
+      still_ = {{{0.18, 0.12, 0.04}, nullptr, -0.22, 0.26, -30.0, "", Symmetry::Box},
+                {{0.10, 0.07, 0.04}, nullptr, 0.02, 0.27, 10.0, "", Symmetry::Box},
+                {can->bounds().sizes(), can, 0.22, 0.22, 0.0, "can", Symmetry::Axial},
+                {bracket->bounds().sizes(), bracket, 0.02, 0.45, 20.0, "bracket", Symmetry::None}};
+    }
+    for (const auto& o : still_) still_raycasters_.push_back(o.mesh ? std::make_shared<MeshRaycaster>(*o.mesh) : nullptr);
+  }
   MMT_THROW_UNLESS(config_.camera_pitch_deg > 5.0 && config_.camera_pitch_deg < 90.0,
                    "synthetic scene: camera pitch must be in (5, 90) degrees");
   MMT_THROW_UNLESS((config_.box_size_m.array() > 0.0).all(), "synthetic scene: box edges must be positive");
@@ -175,7 +189,8 @@ Pose SyntheticScene::box_in_world(double t) const {
   switch (c.scenario) {
     case Scenario::Translate:
     case Scenario::Hidden:
-    case Scenario::TwoObjects: x += s * c.move_distance_m; break;
+    case Scenario::TwoObjects:
+    case Scenario::FiveObjects: x += s * c.move_distance_m; break;
     case Scenario::Rotate: yaw += s * c.move_angle_deg * kDeg; break;
     case Scenario::Combined:
       x += s * c.combined_distance_m;
@@ -192,6 +207,12 @@ Pose SyntheticScene::box_in_world(double t) const {
 
 double SyntheticScene::rest_height() const {
   return config_.object_mesh ? -config_.object_mesh->bounds().min().z() : 0.5 * config_.box_size_m.z();
+}
+
+Pose SyntheticScene::still_object_in_world(std::size_t k) const {
+  const auto& o = still_.at(k);
+  const double rest = o.mesh ? -o.mesh->bounds().min().z() : 0.5 * o.size_m.z();
+  return on_floor(o.x_m, o.y_m, 2.0 * rest, o.yaw_deg * kDeg);
 }
 
 std::optional<Pose> SyntheticScene::second_box_in_world() const {
@@ -219,6 +240,8 @@ Frame SyntheticScene::render(std::uint64_t index) const {
   const Pose box = box_in_world(t);
   std::vector<SceneBox> boxes{{box, config_.box_size_m, raycaster_.get()}};
   if (auto second = second_box_in_world()) boxes.push_back({*second, config_.second_box_size_m});
+  for (std::size_t k = 0; k < still_.size(); ++k)
+    boxes.push_back({still_object_in_world(k), still_[k].size_m, still_raycasters_[k].get()});
   if (auto bar = occluder_in_world(t)) boxes.push_back({*bar, config_.occluder_size_m});
   if (auto panel = panel_in_world(t)) boxes.push_back({*panel, config_.panel_size_m});
   Frame frame = render_shapes(index, boxes, {});

@@ -23,7 +23,8 @@
 
 namespace mmt::controlled {
 
-enum class Scenario { Static, Translate, Rotate, Combined, Fast, Faster, Occlusion, TwoObjects, Teleop, Hidden };
+enum class Scenario { Static, Translate, Rotate, Combined, Fast, Faster, Occlusion, TwoObjects, FiveObjects, Teleop,
+                      Hidden };
 Scenario parse_scenario(const std::string& name);  //!< ConfigError listing the valid names when unknown
 const char* scenario_name(Scenario s);
 
@@ -61,6 +62,16 @@ struct SyntheticConfig {
   Eigen::Vector3d second_box_size_m{0.12, 0.08, 0.05};
   Eigen::Vector3d second_box_start_m{0.15, 0.22, 0.0};
   double second_box_yaw_deg = -30.0;
+  //! five-objects: the still objects behind the moving one (as in translate), each resting on the floor at
+  //! (x, y) turned by yaw; a null mesh is a box of size_m. Empty: two boxes, a can and an L bracket.
+  struct StillObject {
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+    std::shared_ptr<const TriangleMesh> mesh;
+    double x_m = 0, y_m = 0, yaw_deg = 0;
+    std::string name;
+    Symmetry symmetry = Symmetry::Box;
+  };
+  std::vector<StillObject> still_objects;
   double edge_hole_jump_m = 0.02;                           //!< depth step (m, or 2 % of z if larger) that makes a hole; 0 = none
   double noise_scale = 1.0;                                 //!< 0 disables the depth noise
   double dropout_probability = 0.005;                       //!< per pixel
@@ -89,6 +100,9 @@ class SyntheticScene {
 
   //! True box pose in the world frame at time t (s): the scenario's motion, smooth (cosine) profile, periodic.
   Pose box_in_world(double t_s) const;
+  //! five-objects: the still objects (the configured ones, or the default four) and their poses in the world.
+  const std::vector<SyntheticConfig::StillObject>& still_objects() const { return still_; }
+  Pose still_object_in_world(std::size_t k) const;
   //! The second box's pose in the world frame (two-objects scenario only).
   std::optional<Pose> second_box_in_world() const;
   //! The occluding bar's pose in the world frame at time t (occlusion scenario only).
@@ -120,6 +134,8 @@ class SyntheticScene {
   std::vector<float> floor_depth_;           // per pixel depth of the (static) floor, +inf when not seen
   std::vector<float> normal_table_;          // standard-normal quantiles: fast seeded Gaussian noise
   std::shared_ptr<const MeshRaycaster> raycaster_;  // of config_.object_mesh
+  std::vector<SyntheticConfig::StillObject> still_;  // five-objects
+  std::vector<std::shared_ptr<const MeshRaycaster>> still_raycasters_;  // one per still object (null: a box)
 };
 
 }  // namespace mmt::controlled

@@ -21,7 +21,7 @@ inline constexpr int kImmModes = 3;
 struct ImmConfig {
   //! Process noise of each mode (still, moving, manoeuvring), increasing: for the still mode the σ of its drift
   //! velocity (m/s, rad/s), for the others the σ of the random acceleration (m/s², rad/s²).
-  std::array<double, kImmModes> accel_position{0.003, 0.15, 30.0};
+  std::array<double, kImmModes> accel_position{0.003, 0.15, 10.0};
   std::array<double, kImmModes> accel_rotation{0.02, 3.0, 60.0};
   double measurement_position_m = 0.001;  //!< σ of one frame's pose measurement
   double measurement_rotation_rad = 0.006;

@@ -95,6 +95,19 @@ TEST(Mesh, SurfaceSamplesLieOnTheSurfaceWithOutwardNormals) {
   }
 }
 
+// The five-objects scene's own can and bracket: closed, outward, with the shared meshes' volumes.
+TEST(Mesh, TheBuiltInCanAndBracketAreClosedWithTheSharedVolumes) {
+  const TriangleMesh can = can_mesh(), bracket = bracket_mesh();
+  EXPECT_EQ(mesh_fault(can), "");
+  EXPECT_EQ(mesh_fault(bracket), "");
+  EXPECT_NEAR(can.volume(), 3.923e-4, 2e-6);
+  EXPECT_NEAR(bracket.volume(), 3.4125e-4, 1e-9);
+  // Hull points: every one a vertex, and all 96 of the can's (each is on its hull).
+  const auto hull = hull_points(can, 1024);
+  EXPECT_EQ(hull.size(), 96u);
+  EXPECT_LE(hull_points(bracket, 1024).size(), 12u);  // the inner corner's two vertices are not on the hull
+}
+
 TEST(Mesh, SymmetryNames) {
   EXPECT_EQ(parse_symmetry("axial"), Symmetry::Axial);
   EXPECT_STREQ(symmetry_name(Symmetry::Box), "box");

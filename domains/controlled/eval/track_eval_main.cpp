@@ -39,6 +39,19 @@ struct Options {
   bool accept_size_mismatch = false;
 };
 
+// --object: a box:LxWxH, or a mesh:FILE loaded, checked and turned into its distance field now; --symmetry.
+void set_object(Options& o) {
+  if (o.object.rfind("mesh:", 0) == 0) {
+    o.mesh = std::make_shared<mc::TriangleMesh>(mc::load_mesh(o.object.substr(5)));
+    o.tracker.mesh = mc::MeshShape::build(*o.mesh);
+    o.tracker.box_size_m = o.mesh->bounds().sizes();
+    o.tracker.symmetry = o.symmetry.empty() ? o.tracker.mesh->symmetry : mmt::parse_symmetry(o.symmetry);
+  } else {
+    o.tracker.box_size_m = mc::parse_box_object(o.object);
+    o.tracker.symmetry = mmt::parse_symmetry(o.symmetry.empty() ? "box" : o.symmetry);
+  }
+}
+
 std::unique_ptr<mc::FrameSource> make_eval_source(const Options& o, const std::string& scenario) {
   if (!o.sequence.empty()) return std::make_unique<mc::PcdSource>(mc::PcdSourceConfig{o.sequence, "--sequence "});
   mc::SyntheticConfig s;
@@ -344,7 +357,8 @@ int main(int argc, char** argv) {
     cli.option("object", "SPEC", &o.object,
                "box:LxWxH in metres, or mesh:FILE (.obj or .ply, metres, closed) (default box:0.21x0.09x0.06)");
     cli.choice("symmetry", &o.symmetry, {"none", "box", "axial"},
-               "what of the object's pose cannot be seen (default: box for a box, none for a mesh)");
+               "what of the object's pose cannot be seen (default: box for a box; for a mesh, what its shape hides: "
+               "axial, box or none)");
     cli.flag("accept-size-mismatch", &o.accept_size_mismatch,
              "--init detect: track the closest cluster even when its size is not --object's (default: exit 1)");
     cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
@@ -357,15 +371,7 @@ int main(int argc, char** argv) {
       std::fputs(cli.help().c_str(), stdout);
       return 0;
     }
-    if (o.object.rfind("mesh:", 0) == 0) {
-      o.mesh = std::make_shared<mc::TriangleMesh>(mc::load_mesh(o.object.substr(5)));
-      o.tracker.mesh = mc::MeshShape::build(*o.mesh);
-      o.tracker.box_size_m = o.mesh->bounds().sizes();
-      o.tracker.symmetry = mmt::parse_symmetry(o.symmetry.empty() ? "none" : o.symmetry);
-    } else {
-      o.tracker.box_size_m = mc::parse_box_object(o.object);
-      o.tracker.symmetry = mmt::parse_symmetry(o.symmetry.empty() ? "box" : o.symmetry);
-    }
+    set_object(o);
     o.tracker.leaf_m = o.leaf_mm * 1e-3;
     o.tracker.covariance_m = o.covariance_mm * 1e-3;
     o.tracker.seed = static_cast<std::uint64_t>(o.seed);

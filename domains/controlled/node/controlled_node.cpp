@@ -157,6 +157,46 @@ void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave,
 }
 }  // namespace
 
+namespace {
+
+// --object: each spec a box:LxWxH, a mesh:FILE (loaded and checked now) or an object-library name.
+std::vector<ObjectEntry> object_entries(const ControlledConfig& c, const std::string& symmetry) {
+  std::vector<ObjectEntry> entries;
+  for (const std::string& spec : split_list("--object", c.object)) {
+    ObjectEntry e;
+    if (spec.rfind("box:", 0) == 0) {
+      e.name = spec;
+      e.dimensions_m = parse_box_object(spec);
+    } else if (spec.rfind("mesh:", 0) == 0) {
+      e.mesh = spec.substr(5);
+      e.name = e.mesh.stem().string().substr(0, 64);  // the IDL's bound on a name
+      e.geometry = std::make_shared<TriangleMesh>(load_mesh(e.mesh));
+      e.dimensions_m = e.geometry->bounds().sizes();
+      e.symmetry = symmetry == "auto" ? Symmetry::None : parse_symmetry(symmetry);
+      e.symmetry_auto = symmetry == "auto";
+    } else {
+      e = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(spec);
+    }
+    entries.push_back(e);
+  }
+  return entries;
+}
+
+// five-objects with --object A,B,C,D,E: the four after the first are the scene's still objects, in its slots.
+void set_still_objects(ControlledConfig& c) {
+  if (c.synthetic.scenario != Scenario::FiveObjects || c.more_objects.empty()) return;
+  if (c.more_objects.size() != 4)
+    throw ConfigError("--scenario five-objects: give --object five objects (A,B,C,D,E), or none for the default");
+  const auto& slots = SyntheticConfig::kStillSlots;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const ObjectEntry& e = c.more_objects[k];
+    c.synthetic.still_objects.push_back({e.dimensions_m, e.geometry, slots[k][0], slots[k][1], slots[k][2], e.name,
+                                         e.symmetry});
+  }
+}
+
+}  // namespace
+
 std::optional<ControlledConfig> parse_controlled_args(int argc, const char* const* argv) {
   ControlledConfig c;
   std::string scenario = "static";
@@ -181,9 +221,10 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
              "object(s) to track: an object-library NAME, box:LxWxH in metres or mesh:FILE (.obj or .ply, metres, "
              "closed), several separated by commas (the first as --init says, the others detected; default "
              "box:0.21x0.09x0.06)");
-  std::string symmetry = "none";
-  cli.choice("symmetry", &symmetry, {"none", "axial"},
-             "what of a mesh object's pose cannot be seen: none, or axial (a spin about its z, end for end)");
+  std::string symmetry = "auto";
+  cli.choice("symmetry", &symmetry, {"auto", "none", "box", "axial"},
+             "what of a mesh object's pose cannot be seen: auto (what its shape hides, found at start), none, box, or "
+             "axial (a spin about its z, end for end)");
   cli.option("objects", "FILE", &c.objects_file, "object library (default domains/controlled/sensing/objects.yaml)");
   cli.flag("fast", &c.fast, "pcd source: replay as fast as the pipeline goes (no 30 Hz pacing, no dropped frames)");
   cli.option("record", "DIR", &c.record_dir, "write every acquired frame (and the truth) to DIR, replayable as pcd:DIR");
@@ -211,23 +252,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
   }
-  std::vector<ObjectEntry> entries;
-  for (const std::string& spec : split_list("--object", c.object)) {
-    ObjectEntry e;
-    if (spec.rfind("box:", 0) == 0) {
-      e.name = spec;
-      e.dimensions_m = parse_box_object(spec);
-    } else if (spec.rfind("mesh:", 0) == 0) {
-      e.mesh = spec.substr(5);
-      e.name = e.mesh.stem().string().substr(0, 64);  // the IDL's bound on a name
-      e.geometry = std::make_shared<TriangleMesh>(load_mesh(e.mesh));
-      e.dimensions_m = e.geometry->bounds().sizes();
-      e.symmetry = parse_symmetry(symmetry);
-    } else {
-      e = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(spec);
-    }
-    entries.push_back(e);
-  }
+  const std::vector<ObjectEntry> entries = object_entries(c, symmetry);
   c.object_entry = entries.front();
   c.more_objects.assign(entries.begin() + 1, entries.end());
   c.box_size_m = c.object_entry.dimensions_m;
@@ -256,16 +281,8 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.synthetic.seed = static_cast<std::uint64_t>(seed);
   c.synthetic.box_size_m = c.box_size_m;
   c.synthetic.object_mesh = c.object_entry.geometry;
-  if (c.synthetic.scenario == Scenario::FiveObjects && !c.more_objects.empty()) {
-    if (c.more_objects.size() != 4)
-      throw ConfigError("--scenario five-objects: give --object five objects (A,B,C,D,E), or none for the default");
-    const double slots[4][3] = {{-0.22, 0.24, -30.0}, {0.02, 0.27, 10.0}, {0.22, 0.22, 0.0}, {0.02, 0.45, 20.0}};
-    for (std::size_t k = 0; k < 4; ++k) {
-      const ObjectEntry& e = c.more_objects[k];
-      c.synthetic.still_objects.push_back(
-          {e.dimensions_m, e.geometry, slots[k][0], slots[k][1], slots[k][2], e.name, e.symmetry});
-    }
-  }
+  set_still_objects(c);
+
   c.floor.ransac.seed = static_cast<std::uint64_t>(seed);
   c.tracker.box_size_m = c.box_size_m;
   c.tracker.leaf_m = leaf_mm * 1e-3;
@@ -344,9 +361,10 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     t.entry = entry;
     TrackerSettings settings = c.tracker;
     settings.box_size_m = entry.dimensions_m;
-    if (entry.geometry) {
-      settings.mesh = MeshShape::build(*entry.geometry);
-      settings.symmetry = entry.symmetry;
+    if (t.entry.geometry) {
+      settings.mesh = MeshShape::build(*t.entry.geometry);
+      if (t.entry.symmetry_auto) t.entry.symmetry = settings.mesh->symmetry;  // what its shape hides
+      settings.symmetry = t.entry.symmetry;
     }
     settings.seed = c.tracker.seed + st.tracks.size() - 1;
     t.tracker = make_tracker(settings);

@@ -27,6 +27,7 @@ struct ObjectEntry {
   //! as its convex hull (dimensions_m is then its bounding box, unsorted). Null: a box (library meshes included).
   std::shared_ptr<const TriangleMesh> geometry;
   Symmetry symmetry = Symmetry::Box;  //!< none for a mesh unless --symmetry says
+  bool symmetry_auto = false;         //!< a mesh's symmetry is what its shape hides (found when it is tracked)
 };
 
 class ObjectLibrary {

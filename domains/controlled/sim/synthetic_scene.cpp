@@ -108,10 +108,11 @@ SyntheticScene::SyntheticScene(const SyntheticConfig& config) : config_(config) 
     if (still_.empty()) {  // behind the moving box's path, apart from each other
       const auto can = std::make_shared<TriangleMesh>(can_mesh());
       const auto bracket = std::make_shared<TriangleMesh>(bracket_mesh());
-      still_ = {{{0.18, 0.12, 0.04}, nullptr, -0.22, 0.26, -30.0, "", Symmetry::Box},
-                {{0.10, 0.07, 0.04}, nullptr, 0.02, 0.27, 10.0, "", Symmetry::Box},
-                {can->bounds().sizes(), can, 0.22, 0.22, 0.0, "can", Symmetry::Axial},
-                {bracket->bounds().sizes(), bracket, 0.02, 0.45, 20.0, "bracket", Symmetry::None}};
+      const auto& k = SyntheticConfig::kStillSlots;
+      still_ = {{{0.18, 0.12, 0.04}, nullptr, k[0][0], k[0][1], k[0][2], "", Symmetry::Box},
+                {{0.10, 0.07, 0.04}, nullptr, k[1][0], k[1][1], k[1][2], "", Symmetry::Box},
+                {can->bounds().sizes(), can, k[2][0], k[2][1], k[2][2], "can", Symmetry::Axial},
+                {bracket->bounds().sizes(), bracket, k[3][0], k[3][1], k[3][2], "bracket", Symmetry::None}};
     }
     for (const auto& o : still_) still_raycasters_.push_back(o.mesh ? std::make_shared<MeshRaycaster>(*o.mesh) : nullptr);
   }

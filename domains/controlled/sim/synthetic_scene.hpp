@@ -72,6 +72,9 @@ struct SyntheticConfig {
     Symmetry symmetry = Symmetry::Box;
   };
   std::vector<StillObject> still_objects;
+  //! Where five-objects puts its four still objects, in order: floor x, y (m) and yaw (deg).
+  static constexpr double kStillSlots[4][3] = {{-0.22, 0.26, -30.0}, {0.02, 0.27, 10.0}, {0.22, 0.22, 0.0},
+                                              {0.02, 0.45, 20.0}};
   double edge_hole_jump_m = 0.02;                           //!< depth step (m, or 2 % of z if larger) that makes a hole; 0 = none
   double noise_scale = 1.0;                                 //!< 0 disables the depth noise
   double dropout_probability = 0.005;                       //!< per pixel

@@ -25,7 +25,8 @@ class SyntheticSource final : public FrameSource {
   std::vector<FurtherObject> further_objects() const override {
     std::vector<FurtherObject> out;
     if (const auto second = scene_.second_box_in_world())
-      out.push_back({scene_.config().second_box_size_m, scene_.sensor_in_world().inverse() * *second});
+      out.push_back({scene_.config().second_box_size_m, scene_.sensor_in_world().inverse() * *second, nullptr, "",
+                     Symmetry::Box});
     for (std::size_t k = 0; k < scene_.still_objects().size(); ++k) {
       const auto& o = scene_.still_objects()[k];
       out.push_back({o.size_m, scene_.sensor_in_world().inverse() * scene_.still_object_in_world(k), o.mesh, o.name,

@@ -92,6 +92,24 @@ std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, doub
     shape->visibility_points.push_back(samples.points[i].cast<float>());
     shape->visibility_normals.push_back(samples.normals[i].cast<float>());
   }
+  const SurfaceSamples dense = sample_mesh_surface(mesh, 0.005, 7);
+  // Turned, 99 % of the samples stay within 1 mm of the surface (the field's interpolation rounds its edges).
+  const auto invariant = [&](const Eigen::Quaterniond& q) {
+    std::size_t off = 0;
+    for (const auto& p : dense.points) {
+      const Eigen::Vector3f r = (q * p).cast<float>();
+      off += std::abs(shape->field.signed_distance(r.x(), r.y(), r.z())) > 1e-3f;
+    }
+    return off <= dense.points.size() / 100;
+  };
+  const auto turn = [](double deg, const Eigen::Vector3d& axis) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180.0, axis));
+  };
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
+  if (invariant(turn(17, z)) && invariant(turn(41, z)) && invariant(turn(97, z)))
+    shape->symmetry = Symmetry::Axial;
+  else if (invariant(turn(180, x)) && invariant(turn(180, y)) && invariant(turn(180, z)))
+    shape->symmetry = Symmetry::Box;
   return shape;
 }
 

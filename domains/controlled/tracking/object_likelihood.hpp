@@ -28,6 +28,10 @@ struct MeshShape {
   std::vector<Eigen::Vector3f> visibility_points, visibility_normals;
   Eigen::Vector3d extent_m;  //!< of the mesh's axis-aligned bounding box in its frame
   std::shared_ptr<const TriangleMesh> mesh;
+  //! What the mesh itself hides, found by turning its surface samples and reading the field: axial when turns
+  //! about z (17°, 41°, 97°) leave 99 % of the samples within 1 mm of the surface, box when the half-turns about
+  //! x, y and z do, else none.
+  Symmetry symmetry = Symmetry::None;
   static std::shared_ptr<const MeshShape> build(const TriangleMesh& mesh, double cell_m = 0.0025,
                                                 double band_m = 0.02, double sample_spacing_m = 0.02);
 };

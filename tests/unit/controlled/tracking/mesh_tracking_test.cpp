@@ -26,6 +26,13 @@ EvalRun track_mesh(const std::string& file, Symmetry symmetry, Scenario scenario
   return run_eval(source, c);
 }
 
+// What a shape hides is found from the shape: a can's spin, a box's half-turns, nothing of an L bracket.
+TEST(MeshTracking, SymmetryIsFoundFromTheShape) {
+  EXPECT_EQ(MeshShape::build(can_mesh())->symmetry, Symmetry::Axial);
+  EXPECT_EQ(MeshShape::build(box_mesh({0.2, 0.1, 0.05}))->symmetry, Symmetry::Box);
+  EXPECT_EQ(MeshShape::build(bracket_mesh())->symmetry, Symmetry::None);
+}
+
 TEST(MeshTracking, TheCanIsFoundAndTrackedWithItsAxisAsALine) {
   SKIP_WITHOUT_DATA("meshes");
   const EvalRun r = track_mesh("meshes/can_330ml.obj", Symmetry::Axial, Scenario::Combined);

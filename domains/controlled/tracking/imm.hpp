@@ -23,7 +23,7 @@ struct ImmConfig {
   //! velocity (m/s, rad/s), for the others the σ of the random acceleration (m/s², rad/s²).
   std::array<double, kImmModes> accel_position{0.003, 0.15, 10.0};
   std::array<double, kImmModes> accel_rotation{0.02, 3.0, 60.0};
-  double measurement_position_m = 0.001;  //!< σ of one frame's pose measurement
+  double measurement_position_m = 0.002;  //!< σ of one frame's pose measurement
   double measurement_rotation_rad = 0.006;
   double switch_probability = 0.03;      //!< per frame, from a mode to each other one
 };

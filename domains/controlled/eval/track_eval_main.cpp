@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "common/cli.hpp"
@@ -331,62 +332,70 @@ void figures(Options o, const std::string& dir) {
 
 }  // namespace
 
+// The command line, validated and with every output checked writable before any run; nothing after --help.
+std::optional<Options> parse_options(int n, char** v) {
+  Options o;
+  mmt::CliParser cli("mmt-track-eval",
+                     "Offline tracking experiments with ground truth (thesis chapter 5): metrics, sweeps, plots.");
+  cli.option("scenario", "NAME", &o.scenario, "built-in synthetic scenario (default translate)");
+  cli.option("sequence", "DIR", &o.sequence,
+             "a recorded pcd:DIR sequence instead; without ground_truth.motion it reports rate, timing, quality, "
+             "frames lost, jitter and drift");
+  cli.choice("filter", &o.tracker.filter, {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"},
+             "tracker (default kalman)");
+  cli.option("particles", "N", &o.tracker.particles, "particles (maximum for the KLD filters)", 10, 100000);
+  cli.option("leaf", "MM", &o.leaf_mm, "voxel leaf, mm", 2.0, 50.0);
+  cli.option("covariance", "MM", &o.covariance_mm, "sampling sigma of the position, mm", 0.1, 200.0);
+  cli.option("peak-speed", "M/S", &o.peak_speed,
+             "fast|faster: the move's peak speed (its duration follows; default the scenario's 0.94|1.47)", 0.0, 5.0);
+  cli.option("refine", "N", &o.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate", 0, 100);
+  cli.option("threads", "N", &o.tracker.threads, "tracker threads", 1, 64);
+  cli.option("seed", "N", &o.seed, "seed of the scene and the filter", 0, 2147483647);
+  cli.option("frames", "N", &o.frames, "frames to run (default: one motion cycle, or the whole sequence)", 0,
+             10000000);
+  cli.choice("init", &o.init, {"detect", "truth"},
+             "initial pose: detection in the first frame (default), or the first frame's truth");
+  cli.option("object", "SPEC", &o.object,
+             "box:LxWxH in metres, or mesh:FILE (.obj or .ply, metres, closed) (default box:0.21x0.09x0.06)");
+  cli.choice("symmetry", &o.symmetry, {"none", "box", "axial"},
+             "what of the object's pose cannot be seen (default: box for a box; for a mesh, what its shape hides: "
+             "axial, box or none)");
+  cli.flag("accept-size-mismatch", &o.accept_size_mismatch,
+           "--init detect: track the closest cluster even when its size is not --object's (default: exit 1)");
+  cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
+  cli.option("json", "FILE", &o.json_out, "write metrics, timing and configuration as JSON");
+  cli.option("sweep", "KEY=V,...", &o.sweep,
+             "repeat over particles|leaf|covariance|filter|speed (m/s, fast|faster) values; CSV + PNG beside the --json file (default "
+             "folder track-eval), and every run's metrics in the --json file");
+  cli.option("figures", "DIR", &o.figures, "reproduce the thesis's figures (sweeps, delay, FFT) into DIR");
+  if (!cli.parse(n, v)) {
+    std::fputs(cli.help().c_str(), stdout);
+    return std::nullopt;
+  }
+  set_object(o);
+  o.tracker.leaf_m = o.leaf_mm * 1e-3;
+  o.tracker.covariance_m = o.covariance_mm * 1e-3;
+  o.tracker.seed = static_cast<std::uint64_t>(o.seed);
+  mc::parse_scenario(o.scenario);  // validate early
+  if (!o.sweep.empty()) parse_sweep(o.sweep);  // before any run: a bad value must not cost the runs before it
+  // Outputs are checked before the run, so that minutes of work are never lost to an unwritable path.
+  if (o.sweep.empty()) {
+    mmt::check_writable_file("--json", o.json_out);
+  } else {  // a sweep writes its CSV and figures into the --json file's folder (created when missing), and the JSON
+    const std::string parent = std::filesystem::path(o.json_out).parent_path().string();
+    mmt::check_writable_dir("--json", o.json_out.empty() ? "track-eval" : parent.empty() ? "." : parent);
+    mmt::check_writable_file("--json", o.json_out);
+  }
+  mmt::check_writable_file("--poses-out", o.poses_out);
+  mmt::check_writable_dir("--figures", o.figures);
+  return o;
+}
+
 int main(int argc, char** argv) {
   return mmt::run_main("track-eval", argc, argv, [](int n, char** v) {
-    Options o;
-    mmt::CliParser cli("mmt-track-eval",
-                       "Offline tracking experiments with ground truth (thesis chapter 5): metrics, sweeps, plots.");
-    cli.option("scenario", "NAME", &o.scenario, "built-in synthetic scenario (default translate)");
-    cli.option("sequence", "DIR", &o.sequence,
-               "a recorded pcd:DIR sequence instead; without ground_truth.motion it reports rate, timing, quality, "
-               "frames lost, jitter and drift");
-    cli.choice("filter", &o.tracker.filter, {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"},
-               "tracker (default kalman)");
-    cli.option("particles", "N", &o.tracker.particles, "particles (maximum for the KLD filters)", 10, 100000);
-    cli.option("leaf", "MM", &o.leaf_mm, "voxel leaf, mm", 2.0, 50.0);
-    cli.option("covariance", "MM", &o.covariance_mm, "sampling sigma of the position, mm", 0.1, 200.0);
-    cli.option("peak-speed", "M/S", &o.peak_speed,
-               "fast|faster: the move's peak speed (its duration follows; default the scenario's 0.94|1.47)", 0.0, 5.0);
-    cli.option("refine", "N", &o.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate", 0, 100);
-    cli.option("threads", "N", &o.tracker.threads, "tracker threads", 1, 64);
-    cli.option("seed", "N", &o.seed, "seed of the scene and the filter", 0, 2147483647);
-    cli.option("frames", "N", &o.frames, "frames to run (default: one motion cycle, or the whole sequence)", 0,
-               10000000);
-    cli.choice("init", &o.init, {"detect", "truth"},
-               "initial pose: detection in the first frame (default), or the first frame's truth");
-    cli.option("object", "SPEC", &o.object,
-               "box:LxWxH in metres, or mesh:FILE (.obj or .ply, metres, closed) (default box:0.21x0.09x0.06)");
-    cli.choice("symmetry", &o.symmetry, {"none", "box", "axial"},
-               "what of the object's pose cannot be seen (default: box for a box; for a mesh, what its shape hides: "
-               "axial, box or none)");
-    cli.flag("accept-size-mismatch", &o.accept_size_mismatch,
-             "--init detect: track the closest cluster even when its size is not --object's (default: exit 1)");
-    cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
-    cli.option("json", "FILE", &o.json_out, "write metrics, timing and configuration as JSON");
-    cli.option("sweep", "KEY=V,...", &o.sweep,
-               "repeat over particles|leaf|covariance|filter|speed (m/s, fast|faster) values; CSV + PNG beside the --json file (default "
-               "folder track-eval), and every run's metrics in the --json file");
-    cli.option("figures", "DIR", &o.figures, "reproduce the thesis's figures (sweeps, delay, FFT) into DIR");
-    if (!cli.parse(n, v)) {
-      std::fputs(cli.help().c_str(), stdout);
-      return 0;
-    }
-    set_object(o);
-    o.tracker.leaf_m = o.leaf_mm * 1e-3;
-    o.tracker.covariance_m = o.covariance_mm * 1e-3;
-    o.tracker.seed = static_cast<std::uint64_t>(o.seed);
-    mc::parse_scenario(o.scenario);  // validate early
-    if (!o.sweep.empty()) parse_sweep(o.sweep);  // before any run: a bad value must not cost the runs before it
-    // Outputs are checked before the run, so that minutes of work are never lost to an unwritable path.
-    if (o.sweep.empty()) {
-      mmt::check_writable_file("--json", o.json_out);
-    } else {  // a sweep writes its CSV and figures into the --json file's folder (created when missing), and the JSON
-      const std::string parent = std::filesystem::path(o.json_out).parent_path().string();
-      mmt::check_writable_dir("--json", o.json_out.empty() ? "track-eval" : parent.empty() ? "." : parent);
-      mmt::check_writable_file("--json", o.json_out);
-    }
-    mmt::check_writable_file("--poses-out", o.poses_out);
-    mmt::check_writable_dir("--figures", o.figures);
+    const std::optional<Options> parsed = parse_options(n, v);
+    if (!parsed) return 0;
+    const Options& o = *parsed;
     // A stop signal (Ctrl-C, SIGTERM) ends any of the runs below early: what completed is written, exit 130.
     const auto interrupted = [](const std::string& what) {
       mmt::log::warn("interrupted: %s", what.c_str());

@@ -268,10 +268,10 @@ Frame SyntheticScene::render_world(std::uint64_t index, const LiveWorld& world) 
   return frame;
 }
 
-Frame SyntheticScene::render_shapes(std::uint64_t index, const std::vector<SceneBox>& boxes,
-                                    const std::vector<SceneSphere>& spheres) const {
+std::vector<float> SyntheticScene::noiseless_depth(const std::vector<SceneBox>& boxes,
+                                                   const std::vector<SceneSphere>& spheres) const {
   const auto& in = config_.intrinsics;
-  // Pass 1, noiseless depth: the static floor, then each shape over the pixels of its projected bounding rectangle.
+  // The static floor, then each shape over the pixels of its projected bounding rectangle.
   std::vector<float> depth = floor_depth_;
   struct Rect {
     int u0, u1, v0, v1;
@@ -322,6 +322,14 @@ Frame SyntheticScene::render_shapes(std::uint64_t index, const std::vector<Scene
     });
   }
 
+  return depth;
+}
+
+Frame SyntheticScene::render_shapes(std::uint64_t index, const std::vector<SceneBox>& boxes,
+                                    const std::vector<SceneSphere>& spheres) const {
+  const auto& in = config_.intrinsics;
+  // Pass 1, noiseless depth; pass 2, the sensor's noise, quantisation, dropouts and edge holes.
+  const std::vector<float> depth = noiseless_depth(boxes, spheres);
   std::uint64_t rng_state = splitmix(config_.seed ^ splitmix(index));
   const auto dropout_threshold = static_cast<std::uint32_t>(config_.dropout_probability * 65536.0);
   const double quant_k = kDisparityStepPx / (in.fx * kBaselineM);  // Δz = k·z² per disparity step

@@ -129,6 +129,7 @@ class SyntheticScene {
   };
   Frame render_shapes(std::uint64_t index, const std::vector<SceneBox>& boxes,
                       const std::vector<SceneSphere>& spheres) const;
+  std::vector<float> noiseless_depth(const std::vector<SceneBox>& boxes, const std::vector<SceneSphere>& spheres) const;
 
   SyntheticConfig config_;
   Pose sensor_in_world_;

@@ -46,7 +46,9 @@ const char* check(const mmt::msg::SceneInfo& s) {
 
 const char* check(const mmt::msg::ObjectDescriptor& d) {
   if (d.object_id() < 1 || d.object_id() > limits::kMaxObjectId) return "object id not in [1, 2^31-1] (0 is the floor)";
-  if (d.shape() != mmt::msg::SHAPE_BOX && d.shape() != mmt::msg::SHAPE_CONVEX_HULL) return "unknown shape";
+  if (d.shape() != mmt::msg::SHAPE_BOX && d.shape() != mmt::msg::SHAPE_CONVEX_HULL &&
+      d.shape() != mmt::msg::SHAPE_COMPOUND)
+    return "unknown shape";
   if (d.symmetry() != mmt::msg::SYMMETRY_NONE && d.symmetry() != mmt::msg::SYMMETRY_BOX &&
       d.symmetry() != mmt::msg::SYMMETRY_AXIAL)
     return "unknown symmetry";
@@ -56,6 +58,16 @@ const char* check(const mmt::msg::ObjectDescriptor& d) {
     return "box edges not in [2 mm, 10 m]";
   if (d.shape() == mmt::msg::SHAPE_BOX && !d.hull_points().empty()) return "a box with hull points";
   if (d.shape() == mmt::msg::SHAPE_CONVEX_HULL && d.hull_points().size() < 4) return "a hull with fewer than 4 points";
+  if (d.shape() != mmt::msg::SHAPE_COMPOUND && !d.part_sizes().empty()) return "part sizes on a shape without parts";
+  if (d.shape() == mmt::msg::SHAPE_COMPOUND) {
+    if (d.part_sizes().size() < 2) return "a compound with fewer than 2 parts";
+    std::size_t total = 0;
+    for (const auto n : d.part_sizes()) {
+      if (n < 4) return "a compound part with fewer than 4 points";
+      total += n;
+    }
+    if (total != d.hull_points().size()) return "compound part sizes do not add up to the hull points";
+  }
   for (const auto& p : d.hull_points())
     if (!finite(p) || norm(p) > limits::kMaxEdgeM) return "hull point not finite or absurd";
   if (!(d.mass() > 0.0) || !in(d.mass(), 0.0, limits::kMaxMassKg)) return "mass not in (0, 1000] kg";

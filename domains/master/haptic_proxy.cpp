@@ -20,20 +20,22 @@ constexpr double kParallel = 1e-6;  // |n0 × n1| (or |det|) below this: the pla
 struct Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double offset = 0.0;
-  int contact_id = kNoContact;
+  Surface surface;  // the body, or the compound's part, that holds it
 };
 
-// At most three planes constrain the proxy; bodies whose plane duplicates one of them are only skipped.
+// At most three planes constrain the proxy; surfaces whose plane duplicates one of them are only skipped. A body
+// is convex or a compound of convex parts: each surface lies behind its plane, so a sweep that skips it loses
+// nothing, while the other parts of the same compound are still met.
 struct ActiveSet {
   std::array<Plane, 3> planes;
   std::size_t count = 0;
-  std::array<int, 6> ignore{};  // contact ids skipped by the sweeps: the planes' ids, then redundant ones
+  std::array<Surface, 6> ignore{};  // skipped by the sweeps: the planes' surfaces, then redundant ones
   std::size_t ignored = 0;
-  std::array<int, 3> redundant{};
+  std::array<Surface, 3> redundant{};
   std::size_t redundant_count = 0;
 
   const Plane& operator[](std::size_t i) const { return planes[i]; }
-  std::span<const int> ignore_list() const { return {ignore.data(), ignored}; }
+  std::span<const Surface> ignore_list() const { return {ignore.data(), ignored}; }
   void remove(std::size_t i) {
     for (std::size_t j = i; j + 1 < count; ++j) planes[j] = planes[j + 1];
     --count;
@@ -42,7 +44,7 @@ struct ActiveSet {
   }
   void rebuild_ignore() {
     ignored = 0;
-    for (std::size_t i = 0; i < count; ++i) ignore[ignored++] = planes[i].contact_id;
+    for (std::size_t i = 0; i < count; ++i) ignore[ignored++] = planes[i].surface;
     for (std::size_t i = 0; i < redundant_count; ++i) ignore[ignored++] = redundant[i];
   }
 };
@@ -131,7 +133,7 @@ void add_plane(ActiveSet& s, const Plane& plane) {
   if (independent && s.count < s.planes.size()) {
     s.planes[s.count++] = plane;
   } else if (s.redundant_count < s.redundant.size()) {
-    s.redundant[s.redundant_count++] = plane.contact_id;
+    s.redundant[s.redundant_count++] = plane.surface;
   }
   s.rebuild_ignore();
 }
@@ -178,10 +180,10 @@ Constrained constrain(const PhysicsWorld& world, const ProxyConfig& config, Eige
       const double t = std::max(0.0, (offset - h.normal.dot(proxy)) / approach);
       if (t < best_t) {
         best_t = t;
-        best = Plane{h.normal, offset, h.contact_id};
+        best = Plane{h.normal, offset, {h.contact_id, h.part}};
       }
     }
-    if (best.contact_id == kNoContact) {
+    if (best.surface.contact_id == kNoContact) {
       proxy = goal;
       break;
     }
@@ -263,7 +265,7 @@ ProxyOutput GodObjectProxy::update(const PhysicsWorld& world, const Eigen::Vecto
     for (std::size_t i = 1; i < active.count; ++i) {
       if (mu[i] > mu[primary]) primary = i;
     }
-    out.contact_id = active[primary].contact_id;
+    out.contact_id = active[primary].surface.contact_id;
     out.slipping = slipping;
     const double magnitude = force.norm();
     out.contact_normal = magnitude > 0.0 ? Eigen::Vector3d(force / magnitude) : active[primary].normal;

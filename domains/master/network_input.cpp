@@ -40,6 +40,15 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
       for (const auto& p : d.hull_points()) hull.push_back(dds::from_wire(p));
       body = PhysicsWorld::prepare_hull(d.object_id(), hull, d.mass(), d.friction(), d.restitution(),
                                         dds::from_wire(d.initial_pose()));
+    } else if (d.shape() == mmt::msg::SHAPE_COMPOUND) {
+      std::vector<std::vector<Eigen::Vector3d>> parts;
+      std::size_t next = 0;  // check() made the sizes add up to the points
+      for (const auto n : d.part_sizes()) {
+        auto& part = parts.emplace_back();
+        for (std::size_t k = 0; k < n; ++k) part.push_back(dds::from_wire(d.hull_points()[next++]));
+      }
+      body = PhysicsWorld::prepare_compound(d.object_id(), parts, d.mass(), d.friction(), d.restitution(),
+                                            dds::from_wire(d.initial_pose()));
     } else {
       body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
                                        dds::from_wire(d.initial_pose()));
@@ -56,9 +65,12 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   shape_[static_cast<std::size_t>(*slot)] = static_cast<int>(d.shape());
   const std::string source = d.initial_pose_source().to_string();
   (source == "truth" ? counters_.truth_start : counters_.detected_start) = true;
+  const std::string shape = d.shape() == mmt::msg::SHAPE_CONVEX_HULL ? "convex hull in"
+                            : d.shape() == mmt::msg::SHAPE_COMPOUND
+                                ? std::to_string(d.part_sizes().size()) + " convex parts in"
+                                : "box";
   log::info("discovered object %u '%s' (%s %.3f x %.3f x %.3f m, %.2f kg, first pose from %s)", d.object_id(),
-            d.name().c_str(), d.shape() == mmt::msg::SHAPE_CONVEX_HULL ? "convex hull in" : "box", size.x(), size.y(),
-            size.z(), d.mass(),
+            d.name().c_str(), shape.c_str(), size.x(), size.y(), size.z(), d.mass(),
             source.empty() ? "?" : source.c_str());
 }
 

@@ -21,6 +21,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
+#include <LinearMath/btConvexHullComputer.h>
 #pragma GCC diagnostic pop
 
 namespace mmt::master {
@@ -45,14 +46,23 @@ using bullet::to_bt;
 btTransform translation(const Eigen::Vector3d& p) { return btTransform(btQuaternion::getIdentity(), to_bt(p)); }
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+constexpr int kMaxParts = 16;  // of a compound body (the IDL's bound)
 bool valid_pose(const Pose& p) {
   return p.position.allFinite() && p.orientation.coeffs().allFinite() && p.orientation.norm() > 1e-9;
 }
 
-bool ignored(std::span<const int> ignore, int id) {
-  return std::find(ignore.begin(), ignore.end(), id) != ignore.end();
+// An entry with part -1 skips every part of its body; one with part k only that part.
+bool ignored(std::span<const Surface> ignore, int id, int part) {
+  return std::any_of(ignore.begin(), ignore.end(),
+                     [&](const Surface& s) { return s.contact_id == id && (s.part == -1 || s.part == part); });
 }
 int contact_id_of(const btCollisionObject* obj) { return obj->getUserIndex(); }
+// A compound's part (each is a Bullet body of its own); -1 for a convex body and the floor.
+int part_of(const btCollisionObject* obj) { return obj->getUserIndex2(); }
+bool skipped(std::span<const Surface> ignore, const btBroadphaseProxy* proxy) {
+  const auto* obj = static_cast<const btCollisionObject*>(proxy->m_clientObject);
+  return ignored(ignore, contact_id_of(obj), part_of(obj));
+}
 
 // Rotation by angular velocity w over dt (world frame), as a unit quaternion.
 Eigen::Quaterniond rotation_increment(const Eigen::Vector3d& w, double dt) { return so3_exp(w * dt); }
@@ -62,36 +72,35 @@ class ReservingWorld final : public btDiscreteDynamicsWorld {
  public:
   using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
   void reserve(int bodies) {
-    m_nonStaticRigidBodies.reserve(bodies);
-    m_collisionObjects.reserve(bodies + 1);
+    m_nonStaticRigidBodies.reserve(kMaxParts * bodies);
+    m_collisionObjects.reserve(kMaxParts * bodies + 1);
   }
 };
 
 // Closest hit, skipping ignored contact ids.
 class ClosestSweep final : public btCollisionWorld::ClosestConvexResultCallback {
  public:
-  ClosestSweep(const btVector3& from, const btVector3& to, std::span<const int> ignore)
+  ClosestSweep(const btVector3& from, const btVector3& to, std::span<const Surface> ignore)
       : ClosestConvexResultCallback(from, to), ignore_(ignore) {}
   bool needsCollision(btBroadphaseProxy* proxy) const override {
-    return ClosestConvexResultCallback::needsCollision(proxy) &&
-           !ignored(ignore_, contact_id_of(static_cast<const btCollisionObject*>(proxy->m_clientObject)));
+    return ClosestConvexResultCallback::needsCollision(proxy) && !skipped(ignore_, proxy);
   }
 
  private:
-  std::span<const int> ignore_;
+  std::span<const Surface> ignore_;
 };
 
 // Every body's hit, kept sorted by fraction in a caller-owned span. m_closestHitFraction stays at 1 so Bullet
 // reports each body rather than only those closer than the best so far.
 class AllSweep final : public btCollisionWorld::ConvexResultCallback {
  public:
-  AllSweep(std::span<const int> ignore, std::span<SweepHit> out) : ignore_(ignore), out_(out) {}
+  AllSweep(std::span<const Surface> ignore, std::span<SweepHit> out) : ignore_(ignore), out_(out) {}
   bool needsCollision(btBroadphaseProxy* proxy) const override {
-    return ConvexResultCallback::needsCollision(proxy) &&
-           !ignored(ignore_, contact_id_of(static_cast<const btCollisionObject*>(proxy->m_clientObject)));
+    return ConvexResultCallback::needsCollision(proxy) && !skipped(ignore_, proxy);
   }
   btScalar addSingleResult(btCollisionWorld::LocalConvexResult& r, bool normal_in_world) override {
     SweepHit h;
+    h.part = part_of(r.m_hitCollisionObject);
     h.hit = true;
     h.fraction = static_cast<double>(r.m_hitFraction);
     const btVector3 n = normal_in_world
@@ -118,7 +127,7 @@ class AllSweep final : public btCollisionWorld::ConvexResultCallback {
   int count() const { return static_cast<int>(count_); }
 
  private:
-  std::span<const int> ignore_;
+  std::span<const Surface> ignore_;
   std::span<SweepHit> out_;
   std::size_t count_ = 0;
 };
@@ -158,10 +167,14 @@ struct PreparedBody::Impl {
   double from_mass_kg = 0.0, from_friction = 0.0, to_mass_kg = 0.0, to_friction = 0.0;
   double progress = 1.0;
   void ramp_parameters(double g, double dt, double rate_n_per_s);
-  // Destroyed in reverse: body, then motion state, then shape.
-  std::unique_ptr<btConvexShape> shape;  // a box, or a convex hull
+  // Destroyed in reverse: bodies, then motion state, then shapes. One Bullet body per convex shape: a box, a
+  // hull, or each part of a compound, all sharing the one kinematic motion state (Bullet only reads it). Parts
+  // as bodies rather than a btCompoundShape: every query then meets convex shapes only, and Bullet's compound
+  // contact algorithm, which allocates on each contact test, never runs on the haptic thread.
+  std::vector<std::unique_ptr<btConvexShape>> shapes;
   std::unique_ptr<btDefaultMotionState> motion_state;
-  std::unique_ptr<btRigidBody> body;
+  std::vector<std::unique_ptr<btRigidBody>> bodies;
+  bool hull = false;  // hull shapes were shrunk by kHullMargin (Bullet adds the margin back outside them)
   // Tracking state.
   Pose pose;
   Pose previous_pose;  // before the latest step(), for carried()
@@ -196,7 +209,8 @@ struct PhysicsWorld::Impl {
 
   ~Impl() {
     if (!world) return;
-    for (auto& b : bodies) world->removeRigidBody(b->impl_->body.get());
+    for (auto& b : bodies)
+      for (auto& part : b->impl_->bodies) world->removeRigidBody(part.get());
     if (floor_body) world->removeRigidBody(floor_body.get());
   }
 
@@ -269,30 +283,68 @@ std::unique_ptr<PreparedBody> PhysicsWorld::prepare_box(std::uint32_t object_id,
   return prepare_body(object_id, size_m, {}, mass_kg, friction, restitution, initial);
 }
 
-std::unique_ptr<PreparedBody> PhysicsWorld::prepare_hull(std::uint32_t object_id,
-                                                         const std::vector<Eigen::Vector3d>& points,
-                                                         double mass_kg, double friction, double restitution,
-                                                         const Pose& initial) {
+namespace {
+// Hull points as Bullet takes them: 4 to 4096, finite, spanning a volume (a flat or collinear set encloses
+// nothing: the proxy would fall through it). Extends `bounds` by them.
+void check_hull(const std::vector<Eigen::Vector3d>& points, Eigen::AlignedBox3d& bounds) {
   MMT_THROW_UNLESS(points.size() >= 4 && points.size() <= 4096, "prepare_hull: 4 to 4096 hull points");
-  Eigen::AlignedBox3d bounds;
+  Eigen::AlignedBox3d own;
   for (const auto& p : points) {
     MMT_THROW_UNLESS(finite(p), "prepare_hull: hull points must be finite");
-    bounds.extend(p);
+    own.extend(p);
   }
-  // A flat or collinear set encloses nothing: the proxy would fall through it.
-  const Eigen::Vector3d c = bounds.center();
+  const Eigen::Vector3d c = own.center();
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const auto& p : points) cov += (p - c) * (p - c).transpose();
   MMT_THROW_UNLESS(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / static_cast<double>(points.size()))
                            .eigenvalues()
                            .minCoeff() > 1e-8,
                    "prepare_hull: the hull points are flat (they enclose no volume)");
-  return prepare_body(object_id, bounds.sizes(), points, mass_kg, friction, restitution, initial);
+  bounds.extend(own);
+}
+
+// Bullet puts a hull's collision margin outside its points: the hull is shrunk by it first (each face moved in
+// along its normal), so that the surface the proxy meets is the points' hull, as a box's is its edges.
+const double kHullMargin = PhysicsConfig{}.collision_margin_m;
+
+std::unique_ptr<btConvexHullShape> hull_shape(const std::vector<Eigen::Vector3d>& points) {
+  btConvexHullComputer shrunk;
+  // Clamped to half the distance from the centre to the nearest face: a thin part keeps a volume.
+  if (shrunk.compute(points.front().data(), static_cast<int>(sizeof(Eigen::Vector3d)), static_cast<int>(points.size()),
+                     kHullMargin, 0.5) < 0.0 || shrunk.vertices.size() < 4)
+    throw ConfigError("prepare_hull: the hull points enclose too little volume to model");
+  auto shape = std::make_unique<btConvexHullShape>();
+  for (int i = 0; i < shrunk.vertices.size(); ++i) shape->addPoint(shrunk.vertices[i], false);
+  shape->recalcLocalAabb();
+  shape->setMargin(static_cast<btScalar>(kHullMargin));
+  return shape;
+}
+}  // namespace
+
+std::unique_ptr<PreparedBody> PhysicsWorld::prepare_hull(std::uint32_t object_id,
+                                                         const std::vector<Eigen::Vector3d>& points,
+                                                         double mass_kg, double friction, double restitution,
+                                                         const Pose& initial) {
+  Eigen::AlignedBox3d bounds;
+  check_hull(points, bounds);
+  return prepare_body(object_id, bounds.sizes(), {points}, mass_kg, friction, restitution, initial);
+}
+
+std::unique_ptr<PreparedBody> PhysicsWorld::prepare_compound(std::uint32_t object_id,
+                                                             const std::vector<std::vector<Eigen::Vector3d>>& parts,
+                                                             double mass_kg, double friction, double restitution,
+                                                             const Pose& initial) {
+  MMT_THROW_UNLESS(parts.size() >= 2 && parts.size() <= static_cast<std::size_t>(kMaxParts),
+                   "prepare_compound: 2 to 16 convex parts");
+  Eigen::AlignedBox3d bounds;
+  for (const auto& part : parts) check_hull(part, bounds);
+  return prepare_body(object_id, bounds.sizes(), parts, mass_kg, friction, restitution, initial);
 }
 
 std::unique_ptr<PreparedBody> PhysicsWorld::prepare_body(std::uint32_t object_id, const Eigen::Vector3d& size_m,
-                                                         const std::vector<Eigen::Vector3d>& hull, double mass_kg,
-                                                         double friction, double restitution, const Pose& initial) {
+                                                         const std::vector<std::vector<Eigen::Vector3d>>& hulls,
+                                                         double mass_kg, double friction, double restitution,
+                                                         const Pose& initial) {
   MMT_THROW_UNLESS(object_id >= 1 && object_id <= static_cast<std::uint32_t>(std::numeric_limits<int>::max()),
                    "prepare_box: object_id must be in [1, INT32_MAX] (0 is the floor)");
   MMT_THROW_UNLESS(finite(size_m) && size_m.minCoeff() > 0.0, "prepare_box: box edges must be > 0");
@@ -309,24 +361,21 @@ std::unique_ptr<PreparedBody> PhysicsWorld::prepare_body(std::uint32_t object_id
   impl->pose.position = initial.position;
   impl->pose.orientation = initial.orientation.normalized();
   impl->previous_pose = impl->pose;
-  if (hull.empty()) {
-    impl->shape = std::make_unique<btBoxShape>(to_bt(0.5 * size_m));
-  } else {
-    auto shape = std::make_unique<btConvexHullShape>();
-    for (const auto& p : hull) shape->addPoint(to_bt(p), false);
-    shape->recalcLocalAabb();
-    shape->optimizeConvexHull();  // keeps the hull's own vertices only: fewer support-map evaluations per sweep
-    impl->shape = std::move(shape);
-  }
+  if (hulls.empty()) impl->shapes.push_back(std::make_unique<btBoxShape>(to_bt(0.5 * size_m)));
+  for (const auto& hull : hulls) impl->shapes.push_back(hull_shape(hull));
+  impl->hull = !hulls.empty();
   impl->motion_state = std::make_unique<btDefaultMotionState>(to_bt(impl->pose));
-  // Kinematic: zero inverse mass, moved only through its motion state.
-  btRigidBody::btRigidBodyConstructionInfo info(0, impl->motion_state.get(), impl->shape.get());
-  info.m_friction = static_cast<btScalar>(friction);
-  info.m_restitution = static_cast<btScalar>(restitution);
-  impl->body = std::make_unique<btRigidBody>(info);
-  impl->body->setCollisionFlags(impl->body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
-  impl->body->setActivationState(DISABLE_DEACTIVATION);
-  impl->body->setUserIndex(static_cast<int>(object_id));
+  for (std::size_t k = 0; k < impl->shapes.size(); ++k) {
+    // Kinematic: zero inverse mass, moved only through its motion state.
+    btRigidBody::btRigidBodyConstructionInfo info(0, impl->motion_state.get(), impl->shapes[k].get());
+    info.m_friction = static_cast<btScalar>(friction);
+    info.m_restitution = static_cast<btScalar>(restitution);
+    auto& body = impl->bodies.emplace_back(std::make_unique<btRigidBody>(info));
+    body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    body->setActivationState(DISABLE_DEACTIVATION);
+    body->setUserIndex(static_cast<int>(object_id));
+    body->setUserIndex2(impl->shapes.size() > 1 ? static_cast<int>(k) : -1);  // its part of a compound
+  }
   return std::unique_ptr<PreparedBody>(new PreparedBody(std::move(impl)));
 }
 
@@ -336,6 +385,8 @@ const char* PhysicsWorld::refusal(const PreparedBody* body) const noexcept {
   if (find(body->object_id()) >= 0) return "PhysicsWorld::add: duplicate object_id";
   if (!(body->impl_->size.minCoeff() > 2.0 * config_.collision_margin_m))
     return "PhysicsWorld::add: box edges must exceed twice the collision margin";
+  if (body->impl_->hull && config_.collision_margin_m != kHullMargin)
+    return "PhysicsWorld::add: hulls are prepared for the default collision margin (PhysicsConfig)";
   return nullptr;
 }
 
@@ -343,8 +394,8 @@ int PhysicsWorld::add(std::unique_ptr<PreparedBody> body) {
   if (const char* why = refusal(body.get())) throw ConfigError(why);
   Impl& w = *impl_;
   PreparedBody::Impl& b = *body->impl_;
-  b.shape->setMargin(static_cast<btScalar>(config_.collision_margin_m));
-  w.world->addRigidBody(b.body.get());
+  for (auto& shape : b.shapes) shape->setMargin(static_cast<btScalar>(config_.collision_margin_m));
+  for (auto& part : b.bodies) w.world->addRigidBody(part.get());
   w.bodies.push_back(std::move(body));
   return body_count() - 1;
 }
@@ -508,7 +559,7 @@ double PhysicsWorld::bullet_substep_s() const {
 }
 
 SweepHit PhysicsWorld::sweep_sphere(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                                    std::span<const int> ignore) const {
+                                    std::span<const Surface> ignore) const {
   MMT_THROW_UNLESS(radius > 0.0, "sweep_sphere: radius must be > 0");
   SweepHit result;
   if ((to - from).squaredNorm() < 1e-24) return result;  // Bullet divides by the sweep length
@@ -524,11 +575,12 @@ SweepHit PhysicsWorld::sweep_sphere(double radius, const Eigen::Vector3d& from, 
   result.point = from_bt(cb.m_hitPointWorld);
   result.normal = from_bt(cb.m_hitNormalWorld).normalized();
   result.contact_id = contact_id_of(cb.m_hitCollisionObject);
+  result.part = part_of(cb.m_hitCollisionObject);
   return result;
 }
 
 int PhysicsWorld::sweep_sphere_all(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                                   std::span<const int> ignore, std::span<SweepHit> out) const {
+                                   std::span<const Surface> ignore, std::span<SweepHit> out) const {
   MMT_THROW_UNLESS(radius > 0.0, "sweep_sphere_all: radius must be > 0");
   if (out.empty() || (to - from).squaredNorm() < 1e-24) return 0;
   Impl& w = *impl_;

@@ -2,7 +2,8 @@
 // PhysicsWorld: the master's local model, a RAII facade over a Bullet btDiscreteDynamicsWorld (no Bullet type
 // leaks out of this header). World = environment frame: z up, the floor is the plane z = 0, SI units throughout.
 //
-// Contents: a static floor (a thin box whose top face is z = 0) and up to max_bodies tracked boxes. Tracked boxes
+// Contents: a static floor (a thin box whose top face is z = 0) and up to max_bodies tracked bodies (boxes,
+// convex hulls, compounds of convex parts; "box" below is any of them). Tracked boxes
 // are kinematic: the remote tracker is the authority on where they are, and only what it cannot know (the
 // operator's push, the delay) is predicted locally. Each step() moves a body by
 //   1. dead reckoning: the target and the body advance with the target's velocities (at most
@@ -77,6 +78,14 @@ class PreparedBody {
   std::unique_ptr<Impl> impl_;
 };
 
+//! What a sweep can skip and a constraint is held by: a whole body (part -1: the floor, a box, a hull), or one
+//! convex part of a compound body (part k >= 0), so that a proxy held by one arm of a bracket still meets the
+//! other.
+struct Surface {
+  int contact_id = kNoContact;
+  int part = -1;
+};
+
 //! Result of a swept-sphere query.
 struct SweepHit {
   bool hit = false;
@@ -84,6 +93,7 @@ struct SweepHit {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();      //!< on the surface, world, m
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();    //!< unit, out of the surface toward the sphere
   int contact_id = kNoContact;
+  int part = -1;                                        //!< the compound's part that was hit; -1: a convex body
 };
 
 //! Deepest overlap of a sphere with the world (depth 0 and kNoContact when it overlaps nothing).
@@ -114,6 +124,13 @@ class PhysicsWorld {
   static std::unique_ptr<PreparedBody> prepare_hull(std::uint32_t object_id, const std::vector<Eigen::Vector3d>& points,
                                                     double mass_kg, double friction, double restitution,
                                                     const Pose& initial);
+  //! Any rigid shape as convex parts, each given by points of its hull as prepare_hull takes them (2 to 16
+  //! parts): a btCompoundShape, so the proxy meets each part as it is and a non-convex object's inner corner
+  //! where it is. The body's size is the bounding box of all parts. Throws ConfigError.
+  static std::unique_ptr<PreparedBody> prepare_compound(std::uint32_t object_id,
+                                                        const std::vector<std::vector<Eigen::Vector3d>>& parts,
+                                                        double mass_kg, double friction, double restitution,
+                                                        const Pose& initial);
   //! Inserts a prepared body and returns its index (0, 1, … in insertion order); sets the box's margin to this
   //! world's. Throws ConfigError on a null body, a duplicate object_id, an edge <= 2·margin, or when full.
   //! Index arguments below throw ConfigError when out of range.
@@ -172,17 +189,19 @@ class PhysicsWorld {
   const PhysicsConfig& config() const { return config_; }
 
   //! Sphere of `radius` swept from → to (btCollisionWorld::convexSweepTest); the closest hit
-  //! (ClosestConvexResultCallback). Bodies whose contact id is in `ignore` are skipped. Bullet reports a hit only
+  //! (ClosestConvexResultCallback). Surfaces in `ignore` are skipped (a whole body, or one part of a compound).
+  //! Bullet reports a hit only
   //! when the sphere reaches a surface within the segment, but its conservative advancement stops as soon as it
   //! is within 1 mm, so `fraction` can be early by up to 1 mm of travel (0 when the sweep starts that close):
   //! the hit point is on the surface with its normal, the fraction is only conservative. GodObjectProxy
   //! therefore refines each hit on its tangent plane.
   SweepHit sweep_sphere(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                        std::span<const int> ignore = {}) const;
-  //! Like sweep_sphere but returns every body hit (each with its own earliest fraction) in `out`, closest
-  //! first; returns how many were written (extra hits beyond out.size() are dropped, farthest first).
+                        std::span<const Surface> ignore = {}) const;
+  //! Like sweep_sphere but returns every body hit (each with its own earliest fraction; a compound's parts each
+  //! on their own) in `out`, closest first; returns how many were written (extra hits beyond out.size() are
+  //! dropped, farthest first).
   int sweep_sphere_all(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                       std::span<const int> ignore, std::span<SweepHit> out) const;
+                       std::span<const Surface> ignore, std::span<SweepHit> out) const;
   //! Deepest overlap of a sphere at `center` (btCollisionWorld::contactTest), so a proxy can be pushed out
   //! after a correction moved a body into it.
   Penetration penetration(double radius, const Eigen::Vector3d& center) const;
@@ -200,8 +219,9 @@ class PhysicsWorld {
 
  private:
   static std::unique_ptr<PreparedBody> prepare_body(std::uint32_t object_id, const Eigen::Vector3d& size_m,
-                                                    const std::vector<Eigen::Vector3d>& hull, double mass_kg,
-                                                    double friction, double restitution, const Pose& initial);
+                                                    const std::vector<std::vector<Eigen::Vector3d>>& hulls,
+                                                    double mass_kg, double friction, double restitution,
+                                                    const Pose& initial);
   struct Impl;
   PhysicsConfig config_;
   std::unique_ptr<Impl> impl_;

@@ -116,6 +116,7 @@ TEST(TwoDomains, FiveObjectsAreEachDetectedTrackedAndTimed) {
   }
   EXPECT_EQ(r.mj["objects"].get<int>(), 5);
   EXPECT_NE(r.master.output.find("'can' (convex hull"), std::string::npos) << r.master.output;
+  EXPECT_NE(r.master.output.find("'bracket' (2 convex parts"), std::string::npos) << r.master.output;
 }
 
 // `--object A,B`: the second object is found by detection among the points beside the first, then tracked.

@@ -17,6 +17,7 @@
 #include "common/signals.hpp"
 #include "common/summary.hpp"
 #include "common/thread.hpp"
+#include "domains/controlled/sensing/convex_parts.hpp"
 #include "domains/controlled/sensing/sources/freenect_source.hpp"
 #include "domains/controlled/sensing/sources/openni_source.hpp"
 #include "domains/controlled/sensing/sources/pcd_sequence.hpp"
@@ -31,7 +32,8 @@ namespace mmt::controlled {
 namespace {
 
 constexpr std::uint32_t kObjectId = 1;
-constexpr std::size_t kMaxHullPoints = 1024;  // the IDL's bound on ObjectDescriptor.hull_points
+constexpr std::size_t kMaxHullPoints = 1024;  // the IDL's bounds on ObjectDescriptor.hull_points and .part_sizes
+constexpr std::size_t kMaxParts = 16;
 constexpr double kOtherObjectMarginM = 0.02;  // around another tracked box, points are that box's
 
 struct Prepared {
@@ -96,6 +98,7 @@ std::string format_box(const Eigen::Vector3d& s) {
 struct Track {
   std::uint32_t id = 0;
   ObjectEntry entry;  // name, edges (longest first) and material
+  ConvexParts model;  // a mesh as the master models it: its hull, or convex parts (empty for a box)
   std::unique_ptr<Tracker> tracker;
   std::optional<Pose> static_truth_in_sensor;  // an object whose truth the source knows only once (it never moves)
   Pose start_in_sensor;
@@ -362,6 +365,7 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     TrackerSettings settings = c.tracker;
     settings.box_size_m = entry.dimensions_m;
     if (t.entry.geometry) {
+      t.model = convex_parts(*t.entry.geometry, kMaxHullPoints, kMaxParts);
       settings.mesh = MeshShape::build(*t.entry.geometry);
       if (t.entry.symmetry_auto) t.entry.symmetry = settings.mesh->symmetry;  // what its shape hides
       settings.symmetry = t.entry.symmetry;
@@ -439,10 +443,14 @@ mmt::msg::ObjectDescriptor descriptor(const Track& t, const Startup& st) {
   mmt::msg::ObjectDescriptor d;
   d.object_id(t.id);
   d.name(t.entry.name);
-  d.shape(t.entry.geometry ? mmt::msg::SHAPE_CONVEX_HULL : mmt::msg::SHAPE_BOX);
+  d.shape(t.model.parts.empty()       ? mmt::msg::SHAPE_BOX
+          : t.model.parts.size() == 1 ? mmt::msg::SHAPE_CONVEX_HULL
+                                      : mmt::msg::SHAPE_COMPOUND);
   d.box_size(dds::to_wire(t.entry.dimensions_m));
-  if (t.entry.geometry)
-    for (const auto& p : hull_points(*t.entry.geometry, kMaxHullPoints)) d.hull_points().push_back(dds::to_wire(p));
+  for (const auto& part : t.model.parts) {
+    for (const auto& p : part) d.hull_points().push_back(dds::to_wire(p));
+    if (t.model.parts.size() > 1) d.part_sizes().push_back(static_cast<std::uint16_t>(part.size()));
+  }
   d.mass(t.deadband ? t.deadband->sent_mass_kg() : t.entry.mass_kg);
   d.friction(t.deadband ? t.deadband->sent_friction() : t.entry.friction);
   d.restitution(t.entry.restitution);

@@ -164,23 +164,28 @@ SurfaceSamples sample_mesh_surface(const TriangleMesh& mesh, double spacing_m, s
   return out;
 }
 
-std::vector<Eigen::Vector3d> hull_points(const TriangleMesh& mesh, std::size_t max_points) {
-  std::vector<int> chosen;
+std::vector<Eigen::Vector3d> support_points(const std::vector<Eigen::Vector3d>& points, std::size_t max_points) {
+  std::vector<std::size_t> chosen;
+  if (points.empty()) return {};
   const double golden = M_PI * (3.0 - std::sqrt(5.0));
   for (std::size_t k = 0; k < max_points; ++k) {  // a Fibonacci sphere of directions
     const double z = 1.0 - 2.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(max_points);
     const double r = std::sqrt(1.0 - z * z), phi = golden * static_cast<double>(k);
     const Eigen::Vector3d dir(r * std::cos(phi), r * std::sin(phi), z);
-    int best = 0;
-    for (std::size_t v = 1; v < mesh.vertices.size(); ++v)
-      if (mesh.vertices[v].dot(dir) > mesh.vertices[static_cast<std::size_t>(best)].dot(dir)) best = static_cast<int>(v);
+    std::size_t best = 0;
+    for (std::size_t v = 1; v < points.size(); ++v)
+      if (points[v].dot(dir) > points[best].dot(dir)) best = v;
     chosen.push_back(best);
   }
   std::sort(chosen.begin(), chosen.end());
   chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
   std::vector<Eigen::Vector3d> out;
-  for (int v : chosen) out.push_back(mesh.vertices[static_cast<std::size_t>(v)]);
+  for (std::size_t v : chosen) out.push_back(points[v]);
   return out;
+}
+
+std::vector<Eigen::Vector3d> hull_points(const TriangleMesh& mesh, std::size_t max_points) {
+  return support_points(mesh.vertices, max_points);
 }
 
 TriangleMesh box_mesh(const Eigen::Vector3d& size) {

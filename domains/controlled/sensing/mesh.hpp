@@ -43,6 +43,8 @@ SurfaceSamples sample_mesh_surface(const TriangleMesh& mesh, double spacing_m, s
 //! `max_points` directions spread evenly over the sphere, duplicates removed. Every point returned is a hull
 //! vertex; with fewer hull vertices than directions the hull is complete.
 std::vector<Eigen::Vector3d> hull_points(const TriangleMesh& mesh, std::size_t max_points);
+//! The same for a point set: its support points in `max_points` directions (each a hull vertex of the set).
+std::vector<Eigen::Vector3d> support_points(const std::vector<Eigen::Vector3d>& points, std::size_t max_points);
 
 //! The twelve triangles of a box of full edges `size_m` centred on the origin.
 TriangleMesh box_mesh(const Eigen::Vector3d& size_m);

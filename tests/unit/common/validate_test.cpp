@@ -59,6 +59,37 @@ TEST(Validate, RefusesEveryObjectTheModelCouldNotBuild) {
   EXPECT_NE(check(d), nullptr);
 }
 
+// Two tetrahedra side by side: the smallest valid compound.
+mmt::msg::ObjectDescriptor valid_compound() {
+  auto d = valid_box();
+  d.shape(mmt::msg::SHAPE_COMPOUND);
+  for (double x : {0.0, 0.1}) {
+    d.hull_points().push_back(vec(x, 0, 0));
+    d.hull_points().push_back(vec(x + 0.05, 0, 0));
+    d.hull_points().push_back(vec(x, 0.05, 0));
+    d.hull_points().push_back(vec(x, 0, 0.05));
+  }
+  d.part_sizes({4, 4});
+  return d;
+}
+
+TEST(Validate, AcceptsACompoundWhosePartsAddUp) { EXPECT_EQ(check(valid_compound()), nullptr); }
+
+TEST(Validate, RefusesCompoundsWhosePartsDoNotAddUpOrAreTooSmall) {
+  auto d = valid_compound();
+  d.part_sizes({4, 3});  // one point short
+  EXPECT_NE(check(d), nullptr);
+  d = valid_compound();
+  d.part_sizes({8});  // one part is a hull, not a compound
+  EXPECT_NE(check(d), nullptr);
+  d = valid_compound();
+  d.part_sizes({2, 6});  // a part of two points encloses nothing
+  EXPECT_NE(check(d), nullptr);
+  d = valid_compound();
+  d.shape(mmt::msg::SHAPE_CONVEX_HULL);  // a hull carrying part sizes
+  EXPECT_NE(check(d), nullptr);
+}
+
 TEST(Validate, RefusesAbsurdPoses) {
   auto p = valid_pose(1, 1, 1000);
   p.linear_velocity(vec(30.0, 0, 0));

@@ -2,7 +2,7 @@
 find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree sample_consensus)
 mmt_unit_test(controlled_sensing_tests
   SOURCES sensing/detection_test.cpp sensing/object_library_test.cpp sensing/preprocess_test.cpp
-          sensing/sensing_test.cpp sensing/sources_test.cpp sensing/mesh_test.cpp
+          sensing/sensing_test.cpp sensing/sources_test.cpp sensing/mesh_test.cpp sensing/convex_parts_test.cpp
   LIBS mmt::sensing mmt::sim pcl_kdtree pcl_sample_consensus ${PCL_IO_LIBRARY} ${PCL_SEGMENTATION_LIBRARY}
        ${CMAKE_DL_LIBS})
 

@@ -491,6 +491,62 @@ TEST(HapticProxy, UpdateDoesNotAllocateAfterWarmUp) {
   std::cout << "[ info ] update()+step(): " << us << " us per tick (mean of 1000)\n";
 }
 
+// The L bracket as a compound: the device pressed into its inner corner (the notch's two walls, halfway up)
+// holds the proxy on the edge where the walls meet, pushed out of both; the hull would hold it on its slanted face
+// 2 cm out. Then slid up the edge with friction: it sticks in the static cone and slides on the dynamic one.
+TEST(HapticProxy, MeetsTheInnerCornerOfACompoundAndSlidesAlongItWithFriction) {
+  PhysicsWorld world;
+  world.add(PhysicsWorld::prepare_compound(5, fixtures::bracket_parts(), 0.3, 0.5, 0.0, at(0.0, 0.0, 0.025)));
+  GodObjectProxy proxy(ProxyConfig{.static_friction = 0.5, .dynamic_friction = 0.3});
+  const Eigen::Vector3d edge(-0.035 + kR + kEps, -0.010 + kR + kEps, 0.02);
+  const Eigen::Vector3d inside = edge + Eigen::Vector3d(-0.002, -0.002, 0.0);  // 2 mm into both walls
+  ProxyOutput out = move(proxy, world, Eigen::Vector3d(0.03, 0.03, 0.02), inside, 600);
+  ASSERT_TRUE(out.in_contact);
+  EXPECT_EQ(out.contact_id, 5);
+  EXPECT_EQ(out.constraints, 2);
+  EXPECT_LT((out.proxy_position - edge).norm(), 1e-5) << out.proxy_position.transpose();
+  EXPECT_GT(out.force.x(), 0.0);
+  EXPECT_GT(out.force.y(), 0.0);
+  EXPECT_NEAR(out.force.x(), out.force.y(), 1e-3 * out.force.norm());  // both walls, equally deep
+  expect_force_is_spring(out);
+  // Along the edge (z): within μs·|F_n| it sticks, beyond it slips with |F_t| = μd·|F_n|.
+  out = move(proxy, world, inside, inside + Eigen::Vector3d(0, 0, 0.0005), 50);
+  EXPECT_NEAR(out.proxy_position.z(), 0.02, 1e-9);
+  out = move(proxy, world, inside + Eigen::Vector3d(0, 0, 0.0005), inside + Eigen::Vector3d(0, 0, 0.01), 400);
+  EXPECT_TRUE(out.slipping);
+  const double normal = std::hypot(out.force.x(), out.force.y());
+  EXPECT_NEAR(-out.force.z() / normal, 0.3, 2e-3);
+  EXPECT_NEAR(out.proxy_position.x(), edge.x(), 1e-5);  // still on the edge
+  EXPECT_NEAR(out.proxy_position.y(), edge.y(), 1e-5);
+}
+
+TEST(HapticProxy, UpdateAgainstACompoundDoesNotAllocateAfterWarmUp) {
+  PhysicsWorld world;
+  const int bracket =
+      world.add(PhysicsWorld::prepare_compound(5, fixtures::bracket_parts(), 0.3, 0.5, 0.0, at(0.0, 0.0, 0.025)));
+  world.set_target(bracket, at(0.0, 0.0, 0.025), Eigen::Vector3d(0.002, 0, 0), Eigen::Vector3d(0, 0, 0.05));
+  GodObjectProxy proxy;
+  // Circles through the notch, into its inner corner and over the arms' tops.
+  auto device = [](int i) {
+    const double s = 0.004 * i;
+    return Eigen::Vector3d(-0.01 + 0.03 * std::sin(s), 0.01 + 0.025 * std::cos(0.7 * s), 0.03 + 0.03 * std::sin(1.3 * s));
+  };
+  int contacts = 0;
+  auto tick = [&](int i) {
+    const ProxyOutput out = proxy.update(world, device(i));
+    if (out.in_contact && out.contact_id == 5) ++contacts;
+    world.apply_force(out.contact_id, -out.force, out.contact_point);
+    world.step();
+  };
+  for (int i = 0; i < 500; ++i) tick(i);
+  const std::uint64_t bullet_before = PhysicsWorld::bullet_allocation_count();
+  test::AllocationCounter counter;
+  for (int i = 500; i < 2500; ++i) tick(i);
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(PhysicsWorld::bullet_allocation_count() - bullet_before, 0u);
+  EXPECT_GT(contacts, 200);  // the path really touched the bracket
+}
+
 // A learned update arrives while the operator pushes the box: its friction force is ramped in, so the felt force
 // changes smoothly. The case that would step: friction drops (μ·m·g from 2.4 to 0.9 N) under a steady push — at
 // once, the excess would slide the face 0.75 mm in one tick and the force would drop by k times that.

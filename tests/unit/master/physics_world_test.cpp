@@ -83,6 +83,50 @@ TEST(PhysicsWorld, AConvexHullIsMetOnItsSurfaceNotItsBoundingBox) {
   EXPECT_NEAR(world.body_size(0).z(), 0.1, 1e-12);
 }
 
+// A compound of convex parts is met as the union of its parts: the L bracket's notch is open (a sweep down into
+// it reaches the floor, a sweep along it the inner wall), where the hull of the same points would stop both.
+TEST(PhysicsWorld, ACompoundIsMetOnItsPartsNotAcrossItsNotch) {
+  const auto parts = fixtures::bracket_parts();
+  std::vector<Eigen::Vector3d> all;
+  for (const auto& p : parts) all.insert(all.end(), p.begin(), p.end());
+  for (const bool compound : {true, false}) {
+    PhysicsWorld world;
+    world.add(compound ? PhysicsWorld::prepare_compound(7, parts, 0.3, 0.5, 0.0, at(0.0, 0.0, 0.025))
+                       : PhysicsWorld::prepare_hull(7, all, 0.3, 0.5, 0.0, at(0.0, 0.0, 0.025)));
+    EXPECT_NEAR(world.body_size(0).x(), 0.14, 1e-12);
+    EXPECT_NEAR(world.body_size(0).y(), 0.09, 1e-12);
+    const SweepHit down = world.sweep_sphere(kR, Eigen::Vector3d(0.02, 0.02, 0.2), Eigen::Vector3d(0.02, 0.02, 0.0));
+    ASSERT_TRUE(down.hit);
+    const SweepHit along = world.sweep_sphere(kR, Eigen::Vector3d(0.1, 0.02, 0.025), Eigen::Vector3d(-0.1, 0.02, 0.025));
+    ASSERT_TRUE(along.hit);
+    if (compound) {
+      EXPECT_EQ(along.part, 1);  // the y arm, the compound's second part
+      // Skipping the x arm alone, a sweep along it meets the y arm's face inside it.
+      const std::array<Surface, 1> skip_x_arm{Surface{7, 0}};
+      const SweepHit past = world.sweep_sphere(kR, Eigen::Vector3d(0.1, -0.03, 0.025),
+                                               Eigen::Vector3d(-0.1, -0.03, 0.025), skip_x_arm);
+      EXPECT_EQ(past.part, 1);
+      EXPECT_NEAR(past.point.x(), -0.035, 1e-3);
+      EXPECT_EQ(down.contact_id, kFloorContact);
+      EXPECT_NEAR(down.point.z(), 0.0, 1e-3);
+      EXPECT_EQ(along.contact_id, 7);
+      EXPECT_NEAR(along.point.x(), -0.035, 1e-3);  // the inner wall of the y arm
+      EXPECT_GT(along.normal.x(), 0.99);
+    } else {
+      EXPECT_EQ(down.contact_id, 7);  // the hull's top bridges the notch
+      EXPECT_NEAR(down.point.z(), 0.05, 1e-3);
+      EXPECT_GT(along.point.x(), 0.0);  // its slanted face across the notch
+    }
+  }
+}
+
+TEST(PhysicsWorld, ACompoundOfOnePartOrOfAFlatPartIsRefused) {
+  auto parts = fixtures::bracket_parts();
+  EXPECT_THROW(PhysicsWorld::prepare_compound(1, {parts[0]}, 0.3, 0.5, 0.0, at(0, 0, 0.05)), ConfigError);
+  parts[1] = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0.1, 0.1, 0}};
+  EXPECT_THROW(PhysicsWorld::prepare_compound(1, parts, 0.3, 0.5, 0.0, at(0, 0, 0.05)), ConfigError);
+}
+
 TEST(PhysicsWorld, AHullOfTooFewOrFlatPointsIsRefused) {
   std::vector<Eigen::Vector3d> flat{{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0.1, 0.1, 0}};
   EXPECT_THROW(PhysicsWorld::prepare_hull(1, flat, 0.3, 0.5, 0.0, at(0, 0, 0.05)), ConfigError);
@@ -215,7 +259,7 @@ TEST(PhysicsWorld, SweepAllReturnsEveryBodyClosestFirstAndHonoursIgnore) {
   EXPECT_EQ(hits[0].contact_id, 1);
   EXPECT_EQ(hits[1].contact_id, 2);
   EXPECT_LT(hits[0].fraction, hits[1].fraction);
-  const std::array<int, 1> skip_first{1};
+  const std::array<Surface, 1> skip_first{Surface{1, -1}};
   ASSERT_EQ(world.sweep_sphere_all(kR, from, to, skip_first, hits), 1);
   EXPECT_EQ(hits[0].contact_id, 2);
   EXPECT_EQ(world.sweep_sphere(kR, from, to, skip_first).contact_id, 2);
@@ -319,7 +363,7 @@ TEST(PhysicsWorld, StepAndQueriesDoNotAllocateAfterWarmUp) {
   add_box(world, 2, Eigen::Vector3d::Constant(0.04), at(0.1, 0.0, 0.02));
   world.set_target(moving, at(0.0, 0.0, 0.02), Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d(0, 0, 0.2));
   std::array<SweepHit, 8> hits;
-  const std::array<int, 1> ignore{2};
+  const std::array<Surface, 1> ignore{Surface{2, -1}};
   auto tick = [&](int i) {
     const Eigen::Vector3d p(0.05 * std::sin(0.01 * i), 0.0, 0.01 + 0.005 * std::cos(0.013 * i));
     (void)world.sweep_sphere(kR, p + Eigen::Vector3d(0, 0, 0.03), p);

@@ -39,6 +39,31 @@ TEST(TrackEval, WritesMetricsTimingConfigAndPoses) {
   EXPECT_EQ(rows, 40);
 }
 
+// `--object NAME` with `--objects FILE`: a library entry whose model is a mesh is rendered, detected and tracked
+// as that mesh (the bracket's full pose: no symmetry), as `--object mesh:FILE` is.
+TEST(TrackEval, ALibraryEntryWithAMeshIsTrackedAsThatMesh) {
+  const std::string bracket = std::string(MMT_SHARED_DATA_DIR) + "/meshes/l_bracket.obj";
+  if (!std::ifstream(bracket)) GTEST_SKIP() << "real data absent: " << bracket;
+  const std::string dir = make_temp_dir("eval-library-mesh");
+  std::ofstream(dir + "/objects.yaml") << "objects:\n  - name: bracket\n    dimensions: [0.14, 0.09, 0.05]\n"
+                                       << "    mass: 0.2\n    friction: 0.4\n    restitution: 0.1\n"
+                                       << "    model: {mesh: " << bracket << "}\n";
+  const auto r = run_process({MMT_TRACK_EVAL_BIN, "--scenario", "translate", "--frames", "40", "--object", "bracket",
+                              "--objects", dir + "/objects.yaml", "--json", dir + "/run.json"},
+                             180);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir + "/run.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["config"]["symmetry"], "none") << j["config"].dump();
+  EXPECT_LT(j["metrics"]["trans_mean_mm"].get<double>(), 3.0);
+  EXPECT_LT(j["metrics"]["rot_mean_deg"].get<double>(), 2.0);
+  const auto wrong = run_process({MMT_TRACK_EVAL_BIN, "--frames", "5", "--object", "no-such-object", "--objects",
+                                  dir + "/objects.yaml"},
+                                 60);
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.output.find("(known: bracket"), std::string::npos) << wrong.output;
+}
+
 TEST(TrackEval, SweepWritesOneCsvRowPerValue) {
   const std::string dir = make_temp_dir("sweep");
   const auto r = run_process({MMT_TRACK_EVAL_BIN, "--scenario", "static", "--frames", "15", "--sweep",

@@ -36,19 +36,22 @@ struct Options {
   mc::TrackerSettings tracker;
   std::string object = "box:0.21x0.09x0.06";
   std::string symmetry;                          // empty: box for a box, none for a mesh
-  std::shared_ptr<const mc::TriangleMesh> mesh;  // --object mesh:FILE
+  std::string objects_file;                      // the object library (empty: the shipped one)
+  std::shared_ptr<const mc::TriangleMesh> mesh;  // a mesh object
   bool accept_size_mismatch = false;
 };
 
-// --object: a box:LxWxH, or a mesh:FILE loaded, checked and turned into its distance field now; --symmetry.
+// --object (a box:LxWxH, a mesh:FILE or an object-library name; a mesh loaded, checked and turned into its
+// distance field now) and --symmetry.
 void set_object(Options& o) {
-  if (o.object.rfind("mesh:", 0) == 0) {
-    o.mesh = std::make_shared<mc::TriangleMesh>(mc::load_mesh(o.object.substr(5)));
+  const mc::ObjectEntry e = mc::resolve_object(o.object, o.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : o.objects_file,
+                                               o.symmetry.empty() ? "auto" : o.symmetry);
+  o.tracker.box_size_m = e.dimensions_m;
+  if (e.geometry) {
+    o.mesh = e.geometry;
     o.tracker.mesh = mc::MeshShape::build(*o.mesh);
-    o.tracker.box_size_m = o.mesh->bounds().sizes();
-    o.tracker.symmetry = o.symmetry.empty() ? o.tracker.mesh->symmetry : mmt::parse_symmetry(o.symmetry);
+    o.tracker.symmetry = e.symmetry_auto ? o.tracker.mesh->symmetry : e.symmetry;
   } else {
-    o.tracker.box_size_m = mc::parse_box_object(o.object);
     o.tracker.symmetry = mmt::parse_symmetry(o.symmetry.empty() ? "box" : o.symmetry);
   }
 }
@@ -356,7 +359,9 @@ std::optional<Options> parse_options(int n, char** v) {
   cli.choice("init", &o.init, {"detect", "truth"},
              "initial pose: detection in the first frame (default), or the first frame's truth");
   cli.option("object", "SPEC", &o.object,
-             "box:LxWxH in metres, or mesh:FILE (.obj or .ply, metres, closed) (default box:0.21x0.09x0.06)");
+             "box:LxWxH in metres, mesh:FILE (.obj or .ply, metres, closed) or an object-library NAME (default "
+             "box:0.21x0.09x0.06)");
+  cli.option("objects", "FILE", &o.objects_file, "object library (default domains/controlled/sensing/objects.yaml)");
   cli.choice("symmetry", &o.symmetry, {"none", "box", "axial"},
              "what of the object's pose cannot be seen (default: box for a box; for a mesh, what its shape hides: "
              "axial, box or none)");

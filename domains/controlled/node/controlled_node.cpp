@@ -162,26 +162,11 @@ void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave,
 
 namespace {
 
-// --object: each spec a box:LxWxH, a mesh:FILE (loaded and checked now) or an object-library name.
+// --object: each spec a box:LxWxH, a mesh:FILE or an object-library name (meshes loaded and checked now).
 std::vector<ObjectEntry> object_entries(const ControlledConfig& c, const std::string& symmetry) {
   std::vector<ObjectEntry> entries;
-  for (const std::string& spec : split_list("--object", c.object)) {
-    ObjectEntry e;
-    if (spec.rfind("box:", 0) == 0) {
-      e.name = spec;
-      e.dimensions_m = parse_box_object(spec);
-    } else if (spec.rfind("mesh:", 0) == 0) {
-      e.mesh = spec.substr(5);
-      e.name = e.mesh.stem().string().substr(0, 64);  // the IDL's bound on a name
-      e.geometry = std::make_shared<TriangleMesh>(load_mesh(e.mesh));
-      e.dimensions_m = e.geometry->bounds().sizes();
-      e.symmetry = symmetry == "auto" ? Symmetry::None : parse_symmetry(symmetry);
-      e.symmetry_auto = symmetry == "auto";
-    } else {
-      e = ObjectLibrary::load(c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file).at(spec);
-    }
-    entries.push_back(e);
-  }
+  const std::filesystem::path library = c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file;
+  for (const std::string& spec : split_list("--object", c.object)) entries.push_back(resolve_object(spec, library, symmetry));
   return entries;
 }
 

@@ -15,6 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <random>
@@ -145,6 +146,13 @@ ObjectLibrary ObjectLibrary::load(const fs::path& path) {
     e.mass_kg = number(n, where, "mass", 1e-3, 100.0);
     e.friction = number(n, where, "friction", 0.0, 5.0);
     e.restitution = number(n, where, "restitution", 0.0, 1.0);
+    e.library_symmetry = "auto";
+    if (const YAML::Node sym = n["symmetry"]) {
+      e.library_symmetry = sym.IsScalar() ? sym.as<std::string>() : "";
+      if (e.library_symmetry != "auto" && e.library_symmetry != "none" && e.library_symmetry != "box" &&
+          e.library_symmetry != "axial")
+        throw ConfigError(where + ": 'symmetry' must be auto, none, box or axial");
+    }
     const YAML::Node model = n["model"];
     if (!model) throw ConfigError(where + ": missing 'model' (box, or {mesh: PATH})");
     if (model.IsScalar() && model.as<std::string>() == "box") {
@@ -209,6 +217,52 @@ Eigen::Vector3d parse_box_object(const std::string& spec) {
       throw ConfigError("--object '" + spec + "': edge " + std::to_string(e) + " must be a length in (0.005, 2) m" + fix);
   std::sort(v.begin(), v.end(), std::greater<>());
   return {v[0], v[1], v[2]};
+}
+
+namespace {
+
+// A mesh object: its geometry, its bounding box as its dimensions, and its symmetry ("auto": found when tracked).
+void make_mesh_object(ObjectEntry& e, const std::string& symmetry) {
+  e.geometry = std::make_shared<TriangleMesh>(load_mesh(e.mesh));
+  e.dimensions_m = e.geometry->bounds().sizes();
+  e.symmetry_auto = symmetry == "auto";
+  e.symmetry = e.symmetry_auto ? Symmetry::None : parse_symmetry(symmetry);
+}
+
+}  // namespace
+
+ObjectEntry resolve_object(const std::string& spec, const fs::path& library, const std::string& symmetry) {
+  ObjectEntry e;
+  if (spec.rfind("box:", 0) == 0) {
+    e.name = spec;
+    e.dimensions_m = parse_box_object(spec);
+    return e;
+  }
+  if (spec.rfind("mesh:", 0) == 0) {
+    e.mesh = spec.substr(5);
+    e.name = e.mesh.stem().string().substr(0, 64);  // the IDL's bound on a name
+    make_mesh_object(e, symmetry);
+    return e;
+  }
+  e = ObjectLibrary::load(library).at(spec);
+  const std::string ext = e.mesh.extension().string();
+  if (ext != ".obj" && ext != ".ply") return e;  // the box primitive, or a .pcd model cloud: tracked as the box
+  const Eigen::Vector3d listed = e.dimensions_m;
+  try {
+    make_mesh_object(e, symmetry == "auto" ? e.library_symmetry : symmetry);
+  } catch (const ConfigError& err) {
+    throw ConfigError("object library " + library.string() + ", entry '" + spec + "': " + err.what());
+  }
+  Eigen::Vector3d own = e.dimensions_m;
+  std::sort(own.data(), own.data() + 3, std::greater<>());
+  if ((own - listed).cwiseAbs().maxCoeff() > 0.005) {
+    char sizes[160];
+    std::snprintf(sizes, sizeof sizes, "%.3f x %.3f x %.3f m, its mesh %.3f x %.3f x %.3f m", listed.x(), listed.y(),
+                  listed.z(), own.x(), own.y(), own.z());
+    throw ConfigError("object library " + library.string() + ", entry '" + spec + "': 'dimensions' say " + sizes +
+                      " (its bounding box); correct 'dimensions' or the mesh's units (metres)");
+  }
+  return e;
 }
 
 }  // namespace mmt::controlled

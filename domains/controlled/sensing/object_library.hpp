@@ -23,11 +23,13 @@ struct ObjectEntry {
   double friction = 0.5;       //!< Coulomb coefficient
   double restitution = 0.1;    //!< [0, 1]
   std::filesystem::path mesh;  //!< empty = the box primitive; else an absolute path to a .pcd, .ply or .obj
-  //! `--object mesh:FILE`: the object is this mesh, in its own frame — tracked with its distance field, sent
-  //! as its convex hull (dimensions_m is then its bounding box, unsorted). Null: a box (library meshes included).
+  //! A mesh object (`--object mesh:FILE`, or a library entry with an .obj/.ply model, see resolve_object): the
+  //! object is this mesh, in its own frame — tracked with its distance field, sent as its hull or convex parts
+  //! (dimensions_m is then its bounding box, unsorted). Null: a box.
   std::shared_ptr<const TriangleMesh> geometry;
-  Symmetry symmetry = Symmetry::Box;  //!< none for a mesh unless --symmetry says
+  Symmetry symmetry = Symmetry::Box;  //!< a mesh's: --symmetry's, or the library entry's `symmetry`
   bool symmetry_auto = false;         //!< a mesh's symmetry is what its shape hides (found when it is tracked)
+  std::string library_symmetry = "auto";  //!< the library entry's `symmetry` (auto|none|box|axial)
 };
 
 class ObjectLibrary {
@@ -51,5 +53,14 @@ Cloud::Ptr sample_model_cloud(const ObjectEntry& entry, double spacing_m, std::u
 
 //! "box:LxWxH" in metres → full edges sorted longest first (x) to shortest (z); ConfigError naming the fix.
 Eigen::Vector3d parse_box_object(const std::string& spec);
+
+//! One object as the command line names it (`--object`, both executables): `box:LxWxH`; `mesh:FILE` (.obj or
+//! .ply, loaded and checked now); or the name of an entry of the object library at `library`, whose .obj/.ply
+//! model is loaded the same way and tracked and modelled as that mesh (its `dimensions` must be the mesh's
+//! bounding box within 5 mm; a .pcd model is a cloud, not a closed surface: the entry stays its box).
+//! `symmetry` applies to meshes: "auto" (found from the shape when it is tracked), "none", "box" or "axial"; a
+//! library entry's own `symmetry` field is used when `symmetry` is "auto". ConfigError naming the fault.
+ObjectEntry resolve_object(const std::string& spec, const std::filesystem::path& library,
+                           const std::string& symmetry = "auto");
 
 }  // namespace mmt::controlled

@@ -122,6 +122,54 @@ TEST(ObjectLibrary, MeshEntriesResolveRelativeToTheLibraryAndFailWhenMissing) {
   }
 }
 
+// A library entry whose model is an .obj: the same object as mesh:FILE (geometry, its bounding box, the entry's
+// material and symmetry); its dimensions must be the mesh's; a box entry stays a box.
+TEST(ObjectLibrary, AnEntryWithAnObjMeshResolvesToThatMeshObject) {
+  const fs::path dir = test::make_temp_dir("lib-obj");
+  {
+    std::ofstream obj(dir / "bracket.obj");
+    const TriangleMesh m = bracket_mesh();
+    for (const auto& v : m.vertices) obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    for (const auto& f : m.faces) obj << "f " << f[0] + 1 << " " << f[1] + 1 << " " << f[2] + 1 << "\n";
+  }
+  const std::string entry = "    mass: 0.2\n    friction: 0.4\n    restitution: 0.1\n    model: {mesh: bracket.obj}\n";
+  std::ofstream(dir / "objects.yaml") << "objects:\n  - name: bracket\n    dimensions: [0.14, 0.09, 0.05]\n"
+                                      << entry << "  - name: bracket-axial\n    dimensions: [0.14, 0.09, 0.05]\n"
+                                      << "    symmetry: axial\n" << entry
+                                      << "  - name: bracket-wrong\n    dimensions: [0.14, 0.09, 0.08]\n" << entry
+                                      << "  - name: plain\n    dimensions: [0.2, 0.1, 0.05]\n    mass: 0.2\n"
+                                      << "    friction: 0.4\n    restitution: 0.1\n    model: box\n";
+  const fs::path lib = dir / "objects.yaml";
+  const ObjectEntry e = resolve_object("bracket", lib);
+  ASSERT_TRUE(e.geometry);
+  EXPECT_EQ(e.geometry->faces.size(), bracket_mesh().faces.size());
+  EXPECT_LT((e.dimensions_m - Eigen::Vector3d(0.14, 0.09, 0.05)).norm(), 1e-6);  // the mesh's own axes (as written: 6 digits)
+  EXPECT_DOUBLE_EQ(e.mass_kg, 0.2);
+  EXPECT_TRUE(e.symmetry_auto);
+  const ObjectEntry axial = resolve_object("bracket-axial", lib);
+  EXPECT_FALSE(axial.symmetry_auto);
+  EXPECT_EQ(axial.symmetry, Symmetry::Axial);
+  EXPECT_EQ(resolve_object("bracket-axial", lib, "none").symmetry, Symmetry::None);  // --symmetry overrides it
+  try {
+    resolve_object("bracket-wrong", lib);
+    FAIL();
+  } catch (const ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("'dimensions' say 0.140 x 0.090 x 0.080 m, its mesh 0.140 x 0.090 x 0.050"),
+              std::string::npos)
+        << err.what();
+  }
+  EXPECT_FALSE(resolve_object("plain", lib).geometry);
+  EXPECT_FALSE(resolve_object("box:0.2x0.1x0.05", lib).geometry);
+  EXPECT_TRUE(resolve_object("mesh:" + (dir / "bracket.obj").string(), lib).geometry);
+}
+
+TEST(ObjectLibrary, ASymmetryThatIsNotOneOfTheFourIsRefused) {
+  const fs::path file = write_library("lib-sym", "objects:\n  - name: m\n    dimensions: [0.1, 0.1, 0.1]\n"
+                                                 "    mass: 1\n    friction: 0.5\n    restitution: 0.1\n"
+                                                 "    symmetry: spherical\n    model: box\n");
+  EXPECT_NE(error_of(file).find("'symmetry' must be auto, none, box or axial"), std::string::npos) << error_of(file);
+}
+
 TEST(BoxObject, ParsesAndSortsEdges) {
   const Eigen::Vector3d s = parse_box_object("box:0.06x0.21x0.09");
   EXPECT_DOUBLE_EQ(s.x(), 0.21);

@@ -2,7 +2,11 @@
 // Frames of a synthetic scenario are rendered once, preprocessed as mmt-controlled does (10 mm leaf), then each
 // tracker runs over all of them from the first frame's truth (detection's one-off cost is mmt-bench-preprocess's).
 // Prints a table and, with --json, writes it; never pass/fail: a figure to judge the next change against.
-// Usage: mmt-bench-tracker [--scenario NAME] [--frames N] [--particles N] [--json FILE]
+// --mesh-vs-box LIST (issue 17): each mesh (can, bracket — built in code — or mesh:FILE) against the box primitive
+// of its bounding box in the same pose, both rendered and tracked alike; rounds alternate the two, and the
+// median ratio is printed (the machine is shared: a ratio within one run, not an absolute time).
+// Usage: mmt-bench-tracker [--scenario NAME] [--frames N] [--particles N] [--mesh-vs-box LIST] [--json FILE]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +18,7 @@
 #include "common/error.hpp"
 #include "common/histogram.hpp"
 #include "common/main_support.hpp"
+#include "domains/controlled/sensing/object_library.hpp"
 #include "domains/controlled/sensing/preprocess.hpp"
 #include "domains/controlled/sim/synthetic_scene.hpp"
 #include "domains/controlled/tracking/tracker_factory.hpp"
@@ -27,7 +32,40 @@ struct Options {
   int frames = 120;
   int particles = 2000;
   std::string json;
+  std::string mesh_vs_box;
+  int rounds = 3;
 };
+
+// A scenario's frames rendered and preprocessed as mmt-controlled does.
+struct Sequence {
+  Intrinsics intrinsics;
+  std::vector<Frame> frames;
+  std::vector<Cloud> objects;
+  mmt::Histogram preprocess;
+};
+
+Sequence render(const Options& o, const SyntheticConfig& base) {
+  SyntheticConfig sc = base;
+  sc.scenario = parse_scenario(o.scenario);
+  const SyntheticScene scene(sc);
+  Sequence q;
+  q.intrinsics = sc.intrinsics;
+  for (int i = 0; i < o.frames; ++i) {
+    q.frames.push_back(scene.render(static_cast<std::uint64_t>(i)));
+    q.frames.back().capture_ns = static_cast<mmt::Nanos>(i) * 1'000'000'000 / static_cast<mmt::Nanos>(sc.intrinsics.fps);
+  }
+  PreprocessConfig pc;
+  pc.leaf_m = 0.010;
+  Preprocessor pre(pc);
+  if (!pre.learn(*q.frames[0].cloud)) throw mmt::RuntimeError("no floor in the first frame");
+  q.objects.resize(q.frames.size());
+  for (std::size_t i = 0; i < q.frames.size(); ++i) {
+    StageTimes t;
+    pre.process(*q.frames[i].cloud, q.objects[i], t);
+    q.preprocess.record(t.roi_ns + t.floor_ns + t.voxel_ns);
+  }
+  return q;
+}
 
 struct Row {
   std::string filter;
@@ -39,8 +77,7 @@ struct Row {
 double mean_ms(const mmt::Histogram& h) { return h.mean() * 1e-6; }
 
 Row run(const std::string& filter, int threads, const Options& o, const std::vector<Frame>& frames,
-        const std::vector<Cloud>& objects, const Intrinsics& intrinsics) {
-  TrackerSettings s;
+        const std::vector<Cloud>& objects, const Intrinsics& intrinsics, TrackerSettings s = {}) {
   s.filter = filter;
   s.particles = o.particles;
   s.threads = threads;
@@ -70,26 +107,61 @@ Row run(const std::string& filter, int threads, const Options& o, const std::vec
   return row;
 }
 
+// --mesh-vs-box: one row per mesh, the median over rounds of mesh time / box time on one thread.
+int mesh_vs_box(const Options& o) {
+  std::printf("mesh against the box primitive of its bounding box, same pose, synthetic %s, %d frames, one thread, "
+              "from the truth; ms per frame (median of %d alternating rounds)\n",
+              o.scenario.c_str(), o.frames, o.rounds);
+  std::printf("%-28s %9s %9s %7s %13s %13s\n", "mesh", "mesh ms", "box ms", "ratio", "mesh err mm", "box err mm");
+  nlohmann::json j = {{"scenario", o.scenario}, {"frames", o.frames}, {"rounds", o.rounds},
+                      {"meshes", nlohmann::json::array()}};
+  for (const std::string& spec : mmt::split_list("--mesh-vs-box", o.mesh_vs_box)) {
+    const auto mesh = spec == "can"       ? std::make_shared<const TriangleMesh>(can_mesh())
+                      : spec == "bracket" ? std::make_shared<const TriangleMesh>(bracket_mesh())
+                                          : resolve_object(spec, MMT_OBJECT_LIBRARY_FILE).geometry;
+    if (!mesh) throw mmt::ConfigError("--mesh-vs-box '" + spec + "': not a mesh (can, bracket or mesh:FILE)");
+    SyntheticConfig with_mesh, with_box;
+    with_mesh.box_size_m = with_box.box_size_m = mesh->bounds().sizes();  // the box in the mesh's own frame
+    with_mesh.object_mesh = mesh;
+    const Sequence qm = render(o, with_mesh), qb = render(o, with_box);
+    TrackerSettings sm, sb;
+    sm.box_size_m = sb.box_size_m = with_box.box_size_m;
+    sm.particles = sb.particles = o.particles;
+    sm.mesh = MeshShape::build(*mesh);
+    sm.symmetry = sm.mesh->symmetry;
+    std::vector<double> ratios;
+    Row m, b;
+    for (int r = 0; r < o.rounds; ++r) {
+      m = run("kalman", 1, o, qm.frames, qm.objects, qm.intrinsics, sm);
+      b = run("kalman", 1, o, qb.frames, qb.objects, qb.intrinsics, sb);
+      ratios.push_back(mean_ms(m.track) / mean_ms(b.track));
+    }
+    std::sort(ratios.begin(), ratios.end());
+    const double ratio = ratios[ratios.size() / 2];
+    std::printf("%-28s %9.3f %9.3f %6.2fx %13.2f %13.2f\n", spec.substr(0, 28).c_str(), mean_ms(m.track),
+                mean_ms(b.track), ratio, m.error_mm, b.error_mm);
+    j["meshes"].push_back({{"mesh", spec}, {"mesh_ms", mean_ms(m.track)}, {"box_ms", mean_ms(b.track)},
+                           {"mesh_over_box", ratio}, {"mesh_error_mm", m.error_mm}, {"box_error_mm", b.error_mm},
+                           {"mesh_stages_ms", {{"predict", mean_ms(m.predict)}, {"weigh", mean_ms(m.weigh)},
+                                               {"refine", mean_ms(m.refine)}}},
+                           {"box_stages_ms", {{"predict", mean_ms(b.predict)}, {"weigh", mean_ms(b.weigh)},
+                                              {"refine", mean_ms(b.refine)}}}});
+  }
+  if (!o.json.empty()) {
+    std::ofstream f(o.json);
+    if (!(f << j.dump(2) << "\n")) throw mmt::RuntimeError("cannot write --json " + o.json);
+  }
+  return 0;
+}
+
 int bench(const Options& o) {
+  if (!o.mesh_vs_box.empty()) return mesh_vs_box(o);
   SyntheticConfig sc;
-  sc.scenario = parse_scenario(o.scenario);
-  const SyntheticScene scene(sc);
-  std::vector<Frame> frames;
-  for (int i = 0; i < o.frames; ++i) {
-    frames.push_back(scene.render(static_cast<std::uint64_t>(i)));
-    frames.back().capture_ns = static_cast<mmt::Nanos>(i) * 1'000'000'000 / static_cast<mmt::Nanos>(sc.intrinsics.fps);
-  }
-  PreprocessConfig pc;
-  pc.leaf_m = 0.010;
-  Preprocessor pre(pc);
-  if (!pre.learn(*frames[0].cloud)) throw mmt::RuntimeError("no floor in the first frame");
-  std::vector<Cloud> objects(frames.size());
-  mmt::Histogram preprocess;
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    StageTimes t;
-    pre.process(*frames[i].cloud, objects[i], t);
-    preprocess.record(t.roi_ns + t.floor_ns + t.voxel_ns);
-  }
+  const Sequence q = render(o, sc);
+  const std::vector<Frame>& frames = q.frames;
+  const std::vector<Cloud>& objects = q.objects;
+  const mmt::Histogram& preprocess = q.preprocess;
+  sc.intrinsics = q.intrinsics;
   std::vector<Row> rows;
   for (const char* filter : {"kalman", "pcl-kld"})
     for (int threads : {1, 2}) rows.push_back(run(filter, threads, o, frames, objects, sc.intrinsics));
@@ -144,6 +216,9 @@ int main(int argc, char** argv) {
     cli.option("frames", "N", &o.frames, "frames", 2, 100000);
     cli.option("particles", "N", &o.particles, "particles (the maximum; ours adapts, pcl-kld is KLD-adaptive)", 10,
                100000);
+    cli.option("mesh-vs-box", "LIST", &o.mesh_vs_box,
+               "instead: each mesh (can, bracket, or mesh:FILE) against its bounding box as a primitive, same pose");
+    cli.option("rounds", "N", &o.rounds, "--mesh-vs-box: alternating rounds (the ratio is their median)", 1, 100);
     cli.option("json", "FILE", &o.json, "write the figures as JSON");
     if (!cli.parse(n, args)) {
       std::printf("%s", cli.help().c_str());

@@ -9,4 +9,4 @@ target_link_libraries(mmt_tracking
   PUBLIC mmt::sensing
   PRIVATE mmt::warnings pcl_tracking pcl_filters pcl_search pcl_octree pcl_kdtree OpenMP::OpenMP_CXX)
 # The likelihood loop is the tracker's hot path: let the compiler vectorise it.
-set_source_files_properties(object_likelihood.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+set_source_files_properties(object_likelihood.cpp distance_field.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")

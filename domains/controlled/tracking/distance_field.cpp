@@ -1,7 +1,9 @@
 #include "domains/controlled/tracking/distance_field.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "common/error.hpp"
 
@@ -109,6 +111,47 @@ void DistanceField::apply_sign(const TriangleMesh& mesh, const Eigen::Vector3d& 
       while (k < xs.size() && xs[k] <= px) ++k;
       if (k % 2 == 1) d_[row * nx_ + x] = -d_[row * nx_ + x];
     }
+  }
+}
+
+void DistanceField::abs_distances(const float* x, const float* y, const float* z, std::size_t n, float* out) const {
+  constexpr std::size_t kN = kMaxBatch;
+  alignas(64) float fx[kN], fy[kN], fz[kN];
+  alignas(64) std::int32_t index[kN], inside[kN];
+  // The highest index whose eight corners exist: a NaN point's cell is garbage, and is clamped to a real one.
+  const auto last = static_cast<std::int32_t>(d_.size() - nx_ * ny_ - nx_ - 2);
+  const float hi_x = max_x_ - 1e-3f, hi_y = max_y_ - 1e-3f, hi_z = max_z_ - 1e-3f;
+  const auto sx = static_cast<std::int32_t>(nx_), sxy = static_cast<std::int32_t>(nx_ * ny_);
+  for (std::size_t k = 0; k < n; ++k) {  // branch-free: min/max as (a + b ± |a − b|)/2 (see the likelihood)
+    const float gx = (x[k] - ox_) * inv_cell_, gy = (y[k] - oy_) * inv_cell_, gz = (z[k] - oz_) * inv_cell_;
+    inside[k] = (gx >= 0.0f) & (gy >= 0.0f) & (gz >= 0.0f) & (gx < max_x_) & (gy < max_y_) & (gz < max_z_);
+    // Clamped into the grid so the corners exist; outside points are blended to band() below.
+    const float cx = 0.5f * (hi_x + 0.5f * (gx + std::abs(gx)) - std::abs(hi_x - 0.5f * (gx + std::abs(gx))));
+    const float cy = 0.5f * (hi_y + 0.5f * (gy + std::abs(gy)) - std::abs(hi_y - 0.5f * (gy + std::abs(gy))));
+    const float cz = 0.5f * (hi_z + 0.5f * (gz + std::abs(gz)) - std::abs(hi_z - 0.5f * (gz + std::abs(gz))));
+    const auto ix = static_cast<std::int32_t>(cx), iy = static_cast<std::int32_t>(cy), iz = static_cast<std::int32_t>(cz);
+    fx[k] = cx - static_cast<float>(ix);
+    fy[k] = cy - static_cast<float>(iy);
+    fz[k] = cz - static_cast<float>(iz);
+    index[k] = std::clamp(iz * sxy + iy * sx + ix, 0, last);
+  }
+  alignas(64) float c[8][kN];
+  const auto band_bits = std::bit_cast<std::int32_t>(band_);
+  const std::size_t sy = nx_, sz = nx_ * ny_;
+  for (std::size_t k = 0; k < n; ++k) {  // the gather: eight loads from four rows
+    const float* p = d_.data() + index[k];
+    c[0][k] = p[0], c[1][k] = p[1], c[2][k] = p[sy], c[3][k] = p[sy + 1];
+    c[4][k] = p[sz], c[5][k] = p[sz + 1], c[6][k] = p[sz + sy], c[7][k] = p[sz + sy + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const float c00 = c[0][k] + fx[k] * (c[1][k] - c[0][k]), c10 = c[2][k] + fx[k] * (c[3][k] - c[2][k]);
+    const float c01 = c[4][k] + fx[k] * (c[5][k] - c[4][k]), c11 = c[6][k] + fx[k] * (c[7][k] - c[6][k]);
+    const float c0 = c00 + fy[k] * (c10 - c00), c1 = c01 + fy[k] * (c11 - c01);
+    const float d = c0 + fz[k] * (c1 - c0);
+    // band() outside, also for a NaN point (its comparisons all fail): a bitwise select, which vectorises where
+    // the conditional does not.
+    const std::int32_t keep = -inside[k];
+    out[k] = std::bit_cast<float>((std::bit_cast<std::int32_t>(std::abs(d)) & keep) | (band_bits & ~keep));
   }
 }
 

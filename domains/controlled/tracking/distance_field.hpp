@@ -33,6 +33,11 @@ class DistanceField {
     const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
     return c0 + fz * (c1 - c0);
   }
+  //! |signed distance| of n points at once (object frame, structure of arrays), as signed_distance() reads them:
+  //! band() outside the grid. The likelihood's hot loop: cell and weights are computed branch-free for the
+  //! block (vectorised), then the eight corners gathered, then blended (vectorised). n <= kMaxBatch.
+  static constexpr std::size_t kMaxBatch = 64;
+  void abs_distances(const float* x, const float* y, const float* z, std::size_t n, float* out) const;
   //! The signed distance and its gradient (the trilinear interpolant's own, from the same eight corners), object
   //! frame; the gradient is zero outside the grid.
   float signed_distance(const Eigen::Vector3f& p, Eigen::Vector3f& gradient) const;

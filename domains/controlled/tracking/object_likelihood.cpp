@@ -85,7 +85,9 @@ void ObjectLikelihood::set_frame(const Cloud& points, const Cloud* organized, co
 
 std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, double cell_m, double band_m,
                                                   double sample_spacing_m) {
-  const SurfaceSamples samples = sample_mesh_surface(mesh, sample_spacing_m);
+  const double spacing =
+      sample_spacing_m > 0.0 ? sample_spacing_m : std::sqrt(mesh.area() / MeshShape::kVisibilitySamples);
+  const SurfaceSamples samples = sample_mesh_surface(mesh, spacing);
   auto shape = std::make_shared<MeshShape>(MeshShape{DistanceField(mesh, cell_m, band_m), {}, {}, mesh.bounds().sizes(),
                                                      std::make_shared<TriangleMesh>(mesh)});
   for (std::size_t i = 0; i < samples.points.size(); ++i) {
@@ -116,16 +118,36 @@ std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, doub
 double ObjectLikelihood::mesh_data_term(const Eigen::Isometry3f& t) const {
   const Eigen::Matrix3f rt = t.linear().transpose();
   const Eigen::Vector3f o = -(rt * t.translation());
+  const float r00 = rt(0, 0), r01 = rt(0, 1), r02 = rt(0, 2);
+  const float r10 = rt(1, 0), r11 = rt(1, 1), r12 = rt(1, 2);
+  const float r20 = rt(2, 0), r21 = rt(2, 1), r22 = rt(2, 2);
+  const float ox = o.x(), oy = o.y(), oz = o.z();
   const float d_max = d_max_, w = w_;
+  const float* xs = xs_.data();
+  const float* ys = ys_.data();
+  const float* zs = zs_.data();
+  const float* mask = mask_.data();
+  constexpr std::size_t kBatch = DistanceField::kMaxBatch;
+  static_assert(kBatch % kBlock == 0);
   double sum = 0.0;
-  for (std::size_t b = 0; b < xs_.size(); b += kBlock) {
-    float prod = 1.0f;
-    for (std::size_t i = b; i < b + kBlock; ++i) {
-      const Eigen::Vector3f q = rt * Eigen::Vector3f(xs_[i], ys_[i], zs_[i]) + o;
-      const float d = std::min(std::abs(mesh_->field.signed_distance(q.x(), q.y(), q.z())), d_max);
-      prod *= 1.0f + w * d * d * mask_[i];
+  for (std::size_t b = 0; b < xs_.size(); b += kBatch) {  // a multiple of kBlock, so whole blocks
+    const std::size_t n = std::min(kBatch, xs_.size() - b);
+    alignas(64) float x[kBatch], y[kBatch], z[kBatch], d[kBatch];
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = b + k;
+      x[k] = r00 * xs[i] + r01 * ys[i] + r02 * zs[i] + ox;
+      y[k] = r10 * xs[i] + r11 * ys[i] + r12 * zs[i] + oy;
+      z[k] = r20 * xs[i] + r21 * ys[i] + r22 * zs[i] + oz;
     }
-    sum += static_cast<double>(std::log(prod));
+    mesh_->field.abs_distances(x, y, z, n, d);
+    for (std::size_t blk = 0; blk < n; blk += kBlock) {  // as the box's loop: one log per 16 points
+      float prod = 1.0f;
+      for (std::size_t k = blk; k < blk + kBlock; ++k) {
+        const float dc = 0.5f * (d[k] + d_max - std::abs(d[k] - d_max));
+        prod *= 1.0f + w * dc * dc * mask[b + k];
+      }
+      sum += static_cast<double>(std::log(prod));
+    }
   }
   return -sum;
 }

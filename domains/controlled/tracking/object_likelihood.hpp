@@ -32,8 +32,11 @@ struct MeshShape {
   //! about z (17°, 41°, 97°) leave 99 % of the samples within 1 mm of the surface, box when the half-turns about
   //! x, y and z do, else none.
   Symmetry symmetry = Symmetry::None;
+  //! `sample_spacing_m` of the visibility samples; 0: as many as a box's negative evidence has (kVisibilitySamples,
+  //! 6 faces × 3 × 3), spread over the surface by area, so a mesh weighs its views at a box's cost.
+  static constexpr int kVisibilitySamples = 54;
   static std::shared_ptr<const MeshShape> build(const TriangleMesh& mesh, double cell_m = 0.0025,
-                                                double band_m = 0.02, double sample_spacing_m = 0.02);
+                                                double band_m = 0.02, double sample_spacing_m = 0.0);
 };
 
 struct ObjectLikelihoodConfig {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "common/geometry.hpp"
@@ -64,6 +66,32 @@ TEST(DistanceField, SignsTheBracketsInnerCornerAsOutside) {
                                   static_cast<float>(in_arm.z())), 0.0f);
   EXPECT_GT(field.signed_distance(static_cast<float>(in_notch.x()), static_cast<float>(in_notch.y()),
                                   static_cast<float>(in_notch.z())), 0.0f);
+}
+
+}  // namespace
+}  // namespace mmt::controlled
+
+namespace mmt::controlled {
+namespace {
+
+// The batched read the likelihood uses is the scalar one's magnitude, point for point: inside the grid, outside
+// it (band), and for a NaN point (band, and no read outside the grid).
+TEST(DistanceField, BatchedReadsEqualTheScalarOnesAndMeetNaNWithTheBand) {
+  const TriangleMesh m = bracket_mesh();
+  const DistanceField f(m, 0.0025, 0.02);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.15f, 0.15f);
+  std::vector<float> x(DistanceField::kMaxBatch), y(x.size()), z(x.size()), out(x.size());
+  for (int round = 0; round < 50; ++round) {
+    for (std::size_t k = 0; k < x.size(); ++k) x[k] = u(rng), y[k] = u(rng), z[k] = 0.5f * u(rng);
+    if (round == 0) x[3] = std::numeric_limits<float>::quiet_NaN(), y[7] = std::numeric_limits<float>::infinity();
+    const std::size_t n = round == 1 ? 5 : x.size();  // a short batch too
+    f.abs_distances(x.data(), y.data(), z.data(), n, out.data());
+    for (std::size_t k = 0; k < n; ++k) {
+      const float scalar = std::abs(f.signed_distance(x[k], y[k], z[k]));
+      ASSERT_NEAR(out[k], std::isfinite(x[k] + y[k]) ? scalar : f.band(), 1e-6f) << round << " " << k;
+    }
+  }
 }
 
 }  // namespace

@@ -9,21 +9,28 @@
 namespace mmt::controlled {
 namespace {
 
-EvalRun track_mesh(const std::string& file, Symmetry symmetry, Scenario scenario, int frames = 150) {
-  const auto mesh = std::make_shared<TriangleMesh>(load_mesh(test_support::shared_data(file)));
+// From detection on one thread: `mesh` rendered and tracked as itself, or (null) the box primitive of `size` in
+// the same frame — the same pose as the mesh, whose bounding box it is.
+EvalRun track(const std::shared_ptr<const TriangleMesh>& mesh, const Eigen::Vector3d& size, Symmetry symmetry,
+              Scenario scenario, int frames) {
   SyntheticConfig sc;
   sc.scenario = scenario;
   sc.object_mesh = mesh;
-  sc.box_size_m = mesh->bounds().sizes();
+  sc.box_size_m = size;
   SyntheticSource source(sc);
   EvalConfig c;
-  c.tracker.mesh = MeshShape::build(*mesh);
-  c.tracker.box_size_m = mesh->bounds().sizes();
+  if (mesh) c.tracker.mesh = MeshShape::build(*mesh);
+  c.tracker.box_size_m = size;
   c.tracker.symmetry = symmetry;
   c.tracker.threads = 1;
   c.init_detect = true;
   c.frames = frames;
   return run_eval(source, c);
+}
+
+EvalRun track_mesh(const std::string& file, Symmetry symmetry, Scenario scenario, int frames = 150) {
+  const auto mesh = std::make_shared<TriangleMesh>(load_mesh(test_support::shared_data(file)));
+  return track(mesh, mesh->bounds().sizes(), symmetry, scenario, frames);
 }
 
 // What a shape hides is found from the shape: a can's spin, a box's half-turns, nothing of an L bracket.
@@ -51,22 +58,14 @@ TEST(MeshTracking, TheNonConvexBracketIsFoundAndTracked) {
   EXPECT_LT(r.detection_error_deg, 3.0);
 }
 
-// The YCB cracker box as its scanned mesh and as the box primitive of the same edges: within 20 % of each other.
+// The YCB cracker box as its scanned mesh and as the box primitive of its bounding box in the same pose: within
+// 20 % of each other.
 TEST(MeshTracking, AYcbBoxMeshTracksAsWellAsTheSameBoxAsAPrimitive) {
   SKIP_WITHOUT_DATA("ycb-box-meshes");
   const std::string file = "ycb-box-meshes/003_cracker_box_textured.obj";
   const EvalRun mesh = track_mesh(file, Symmetry::None, Scenario::Translate, 120);
   const Eigen::Vector3d size = load_mesh(test_support::shared_data(file)).bounds().sizes();
-  SyntheticConfig sc;
-  sc.scenario = Scenario::Translate;
-  sc.box_size_m = size;
-  SyntheticSource source(sc);
-  EvalConfig c;
-  c.tracker.box_size_m = size;
-  c.tracker.threads = 1;
-  c.init_detect = true;
-  c.frames = 120;
-  const EvalRun box = run_eval(source, c);
+  const EvalRun box = track(nullptr, size, Symmetry::Box, Scenario::Translate, 120);
   EXPECT_DOUBLE_EQ(mesh.metrics.success_rate, 1.0);
   EXPECT_LT(mesh.metrics.trans_mean_mm, 1.2 * box.metrics.trans_mean_mm + 0.2) << "box " << box.metrics.trans_mean_mm;
 }

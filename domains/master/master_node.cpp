@@ -464,7 +464,6 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
                             const NetworkThread& network, const Telemetry& tel, const dds::Participant& participant,
                             double duration_s) {
   const HapticStats& hs = loop.stats();
-  const RateLoopStats& ls = loop.loop_stats();
   nlohmann::json j;
   j["node"] = "master";
   j["device"] = c.device;

@@ -343,6 +343,13 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     throw ConfigError("--init truth: the source " + source.description() + " gives no truth; use --init detect");
   const std::vector<FurtherObject> further = source.further_objects();
   st.tracks.reserve(1 + c.more_objects.size() + further.size());  // no reallocation: the loop holds references
+  // Each mesh's distance field is built once: detection places the mesh with the field its tracker then reads.
+  std::vector<std::pair<const TriangleMesh*, std::shared_ptr<const MeshShape>>> shapes;
+  const auto shape_of = [&](const TriangleMesh& mesh) {
+    for (const auto& [m, shape] : shapes)
+      if (m == &mesh) return shape;
+    return shapes.emplace_back(&mesh, MeshShape::build(mesh)).second;
+  };
   const auto add_track = [&](const ObjectEntry& entry, const Pose& start, const char* init) -> Track& {
     Track& t = st.tracks.emplace_back();
     t.id = kObjectId + static_cast<std::uint32_t>(st.tracks.size() - 1);
@@ -351,7 +358,7 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     settings.box_size_m = entry.dimensions_m;
     if (t.entry.geometry) {
       t.model = convex_parts(*t.entry.geometry, kMaxHullPoints, kMaxParts);
-      settings.mesh = MeshShape::build(*t.entry.geometry);
+      settings.mesh = shape_of(*t.entry.geometry);
       if (t.entry.symmetry_auto) t.entry.symmetry = settings.mesh->symmetry;  // what its shape hides
       settings.symmetry = t.entry.symmetry;
     }
@@ -373,7 +380,7 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     if (!det.size_matches)
       throw RuntimeError("detection found no box like '" + e.name + "' beside the objects before it in the first frame");
     if (!e.geometry) return det.box.pose;
-    return place_mesh(MeshShape::build(*e.geometry), det.box, floor.floor(), *det.points, first.cloud.get(),
+    return place_mesh(shape_of(*e.geometry), det.box, floor.floor(), *det.points, first.cloud.get(),
                       &source.intrinsics())
         .pose;
   };
@@ -391,7 +398,7 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     st.detection = detection_json(det, first.truth_in_sensor);
     Pose start = det.box.pose;
     if (c.object_entry.geometry)  // the cluster's box says where; the mesh's own fit says how it is turned
-      start = place_mesh(MeshShape::build(*c.object_entry.geometry), det.box, floor.floor(), *det.points,
+      start = place_mesh(shape_of(*c.object_entry.geometry), det.box, floor.floor(), *det.points,
                          first.cloud.get(), &source.intrinsics())
                   .pose;
     add_track(c.object_entry, start, "detection");

@@ -42,6 +42,14 @@ struct BodyParameters {
   std::uint32_t revision = 0;
 };
 
+//! How a view draws a body: the bounding boxes of its convex parts in the object frame (an L bracket as its two
+//! arms, a can as its box), or, with no parts, the box of its size centred on its pose.
+struct DrawnShape {
+  static constexpr int kMaxParts = 16;
+  int parts = 0;
+  std::array<std::array<double, 3>, kMaxParts> centre{}, size{};
+};
+
 struct NewBody {
   int slot = -1;
   std::unique_ptr<PreparedBody> body;
@@ -55,10 +63,11 @@ class ModelMailbox {
   //! The slot of a known object, or nothing.
   std::optional<int> slot_of(std::uint32_t object_id) const;
   //! Registers a new object and queues its body for the haptic thread; nothing when the table is full.
-  //! `box_size` (full edges, m) is only for readers that draw the model (mmt-master --view).
+  //! `box_size` (full edges, m) and `drawn` are only for readers that draw the model (mmt-master --view).
   //! `symmetry`: what of its pose the evaluation leaves out.
   std::optional<int> add_object(std::uint32_t object_id, std::unique_ptr<PreparedBody> body,
-                                const std::array<double, 3>& box_size = {}, Symmetry symmetry = Symmetry::Box);
+                                const std::array<double, 3>& box_size = {}, Symmetry symmetry = Symmetry::Box,
+                                const DrawnShape& drawn = {});
 
   // --- haptic thread ---
   std::optional<NewBody> take_new_body() { return new_bodies_.pop(); }
@@ -68,6 +77,7 @@ class ModelMailbox {
   std::uint32_t object_id(int slot) const { return ids_[static_cast<std::size_t>(slot)]; }
   const std::array<double, 3>& box_size(int slot) const { return sizes_[static_cast<std::size_t>(slot)]; }
   Symmetry symmetry(int slot) const { return symmetries_[static_cast<std::size_t>(slot)]; }
+  const DrawnShape& drawn(int slot) const { return drawn_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& target(int slot) { return target_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& model(int slot) { return model_[static_cast<std::size_t>(slot)]; }
   SeqLock<BodyParameters>& parameters(int slot) { return parameters_[static_cast<std::size_t>(slot)]; }
@@ -76,6 +86,7 @@ class ModelMailbox {
   std::array<std::uint32_t, kMaxObjects> ids_{};
   std::array<std::array<double, 3>, kMaxObjects> sizes_{};
   std::array<Symmetry, kMaxObjects> symmetries_{};
+  std::array<DrawnShape, kMaxObjects> drawn_{};
   std::atomic<int> count_{0};
   SpscRing<NewBody, kMaxObjects> new_bodies_;
   std::array<SeqLock<PoseSample>, kMaxObjects> target_;

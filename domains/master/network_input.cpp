@@ -13,6 +13,19 @@
 #include "domains/master/physics_world.hpp"
 
 namespace mmt::master {
+namespace {
+
+// The bounding box of one convex part, for the view (--view draws a compound as its parts' boxes).
+void draw_part(DrawnShape& drawn, const std::vector<Eigen::Vector3d>& points) {
+  if (drawn.parts >= DrawnShape::kMaxParts) return;
+  Eigen::AlignedBox3d b;
+  for (const auto& p : points) b.extend(p);
+  const auto k = static_cast<std::size_t>(drawn.parts++);
+  drawn.centre[k] = {b.center().x(), b.center().y(), b.center().z()};
+  drawn.size[k] = {b.sizes().x(), b.sizes().y(), b.sizes().z()};
+}
+
+}  // namespace
 
 void NetworkInput::on_scene(const mmt::msg::SceneInfo& scene) {
   if (const char* why = dds::check(scene)) {
@@ -33,6 +46,7 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   if (why) return reject_object(d, why);
   const Eigen::Vector3d size = dds::from_wire(d.box_size());
   std::unique_ptr<PreparedBody> body;
+  DrawnShape drawn;
   try {  // the checks above mirror prepare_box's and prepare_hull's; this is the backstop, off the haptic thread
     if (d.shape() == mmt::msg::SHAPE_CONVEX_HULL) {
       std::vector<Eigen::Vector3d> hull;
@@ -40,6 +54,7 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
       for (const auto& p : d.hull_points()) hull.push_back(dds::from_wire(p));
       body = PhysicsWorld::prepare_hull(d.object_id(), hull, d.mass(), d.friction(), d.restitution(),
                                         dds::from_wire(d.initial_pose()));
+      draw_part(drawn, hull);
     } else if (d.shape() == mmt::msg::SHAPE_COMPOUND) {
       std::vector<std::vector<Eigen::Vector3d>> parts;
       std::size_t next = 0;  // check() made the sizes add up to the points
@@ -49,6 +64,7 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
       }
       body = PhysicsWorld::prepare_compound(d.object_id(), parts, d.mass(), d.friction(), d.restitution(),
                                             dds::from_wire(d.initial_pose()));
+      for (const auto& part : parts) draw_part(drawn, part);
     } else {
       body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
                                        dds::from_wire(d.initial_pose()));
@@ -59,7 +75,8 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   const Symmetry symmetry = d.symmetry() == mmt::msg::SYMMETRY_NONE    ? Symmetry::None
                             : d.symmetry() == mmt::msg::SYMMETRY_AXIAL ? Symmetry::Axial
                                                                        : Symmetry::Box;
-  const auto slot = mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()}, symmetry);
+  const auto slot =
+      mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()}, symmetry, drawn);
   if (!slot) return reject_object(d, "the model is full");
   revision_[static_cast<std::size_t>(*slot)] = d.model_revision();  // a late joiner starts with the latest
   shape_[static_cast<std::size_t>(*slot)] = static_cast<int>(d.shape());

@@ -26,6 +26,21 @@ view::ViewConfig make_config(const view::ViewOptions& options) {
 
 Eigen::Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
+// A body as its parts' boxes (ids id, id.1, id.2, …), or as the box of its size when it has no parts.
+void add_body(view::Scene& scene, const std::string& id, const Pose& pose, const Eigen::Vector3d& size,
+              const DrawnShape& drawn, const view::Rgb& colour, view::BoxStyle style) {
+  if (drawn.parts == 0) {
+    scene.boxes.push_back({id, pose, size, colour, style});
+    return;
+  }
+  for (int k = 0; k < drawn.parts; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    Pose part = pose;
+    part.position = pose.position + pose.orientation * vec(drawn.centre[i]);
+    scene.boxes.push_back({k == 0 ? id : id + "." + std::to_string(k), part, vec(drawn.size[i]), colour, style});
+  }
+}
+
 }  // namespace
 
 MasterView::MasterView(const view::ViewOptions& options, double proxy_radius_m)
@@ -37,6 +52,7 @@ void MasterView::offer(ModelMailbox& mailbox, const TruthBoard* truth, const std
   for (int slot = 0; slot < s.objects; ++slot) {
     const auto i = static_cast<std::size_t>(slot);
     s.size[i] = mailbox.box_size(slot);
+    s.drawn[i] = mailbox.drawn(slot);
     s.model[i] = mailbox.model(slot).load();
     if (truth) s.truth[i] = truth->slot(slot).load();
     if (const auto target = mailbox.target(slot).load())
@@ -65,7 +81,7 @@ bool MasterView::fill(view::Scene& scene) {
     const Eigen::Vector3d size = vec(s->size[i]);
     if (s->model[i]) {
       const std::string id = "model" + std::to_string(slot);
-      scene.boxes.push_back({id, s->model[i]->pose(), size, {0.95, 0.3, 0.02}, view::BoxStyle::Solid});
+      add_body(scene, id, s->model[i]->pose(), size, s->drawn[i], {0.95, 0.3, 0.02}, view::BoxStyle::Solid);
       if (!scene.marker) scene.marker = s->model[i]->pose().position;
       if (!framed_) {
         view::Camera cam = make_config({}).camera;
@@ -76,8 +92,8 @@ bool MasterView::fill(view::Scene& scene) {
       }
     }
     if (s->truth[i])
-      scene.boxes.push_back({"truth" + std::to_string(slot), s->truth[i]->pose(), size, {0.5, 0.8, 1.0},
-                             view::BoxStyle::Ghost});
+      add_body(scene, "truth" + std::to_string(slot), s->truth[i]->pose(), size, s->drawn[i], {0.5, 0.8, 1.0},
+               view::BoxStyle::Ghost);
   }
   char contact[64] = "free";
   if (const auto& h = s->haptic) {

@@ -19,6 +19,7 @@ struct MasterViewState {
   static constexpr int kMaxObjects = 8;  //!< bodies drawn; the rest of the model is left out of the view
   int objects = 0;
   std::array<std::array<double, 3>, kMaxObjects> size{};
+  std::array<DrawnShape, kMaxObjects> drawn{};  //!< a hull's or a compound's parts, object frame
   std::array<std::optional<PoseSample>, kMaxObjects> model{};
   std::array<std::optional<PoseSample>, kMaxObjects> truth{};
   std::optional<TelemetrySample> haptic;

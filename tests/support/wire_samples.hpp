@@ -39,6 +39,22 @@ inline mmt::msg::ObjectDescriptor valid_box(std::uint32_t id = 1) {
   return d;
 }
 
+//! The L bracket as mmt-controlled announces it: SHAPE_COMPOUND of its two arms (8 corners each), resting at x 0.2.
+inline mmt::msg::ObjectDescriptor valid_compound(std::uint32_t id = 1) {
+  mmt::msg::ObjectDescriptor d = valid_box(id);
+  d.name("l_bracket");
+  d.shape(mmt::msg::SHAPE_COMPOUND);
+  d.box_size(vec(0.14, 0.09, 0.05));
+  d.initial_pose(pose_at(0.2, 0.0, 0.025));
+  d.symmetry(mmt::msg::SYMMETRY_NONE);
+  const double arms[2][6] = {{-0.07, -0.045, -0.025, 0.07, -0.01, 0.025},
+                             {-0.07, -0.045, -0.025, -0.035, 0.045, 0.025}};
+  for (const auto& a : arms)
+    for (int i = 0; i < 8; ++i) d.hull_points().push_back(vec(i & 1 ? a[3] : a[0], i & 2 ? a[4] : a[1], i & 4 ? a[5] : a[2]));
+  d.part_sizes({8, 8});
+  return d;
+}
+
 inline mmt::msg::ObjectPose valid_pose(std::uint32_t id, std::uint64_t seq, std::int64_t capture_ns) {
   mmt::msg::ObjectPose p;
   p.object_id(id);

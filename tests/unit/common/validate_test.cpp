@@ -11,6 +11,7 @@ namespace mmt::dds {
 namespace {
 
 using test::valid_box;
+using test::valid_compound;
 using test::valid_pose;
 using test::vec;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -59,31 +60,17 @@ TEST(Validate, RefusesEveryObjectTheModelCouldNotBuild) {
   EXPECT_NE(check(d), nullptr);
 }
 
-// Two tetrahedra side by side: the smallest valid compound.
-mmt::msg::ObjectDescriptor valid_compound() {
-  auto d = valid_box();
-  d.shape(mmt::msg::SHAPE_COMPOUND);
-  for (double x : {0.0, 0.1}) {
-    d.hull_points().push_back(vec(x, 0, 0));
-    d.hull_points().push_back(vec(x + 0.05, 0, 0));
-    d.hull_points().push_back(vec(x, 0.05, 0));
-    d.hull_points().push_back(vec(x, 0, 0.05));
-  }
-  d.part_sizes({4, 4});
-  return d;
-}
-
 TEST(Validate, AcceptsACompoundWhosePartsAddUp) { EXPECT_EQ(check(valid_compound()), nullptr); }
 
 TEST(Validate, RefusesCompoundsWhosePartsDoNotAddUpOrAreTooSmall) {
   auto d = valid_compound();
-  d.part_sizes({4, 3});  // one point short
+  d.part_sizes({8, 7});  // one point short
   EXPECT_NE(check(d), nullptr);
   d = valid_compound();
-  d.part_sizes({8});  // one part is a hull, not a compound
+  d.part_sizes({16});  // one part is a hull, not a compound
   EXPECT_NE(check(d), nullptr);
   d = valid_compound();
-  d.part_sizes({2, 6});  // a part of two points encloses nothing
+  d.part_sizes({2, 14});  // a part of two points encloses nothing
   EXPECT_NE(check(d), nullptr);
   d = valid_compound();
   d.shape(mmt::msg::SHAPE_CONVEX_HULL);  // a hull carrying part sizes

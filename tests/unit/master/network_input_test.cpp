@@ -34,6 +34,32 @@ TEST(NetworkInput, HostileObjectsAreCountedAndNeverModelled) {
   EXPECT_TRUE(in.mailbox.take_new_body().has_value());
 }
 
+// A compound (the L bracket's arms) becomes a body of two parts, drawn as two boxes; one with a flat part is refused
+// and counted, never modelled.
+TEST(NetworkInput, ACompoundIsModelledAsItsPartsAndAFlatPartIsRefused) {
+  Input in;
+  auto flat = test::valid_compound(2);
+  for (std::size_t k = 8; k < 16; ++k) flat.hull_points()[k].z(0.0);  // the second arm squashed into a plane
+  in.input.on_object(flat);
+  EXPECT_EQ(in.counters.objects_rejected.load(), 1u);
+  EXPECT_EQ(in.mailbox.object_count(), 0);
+  in.input.on_object(test::valid_compound(1));
+  ASSERT_EQ(in.mailbox.object_count(), 1);
+  const DrawnShape& drawn = in.mailbox.drawn(0);
+  ASSERT_EQ(drawn.parts, 2);
+  EXPECT_NEAR(drawn.size[0][0], 0.14, 1e-12);  // the x arm
+  EXPECT_NEAR(drawn.size[1][1], 0.09, 1e-12);  // the y arm
+  EXPECT_NEAR(drawn.centre[1][0], -0.0525, 1e-12);
+  auto body = in.mailbox.take_new_body();
+  ASSERT_TRUE(body.has_value());
+  PhysicsWorld world;
+  world.add(std::move(body->body));
+  // Down into the notch (object frame (0.02, 0.02)): the floor, not the hull's top.
+  const SweepHit down = world.sweep_sphere(0.005, Eigen::Vector3d(0.22, 0.02, 0.2), Eigen::Vector3d(0.22, 0.02, 0.0));
+  ASSERT_TRUE(down.hit);
+  EXPECT_EQ(down.contact_id, kFloorContact);
+}
+
 // A flood of invalid poses with ever larger frame numbers and newer stamps must not move the stream's gate:
 // the real stream's next pose is still accepted.
 TEST(NetworkInput, InvalidPosesNeverAdvanceTheStream) {

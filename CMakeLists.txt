@@ -60,11 +60,6 @@ if(NOT MMT_BULLET_DYNAMICS_F64 OR NOT MMT_BULLET_COLLISION_F64 OR NOT MMT_BULLET
                       "libBulletCollision-float64, libLinearMath-float64; Debian: libbullet-dev)")
 endif()
 set(MMT_BULLET_LIBRARIES ${MMT_BULLET_DYNAMICS_F64} ${MMT_BULLET_COLLISION_F64} ${MMT_BULLET_MATH_F64})
-# HACD (convex decomposition of non-convex meshes for the master's compound shapes; its own doubles, no btScalar).
-find_library(MMT_HACD_LIBRARY HACD)
-if(NOT MMT_HACD_LIBRARY)
-  message(FATAL_ERROR "mmt::sensing needs HACD (libHACD; Debian: libbullet-extras-dev)")
-endif()
 
 add_subdirectory(idl)
 add_subdirectory(common)

@@ -8,8 +8,8 @@ PACKAGES=(
   cmake g++ ninja-build pkg-config ccache
   # DDS: Fast DDS + Fast CDR, the IDL compiler and the `fastdds` CLI (shm clean)
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  # math, point clouds, physics, meshes (OBJ/PLY objects), convex decomposition (HACD)
-  libeigen3-dev libpcl-dev libbullet-dev libassimp-dev libbullet-extras-dev
+  # math, point clouds, physics, meshes (OBJ/PLY objects)
+  libeigen3-dev libpcl-dev libbullet-dev libassimp-dev
   # recordings: 16-bit depth PNG
   libpng-dev
   # sensors and devices

@@ -1,9 +1,11 @@
-// convex_parts: convex meshes stay one hull, the L bracket splits into its two arms, the parts cover the mesh and
-// leave its notch open, and the IDL's bounds hold.
+// convex_parts: convex meshes stay one hull, the L bracket splits into its two arms however finely it is
+// tessellated, the parts cover the mesh and leave its notch open, and the IDL's bounds hold.
 #include "domains/controlled/sensing/convex_parts.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
 #include <numeric>
 
 #include "common/error.hpp"
@@ -54,12 +56,55 @@ TEST(ConvexParts, TheBracketSplitsIntoItsTwoArmsThatCoverItAndLeaveTheNotchOpen)
   ASSERT_EQ(c.parts.size(), 2u);
   double volume = 0;
   for (const auto& part : c.parts) volume += hull_volume(part);
-  EXPECT_GE(volume, bracket.volume() * (1 - 1e-9));         // they cover it…
-  EXPECT_LT(volume, bracket.volume() * 1.25);                // …overlapping at the corner only
+  EXPECT_NEAR(volume, bracket.volume(), 1e-3 * bracket.volume());  // they tile it: cut along the inner wall
   for (const auto& p : sample_mesh_surface(bracket, 0.005).points) ASSERT_TRUE(covered(c, p)) << p.transpose();
   const Eigen::Vector3d notch(-0.035 + 0.01, -0.010 + 0.01, 0.0);  // beyond the inner corner: outside the L, inside its hull
   EXPECT_FALSE(covered(c, notch));
   EXPECT_TRUE(inside(hull_points(bracket, 1024), notch, 1e-9));
+}
+
+// Each triangle in four (edge midpoints shared): the same surface, finer.
+TriangleMesh subdivided(const TriangleMesh& m) {
+  TriangleMesh out;
+  out.vertices = m.vertices;
+  std::map<std::pair<int, int>, int> mid;
+  const auto at = [&](int a, int b) {
+    const auto key = std::minmax(a, b);
+    if (const auto it = mid.find(key); it != mid.end()) return it->second;
+    out.vertices.push_back(0.5 * (m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)]));
+    return mid[key] = static_cast<int>(out.vertices.size()) - 1;
+  };
+  for (const auto& f : m.faces) {
+    const int ab = at(f[0], f[1]), bc = at(f[1], f[2]), ca = at(f[2], f[0]);
+    out.faces.push_back({f[0], ab, ca});
+    out.faces.push_back({ab, f[1], bc});
+    out.faces.push_back({ca, bc, f[2]});
+    out.faces.push_back({ab, bc, ca});
+  }
+  return out;
+}
+
+// The split follows the shape, not its triangles: the bracket in 20 or 20480 triangles gives the same two arms,
+// each exactly (the parts' volumes add up to the mesh's).
+TEST(ConvexParts, AFinelyTessellatedBracketSplitsIntoTheSameTwoArms) {
+  TriangleMesh m = bracket_mesh();
+  for (int level = 0; level < 5; ++level) m = subdivided(m);
+  ASSERT_EQ(m.faces.size(), 20u * 1024u);
+  const ConvexParts c = convex_parts(m, 1024, 16);
+  ASSERT_EQ(c.parts.size(), 2u);
+  double volume = 0;
+  for (const auto& part : c.parts) volume += hull_volume(part);
+  EXPECT_NEAR(volume, m.volume(), 1e-3 * m.volume());
+  std::vector<Eigen::AlignedBox3d> arms;
+  for (const auto& part : c.parts) {
+    Eigen::AlignedBox3d b;
+    for (const auto& p : part) b.extend(p);
+    arms.push_back(b);
+  }
+  std::sort(arms.begin(), arms.end(), [](const auto& a, const auto& b) { return a.min().x() < b.min().x(); });
+  EXPECT_LT((arms[0].max() - Eigen::Vector3d(-0.035, 0.045, 0.025)).norm(), 1e-6);  // the y arm, whole
+  EXPECT_LT((arms[1].min() - Eigen::Vector3d(-0.035, -0.045, -0.025)).norm(), 1e-6);  // the x arm beside it
+  EXPECT_LT((arms[1].max() - Eigen::Vector3d(0.07, -0.010, 0.025)).norm(), 1e-6);
 }
 
 TEST(ConvexParts, TheSharedBracketSplitsInTwoAndTheSharedCanStaysWhole) {

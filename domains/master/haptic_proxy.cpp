@@ -138,6 +138,36 @@ void add_plane(ActiveSet& s, const Plane& plane) {
   s.rebuild_ignore();
 }
 
+// A compound's parts share faces where they meet (the bracket's top spans both arms), and Bullet rounds every
+// part's edges by its margin: at the seam a sweep meets the next part's rounded edge, whose tilted tangent plane
+// would stop the proxy on a face that runs on (a 40 µm snag, unit-tested). A hit on one part whose point lies on a
+// differently-tilted, near-parallel face of another part of the same body — an active plane or another hit of
+// this sweep — continues that face, and is skipped. Two hits at one point, each on the other's plane: the one
+// that opposes the motion `d` more is the rounded edge, and is skipped.
+bool continues_a_face(const ActiveSet& s, std::span<const SweepHit> hits, const SweepHit& h, double skin,
+                      const Eigen::Vector3d& d) {
+  constexpr double kOnFace = 5e-5;  // m: the rounded edge's point lies within ~10 µm of the face it continues
+  constexpr double kAlike = 0.9;    // the tilt seen at a seam is ~10°; real creases between parts are not skipped
+  if (h.part < 0) return false;
+  const auto on = [](const Eigen::Vector3d& n, double surface_offset, const Eigen::Vector3d& p) {
+    return std::abs(n.dot(p) - surface_offset) < kOnFace;
+  };
+  const auto alike = [&](const Eigen::Vector3d& n, int id, int part) {
+    const double c = n.dot(h.normal);
+    return id == h.contact_id && part != h.part && c > kAlike && c < 1.0 - 1e-9;
+  };
+  for (std::size_t i = 0; i < s.count; ++i)
+    if (alike(s[i].normal, s[i].surface.contact_id, s[i].surface.part) && on(s[i].normal, s[i].offset - skin, h.point))
+      return true;
+  for (const SweepHit& o : hits) {
+    if (&o == &h || o.part < 0 || !alike(o.normal, o.contact_id, o.part) || !on(o.normal, o.normal.dot(o.point), h.point))
+      continue;
+    const bool mutual = on(h.normal, h.normal.dot(h.point), o.point);
+    if (!mutual || std::abs(h.normal.dot(d)) > std::abs(o.normal.dot(d))) return true;
+  }
+  return false;
+}
+
 // Stages 3 and 4 of GodObjectProxy::update: the proxy moves toward the device position `x` through up to
 // kMaxSweeps sweeps, each hit adding a constraint plane, with friction holding it where it touched (`anchored`:
 // it was in contact last tick). Leaves `proxy` where it stops.
@@ -176,6 +206,7 @@ Constrained constrain(const PhysicsWorld& world, const ProxyConfig& config, Eige
       const SweepHit& h = hits[static_cast<std::size_t>(i)];
       const double approach = h.normal.dot(d);
       if (approach >= 0.0) continue;  // not moving toward this surface
+      if (continues_a_face(active, {hits.data(), static_cast<std::size_t>(n)}, h, r + eps, d)) continue;
       const double offset = h.normal.dot(h.point) + r + eps;  // h.point is on the real surface
       const double t = std::max(0.0, (offset - h.normal.dot(proxy)) / approach);
       if (t < best_t) {

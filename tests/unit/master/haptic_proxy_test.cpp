@@ -520,6 +520,25 @@ TEST(HapticProxy, MeetsTheInnerCornerOfACompoundAndSlidesAlongItWithFriction) {
   EXPECT_NEAR(out.proxy_position.y(), edge.y(), 1e-5);
 }
 
+// Along the bracket's top, across the seam where its two parts meet (x = -0.035): the proxy stays on the one
+// plane they share, at the same height and with the same force, and never snags on the seam.
+TEST(HapticProxy, SlidesAcrossTheSeamBetweenTwoPartsAsOnOneFace) {
+  PhysicsWorld world;
+  world.add(PhysicsWorld::prepare_compound(5, fixtures::bracket_parts(), 0.3, 0.5, 0.0, at(0.0, 0.0, 0.025)));
+  GodObjectProxy proxy;
+  const double top = 0.05 + kR + kEps, depth = 0.002;
+  move(proxy, world, Eigen::Vector3d(0.05, -0.03, 0.08), Eigen::Vector3d(0.05, -0.03, top - depth), 400);
+  for (int i = 0; i <= 1000; ++i) {  // from x = 0.05 to x = -0.06, over the seam at -0.035
+    const Eigen::Vector3d device(0.05 - 1.1e-4 * i, -0.03, top - depth);
+    const ProxyOutput out = proxy.update(world, device);
+    ASSERT_TRUE(out.in_contact) << i;
+    ASSERT_EQ(out.contact_id, 5) << i;
+    ASSERT_NEAR(out.proxy_position.z(), top, 1e-6) << i;
+    ASSERT_NEAR(out.proxy_position.x(), device.x(), 1e-6) << i;  // frictionless: no lag, no snag
+    ASSERT_NEAR(out.force.z(), kK * depth, kK * 1e-6) << i;  // the height within a micrometre
+  }
+}
+
 TEST(HapticProxy, UpdateAgainstACompoundDoesNotAllocateAfterWarmUp) {
   PhysicsWorld world;
   const int bracket =

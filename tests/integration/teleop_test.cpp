@@ -130,7 +130,7 @@ TEST(Teleop, AMismatchedWorldIsLearnedAndThePushesThenMatch) {
   // μ·m sets the friction force the master renders: learned closely. How it splits into μ and m rests on the
   // small inertial term and is not yet reliable (README, Estimation: the targets of 10 % and 15 % are missed).
   EXPECT_NEAR(mu * mass, 0.8 * 0.6, 0.1 * 0.8 * 0.6) << e.dump();
-  EXPECT_GE(e["updates_sent"].get<int>(), 1);
+  EXPECT_GE(e["updates_sent"].get<int>(), 1) << e.dump(1);
   EXPECT_GE(r.mj["model_updates_applied"].get<int>(), 1);
   EXPECT_EQ(r.mj["model_updates_rejected"].get<int>(), 0);
   const auto& pushes = r.mj["pushes"];

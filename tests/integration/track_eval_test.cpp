@@ -19,8 +19,7 @@ TEST(TrackEval, WritesMetricsTimingConfigAndPoses) {
                               "--json", dir + "/run.json", "--poses-out", dir + "/poses.csv"},
                              120);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  std::ifstream in(dir + "/run.json");
-  const auto j = nlohmann::json::parse(in);
+  const auto j = read_json(dir + "/run.json");
   for (const char* k : {"trans_rms_mm", "rot_rms_deg", "trans_mean_mm", "rot_mean_deg", "adds_auc", "success_rate",
                         "static_jitter_mm", "static_jitter_deg", "filter_delay_frames"})
     EXPECT_TRUE(j["metrics"].contains(k)) << k;
@@ -52,8 +51,7 @@ TEST(TrackEval, ALibraryEntryWithAMeshIsTrackedAsThatMesh) {
                               "--objects", dir + "/objects.yaml", "--json", dir + "/run.json"},
                              180);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  std::ifstream in(dir + "/run.json");
-  const auto j = nlohmann::json::parse(in);
+  const auto j = read_json(dir + "/run.json");
   EXPECT_EQ(j["config"]["symmetry"], "none") << j["config"].dump();
   EXPECT_LT(j["metrics"]["trans_mean_mm"].get<double>(), 3.0);
   EXPECT_LT(j["metrics"]["rot_mean_deg"].get<double>(), 2.0);

@@ -262,6 +262,9 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   if (c.slave && !(teleop && c.source == "synthetic"))
     throw ConfigError("--slave sim: the simulated slave acts on the remote world of --scenario teleop "
                       "(synthetic source); use --slave none otherwise");
+  if (teleop && c.object_entry.geometry)  // rendered as a box, it would be tracked against the wrong shape
+    throw ConfigError("--scenario teleop: the remote world simulates boxes, not '" + c.object_entry.name +
+                      "' (a mesh); use box:LxWxH or a library box");
   if (teleop) {  // the box rests square to the x axis in front of the master's workspace, to be pushed along +x
     c.synthetic.box_start_m = Eigen::Vector3d(0.0, 0.0, 0.0);
     c.synthetic.box_start_yaw_deg = 0.0;

@@ -3,13 +3,15 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "common/error.hpp"
+#include "domains/controlled/sensing/mesh.hpp"
 
 namespace mmt::controlled {
 namespace {
 
-// PCL's tracker cannot be seeded, so this checks a bound that a working tracker meets with a wide margin rather
-// than exact values: over the translate motion the mean error stays under 1 cm and it never loses the box.
 TEST(ControlledArgs, ObjectListNamesEveryTrackedObject) {
   const char* two[] = {"mmt-controlled", "--object", "box:0.21x0.09x0.06,box:0.05x0.12x0.08"};
   const auto c = parse_controlled_args(3, two);
@@ -23,6 +25,28 @@ TEST(ControlledArgs, ObjectListNamesEveryTrackedObject) {
   EXPECT_THROW(parse_controlled_args(3, empty), ConfigError);
   const char* unknown[] = {"mmt-controlled", "--object", "box:0.21x0.09x0.06,no-such-object"};
   EXPECT_THROW(parse_controlled_args(3, unknown), ConfigError);
+}
+
+// The remote world of --scenario teleop simulates boxes: a mesh object there would be rendered as its box and
+// tracked against its mesh, so it is refused at start, naming the object and the fix.
+TEST(ControlledArgs, TeleopWithAMeshObjectIsRefused) {
+  const std::filesystem::path obj = std::filesystem::temp_directory_path() / "mmt_args_test_box.obj";
+  {
+    std::ofstream f(obj);
+    const TriangleMesh m = box_mesh({0.2, 0.1, 0.05});
+    for (const auto& v : m.vertices) f << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    for (const auto& t : m.faces) f << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  }
+  const std::string spec = "mesh:" + obj.string();
+  const char* teleop[] = {"mmt-controlled", "--scenario", "teleop", "--object", spec.c_str()};
+  try {
+    parse_controlled_args(5, teleop);
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("simulates boxes, not 'mmt_args_test_box'"), std::string::npos) << e.what();
+  }
+  const char* tracked[] = {"mmt-controlled", "--scenario", "translate", "--object", spec.c_str()};
+  EXPECT_TRUE(parse_controlled_args(5, tracked).has_value());  // elsewhere a mesh is fine
 }
 
 }  // namespace

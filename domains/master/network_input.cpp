@@ -48,23 +48,22 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   std::unique_ptr<PreparedBody> body;
   DrawnShape drawn;
   try {  // the checks above mirror prepare_box's and prepare_hull's; this is the backstop, off the haptic thread
-    if (d.shape() == mmt::msg::SHAPE_CONVEX_HULL) {
-      std::vector<Eigen::Vector3d> hull;
-      hull.reserve(d.hull_points().size());
-      for (const auto& p : d.hull_points()) hull.push_back(dds::from_wire(p));
-      body = PhysicsWorld::prepare_hull(d.object_id(), hull, d.mass(), d.friction(), d.restitution(),
-                                        dds::from_wire(d.initial_pose()));
-      draw_part(drawn, hull);
-    } else if (d.shape() == mmt::msg::SHAPE_COMPOUND) {
+    if (d.shape() == mmt::msg::SHAPE_CONVEX_HULL || d.shape() == mmt::msg::SHAPE_COMPOUND) {
+      // A hull is one part of all the points; a compound's sizes split them (check() made them add up).
       std::vector<std::vector<Eigen::Vector3d>> parts;
-      std::size_t next = 0;  // check() made the sizes add up to the points
-      for (const auto n : d.part_sizes()) {
+      std::size_t next = 0;
+      for (std::size_t n : d.shape() == mmt::msg::SHAPE_COMPOUND
+                               ? std::vector<std::size_t>(d.part_sizes().begin(), d.part_sizes().end())
+                               : std::vector<std::size_t>{d.hull_points().size()}) {
         auto& part = parts.emplace_back();
         for (std::size_t k = 0; k < n; ++k) part.push_back(dds::from_wire(d.hull_points()[next++]));
+        draw_part(drawn, part);
       }
-      body = PhysicsWorld::prepare_compound(d.object_id(), parts, d.mass(), d.friction(), d.restitution(),
-                                            dds::from_wire(d.initial_pose()));
-      for (const auto& part : parts) draw_part(drawn, part);
+      const Pose initial = dds::from_wire(d.initial_pose());
+      body = parts.size() == 1
+                 ? PhysicsWorld::prepare_hull(d.object_id(), parts[0], d.mass(), d.friction(), d.restitution(), initial)
+                 : PhysicsWorld::prepare_compound(d.object_id(), parts, d.mass(), d.friction(), d.restitution(),
+                                                  initial);
     } else {
       body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
                                        dds::from_wire(d.initial_pose()));

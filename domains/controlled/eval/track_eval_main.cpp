@@ -35,7 +35,7 @@ struct Options {
   double peak_speed = 0.0;  // m/s; 0 = the scenario's own
   mc::TrackerSettings tracker;
   std::string object = "box:0.21x0.09x0.06";
-  std::string symmetry;                          // empty: box for a box, none for a mesh
+  std::string symmetry;                          // empty: box for a box; for a mesh, the library's or found from its shape
   std::string objects_file;                      // the object library (empty: the shipped one)
   std::shared_ptr<const mc::TriangleMesh> mesh;  // a mesh object
   bool accept_size_mismatch = false;

@@ -48,8 +48,10 @@ Hull hull_of(const std::vector<Eigen::Vector3d>& points) {
       newell += p.cross(q);
       e = e->getNextEdgeOfFace();
     } while (e != first);
-    if (newell.norm() > 1e-15) h.planes.emplace_back(newell.x(), newell.y(), newell.z(), 0.0);
-    if (newell.norm() > 1e-15) h.planes.back() /= newell.norm(), h.planes.back().w() = h.planes.back().head<3>().dot(a);
+    if (newell.norm() > 1e-15) {
+      const Eigen::Vector3d n = newell.normalized();
+      h.planes.emplace_back(n.x(), n.y(), n.z(), n.dot(a));
+    }
   }
   if (!(h.volume > 1e-15)) h = {};
   return h;

@@ -115,13 +115,60 @@ std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, doub
   return shape;
 }
 
+namespace {
+
+// Scene → object frame, p_obj = Rᵀ(p − t), as plain floats the vectorised loops read.
+struct ToObject {
+  float r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz;
+  explicit ToObject(const Eigen::Isometry3f& t) {
+    const Eigen::Matrix3f rt = t.linear().transpose();
+    const Eigen::Vector3f o = -(rt * t.translation());
+    r00 = rt(0, 0), r01 = rt(0, 1), r02 = rt(0, 2), r10 = rt(1, 0), r11 = rt(1, 1), r12 = rt(1, 2);
+    r20 = rt(2, 0), r21 = rt(2, 1), r22 = rt(2, 2), ox = o.x(), oy = o.y(), oz = o.z();
+  }
+};
+
+}  // namespace
+
+double ObjectLikelihood::box_data_term(const Eigen::Isometry3f& t) const {
+  const ToObject m(t);
+  const float d_max = d_max_, w = w_;
+  const float* xs = xs_.data();
+  const float* ys = ys_.data();
+  const float* zs = zs_.data();
+  // Σ log(1 + w·d²) as the log of products over blocks of 16 points: (1 + w·d_max²)^16 stays far from float
+  // overflow, and one log per block instead of per point makes this loop several times faster. The inner loop is
+  // branch-free over a fixed block so it vectorises (the file is built with -O3 -fno-math-errno).
+  const float hx = half_.x(), hy = half_.y(), hz = half_.z();
+  const float* mask = mask_.data();
+  double sum = 0.0;
+  for (std::size_t b = 0; b < xs_.size(); b += kBlock) {  // a multiple of kBlock: padded with masked-out points
+    float factor[kBlock];
+    for (std::size_t k = 0; k < kBlock; ++k) {
+      const std::size_t i = b + k;
+      const float x = m.r00 * xs[i] + m.r01 * ys[i] + m.r02 * zs[i] + m.ox;
+      const float y = m.r10 * xs[i] + m.r11 * ys[i] + m.r12 * zs[i] + m.oy;
+      const float z = m.r20 * xs[i] + m.r21 * ys[i] + m.r22 * zs[i] + m.oz;
+      // |SDF| of the box: outside, the length of the positive part of q; inside, minus its largest component.
+      // max/min as (a + b ± |a − b|)/2: without -ffinite-math-only GCC will not turn comparisons into vector
+      // max/min, and the loop would stay scalar.
+      const float qx = std::abs(x) - hx, qy = std::abs(y) - hy, qz = std::abs(z) - hz;
+      const float ex = 0.5f * (qx + std::abs(qx)), ey = 0.5f * (qy + std::abs(qy)), ez = 0.5f * (qz + std::abs(qz));
+      const float myz = 0.5f * (qy + qz + std::abs(qy - qz));
+      const float mx = 0.5f * (qx + myz + std::abs(qx - myz));
+      const float d = std::sqrt(ex * ex + ey * ey + ez * ez) - 0.5f * (mx - std::abs(mx));
+      const float dc = 0.5f * (d + d_max - std::abs(d - d_max));
+      factor[k] = 1.0f + w * dc * dc * mask[i];
+    }
+    float prod = 1.0f;
+    for (std::size_t k = 0; k < kBlock; ++k) prod *= factor[k];
+    sum += static_cast<double>(std::log(prod));
+  }
+  return -sum;
+}
+
 double ObjectLikelihood::mesh_data_term(const Eigen::Isometry3f& t) const {
-  const Eigen::Matrix3f rt = t.linear().transpose();
-  const Eigen::Vector3f o = -(rt * t.translation());
-  const float r00 = rt(0, 0), r01 = rt(0, 1), r02 = rt(0, 2);
-  const float r10 = rt(1, 0), r11 = rt(1, 1), r12 = rt(1, 2);
-  const float r20 = rt(2, 0), r21 = rt(2, 1), r22 = rt(2, 2);
-  const float ox = o.x(), oy = o.y(), oz = o.z();
+  const ToObject m(t);
   const float d_max = d_max_, w = w_;
   const float* xs = xs_.data();
   const float* ys = ys_.data();
@@ -135,9 +182,9 @@ double ObjectLikelihood::mesh_data_term(const Eigen::Isometry3f& t) const {
     alignas(64) float x[kBatch], y[kBatch], z[kBatch], d[kBatch];
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t i = b + k;
-      x[k] = r00 * xs[i] + r01 * ys[i] + r02 * zs[i] + ox;
-      y[k] = r10 * xs[i] + r11 * ys[i] + r12 * zs[i] + oy;
-      z[k] = r20 * xs[i] + r21 * ys[i] + r22 * zs[i] + oz;
+      x[k] = m.r00 * xs[i] + m.r01 * ys[i] + m.r02 * zs[i] + m.ox;
+      y[k] = m.r10 * xs[i] + m.r11 * ys[i] + m.r12 * zs[i] + m.oy;
+      z[k] = m.r20 * xs[i] + m.r21 * ys[i] + m.r22 * zs[i] + m.oz;
     }
     mesh_->field.abs_distances(x, y, z, n, d);
     for (std::size_t blk = 0; blk < n; blk += kBlock) {  // as the box's loop: one log per 16 points
@@ -152,71 +199,30 @@ double ObjectLikelihood::mesh_data_term(const Eigen::Isometry3f& t) const {
   return -sum;
 }
 
-double ObjectLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
-  // Scene → box frame: p_box = Rᵀ(p − t).
-  const Eigen::Matrix3f rt = t.linear().transpose();
-  const Eigen::Vector3f o = -(rt * t.translation());
-  const float r00 = rt(0, 0), r01 = rt(0, 1), r02 = rt(0, 2);
-  const float r10 = rt(1, 0), r11 = rt(1, 1), r12 = rt(1, 2);
-  const float r20 = rt(2, 0), r21 = rt(2, 1), r22 = rt(2, 2);
-  const float ox = o.x(), oy = o.y(), oz = o.z();
-  const float d_max = d_max_, w = w_;
-  const std::size_t n = mesh_ ? 0 : xs_.size();  // a mesh's data term is mesh_data_term()
-  const float* xs = xs_.data();
-  const float* ys = ys_.data();
-  const float* zs = zs_.data();
-  // Σ log(1 + w·d²) as the log of products over blocks of 16 points: (1 + w·d_max²)^16 stays far from float
-  // overflow, and one log per block instead of per point makes this loop several times faster. The inner loop is
-  // branch-free over a fixed block so it vectorises (the file is built with -O3 -fno-math-errno).
-  const float hx = half_.x(), hy = half_.y(), hz = half_.z();
-  const float* mask = mask_.data();
-  double sum = 0.0;
-  for (std::size_t b = 0; b < n; b += kBlock) {  // n is a multiple of kBlock: padded with masked-out points
-    float factor[kBlock];
-    for (std::size_t k = 0; k < kBlock; ++k) {
-      const std::size_t i = b + k;
-      const float x = r00 * xs[i] + r01 * ys[i] + r02 * zs[i] + ox;
-      const float y = r10 * xs[i] + r11 * ys[i] + r12 * zs[i] + oy;
-      const float z = r20 * xs[i] + r21 * ys[i] + r22 * zs[i] + oz;
-      // |SDF| of the box: outside, the length of the positive part of q; inside, minus its largest component.
-      // max/min as (a + b ± |a − b|)/2: without -ffinite-math-only GCC will not turn comparisons into vector
-      // max/min, and the loop would stay scalar.
-      const float qx = std::abs(x) - hx, qy = std::abs(y) - hy, qz = std::abs(z) - hz;
-      const float ex = 0.5f * (qx + std::abs(qx)), ey = 0.5f * (qy + std::abs(qy)), ez = 0.5f * (qz + std::abs(qz));
-      const float myz = 0.5f * (qy + qz + std::abs(qy - qz));
-      const float m = 0.5f * (qx + myz + std::abs(qx - myz));
-      const float d = std::sqrt(ex * ex + ey * ey + ez * ez) - 0.5f * (m - std::abs(m));
-      const float dc = 0.5f * (d + d_max - std::abs(d - d_max));
-      factor[k] = 1.0f + w * dc * dc * mask[i];
-    }
-    float prod = 1.0f;
-    for (std::size_t k = 0; k < kBlock; ++k) prod *= factor[k];
-    sum += static_cast<double>(std::log(prod));
+double ObjectLikelihood::visibility_term(const Eigen::Isometry3f& t) const {
+  if (!have_depth_) return 0.0;
+  const auto& in = intrinsics_;
+  const auto tol = static_cast<float>(config_.visibility_tolerance_m);
+  const Eigen::Matrix3f r = t.linear();
+  const auto fx = static_cast<float>(in.fx), fy = static_cast<float>(in.fy);
+  const auto cx = static_cast<float>(in.cx) + 0.5f;
+  const auto cy = static_cast<float>(in.cy) + 0.5f;
+  int misses = 0;
+  for (std::size_t k = 0; k < model_points_.size(); ++k) {
+    const Eigen::Vector3f p = r * model_points_[k] + t.translation();
+    if ((r * model_normals_[k]).dot(p) >= 0.0f || p.z() <= 0.1f) continue;  // back face or behind the camera
+    const float uf = fx * p.x() / p.z() + cx, vf = fy * p.y() / p.z() + cy;
+    if (uf < 0.0f || vf < 0.0f) continue;  // outside the image: no evidence either way
+    const int u = static_cast<int>(uf), v = static_cast<int>(vf);
+    if (u >= image_w_ || v >= image_h_) continue;
+    const float measured = organized_[static_cast<std::size_t>(v) * static_cast<std::size_t>(image_w_) + static_cast<std::size_t>(u)].z;
+    misses += std::isfinite(measured) && measured > p.z() + tol;
   }
-  double ll = -sum;
-  if (mesh_) ll = mesh_data_term(t);
+  return static_cast<double>(log_c_max_) * misses;
+}
 
-  if (have_depth_) {
-    const auto& in = intrinsics_;
-    const auto tol = static_cast<float>(config_.visibility_tolerance_m);
-    const Eigen::Matrix3f r = t.linear();
-    const auto fx = static_cast<float>(in.fx), fy = static_cast<float>(in.fy);
-    const auto cx = static_cast<float>(in.cx) + 0.5f;
-    const auto cy = static_cast<float>(in.cy) + 0.5f;
-    int misses = 0;
-    for (std::size_t k = 0; k < model_points_.size(); ++k) {
-      const Eigen::Vector3f p = r * model_points_[k] + t.translation();
-      if ((r * model_normals_[k]).dot(p) >= 0.0f || p.z() <= 0.1f) continue;  // back face or behind the camera
-      const float uf = fx * p.x() / p.z() + cx, vf = fy * p.y() / p.z() + cy;
-      if (uf < 0.0f || vf < 0.0f) continue;  // outside the image: no evidence either way
-      const int u = static_cast<int>(uf), v = static_cast<int>(vf);
-      if (u >= image_w_ || v >= image_h_) continue;
-      const float measured = organized_[static_cast<std::size_t>(v) * static_cast<std::size_t>(image_w_) + static_cast<std::size_t>(u)].z;
-      misses += std::isfinite(measured) && measured > p.z() + tol;
-    }
-    ll += static_cast<double>(log_c_max_) * misses;
-  }
-  return ll;
+double ObjectLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {
+  return (mesh_ ? mesh_data_term(t) : box_data_term(t)) + visibility_term(t);
 }
 
 double ObjectLikelihood::inlier_fraction(const Pose& pose, double tol) const {

@@ -90,7 +90,11 @@ class ObjectLikelihood {
   float surface_distance(float x, float y, float z) const {  // unsigned, object frame
     return mesh_ ? std::abs(mesh_->field.signed_distance(x, y, z)) : box_surface_distance(x, y, z, half_);
   }
+  // log_likelihood's terms: the data term of the box's closed form or of the mesh's field, and the negative
+  // evidence of model surface seen in front of the measured depth.
+  double box_data_term(const Eigen::Isometry3f& t) const;
   double mesh_data_term(const Eigen::Isometry3f& t) const;
+  double visibility_term(const Eigen::Isometry3f& t) const;
   //! Signed distance of a point in the object frame to the surface, and its unit gradient (zero beyond a mesh's band).
   double signed_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& half, Eigen::Vector3d& gradient) const;
 

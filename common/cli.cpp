@@ -1,8 +1,14 @@
 #include "common/cli.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <sstream>
 
@@ -16,8 +22,16 @@ T parse_number(std::string_view name, std::string_view text) {
   T value{};
   const char* end = text.data() + text.size();
   auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || text.empty())
+  if (ec != std::errc() || ptr != end || text.empty()) {
+    if constexpr (std::is_integral_v<T>) {  // "2000.5": a number, but not the whole one the option counts
+      const std::string copy(text);
+      char* stop = nullptr;
+      const double x = std::strtod(copy.c_str(), &stop);
+      if (!copy.empty() && stop == copy.c_str() + copy.size() && std::isfinite(x))
+        throw ConfigError("--" + std::string(name) + ": '" + copy + "' is not an integer (give a whole number)");
+    }
     throw ConfigError("--" + std::string(name) + ": '" + std::string(text) + "' is not a number");
+  }
   if constexpr (std::is_floating_point_v<T>) {
     if (!std::isfinite(value)) throw ConfigError("--" + std::string(name) + ": the value must be finite");
   }
@@ -117,8 +131,16 @@ bool CliParser::parse(int argc, const char* const* argv) {
       arg = arg.substr(0, eq);
       has_value = true;
     }
+    for (const auto& [old_name, name] : aliases_) {
+      if (arg != old_name) continue;
+      std::fprintf(stderr, "%s: --%s is deprecated: use --%s (same meaning)\n", program_.c_str(), old_name.c_str(),
+                   name.c_str());
+      arg = name;
+      break;
+    }
     const Option* o = find(arg);
     if (o == nullptr) throw ConfigError("unknown option --" + std::string(arg) + "; see " + program_ + " --help");
+    given_.emplace_back(o->name);
     if (o->metavar.empty()) {
       if (has_value) throw ConfigError("--" + std::string(arg) + " takes no value");
       o->set({});
@@ -131,6 +153,20 @@ bool CliParser::parse(int argc, const char* const* argv) {
     o->set(value);
   }
   return true;
+}
+
+bool CliParser::given(std::string_view name) const {
+  return std::find(given_.begin(), given_.end(), name) != given_.end();
+}
+
+void CliParser::only_with(std::string_view name, bool applies, std::string_view needs) const {
+  if (applies || !given(name)) return;
+  throw ConfigError("--" + std::string(name) + " applies only with " + std::string(needs) +
+                    " (here it would have no effect); leave it out");
+}
+
+void CliParser::alias(std::string old_name, std::string name) {
+  aliases_.emplace_back(std::move(old_name), std::move(name));
 }
 
 std::string CliParser::help() const {
@@ -184,6 +220,37 @@ void add_common_options(CliParser& cli, CommonOptions& o) {
                         "-l ADDR -p PORT` runs)");
     o.discovery_server = std::string(v);
   }, "discover peers through the Fast DDS Discovery Server (id 0) at ADDR:PORT, no multicast (qos/wan.xml)");
+}
+
+std::vector<std::string> host_ipv4_addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return out;
+  for (const ifaddrs* a = list; a != nullptr; a = a->ifa_next) {
+    if (a->ifa_addr == nullptr || a->ifa_addr->sa_family != AF_INET) continue;
+    sockaddr_in in{};
+    std::memcpy(&in, a->ifa_addr, sizeof in);
+    char text[INET_ADDRSTRLEN] = {};
+    if (inet_ntop(AF_INET, &in.sin_addr, text, sizeof text) != nullptr &&
+        std::find(out.begin(), out.end(), text) == out.end())
+      out.emplace_back(text);
+  }
+  freeifaddrs(list);
+  return out;
+}
+
+void check_interface_address(const CommonOptions& o) {
+  if (o.interface_address.empty()) return;
+  const std::vector<std::string> host = host_ipv4_addresses();
+  if (o.interface_address != "0.0.0.0" && std::find(host.begin(), host.end(), o.interface_address) != host.end())
+    return;
+  std::string list;
+  for (const std::string& a : host) list += (list.empty() ? "" : ", ") + a;
+  throw ConfigError("--interface " + o.interface_address +
+                    (o.interface_address == "0.0.0.0" ? ": 0.0.0.0 (any) names no one interface; leave --interface "
+                                                        "out to use them all, or give one of this host's addresses: "
+                                                      : ": not an address of this host; use one of: ") +
+                    (list.empty() ? "(none found)" : list));
 }
 
 std::vector<std::string> split_list(std::string_view option, std::string_view text, char separator) {

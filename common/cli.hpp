@@ -36,6 +36,14 @@ class CliParser {
   bool parse(int argc, const char* const* argv);
   std::string help() const;
 
+  //! Whether --`name` was on the command line (after parse).
+  bool given(std::string_view name) const;
+  //! An option that would have no effect: when --`name` was given and `applies` is false, ConfigError
+  //! "--NAME applies only with NEEDS (here it would have no effect); leave it out". The one wording for all.
+  void only_with(std::string_view name, bool applies, std::string_view needs) const;
+  //! `old_name` as a deprecated spelling of --`name`: it still works, with a note on stderr naming the new one.
+  void alias(std::string old_name, std::string name);
+
  private:
   struct Option {
     std::string name;
@@ -48,6 +56,8 @@ class CliParser {
   std::string program_;
   std::string description_;
   std::vector<Option> options_;
+  std::vector<std::pair<std::string, std::string>> aliases_;  // deprecated spelling -> the option's name
+  std::vector<std::string> given_;
 };
 
 //! Options every mmt executable takes.
@@ -63,5 +73,11 @@ struct CommonOptions {
 };
 
 void add_common_options(CliParser& cli, CommonOptions& options);
+
+//! The IPv4 addresses of this host's interfaces (getifaddrs), loopback included, e.g. {"127.0.0.1", "10.0.0.2"}.
+std::vector<std::string> host_ipv4_addresses();
+//! `--interface ADDR` (when given) names an address of this host: ConfigError naming it and listing the host's
+//! addresses otherwise (0.0.0.0, "any", is refused too: leaving --interface out means every interface).
+void check_interface_address(const CommonOptions& options);
 
 }  // namespace mmt

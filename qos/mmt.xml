@@ -152,13 +152,24 @@
       </qos>
     </data_reader>
 
-    <!-- mmt/operator: 1 kHz device/proxy state, latest wins. -->
+    <!-- mmt/operator: the operator station's device/proxy state at 250 Hz, latest wins. Exclusively owned: the
+         slave receives only the strongest live writer's samples (each master's strength is its
+         --operator-strength), so a second station stands by or observes without moving anything, and takes
+         over when the owner leaves or its liveliness lapses (0.3 s lease: a killed, frozen or cut-off station).
+         MANUAL_BY_TOPIC: each write asserts the writer's own liveliness; Fast DDS 2.9's AUTOMATIC kind kept a
+         killed writer alive while another participant's writer announced (Handover.AKilledStations...). -->
     <data_writer profile_name="operator_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>300000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>100000000</nanosec></announcement_period>
+        </liveliness>
       </qos>
     </data_writer>
     <data_reader profile_name="operator_reader">
@@ -167,6 +178,11 @@
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>300000000</nanosec></lease_duration>
+        </liveliness>
       </qos>
     </data_reader>
 

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Generates everything the secured deployment (qos/secure.xml) needs into OUTDIR:
 #   ca.pem/ca.key                   a fresh self-signed CA (ECDSA prime256v1), identity and permissions CA at once
-#   controlled.pem/.key, master.pem/.key   the two participants' certificates, signed by that CA
+#   controlled.pem/.key, master.pem/.key, observer.pem/.key   the participants' certificates, signed by that CA
+#                                   (observer: an mmt-master --observe station, which may not write mmt/operator)
 #   governance.p7s, permissions.p7s governance and permissions, S/MIME-signed by the CA (openssl smime)
-#   controlled.xml, master.xml      qos/secure.xml with this directory and the node's identity filled in
+#   controlled.xml, master.xml, observer.xml   qos/secure.xml with this directory and the node's identity filled in
 # Usage: scripts/make-security.sh OUTDIR [CA_NAME]   (CA_NAME only changes the CA's common name; another run
 # into another directory gives an independent CA whose participants the first CA's participants refuse).
 # Keys are written 0600 and must never be committed: generate them where they are used (ctest does, in build/).
@@ -22,7 +23,7 @@ rm -f ./*.pem ./*.key ./*.p7s ./*.csr ./*.srl ./*.xml
 openssl ecparam -name prime256v1 -genkey | openssl pkcs8 -topk8 -nocrypt -out ca.key 2>/dev/null
 openssl req -new -x509 -sha256 -key ca.key -out ca.pem -days "$days" -subj "/C=NL/O=mmt/CN=$ca_name"
 
-for node in controlled master; do
+for node in controlled master observer; do
   openssl ecparam -name prime256v1 -genkey | openssl pkcs8 -topk8 -nocrypt -out "$node.key" 2>/dev/null
   openssl req -new -sha256 -key "$node.key" -out "$node.csr" -subj "/C=NL/O=mmt/CN=mmt-$node"
   openssl x509 -req -sha256 -in "$node.csr" -CA ca.pem -CAkey ca.key -CAcreateserial -out "$node.pem" \
@@ -91,6 +92,7 @@ EOF
 EOF
   grant controlled "scene objects poses ground_truth slave status" "operator status"
   grant master "operator status" "scene objects poses ground_truth slave status"
+  grant observer "status" "scene objects poses ground_truth slave status"
   printf '  </permissions>\n</dds>\n'
 } >permissions.xml
 
@@ -98,7 +100,7 @@ for f in governance permissions; do
   openssl smime -sign -in "$f.xml" -text -out "$f.p7s" -signer ca.pem -inkey ca.key
 done
 
-for node in controlled master; do
+for node in controlled master observer; do
   sed -e "s|@SECURITY_DIR@|$out|g" -e "s|@IDENTITY@|$node|g" "$root/qos/secure.xml" >"$node.xml"
 done
 chmod 0644 ./*.pem ./*.p7s ./*.xml

@@ -17,7 +17,7 @@ echo "| object | scenario | mean error | success | symmetry | track ms (one thre
 echo "|---|---|---|---|---|---|"
 for o in "can:$CAN" "bracket:$BRACKET" "ycb-cracker:$YCB"; do
   for s in translate combined; do
-    "$BIN/mmt-track-eval" --scenario "$s" --object "mesh:${o#*:}" --particles 2000 --seed 1 --threads 1 \
+    "$BIN/mmt-track-eval" --scenario "$s" --object "mesh:${o#*:}" --particles 2000 --seed 1 --tracker-threads 1 \
       --json "$OUT/${o%%:*}-$s.json" >/dev/null
     python3 - "$OUT/${o%%:*}-$s.json" "${o%%:*}" "$s" <<'PY'
 import json, sys

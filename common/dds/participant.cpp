@@ -1,5 +1,6 @@
 #include "common/dds/participant.hpp"
 
+#include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -18,6 +19,7 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <filesystem>
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -32,6 +34,7 @@
 #include "common/dds/dds_log.hpp"
 #include "common/dds/names.hpp"
 #include "common/error.hpp"
+#include "common/lockfree.hpp"
 #include "common/thread.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
@@ -196,12 +199,17 @@ struct Participant::Reannouncer final : fdds::DomainParticipantListener {
 
 struct Endpoint::LivenessListener final : fdds::DataReaderListener {
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
-    if (s.not_alive_count_change > 0) lost.fetch_add(static_cast<std::uint64_t>(s.not_alive_count_change));
+    if (s.not_alive_count_change <= 0) return;
+    EndpointId w{};
+    for (std::size_t i = 0; i < w.size(); ++i) w[i] = s.last_publication_handle.value[i];
+    lost_writer.store(w);  // before the count: a reader that sees the count sees this writer
+    lost.fetch_add(static_cast<std::uint64_t>(s.not_alive_count_change));
   }
   void on_data_available(fdds::DataReader*) override {
     if (data) data();
   }
   std::atomic<std::uint64_t> lost{0};
+  SeqLock<EndpointId> lost_writer;
   std::function<void()> data;  // set before the data_available mask is (on_data_available below)
 };
 
@@ -253,6 +261,32 @@ Endpoint::Endpoint(Participant& p, fdds::DataWriter* w, fdds::DataReader* r)
 
 Endpoint::~Endpoint() { participant_->destroy(writer_, reader_); }
 
+std::string to_string(const EndpointId& id) {
+  if (std::all_of(id.begin(), id.end(), [](std::uint8_t b) { return b == 0; })) return "none";
+  std::string out;
+  char hex[3];
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    if (i == 12) out += '|';
+    std::snprintf(hex, sizeof hex, "%02x", id[i]);
+    out += hex;
+  }
+  return out;
+}
+
+std::uint64_t Endpoint::liveliness_losses() const { return listener_ ? listener_->lost.load() : 0; }
+
+EndpointId Endpoint::last_lost_writer() const {
+  return listener_ ? listener_->lost_writer.load().value_or(EndpointId{}) : EndpointId{};
+}
+
+EndpointId Endpoint::id() const {
+  const eprosima::fastrtps::rtps::GUID_t& g = writer_ != nullptr ? writer_->guid() : reader_->guid();
+  EndpointId out{};  // the layout of an InstanceHandle_t made from a GUID: prefix, then entity id
+  std::copy_n(g.guidPrefix.value, 12, out.begin());
+  std::copy_n(g.entityId.value, 4, out.begin() + 12);
+  return out;
+}
+
 EndpointHealth Endpoint::health() const {
   EndpointHealth h;
   if (writer_ != nullptr) {
@@ -291,10 +325,14 @@ bool Writer<T>::write(const T& sample) {
 }
 
 template <typename T>
-bool Reader<T>::take(T& out) {
+bool Reader<T>::take(T& out, EndpointId* writer) {
   fdds::SampleInfo info;
   while (reader_->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) return true;  // skip dispose/unregister notifications
+    if (!info.valid_data) continue;  // skip dispose/unregister notifications
+    if (writer != nullptr) {
+      for (std::size_t i = 0; i < writer->size(); ++i) (*writer)[i] = info.publication_handle.value[i];
+    }
+    return true;
   }
   return false;
 }
@@ -402,10 +440,11 @@ fdds::Topic* Participant::topic_for(const std::string& name, const std::string& 
 }
 
 fdds::DataWriter* Participant::create_writer(const std::string& topic, const std::string& type,
-                                             const std::string& profile) {
+                                             const std::string& profile, int ownership_strength) {
   fdds::DataWriterQos qos;
   if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw ConfigError("QoS file '" + qos_file_ + "' has no data_writer profile '" + profile + "'; " + kFix);
+  if (ownership_strength >= 0) qos.ownership_strength().value = static_cast<std::uint32_t>(ownership_strength);
   if (bypasses_closed_) qos.data_sharing().off();
   fdds::DataWriter* w = nullptr;
   {

@@ -5,6 +5,7 @@
 // ParticipantOptions may replace the profile's transports (the network emulator, the latency benchmark); every
 // such participant also closes the paths that would bypass its transport: data-sharing and intraprocess delivery.
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -100,6 +101,12 @@ struct EndpointHealth {
   int writers_alive = 0;              //!< reader: matched writers currently alive
 };
 
+//! An endpoint's identity on the wire (its RTPS GUID: participant prefix and entity id): what a reader learns of
+//! each sample's writer, which no payload can forge. All zero: none.
+using EndpointId = std::array<std::uint8_t, 16>;
+//! Hex, as Fast DDS prints GUIDs: "prefix|entity" (12 and 4 bytes); "none" when all zero.
+std::string to_string(const EndpointId& id);
+
 //! Untyped core of Writer<T>/Reader<T>; owns its endpoint and deletes it with the participant alive.
 class Endpoint {
  public:
@@ -109,6 +116,12 @@ class Endpoint {
   int matched() const;
   //! Deadline and liveliness counters (the deadline and liveliness QoS come from the profile).
   EndpointHealth health() const;
+  //! This endpoint's GUID.
+  EndpointId id() const;
+  //! Readers: how many times a matched writer lost liveliness (cheap: an atomic), and the latest such writer
+  //! (all zero before any; any thread).
+  std::uint64_t liveliness_losses() const;
+  EndpointId last_lost_writer() const;
   //! Readers: calls `notify` on Fast DDS's receive thread when data arrives (a listener), instead of leaving it
   //! to the StatusCondition. For the latency benchmark's comparison; the nodes wait on a ReadySet.
   void on_data_available(std::function<void()> notify);
@@ -137,8 +150,9 @@ class Writer final : public Endpoint {
 template <typename T>
 class Reader final : public Endpoint {
  public:
-  //! Takes the next unread valid sample; false when there is none.
-  bool take(T& out);
+  //! Takes the next unread valid sample; false when there is none. `writer`, when given, receives the GUID of the
+  //! sample's writer.
+  bool take(T& out, EndpointId* writer = nullptr);
   eprosima::fastdds::dds::StatusCondition& data_available_condition();
  private:
   friend class Participant;
@@ -153,10 +167,13 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
+  //! `ownership_strength` >= 0 replaces the profile's (it matters on topics whose profile says EXCLUSIVE
+  //! ownership: readers follow the strongest live writer).
   template <typename T>
-  std::unique_ptr<Writer<T>> make_writer(const std::string& topic, const std::string& profile) {
+  std::unique_ptr<Writer<T>> make_writer(const std::string& topic, const std::string& profile,
+                                         int ownership_strength = -1) {
     return std::unique_ptr<Writer<T>>(
-        new Writer<T>(*this, create_writer(topic, register_type<T>(), profile), nullptr));
+        new Writer<T>(*this, create_writer(topic, register_type<T>(), profile, ownership_strength), nullptr));
   }
   template <typename T>
   std::unique_ptr<Reader<T>> make_reader(const std::string& topic, const std::string& profile) {
@@ -177,7 +194,7 @@ class Participant {
   std::string register_type_support(eprosima::fastdds::dds::TopicDataType* type);
   eprosima::fastdds::dds::Topic* topic_for(const std::string& name, const std::string& type);
   eprosima::fastdds::dds::DataWriter* create_writer(const std::string& topic, const std::string& type,
-                                                    const std::string& profile);
+                                                    const std::string& profile, int ownership_strength);
   eprosima::fastdds::dds::DataReader* create_reader(const std::string& topic, const std::string& type,
                                                     const std::string& profile);
   void destroy(eprosima::fastdds::dds::DataWriter* w, eprosima::fastdds::dds::DataReader* r);

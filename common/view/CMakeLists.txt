@@ -12,10 +12,11 @@ foreach(lib vtkRenderingCore vtkRenderingLOD vtkCommonCore vtkCommonExecutionMod
   list(APPEND MMT_VTK_LIBRARIES ${MMT_${lib}_LIBRARY})
 endforeach()
 
-add_library(mmt_view STATIC scene_view.cpp)
+find_package(X11 REQUIRED)  # x_display.cpp: is DISPLAY answering, before VTK is asked
+add_library(mmt_view STATIC scene_view.cpp x_display.cpp)
 add_library(mmt::view ALIAS mmt_view)
 target_include_directories(mmt_view SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${MMT_VTK_INCLUDE_DIR})
 target_compile_definitions(mmt_view PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(mmt_view
   PUBLIC mmt::common
-  PRIVATE mmt::warnings ${PCL_VISUALIZATION_LIBRARY} pcl_common ${MMT_VTK_LIBRARIES})
+  PRIVATE mmt::warnings ${PCL_VISUALIZATION_LIBRARY} pcl_common ${MMT_VTK_LIBRARIES} X11::X11)

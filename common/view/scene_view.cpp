@@ -25,6 +25,7 @@
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/thread.hpp"
+#include "common/view/x_display.hpp"
 
 namespace mmt::view {
 namespace {
@@ -120,6 +121,11 @@ void validate(const ViewOptions& o, bool run_is_limited) {
     throw ConfigError(std::string(o.window ? "--view" : "--screenshot") +
                       ": no X display (DISPLAY is not set); run on a desktop, or headless under Xvfb: "
                       "xvfb-run -a <command>");
+  // VTK aborts (exit 134) on a display that does not answer: it is opened once here first, and closed.
+  if (!x_display_answers(display))
+    throw ConfigError(std::string(o.window ? "--view" : "--screenshot") + ": the X display DISPLAY=" + display +
+                      " does not answer (no X server there, or no access to it); start one, or run headless "
+                      "under Xvfb: xvfb-run -a <command> (off-screen rendering needs an X display too)");
   if (!o.screenshot.empty() && !run_is_limited)
     throw ConfigError("--screenshot: the image is written at the end of the run; give --duration S");
   if (!o.screenshot.empty() && std::filesystem::path(o.screenshot).extension() != ".png")

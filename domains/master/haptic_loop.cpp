@@ -60,6 +60,7 @@ bool HapticLoop::tick(Nanos now_ns) {
     return false;
   }
   if (slots_ > 0 && body_of_slot_[0] >= 0) show_target(body_of_slot_[0]);
+  device_.show_in_command(in_command_.load(std::memory_order_relaxed));
 
   const Eigen::Vector3d device_env = mapping_.to_environment(state_.position);
   const Eigen::Vector3d device_velocity_env = mapping_.scale * (mapping_.rotation * state_.velocity);

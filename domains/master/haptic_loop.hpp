@@ -105,6 +105,9 @@ class HapticLoop {
   //! Lets the operator push bodies from the next tick on (any thread: the network thread, once a slave exists).
   void request_pushable(bool pushable) { push_request_.store(pushable ? 1 : 0, std::memory_order_relaxed); }
   bool pushable() const { return pushable_.load(std::memory_order_relaxed); }
+  //! Whether this station's commands move the slave (any thread: the telemetry thread, from mmt/slave); the
+  //! device is told each tick (a simulated operator waits until it commands).
+  void set_in_command(bool in_command) { in_command_.store(in_command, std::memory_order_relaxed); }
   //! Bodies currently stale (any thread).
   int stale_objects() const { return stale_count_.load(std::memory_order_relaxed); }
   //! Whether the body in this mailbox slot is stale (the haptic thread, or after run()).
@@ -117,6 +120,7 @@ class HapticLoop {
   ModelMailbox& mailbox_;
   WorkspaceMapping mapping_;
   std::atomic<bool> pushable_;
+  std::atomic<bool> in_command_{true};
   std::array<int, ModelMailbox::kMaxObjects> body_of_slot_{};
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_parameters_{};

@@ -5,12 +5,14 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <thread>
 
 #include "common/csv_log.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/names.hpp"
 #include "common/dds/participant.hpp"
+#include "common/dds/qos_check.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/rate_loop.hpp"
@@ -103,6 +105,25 @@ Eigen::Vector3d parse_triple(std::string_view option, std::string_view text) {
   return {v[0], v[1], v[2]};
 }
 
+// Options that would have no effect with the chosen device or script are refused (the user would believe they
+// took effect); the Falcon's firmware is checked at start, not only once a Falcon is found.
+void refuse_inapplicable(const CliParser& cli, const MasterConfig& c, const std::string& script) {
+  cli.only_with("falcon-firmware", c.device == "falcon", "--device falcon");
+  cli.only_with("hid-mode", c.device == "hid", "--device hid (the SpaceMouse)");
+  for (const char* o : {"sim-script", "sim-fault-after"}) cli.only_with(o, c.device == "sim", "--device sim");
+  for (const char* o : {"sim-push-pattern", "sim-push-distance"})
+    cli.only_with(o, c.device == "sim" && script == "push", "--sim-script push");
+  if (c.device != "falcon" || c.falcon.firmware_file.empty()) return;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(c.falcon.firmware_file, ec))
+    throw ConfigError("--falcon-firmware '" + c.falcon.firmware_file + "': " +
+                      (std::filesystem::exists(c.falcon.firmware_file, ec) ? "not a regular file"
+                                                                           : "does not exist") +
+                      "; give Novint's firmware image (not shipped with mmt)");
+  if (std::filesystem::file_size(c.falcon.firmware_file, ec) == 0)
+    throw ConfigError("--falcon-firmware '" + c.falcon.firmware_file + "' is empty");
+}
+
 }  // namespace
 
 std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv) {
@@ -163,6 +184,11 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
            "measure the model error against mmt/ground_truth (the default; evaluation only: the truth goes to the "
            "telemetry thread, never to the model, the proxy or the device)");
   cli.flag("no-evaluate", &no_evaluate, "do not subscribe to mmt/ground_truth at all");
+  cli.option("operator-strength", "N", &c.operator_strength,
+             "ownership strength of this station's commands: the slave follows the strongest live station (a standby "
+             "runs weaker; an equal or weaker station joining takes nothing over)", 0, 1000);
+  cli.flag("observe", &c.observe,
+           "observe only: the local model, the view and the evaluation, no mmt/operator writer (moves nothing remote)");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
   cli.option("seed", "N", &seed, "seed of the simulated operator", 0, 2147483647);
   int fault_after = 0;
@@ -182,6 +208,8 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   if (evaluate && no_evaluate) throw ConfigError("--evaluate and --no-evaluate exclude each other");
   c.evaluate = !no_evaluate;
   c.push = push ? PushMode::kOn : no_push ? PushMode::kOff : PushMode::kWithSlave;
+  if (c.observe && push) throw ConfigError("--observe moves nothing: it takes no --push");
+  if (c.observe) c.push = PushMode::kOff;  // an observer's hand moves nothing remote, so nothing local either
   c.physics.pushable = push;
   c.sim.script = script == "push" ? SimScript::Push : SimScript::Press;
   c.sim.push_pattern = pattern == "alternate" ? PushPattern::Alternate : PushPattern::Forward;
@@ -195,13 +223,26 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   c.falcon.tick_s = 1.0 / c.rate_hz;
   if (c.proxy.static_friction < c.proxy.dynamic_friction)
     throw ConfigError("--static-friction must be >= --dynamic-friction (stick/slip hysteresis)");
+  refuse_inapplicable(cli, c, script);
   view::validate(c.view, c.common.duration_s > 0);
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
+  dds::check_qos_elements(c.common.qos_file);  // what Fast DDS ignores or refuses without naming it
   check_writable_file("--summary-json", c.common.summary_json);
+  check_interface_address(c.common);
   return c;
 }
 
 namespace {
+
+// mmt/operator's ownership strength on the wire: the station's --operator-strength, then its start time, earlier
+// higher, so that of two stations of equal strength the one that started first keeps command (DDS breaks a tie by
+// GUID, which would let an equal station that joins take over). 2^21 s of start times: 24 days before they wrap.
+std::uint32_t wire_strength(int strength, Nanos wall_start_ns) {
+  constexpr unsigned kTieBits = 21;
+  constexpr std::uint64_t kTies = std::uint64_t{1} << kTieBits;
+  const std::uint64_t started = static_cast<std::uint64_t>(wall_start_ns / kNanosPerSecond) % kTies;
+  return static_cast<std::uint32_t>((static_cast<std::uint64_t>(strength) << kTieBits) | (kTies - 1 - started));
+}
 
 // The telemetry thread's work, one step() per period: operator state out, model error against the truth
 // (--evaluate), mmt/status every second, the CSV logs and the view.
@@ -210,8 +251,11 @@ class Telemetry {
   Telemetry(const MasterConfig& c, dds::Participant& participant, HapticLoop& loop, ModelMailbox& mailbox,
             const TruthBoard* truth, const NetworkCounters& counters, NetworkThread& network, MasterView* view)
       : c_(c), loop_(loop), mailbox_(mailbox), truth_(truth), counters_(counters), network_(network), view_(view),
-        operator_writer_(participant.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator,
-                                                                           dds::profile::kOperatorWriter)),
+        operator_writer_(c.observe ? nullptr
+                                   : participant.make_writer<mmt::msg::OperatorState>(
+                                         dds::topic::kOperator, dds::profile::kOperatorWriter,
+                                         static_cast<int>(wire_strength(c.operator_strength, wall_now_ns())))),
+        operator_id_(operator_writer_ ? operator_writer_->id() : dds::EndpointId{}),
         status_writer_(participant.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus,
                                                                       dds::profile::kStatusWriter)),
         haptic_log_(c.common.log_dir, "haptic",
@@ -230,12 +274,11 @@ class Telemetry {
       view_->offer(mailbox_, truth_, view_haptic_);
     }
     publish_operator();
-    while (auto s = network_.input().slave_states().pop()) transparency_.received(*s);
-    if (c_.push == PushMode::kWithSlave && !push_enabled_ && network_.slave_present()) {
-      loop_.request_pushable(true);  // a slave executes the commands: the local model may now be pushed
-      push_enabled_ = true;
-      log::info("a slave is executing the operator's commands: pushing in the local model is on");
+    while (auto s = network_.input().slave_states().pop()) {
+      followed_ = s->following_writer;
+      if (operator_writer_ && followed_ == operator_id_) transparency_.received(*s);  // pairs only our commands
     }
+    update_command();
     if (truth_) measure_model_error();
   }
 
@@ -267,6 +310,12 @@ class Telemetry {
   }
 
   std::uint64_t operator_published() const { return operator_published_; }
+  //! The slave follows this station's commands (or there is no slave: a master alone commands its model).
+  bool in_command() const { return in_command_; }
+  std::uint64_t command_changes() const { return command_changes_; }
+  //! How long a slave followed this station's commands, s.
+  double commanded_s() const { return commanded_s_; }
+  const dds::EndpointId& operator_id() const { return operator_id_; }
   const TransparencyMeter& transparency() const { return transparency_; }
   //! At the end of the run: the last push's real distance is measured against the truth now.
   void finish() { pushes_.finish(truth_); }
@@ -304,6 +353,28 @@ class Telemetry {
     }
   }
 
+  // Whether this station commands: a slave follows our writer, or none is there. An observer never does. Pushing
+  // in the local model is on only while a slave follows us (PushMode::kWithSlave; it stays as it was once the
+  // slave is gone): a standby's hand would otherwise push a local box that nothing remote moves.
+  void update_command() {
+    const bool slave = network_.slave_present();
+    const bool followed = operator_writer_ && slave && followed_ == operator_id_;
+    if (followed) commanded_s_ += 1.0 / c_.telemetry_rate_hz;
+    const bool now = operator_writer_ && (!slave || followed);
+    if (now != in_command_) {
+      in_command_ = now;
+      ++command_changes_;
+      loop_.set_in_command(now);
+      if (slave) log::info(now ? "the slave follows this station's commands" : "another station commands the slave");
+    }
+    const bool pushable = slave ? in_command_ : push_enabled_;  // a slave gone keeps the last say
+    if (c_.push == PushMode::kWithSlave && pushable != push_enabled_) {
+      loop_.request_pushable(pushable);
+      push_enabled_ = pushable;
+      if (pushable) log::info("a slave is executing the operator's commands: pushing in the local model is on");
+    }
+  }
+
   void publish_operator() {
     if (!latest_) return;
     mmt::msg::OperatorState s;
@@ -314,7 +385,7 @@ class Telemetry {
     s.force(dds::to_wire(Eigen::Vector3d(latest_->force.data())));
     s.contact_object_id(latest_->contact_id);
     s.buttons(latest_->buttons);
-    if (operator_writer_->write(s)) ++operator_published_;
+    if (operator_writer_ && operator_writer_->write(s)) ++operator_published_;
     const int push = pushes_.on_sample(latest_->stamp_ns, latest_->contact_id, mailbox_, truth_);
     transparency_.sent(latest_->tick, Eigen::Vector3d(latest_->force.data()), latest_->contact_id, push);
     latest_.reset();
@@ -381,7 +452,12 @@ class Telemetry {
   const NetworkCounters& counters_;
   NetworkThread& network_;
   MasterView* view_;
-  std::unique_ptr<dds::Writer<mmt::msg::OperatorState>> operator_writer_;
+  std::unique_ptr<dds::Writer<mmt::msg::OperatorState>> operator_writer_;  // none with --observe
+  const dds::EndpointId operator_id_;
+  dds::EndpointId followed_{};  // the writer the slave said it follows, latest
+  bool in_command_ = true;
+  std::uint64_t command_changes_ = 0;
+  double commanded_s_ = 0.0;
   std::unique_ptr<dds::Writer<mmt::msg::NodeStatus>> status_writer_;
   CsvLog haptic_log_, model_log_;
   TransparencyMeter transparency_;
@@ -515,6 +591,12 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
                      {"stale_after_s", c.physics.stale_after_s},
                      {"pushable", loop.pushable()}};
   j["operator_published"] = tel.operator_published();
+  j["observe"] = c.observe;
+  j["operator_writer"] = dds::to_string(tel.operator_id());
+  j["operator_strength"] = c.observe ? nlohmann::json() : nlohmann::json(c.operator_strength);
+  j["in_command_at_end"] = tel.in_command();
+  j["command_changes"] = tel.command_changes();
+  j["commanded_slave_s"] = tel.commanded_s();
   j["slave_received"] = counters.slave_received.load();
   j["slave_rejected"] = counters.slave_rejected.load();
   if (counters.slave_received > 0) {

@@ -25,6 +25,9 @@ struct MasterConfig {
   int rt_priority = 80;            //!< SCHED_FIFO priority of the haptic thread; 0 = normal scheduling
   PushMode push = PushMode::kWithSlave;  //!< --push / --no-push; default: once an mmt/slave writer is matched
   bool evaluate = true;            //!< read mmt/ground_truth for the model error (telemetry only); --no-evaluate
+  int operator_strength = 10;      //!< --operator-strength: mmt/operator's ownership strength (the strongest live
+                                   //!< station commands the slave)
+  bool observe = false;            //!< --observe: no mmt/operator writer, the device moves nothing remote
   double telemetry_rate_hz = 250;  //!< OperatorState (the slave's commands) and model-error sampling rate
   double correction_force_rate_n_per_s = 40.0;  //!< in contact a correction changes the force at most this fast
                                                 //!< (0.04 N per 1 ms tick, below the ~7 % force JND of 1 N)

@@ -48,6 +48,7 @@ struct SlaveSample {
   bool holding = true;
   std::array<double, 3> contact_force{};  //!< the environment's force on the tool, N
   std::int32_t contact_id = -1;
+  std::array<std::uint8_t, 16> following_writer{};  //!< GUID of the operator writer it executes (0: none)
 };
 
 class NetworkInput {

@@ -1,19 +1,31 @@
 // Preprocessing cost per stage (ROI crop, floor height cut, voxel grid) on synthetic Kinect v1 frames at 5, 10
 // and 20 mm leaves, plus the one-off first-frame costs (floor RANSAC, initial-pose detection). Prints figures;
-// never pass/fail. Usage: mmt-bench-preprocess [frames, default 100]
+// never pass/fail. Usage: mmt-bench-preprocess [--frames N] (see --help).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 
+#include "common/cli.hpp"
 #include "common/histogram.hpp"
+#include "common/main_support.hpp"
 #include "domains/controlled/sensing/detection.hpp"
 #include "domains/controlled/sensing/preprocess.hpp"
 #include "domains/controlled/sim/synthetic_scene.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   using namespace mmt::controlled;
   using Clock = std::chrono::steady_clock;
-  const int frames = argc > 1 ? std::atoi(argv[1]) : 100;
+  int frames = 100;
+  mmt::CliParser cli("mmt-bench-preprocess",
+                     "Preprocessing time per stage (ROI crop, floor cut, voxel grid) at 5, 10 and 20 mm leaves on "
+                     "synthetic Kinect v1 frames, and the first frame's floor RANSAC and detection. Prints figures.");
+  cli.option("frames", "N", &frames, "frames timed per leaf", 1, 1000000);
+  if (!cli.parse(argc, argv)) {
+    std::fputs(cli.help().c_str(), stdout);
+    return 0;
+  }
   SyntheticConfig sc;
   sc.scenario = Scenario::Translate;
   const SyntheticScene scene(sc);
@@ -58,3 +70,7 @@ int main(int argc, char** argv) {
               det ? det->describe().c_str() : "nothing found");
   return 0;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return mmt::run_main("bench-preprocess", argc, argv, run); }

@@ -9,6 +9,7 @@
 #                                             NETEM ("loss 1%"), DOMAIN (140), BUILD_DIR (build)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+if [[ "${1:-}" == -h || "${1:-}" == --help ]]; then sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
 MINUTES=${1:-10}
 [[ "$MINUTES" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "soak.sh: MINUTES must be a number, got '$MINUTES'"; exit 2; }
 BIN=${BUILD_DIR:-build}/bin

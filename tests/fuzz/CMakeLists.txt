@@ -22,6 +22,7 @@ mmt_fuzz_target(cli LIBS mmt::common)
 mmt_fuzz_target(motion_file LIBS mmt::sensing)
 mmt_fuzz_target(object_library LIBS mmt::sensing)
 mmt_fuzz_target(pcd_file LIBS mmt::sensing)
+mmt_fuzz_target(mesh_file LIBS mmt::sensing)  # OBJ and PLY through the check, then assimp
 # DDS input, one target per received type (fed through the same validation and model code as the executables).
 mmt_fuzz_target(dds_objects LIBS mmt::master)
 mmt_fuzz_target(dds_poses LIBS mmt::master)

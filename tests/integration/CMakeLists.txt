@@ -2,7 +2,8 @@
 # test). They run one at a time (RUN_SERIAL): they measure a 1 kHz loop on a 2-core machine.
 find_package(PNG REQUIRED)  # view_test reads the screenshots
 add_executable(integration_tests exit_codes_test.cpp network_test.cpp track_eval_test.cpp two_domains_test.cpp faults_test.cpp
-  view_test.cpp hostile_peer_test.cpp teleop_test.cpp lost_tracking_test.cpp)
+  view_test.cpp hostile_peer_test.cpp teleop_test.cpp lost_tracking_test.cpp
+  handover_test.cpp)
 target_link_libraries(integration_tests PRIVATE mmt_test_support mmt::common nlohmann_json::nlohmann_json PNG::PNG
                                                 mmt::warnings)
 target_compile_definitions(integration_tests PRIVATE
@@ -51,3 +52,14 @@ add_test(NAME Hosts.secured_pair_streams_between_namespaces_and_an_unsecured_hos
           ${CMAKE_BINARY_DIR}/security)
 set_tests_properties(Hosts.secured_pair_streams_between_namespaces_and_an_unsecured_host_gets_nothing PROPERTIES
   LABELS "integration;hosts;security" RUN_SERIAL TRUE TIMEOUT 90 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED mmt_security)
+
+# First use (issue 25): bad input a new user types or feeds in is refused at once (exit 2); one short teleop run.
+add_executable(first_use_tests first_use_test.cpp)
+target_link_libraries(first_use_tests PRIVATE mmt_test_support mmt::warnings)
+target_compile_definitions(first_use_tests PRIVATE
+  MMT_CONTROLLED_BIN="$<TARGET_FILE:mmt-controlled>" MMT_MASTER_BIN="$<TARGET_FILE:mmt-master>"
+  MMT_TRACK_EVAL_BIN="$<TARGET_FILE:mmt-track-eval>" MMT_BENCH_PREPROCESS_BIN="$<TARGET_FILE:mmt-bench-preprocess>"
+  MMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(first_use_tests mmt-controlled mmt-master mmt-track-eval mmt-bench-preprocess)
+set_target_properties(first_use_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(first_use_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)

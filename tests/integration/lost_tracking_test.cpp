@@ -1,7 +1,7 @@
 // Lost tracking is said, not hidden: in the hidden scenario a panel hides the moving box completely from 2 to
 // 3 s. The controlled node says the object is lost (quality 0, its last good pose held) instead of coasting, the
 // master holds its body still (less than 1 cm of motion meanwhile) and flags it stale, and detection finds the
-// box again within 10 frames of it reappearing.
+// box again within 10 frames of it reappearing; a can and an L bracket from their meshes within 1 s.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -62,6 +62,33 @@ TEST(LostTracking, AHiddenBoxIsSaidLostHeldStillAndFoundAgain) {
   EXPECT_GT(truth_hi - truth_lo, 0.05) << "the true box moved while hidden";
   EXPECT_LT(hi - lo, 0.01) << "the master's model drifted while the box was lost";
 }
+
+// Mesh objects behind the same panel: the can (its edges not longest first in its own axes) and the L bracket
+// are found again within 1 s of reappearing (by frame 120), each re-detected by its own mesh fit, and the can's
+// rotation error leaves out its spin, which no camera sees (as the master's evaluation does).
+void expect_mesh_found_again(const std::string& name, const std::string& domain) {
+  const std::string mesh = std::string(MMT_SHARED_DATA_DIR) + "/meshes/" + name;
+  if (!std::ifstream(mesh)) GTEST_SKIP() << "real data absent: " << mesh;
+  const std::string dir = make_temp_dir("lost-mesh");
+  const auto c = run_process({MMT_CONTROLLED_BIN, "--frames", "150", "--duration", "5", "--domain", domain,
+                              "--scenario", "hidden", "--object", "mesh:" + mesh, "--summary-json",
+                              dir + "/controlled.json"},
+                             60);
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const auto cj = read_json(dir + "/controlled.json");
+  const auto& lost = cj["objects"][0]["lost"];
+  ASSERT_EQ(lost["events"].get<int>(), 1) << cj.dump(1);
+  const auto& w = lost["windows"][0];
+  EXPECT_GE(w["lost_at_frame"].get<int>(), 60);
+  EXPECT_GE(w["found_at_frame"].get<int>(), 90);
+  EXPECT_LE(w["found_at_frame"].get<int>(), 120) << name << " not found again within 1 s (0: never)";
+  EXPECT_LT(cj["error_mm"]["mean"].get<double>(), 3.0) << cj.dump(1);
+  EXPECT_LT(cj["error_deg"]["mean"].get<double>(), 2.0) << cj.dump(1);
+}
+
+TEST(LostTracking, AHiddenCanIsFoundAgainWithinASecond) { expect_mesh_found_again("can_330ml.obj", "146"); }
+
+TEST(LostTracking, AHiddenBracketIsFoundAgainWithinASecond) { expect_mesh_found_again("l_bracket.obj", "147"); }
 
 }  // namespace
 }  // namespace mmt::test

@@ -18,6 +18,7 @@
 
 #include "common/dds/names.hpp"
 #include "common/dds/participant.hpp"
+#include "common/error.hpp"
 #include "common/netem/netem_spec.hpp"
 #include "tests/support/process.hpp"
 
@@ -91,6 +92,26 @@ TEST(Security, TopicOutsideThePermissionsIsRefused) {
                              30);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("mmt/scene"), std::string::npos) << r.output;
+}
+
+// Only a permitted participant writes mmt/operator: the observer identity may read the scene but not command the
+// slave. Its master is refused the operator writer (exit 2 naming the topic) unless it runs --observe, and a
+// participant of the controlled identity is refused an operator writer in-process.
+TEST(Security, OnlyAPermittedStationWritesOperatorCommands) {
+  require_security_files();
+  const auto r = run_process({MMT_MASTER_BIN, "--duration", "2", "--domain", "195", "--qos",
+                              kSecure + "/observer.xml", "--rt-priority", "0"},
+                             30);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("mmt/operator"), std::string::npos) << r.output;
+  const auto o = run_process({MMT_MASTER_BIN, "--duration", "2", "--domain", "195", "--qos",
+                              kSecure + "/observer.xml", "--rt-priority", "0", "--observe"},
+                             30);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  dds::Participant slave_identity(kSecure + "/controlled.xml", 196);
+  EXPECT_THROW(slave_identity.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator,
+                                                                   dds::profile::kOperatorWriter),
+               ConfigError);
 }
 
 // One writer participant (UDP on loopback) and one reader participant behind the emulator, in this process, both

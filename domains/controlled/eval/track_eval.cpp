@@ -1,13 +1,12 @@
 #include "domains/controlled/eval/track_eval.hpp"
 
-#include "domains/controlled/tracking/mesh_detection.hpp"
+#include <cmath>
 
 #include "common/error.hpp"
 #include "common/geometry.hpp"
-#include <cmath>
 #include "common/signals.hpp"
-#include "domains/controlled/sensing/detection.hpp"
 #include "common/summary.hpp"
+#include "domains/controlled/tracking/track_set.hpp"
 
 namespace mmt::controlled {
 
@@ -44,6 +43,38 @@ TruthlessMetrics truthless_metrics(const std::vector<Pose>& estimates, const std
   m.loss_events = loss.windows().size();
   return m;
 }
+
+// The first frame: the floor, and the object's track from its first pose — detected as mmt-controlled detects
+// it (the track set's one detection), or the truth with --init truth. With truth, how far detection was.
+TrackSet start_track(const Frame& first, const std::string& source, Preprocessor& pre, const EvalConfig& config,
+                     const Intrinsics& in, EvalRun& run) {
+  if (!pre.learn(*first.cloud)) throw RuntimeError("no floor plane in the first frame of " + source);
+  TrackSetConfig tc;
+  tc.tracker = config.tracker;
+  tc.detection.accept_size_mismatch = config.accept_size_mismatch;
+  TrackSet tracks(tc, pre.floor().floor(), pre.floor().cut_height_m());
+  ObjectEntry object;  // --object: its edges, and its mesh with the distance field already built (the tracker's)
+  object.name = config.object_name;
+  object.dimensions_m = config.tracker.box_size_m;
+  if (config.tracker.mesh) object.geometry = config.tracker.mesh->mesh;
+  object.symmetry = config.tracker.symmetry;
+  if (!config.init_detect) {
+    tracks.add(object, *first.truth_in_sensor, "truth");
+    return tracks;
+  }
+  Pose initial;
+  try {
+    initial = tracks.detect_start(object, *first.cloud, in).pose;
+  } catch (const RuntimeError& e) {
+    throw RuntimeError("--init detect, " + source + ": " + e.what());
+  }
+  if (first.truth_in_sensor) {
+    const Pose& truth = *first.truth_in_sensor;
+    run.detection_error_mm = translation_distance(initial, truth) * 1e3;
+    run.detection_error_deg = rotation_angle(closest_symmetric(initial, truth, config.tracker.symmetry), truth) * 180.0 / M_PI;
+  }
+  return tracks;
+}
 }  // namespace
 
 nlohmann::json TruthlessMetrics::to_json() const {
@@ -58,11 +89,10 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
   pc.leaf_m = config.tracker.leaf_m;
   pc.floor = config.floor;
   Preprocessor pre(pc);
-  auto tracker = make_tracker(config.tracker);
   const Intrinsics in = source.intrinsics();
   Cloud object;
   StageTimes stages;
-  LossMonitor loss;
+  std::optional<TrackSet> tracks;
   bool with_truth = false;
   for (int i = 0; config.frames == 0 || i < config.frames; ++i) {
     if (stop_requested()) {
@@ -80,49 +110,26 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
     // Recordings carry capture stamps; synthetic frames are stamped at their nominal time, so runs repeat exactly.
     const Nanos stamp = frame->capture_ns != 0 ? frame->capture_ns
                                                : static_cast<Nanos>(static_cast<double>(frame->seq) / in.fps * 1e9);
-    if (i == 0) {
-      if (!pre.learn(*frame->cloud)) throw RuntimeError("no floor plane in the first frame of " + source.description());
-      Pose initial = with_truth ? *frame->truth_in_sensor : Pose{};
-      if (config.init_detect) {
-        DetectionConfig dc;
-        Eigen::Vector3d sorted = config.tracker.box_size_m;  // the detection's edges are sorted, longest first
-        std::sort(sorted.data(), sorted.data() + 3, std::greater<>());
-        dc.expected_size = sorted;
-        const auto det = detect_box(*frame->cloud, pre.floor().floor(), pre.floor().cut_height_m(), dc);
-        if (!det) throw RuntimeError("--init detect: no object found in the first frame of " + source.description());
-        if (!det->size_matches && !config.accept_size_mismatch)
-          throw RuntimeError(source.description() + ": " + det->mismatch("the --object box", config.tracker.box_size_m));
-        initial = det->box.pose;
-        if (config.tracker.mesh)  // the cluster's box says where; the mesh's own fit says how it is turned
-          initial = place_mesh(config.tracker.mesh, det->box, pre.floor().floor(), *det->points, frame->cloud.get(), &in)
-                        .pose;
-        if (with_truth) {
-          const Pose& truth = *frame->truth_in_sensor;
-          run.detection_error_mm = translation_distance(initial, truth) * 1e3;
-          run.detection_error_deg =
-              rotation_angle(closest_symmetric(initial, truth, config.tracker.symmetry), truth) * 180.0 / M_PI;
-        }
-      }
-      tracker->reset(initial);
-    }
+    if (i == 0) tracks.emplace(start_track(*frame, source.description(), pre, config, in, run));
     const Nanos t0 = mono_now_ns();
     pre.process(*frame->cloud, object, stages);
     const Nanos t1 = mono_now_ns();
-    const TrackResult r = tracker->update(TrackerInput{object, frame->cloud.get(), &in, stamp});
+    // As in mmt-controlled: a lost object holds its last pose and is re-detected.
+    const TrackStep step = tracks->step(0, object, frame->cloud.get(), in, stamp, frame->seq);
     const Nanos t2 = mono_now_ns();
-    run.qualities.push_back(loss.update(r.quality, object.size(), frame->seq));
+    run.qualities.push_back(step.result.quality);
     run.preprocess_ns.record(t1 - t0);
     run.track_ns.record(t2 - t1);
     run.total_ns.record(t2 - t0);
-    run.particles.record(r.particles);
-    run.estimates.push_back(r.pose_in_sensor);
+    run.particles.record(step.result.particles);
+    run.estimates.push_back(step.result.pose_in_sensor);
     if (with_truth) run.truths.push_back(*frame->truth_in_sensor);
     run.stamps_ns.push_back(stamp);
   }
   if (run.estimates.empty()) throw RuntimeError(source.description() + " delivered no frames");
   if (with_truth)
     run.metrics = compute_metrics(run.estimates, run.truths, config.tracker.box_size_m, config.tracker.symmetry);
-  run.truthless = truthless_metrics(run.estimates, run.qualities, loss);
+  run.truthless = truthless_metrics(run.estimates, run.qualities, tracks->tracks().front().loss);
   return run;
 }
 

@@ -29,6 +29,7 @@ struct Options {
   std::string sequence;
   std::string init = "detect";  // ground truth is for evaluation: the tracker starts from detection
   std::string poses_out, json_out, sweep, figures;
+  std::string export_mesh;  // NAME:FILE
   int frames = 0;
   int seed = 1;
   double leaf_mm = 10.0, covariance_mm = 15.0;
@@ -161,7 +162,8 @@ SweepSpec parse_sweep(const std::string& spec) {
     const double x = std::strtod(v.c_str(), &end);
     if (end == v.c_str() || *end != '\0' || !(x >= lo && x <= hi) || (integer && x != std::floor(x)))
       throw mmt::ConfigError("--sweep " + s.key + ": '" + v + "' is not " + (integer ? "an integer" : "a number") +
-                             " in [" + trimmed(lo) + ", " + trimmed(hi) + "] (as --" + s.key + ")");
+                             " in [" + trimmed(lo) + ", " + trimmed(hi) + "] (as --" + s.key +
+                             (s.key == "leaf" || s.key == "covariance" ? "-mm" : "") + ")");
   };
   static const std::vector<std::string> filters = {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"};
   for (const std::string& v : s.values) {
@@ -347,12 +349,16 @@ std::optional<Options> parse_options(int n, char** v) {
   cli.choice("filter", &o.tracker.filter, {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"},
              "tracker (default kalman)");
   cli.option("particles", "N", &o.tracker.particles, "particles (maximum for the KLD filters)", 10, 100000);
-  cli.option("leaf", "MM", &o.leaf_mm, "voxel leaf, mm", 2.0, 50.0);
-  cli.option("covariance", "MM", &o.covariance_mm, "sampling sigma of the position, mm", 0.1, 200.0);
+  cli.option("leaf-mm", "MM", &o.leaf_mm, "voxel leaf, mm (as mmt-controlled's; formerly --leaf)", 2.0, 50.0);
+  cli.option("covariance-mm", "MM", &o.covariance_mm,
+             "sampling sigma of the position per axis, mm (formerly --covariance)", 0.1, 200.0);
   cli.option("peak-speed", "M/S", &o.peak_speed,
              "fast|faster: the move's peak speed (its duration follows; default the scenario's 0.94|1.47)", 0.0, 5.0);
   cli.option("refine", "N", &o.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate", 0, 100);
-  cli.option("threads", "N", &o.tracker.threads, "tracker threads", 1, 64);
+  cli.option("tracker-threads", "N", &o.tracker.threads, "threads of the tracker (formerly --threads)", 1, 64);
+  cli.alias("leaf", "leaf-mm");  // the old spellings, kept for scripts: a note on stderr names the new one
+  cli.alias("covariance", "covariance-mm");
+  cli.alias("threads", "tracker-threads");
   cli.option("seed", "N", &o.seed, "seed of the scene and the filter", 0, 2147483647);
   cli.option("frames", "N", &o.frames, "frames to run (default: one motion cycle, or the whole sequence)", 0,
              10000000);
@@ -362,9 +368,9 @@ std::optional<Options> parse_options(int n, char** v) {
              "box:LxWxH in metres, mesh:FILE (.obj or .ply, metres, closed) or an object-library NAME (default "
              "box:0.21x0.09x0.06)");
   cli.option("objects", "FILE", &o.objects_file, "object library (default domains/controlled/sensing/objects.yaml)");
-  cli.choice("symmetry", &o.symmetry, {"none", "box", "axial"},
-             "what of the object's pose cannot be seen (default: box for a box; for a mesh, what its shape hides: "
-             "axial, box or none)");
+  cli.choice("symmetry", &o.symmetry, {"auto", "none", "box", "axial"},
+             "what of the object's pose cannot be seen: auto (the default: box for a box; for a mesh, what its "
+             "shape hides: axial, box or none), none, box, or axial");
   cli.flag("accept-size-mismatch", &o.accept_size_mismatch,
            "--init detect: track the closest cluster even when its size is not --object's (default: exit 1)");
   cli.option("poses-out", "FILE", &o.poses_out, "write the estimated poses as CSV");
@@ -372,12 +378,19 @@ std::optional<Options> parse_options(int n, char** v) {
   cli.option("sweep", "KEY=V,...", &o.sweep,
              "repeat over particles|leaf|covariance|filter|speed (m/s, fast|faster) values; CSV + PNG beside the --json file (default "
              "folder track-eval), and every run's metrics in the --json file");
+  cli.option("export-mesh", "NAME:FILE", &o.export_mesh,
+             "write a built-in mesh (can, bracket) as FILE.obj and exit: an example object for mesh:FILE");
   cli.option("figures", "DIR", &o.figures, "reproduce the thesis's figures (sweeps, delay, FFT) into DIR");
   if (!cli.parse(n, v)) {
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
   }
+  cli.only_with("scenario", o.sequence.empty(), "a synthetic run (--sequence DIR replays a recording instead)");
+  cli.only_with("peak-speed", o.sequence.empty(), "a synthetic run of --scenario fast or faster");
+  if (o.symmetry == "auto") o.symmetry.clear();  // the default, said out loud
   set_object(o);
+  // A library given with --objects is read now, even when no entry of it is named (as mmt-controlled does).
+  if (!o.objects_file.empty()) (void)mc::ObjectLibrary::load(o.objects_file);
   o.tracker.leaf_m = o.leaf_mm * 1e-3;
   o.tracker.covariance_m = o.covariance_mm * 1e-3;
   o.tracker.seed = static_cast<std::uint64_t>(o.seed);
@@ -401,6 +414,16 @@ int main(int argc, char** argv) {
     const std::optional<Options> parsed = parse_options(n, v);
     if (!parsed) return 0;
     const Options& o = *parsed;
+    if (!o.export_mesh.empty()) {
+      const std::size_t colon = o.export_mesh.find(':');
+      if (colon == std::string::npos)
+        throw mmt::ConfigError("--export-mesh '" + o.export_mesh + "': use NAME:FILE, e.g. can:/tmp/can.obj");
+      const std::string file = o.export_mesh.substr(colon + 1);
+      mmt::check_writable_file("--export-mesh", file);
+      mc::write_obj(mc::builtin_mesh(o.export_mesh.substr(0, colon)), file);
+      mmt::log::info("wrote %s", file.c_str());
+      return 0;
+    }
     // A stop signal (Ctrl-C, SIGTERM) ends any of the runs below early: what completed is written, exit 130.
     const auto interrupted = [](const std::string& what) {
       mmt::log::warn("interrupted: %s", what.c_str());

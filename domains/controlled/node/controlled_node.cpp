@@ -9,6 +9,7 @@
 #include "common/dds/convert.hpp"
 #include "common/dds/names.hpp"
 #include "common/dds/participant.hpp"
+#include "common/dds/qos_check.hpp"
 #include "common/csv_log.hpp"
 #include "common/error.hpp"
 #include "common/latest.hpp"
@@ -23,9 +24,8 @@
 #include "domains/controlled/sensing/sources/pcd_sequence.hpp"
 #include "domains/controlled/sim/synthetic_source.hpp"
 #include "domains/controlled/estimation/deadband.hpp"
-#include "domains/controlled/tracking/loss_monitor.hpp"
 #include "domains/controlled/slave/contact_fusion.hpp"
-#include "domains/controlled/tracking/mesh_detection.hpp"
+#include "domains/controlled/tracking/track_set.hpp"
 #include "domains/controlled/node/view.hpp"
 
 namespace mmt::controlled {
@@ -94,15 +94,11 @@ std::string format_box(const Eigen::Vector3d& s) {
   return o.str();
 }
 
-// One tracked object: its tracker, the estimators of its velocities, its statistics, and its share of the frame.
-struct Track {
-  std::uint32_t id = 0;
-  ObjectEntry entry;  // name, edges (longest first) and material
+// What the node keeps of one tracked object beside its track (tracking/track_set.hpp, same index): its model
+// for the master, the estimators of its velocities, its statistics, its contact fusion and its learned parameters.
+struct NodeTrack {
   ConvexParts model;  // a mesh as the master models it: its hull, or convex parts (empty for a box)
-  std::unique_ptr<Tracker> tracker;
   std::optional<Pose> static_truth_in_sensor;  // an object whose truth the source knows only once (it never moves)
-  Pose start_in_sensor;
-  const char* init = "detection";  // how the first pose was found: "detection" or "truth"
   VelocityEstimator truth_velocity{1.0};
   Histogram error_um, error_udeg;
   Histogram track_ns;  // this object's tracker update, per frame
@@ -112,10 +108,7 @@ struct Track {
   std::array<Nanos, 7> recent_ns{};
   std::size_t recent_count = 0;
   std::uint64_t published = 0;
-  Cloud input;  // the frame's object points less those inside the other tracked boxes (capacity reused)
   ContactFusion contact;  // the slave's touches correct the published pose along the contact normal
-  LossMonitor loss;       // says when the object is lost; then its last good pose is held
-  Pose held_in_sensor;    // the last pose tracked with support
   // Learned parameters (a box of the remote world, with estimation): what was sent, and how often.
   std::optional<PerceptualDeadband> deadband;
   std::uint32_t model_revision = 0;
@@ -152,6 +145,9 @@ void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave,
              "cut-off of the low-pass the slave's reference follows the commands through (0 = off)", 0.0, 500.0);
   cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
              "hold still when no operator command arrived for S seconds", 0.001, 60.0);
+  cli.option("slave-handover-speed", "M/S", &c.slave_config.handover_speed_m_s,
+             "after command passes to another operator station, the tool moves at most this fast until it reached "
+             "the new station's command", 0.001, 1.0);
   cli.flag("no-estimation", &no_estimation,
            "do not learn the pushed box's friction and mass at the slave (estimation is on with the slave)");
   cli.option("estimation-deadband", "FRACTION", &c.deadband.fraction,
@@ -166,8 +162,27 @@ namespace {
 std::vector<ObjectEntry> object_entries(const ControlledConfig& c, const std::string& symmetry) {
   std::vector<ObjectEntry> entries;
   const std::filesystem::path library = c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file;
-  for (const std::string& spec : split_list("--object", c.object)) entries.push_back(resolve_object(spec, library, symmetry));
+  for (const std::string& spec : split_object_list(c.object)) entries.push_back(resolve_object(spec, library, symmetry));
   return entries;
+}
+
+// Options that would have no effect with the rest of the command line are refused: the user would believe
+// they took effect. (After the objects are resolved and c.slave is set.)
+void refuse_inapplicable(const CliParser& cli, const ControlledConfig& c, bool no_estimation) {
+  const bool synthetic = c.source == "synthetic";
+  const bool world = synthetic && c.synthetic.scenario == Scenario::Teleop;
+  cli.only_with("scenario", synthetic, "--source synthetic (a scenario is a synthetic scene; " + c.source + " is not)");
+  for (const char* o : {"world-friction", "world-mass-scale"})
+    cli.only_with(o, world, "--scenario teleop (the simulated remote world)");
+  for (const char* o : {"slave-max-force", "slave-stiffness", "slave-command-filter", "slave-command-timeout",
+                        "slave-handover-speed", "no-estimation"})
+    cli.only_with(o, c.slave, "the simulated slave (--scenario teleop, or --slave sim)");
+  cli.only_with("estimation-deadband", c.slave && !no_estimation,
+                "the slave's estimation (--scenario teleop, without --no-estimation)");
+  bool mesh = c.object_entry.geometry != nullptr;
+  for (const ObjectEntry& e : c.more_objects) mesh = mesh || e.geometry != nullptr;
+  cli.only_with("symmetry", mesh, "a mesh object (mesh:FILE or a library mesh; a box is tracked as a box)");
+  cli.only_with("fast", c.source.rfind("pcd:", 0) == 0, "--source pcd:DIR (a recording)");
 }
 
 // five-objects with --object A,B,C,D,E: the four after the first are the scene's still objects, in its slots.
@@ -251,7 +266,6 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
                                                     "; use X,Y,Z in metres (sensor frame), e.g. 0,0.2,1.0");
     c.env_origin_in_sensor = Eigen::Vector3d(o[0], o[1], o[2]);
   }
-  if (c.fast && c.source.rfind("pcd:", 0) != 0) throw ConfigError("--fast: only for --source pcd:DIR");
   c.frames = static_cast<std::uint64_t>(frames);
   view::validate(c.view, c.common.duration_s > 0 || c.frames > 0);
   c.synthetic.scenario = parse_scenario(scenario);
@@ -262,6 +276,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   if (c.slave && !(teleop && c.source == "synthetic"))
     throw ConfigError("--slave sim: the simulated slave acts on the remote world of --scenario teleop "
                       "(synthetic source); use --slave none otherwise");
+  refuse_inapplicable(cli, c, no_estimation);
   if (teleop && c.object_entry.geometry)  // rendered as a box, it would be tracked against the wrong shape
     throw ConfigError("--scenario teleop: the remote world simulates boxes, not '" + c.object_entry.name +
                       "' (a mesh); use box:LxWxH or a library box");
@@ -280,7 +295,9 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.tracker.covariance_m = covariance_mm * 1e-3;
   c.tracker.seed = static_cast<std::uint64_t>(seed);
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
+  dds::check_qos_elements(c.common.qos_file);  // what Fast DDS ignores or refuses without naming it
   check_writable_file("--summary-json", c.common.summary_json);
+  check_interface_address(c.common);
   // A library given with --objects is read now, even when no entry of it is named: a bad file is an error.
   if (!c.objects_file.empty()) (void)ObjectLibrary::load(c.objects_file);
   return c;
@@ -302,40 +319,33 @@ struct Writers {
   std::unique_ptr<dds::Writer<mmt::msg::NodeStatus>> status;
 };
 
-// What the first frame tells: the floor, the environment frame, and where each object starts.
-struct Startup {
+// What the run tracks: the environment frame (from the first frame's floor), the set of tracks of the run
+// (start-up, loss and re-detection: tracking/track_set.hpp) and what the node keeps beside each track.
+struct TrackedScene {
   std::optional<Frame> first;
   Pose sensor_in_env;
-  std::vector<Track> tracks;
-  std::vector<BoxRegion> regions;  // where each tracked box is (the latest estimates)
+  std::optional<TrackSet> set;     // made once the floor is known
+  std::vector<NodeTrack> tracks;   // one per track of `set`, same index
   nlohmann::json detection;        // the first object's detection, when it was detected
 };
 
-Detection detect_or_throw(const Cloud& points, const FloorRemoval& floor, DetectionConfig dc,
-                          const Eigen::Vector3d& size, const std::string& what) {
-  dc.expected_size = size;
-  const std::optional<Detection> det = detect_box(points, floor.floor(), floor.cut_height_m(), dc);
-  if (!det) throw RuntimeError("detection found no object above the floor in the first frame (" + what + ")");
-  log::info("detected %s: %s", what.c_str(), det->describe().c_str());
-  return *det;
-}
-
-nlohmann::json detection_json(const Detection& det, const std::optional<Pose>& truth) {
+nlohmann::json detection_json(const ObjectDetection& found, Symmetry symmetry, const std::optional<Pose>& truth) {
+  const Detection& det = found.detection;
   nlohmann::json j = {{"size_m", {det.box.size.x(), det.box.size.y(), det.box.size.z()}},
                       {"size_error_mm", det.size_error_m * 1e3},
                       {"size_matches", det.size_matches},
                       {"clusters", det.candidates}};
-  if (truth) {  // evaluation only: how far detection was from the truth
-    j["position_error_mm"] = translation_distance(det.box.pose, *truth) * 1e3;
-    j["rotation_error_deg"] = box_rotation_angle(det.box.pose, *truth) * 180.0 / M_PI;
+  if (truth) {  // evaluation only: how far detection (a mesh: its fit) was from the truth
+    j["position_error_mm"] = translation_distance(found.pose, *truth) * 1e3;
+    j["rotation_error_deg"] = symmetric_rotation_angle(found.pose, *truth, symmetry) * 180.0 / M_PI;
   }
   return j;
 }
 
 // Stage 1: the floor (RANSAC) fixes the environment frame; each object's first pose comes from detection, or
 // from the source's truth only with --init truth (evaluation runs).
-Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocessor& pre) {
-  Startup st;
+TrackedScene initial_poses(const ControlledConfig& c, FrameSource& source, Preprocessor& pre) {
+  TrackedScene st;
   st.first = source.next();
   if (!st.first) throw RuntimeError("the source " + source.description() + " delivered no frame");
   const Frame& first = *st.first;
@@ -345,72 +355,28 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
   if (c.init == InitMode::Truth && !first.truth_in_sensor)
     throw ConfigError("--init truth: the source " + source.description() + " gives no truth; use --init detect");
   const std::vector<FurtherObject> further = source.further_objects();
-  st.tracks.reserve(1 + c.more_objects.size() + further.size());  // no reallocation: the loop holds references
-  // Each mesh's distance field is built once: detection places the mesh with the field its tracker then reads.
-  std::vector<std::pair<const TriangleMesh*, std::shared_ptr<const MeshShape>>> shapes;
-  const auto shape_of = [&](const TriangleMesh& mesh) {
-    for (const auto& [m, shape] : shapes)
-      if (m == &mesh) return shape;
-    return shapes.emplace_back(&mesh, MeshShape::build(mesh)).second;
-  };
-  const auto add_track = [&](const ObjectEntry& entry, const Pose& start, const char* init) -> Track& {
-    Track& t = st.tracks.emplace_back();
-    t.id = kObjectId + static_cast<std::uint32_t>(st.tracks.size() - 1);
-    t.entry = entry;
-    TrackerSettings settings = c.tracker;
-    settings.box_size_m = entry.dimensions_m;
-    if (t.entry.geometry) {
-      t.model = convex_parts(*t.entry.geometry, kMaxHullPoints, kMaxParts);
-      settings.mesh = shape_of(*t.entry.geometry);
-      if (t.entry.symmetry_auto) t.entry.symmetry = settings.mesh->symmetry;  // what its shape hides
-      settings.symmetry = t.entry.symmetry;
-    }
-    settings.seed = c.tracker.seed + st.tracks.size() - 1;
-    t.tracker = make_tracker(settings);
-    t.start_in_sensor = start;
-    t.init = init;
-    return t;
-  };
-  // A further object: detected among the points not inside a box placed before it.
-  const auto detect_more = [&](const ObjectEntry& e) {
-    std::vector<BoxRegion> placed;
-    for (const Track& t : st.tracks) placed.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
-    Cloud rest;
-    points_outside_others(*first.cloud, placed, placed.size(), kOtherObjectMarginM, rest);
-    Eigen::Vector3d size = e.dimensions_m;  // a mesh's bounding box is in its own axes; detection sorts them
-    std::sort(size.data(), size.data() + 3, std::greater<>());
-    const Detection det = detect_or_throw(rest, floor, c.detection, size, e.name);
-    if (!det.size_matches)
-      throw RuntimeError("detection found no box like '" + e.name + "' beside the objects before it in the first frame");
-    if (!e.geometry) return det.box.pose;
-    return place_mesh(shape_of(*e.geometry), det.box, floor.floor(), *det.points, first.cloud.get(),
-                      &source.intrinsics())
-        .pose;
+  TrackSet& set = st.set.emplace(TrackSetConfig{c.tracker, c.detection, kOtherObjectMarginM, kObjectId},
+                                 floor.floor(), floor.cut_height_m());
+  const Intrinsics& in = source.intrinsics();
+  // The node's side of the track just added: a mesh as the master models it, and a still object's known truth.
+  const auto added = [&](const std::optional<Pose>& static_truth) {
+    NodeTrack& n = st.tracks.emplace_back();
+    const Track& t = set.tracks().back();
+    if (t.entry.geometry) n.model = convex_parts(*t.entry.geometry, kMaxHullPoints, kMaxParts);
+    n.static_truth_in_sensor = static_truth;
   };
   if (c.init == InitMode::Truth) {
-    add_track(c.object_entry, *first.truth_in_sensor, "truth");
+    set.add(c.object_entry, *first.truth_in_sensor, "truth");
   } else {
-    Eigen::Vector3d expected = c.box_size_m;  // a mesh's bounding box is in its own axes; detection sorts them
-    std::sort(expected.data(), expected.data() + 3, std::greater<>());
-    const Detection det = detect_or_throw(*first.cloud, floor, c.detection, expected, c.object_entry.name);
-    if (!det.size_matches && !c.detection.accept_size_mismatch)
-      throw RuntimeError(det.mismatch(c.object_entry.name, expected));
-    if (!det.size_matches)
-      log::warn("--accept-size-mismatch: tracking a cluster %.1f mm off '%s' (tolerance %.1f mm)",
-                det.size_error_m * 1e3, c.object_entry.name.c_str(), c.detection.size_tolerance_m * 1e3);
-    st.detection = detection_json(det, first.truth_in_sensor);
-    Pose start = det.box.pose;
-    if (c.object_entry.geometry)  // the cluster's box says where; the mesh's own fit says how it is turned
-      start = place_mesh(shape_of(*c.object_entry.geometry), det.box, floor.floor(), *det.points,
-                         first.cloud.get(), &source.intrinsics())
-                  .pose;
-    add_track(c.object_entry, start, "detection");
+    const ObjectDetection found = set.detect_start(c.object_entry, *first.cloud, in);
+    st.detection = detection_json(found, set.tracks().back().symmetry(), first.truth_in_sensor);
   }
+  added(std::nullopt);
   for (std::size_t k = 0; k < c.more_objects.size(); ++k) {
-    Track& t = add_track(c.more_objects[k], detect_more(c.more_objects[k]), "detection");
+    set.detect_start(c.more_objects[k], *first.cloud, in);
     // five-objects renders the listed objects as its still ones, in order: their truth is known.
-    if (c.synthetic.scenario == Scenario::FiveObjects && k < further.size())
-      t.static_truth_in_sensor = further[k].truth_in_sensor;
+    const bool known = c.synthetic.scenario == Scenario::FiveObjects && k < further.size();
+    added(known ? further[k].truth_in_sensor : std::nullopt);
   }
   // Objects the source knows of beside the first (two-objects' second box), unless --object listed them.
   for (const FurtherObject& f : c.more_objects.empty() ? further : std::vector<FurtherObject>{}) {
@@ -420,40 +386,36 @@ Startup initial_poses(const ControlledConfig& c, FrameSource& source, Preprocess
     box.geometry = f.mesh;
     box.symmetry = f.symmetry;
     box.mesh.clear();
-    const bool truth = c.init == InitMode::Truth && f.truth_in_sensor;
-    Track& t = truth ? add_track(box, *f.truth_in_sensor, "truth")
-                     : add_track(box, detect_more(box), "detection");
-    t.static_truth_in_sensor = f.truth_in_sensor;
-  }
-  for (Track& t : st.tracks) {
-    t.tracker->reset(t.start_in_sensor);
-    t.held_in_sensor = t.start_in_sensor;
-    st.regions.push_back({t.start_in_sensor.inverse(), t.entry.dimensions_m});
+    if (c.init == InitMode::Truth && f.truth_in_sensor)
+      set.add(box, *f.truth_in_sensor, "truth");
+    else
+      set.detect_start(box, *first.cloud, in);
+    added(f.truth_in_sensor);
   }
   return st;
 }
 
 // One mmt/objects instance: the library's parameters at revision 0, the latest sent estimate after.
-mmt::msg::ObjectDescriptor descriptor(const Track& t, const Startup& st) {
+mmt::msg::ObjectDescriptor descriptor(const Track& t, const NodeTrack& n, const Pose& sensor_in_env) {
   mmt::msg::ObjectDescriptor d;
   d.object_id(t.id);
   d.name(t.entry.name);
-  d.shape(t.model.parts.empty()       ? mmt::msg::SHAPE_BOX
-          : t.model.parts.size() == 1 ? mmt::msg::SHAPE_CONVEX_HULL
+  d.shape(n.model.parts.empty()       ? mmt::msg::SHAPE_BOX
+          : n.model.parts.size() == 1 ? mmt::msg::SHAPE_CONVEX_HULL
                                       : mmt::msg::SHAPE_COMPOUND);
   d.box_size(dds::to_wire(t.entry.dimensions_m));
-  for (const auto& part : t.model.parts) {
+  for (const auto& part : n.model.parts) {
     for (const auto& p : part) d.hull_points().push_back(dds::to_wire(p));
-    if (t.model.parts.size() > 1) d.part_sizes().push_back(static_cast<std::uint16_t>(part.size()));
+    if (n.model.parts.size() > 1) d.part_sizes().push_back(static_cast<std::uint16_t>(part.size()));
   }
-  d.mass(t.deadband ? t.deadband->sent_mass_kg() : t.entry.mass_kg);
-  d.friction(t.deadband ? t.deadband->sent_friction() : t.entry.friction);
+  d.mass(n.deadband ? n.deadband->sent_mass_kg() : t.entry.mass_kg);
+  d.friction(n.deadband ? n.deadband->sent_friction() : t.entry.friction);
   d.restitution(t.entry.restitution);
-  d.initial_pose(dds::to_wire(st.sensor_in_env * t.start_in_sensor));
+  d.initial_pose(dds::to_wire(sensor_in_env * t.start_in_sensor));
   d.stamp_ns(wall_now_ns());
   d.initial_pose_source(t.init);
-  d.model_revision(t.model_revision);
-  const Symmetry sym = t.entry.geometry ? t.entry.symmetry : Symmetry::Box;
+  d.model_revision(n.model_revision);
+  const Symmetry sym = t.symmetry();
   d.symmetry(sym == Symmetry::None    ? mmt::msg::SYMMETRY_NONE
              : sym == Symmetry::Axial ? mmt::msg::SYMMETRY_AXIAL
                                       : mmt::msg::SYMMETRY_BOX);
@@ -462,24 +424,25 @@ mmt::msg::ObjectDescriptor descriptor(const Track& t, const Startup& st) {
 
 // Learned parameters: each new estimate passes the perceptual deadband; one that would be felt re-publishes the
 // object's descriptor with the next model revision (KEEP_LAST 1, transient-local: late joiners get the latest).
-void publish_model_updates(Startup& st, const Slave& slave, Writers& out) {
+void publish_model_updates(TrackedScene& st, const Slave& slave, Writers& out) {
   for (std::size_t k = 0; k < st.tracks.size(); ++k) {
-    Track& t = st.tracks[k];
-    if (!t.deadband) continue;
+    NodeTrack& n = st.tracks[k];
+    const Track& t = st.set->tracks()[k];
+    if (!n.deadband) continue;
     const std::optional<SlaveEstimate> e = slave.estimate(static_cast<int>(k));
-    if (!e || e->parameters.samples == t.offered_samples) continue;
-    t.offered_samples = e->parameters.samples;
-    if (!t.deadband->offer(e->parameters)) continue;
-    ++t.model_revision;
-    out.objects->write(descriptor(t, st));
+    if (!e || e->parameters.samples == n.offered_samples) continue;
+    n.offered_samples = e->parameters.samples;
+    if (!n.deadband->offer(e->parameters)) continue;
+    ++n.model_revision;
+    out.objects->write(descriptor(t, n, st.sensor_in_env));
     log::info("object %u: learned friction %.3f (confidence %.2f), mass %.3f kg (%.2f); model revision %u sent",
               t.id, e->parameters.friction, e->parameters.friction_confidence, e->parameters.mass_kg,
-              e->parameters.mass_confidence, t.model_revision);
+              e->parameters.mass_confidence, n.model_revision);
   }
 }
 
 // Stage 2: mmt/scene and one mmt/objects instance per tracked object (reliable, transient-local).
-void announce(const FrameSource& source, const Preprocessor& pre, const Startup& st, Writers& out) {
+void announce(const FrameSource& source, const Preprocessor& pre, const TrackedScene& st, Writers& out) {
   const Intrinsics& in = source.intrinsics();
   mmt::msg::SceneInfo info;
   info.run_id(std::to_string(wall_now_ns()));
@@ -498,7 +461,8 @@ void announce(const FrameSource& source, const Preprocessor& pre, const Startup&
   info.intrinsics(ci);
   info.pose_rate_hz(in.fps);
   out.scene->write(info);
-  for (const Track& t : st.tracks) out.objects->write(descriptor(t, st));
+  for (std::size_t k = 0; k < st.tracks.size(); ++k)
+    out.objects->write(descriptor(st.set->tracks()[k], st.tracks[k], st.sensor_in_env));
 }
 
 // Stage 3: acquisition and preprocessing at the source rate on their own thread; the tracker takes the latest.
@@ -594,10 +558,9 @@ class Acquisition {
 // Stage 4: one tracking step over every object of a frame; publishes poses and (when known) the truth.
 class TrackingStep {
  public:
-  TrackingStep(Startup& st, const Intrinsics& in, Writers& out, double tool_radius_m, const FloorRemoval& floor,
-               const DetectionConfig& detection, Slave* slave, const std::string& log_dir)
-      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), floor_(floor), detection_(detection),
-        slave_(slave),
+  TrackingStep(TrackedScene& st, const Intrinsics& in, Writers& out, double tool_radius_m, Slave* slave,
+               const std::string& log_dir)
+      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), slave_(slave),
         log_(log_dir, "tracking",
              "frame,capture_ns,object_id,x,y,z,qw,qx,qy,qz,vx,vy,vz,quality,particles,points,track_ms,lost") {}
 
@@ -622,96 +585,63 @@ class TrackingStep {
   }
 
  private:
-  // One object of a frame: re-detection while lost, else the tracker; then loss monitoring, contact fusion,
-  // publishing, evaluation.
+  // One object of a frame: its track's step (re-detection while lost, else the tracker, and loss monitoring);
+  // then contact fusion, publishing, evaluation.
   TrackResult track_one(std::size_t k, const Prepared& item, const Cloud& all, std::optional<double>* error_mm) {
-    Track& t = st_.tracks[k];
-    const Cloud* points = &all;
-    if (st_.tracks.size() > 1) {
-      points_outside_others(all, st_.regions, k, kOtherObjectMarginM, t.input);
-      points = &t.input;
-    }
-    if (t.loss.lost()) redetect(k, item, *points);
+    const Track& t = st_.set->tracks()[k];
+    NodeTrack& n = st_.tracks[k];
     const Nanos t0 = mono_now_ns();
-    TrackResult tr;
-    if (t.loss.lost()) {
-      tr.pose_in_sensor = t.held_in_sensor;  // said, not hidden: the last good pose, quality 0
-      tr.quality = t.loss.update(0.0, 0, item.seq);
-    } else {
-      // Touched by the slave's tool (its own force sensor, the contact fusion's threshold): it may move any moment.
-      const bool touched = item.tool && item.tool->contact_id == static_cast<int>(t.id) &&
-                           item.tool->contact_force.norm() > ContactFusionConfig{}.min_force_n;
-      const Nanos u0 = mono_now_ns();
-      tr = t.tracker->update(TrackerInput{*points, item.frame.get(), &in_, item.capture_ns, touched});
-      t.track_ns.record(mono_now_ns() - u0);
-      tr.quality = t.loss.update(tr.quality, points->size(), item.seq);
-      if (t.loss.lost()) {
-        tr.pose_in_sensor = t.held_in_sensor;
-        log::warn("object %u lost at frame %llu: too little of it is seen; holding its last pose, re-detecting",
-                  t.id, static_cast<unsigned long long>(item.seq));
-      } else {
-        t.held_in_sensor = tr.pose_in_sensor;
-      }
-    }
-    st_.regions[k].sensor_in_object = tr.pose_in_sensor.inverse();
+    // Touched by the slave's tool (its own force sensor, the contact fusion's threshold): it may move any moment.
+    const bool touched = item.tool && item.tool->contact_id == static_cast<int>(t.id) &&
+                         item.tool->contact_force.norm() > ContactFusionConfig{}.min_force_n;
+    const TrackStep step = st_.set->step(k, all, item.frame.get(), in_, item.capture_ns, item.seq, touched);
+    if (step.updated) n.track_ns.record(step.update_ns);
+    const TrackResult& tr = step.result;
     Pose pose_env = st_.sensor_in_env * tr.pose_in_sensor;
     if (item.tool)
-      pose_env.position += t.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
+      pose_env.position += n.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
                                             t.id, pose_env, t.entry.dimensions_m, tool_radius_m_, item.capture_ns);
     // The tracker's own motion state, turned into the environment frame; none while lost.
-    const bool lost = t.loss.lost();
+    const bool lost = step.lost;
     const Eigen::Quaterniond& r = st_.sensor_in_env.orientation;
     const Eigen::Vector3d v = lost ? Eigen::Vector3d::Zero() : Eigen::Vector3d(r * tr.velocity);
     const Eigen::Vector3d w = lost ? Eigen::Vector3d::Zero() : Eigen::Vector3d(r * tr.spin);
     if (out_.poses->write(make_pose_sample(t.id, item.seq, item.capture_ns, pose_env, v, w, tr.quality)))
-      ++t.published;
+      ++n.published;
     if (log_.enabled())  // --log DIR: one row per object and frame (environment frame)
       log_.row("%llu,%lld,%u,%.6f,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f,%.5f,%.5f,%.5f,%.4f,%d,%zu,%.3f,%d",
                static_cast<unsigned long long>(item.seq), static_cast<long long>(item.capture_ns), t.id,
                pose_env.position.x(), pose_env.position.y(), pose_env.position.z(), pose_env.orientation.w(),
                pose_env.orientation.x(), pose_env.orientation.y(), pose_env.orientation.z(), v.x(), v.y(), v.z(),
-               tr.quality, tr.particles, points->size(), to_millis(mono_now_ns() - t0), lost ? 1 : 0);
+               tr.quality, tr.particles, step.points->size(), to_millis(mono_now_ns() - t0), lost ? 1 : 0);
     // The slave's estimator learns only while the tracker sees the box slide (its horizontal speed over the
     // last 0.2 s of tracked positions).
-    if (slave_ && !lost && horizontal_speed(t, pose_env.position, item.capture_ns) > kMovingSpeedMPerS)
+    if (slave_ && !lost && horizontal_speed(n, pose_env.position, item.capture_ns) > kMovingSpeedMPerS)
       slave_->observe_motion(static_cast<int>(k), item.capture_ns);
-    const std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : t.static_truth_in_sensor;
-    if (truth) evaluate(t, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);
+    const std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : n.static_truth_in_sensor;
+    if (truth) evaluate(t, n, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);
     return tr;
   }
 
-  // A lost object: detection among this frame's object points (preprocessed, beside the other objects and the
-  // tool: cheap enough to try every frame); found, the tracker restarts there.
-  void redetect(std::size_t k, const Prepared& item, const Cloud& points) {
-    Track& t = st_.tracks[k];
-    DetectionConfig dc = detection_;
-    dc.expected_size = t.entry.dimensions_m;
-    const std::optional<Detection> det = detect_box(points, floor_.floor(), floor_.cut_height_m(), dc);
-    if (!det || !det->size_matches) return;
-    t.tracker->reset(det->box.pose);
-    t.held_in_sensor = det->box.pose;
-    t.loss.found(item.seq);
-    log::info("object %u found again at frame %llu: %s", t.id, static_cast<unsigned long long>(item.seq),
-              det->describe().c_str());
-  }
-
   // Evaluation only: the truth goes out on its own topic and into the error statistics, never into a tracker.
-  // While the object is lost its held pose is no estimate: the truth still goes out, no error is recorded.
-  void evaluate(Track& t, const Prepared& item, const Pose& pose_env, const Pose& truth_in_sensor,
+  // While the object is lost its held pose is no estimate: the truth still goes out, no error is recorded. The
+  // rotation error leaves out what the object's symmetry hides (a can's spin), as the master's evaluation does.
+  void evaluate(const Track& t, NodeTrack& n, const Prepared& item, const Pose& pose_env, const Pose& truth_in_sensor,
                 std::optional<double>* error_mm, bool record) {
     const Pose truth_env = st_.sensor_in_env * truth_in_sensor;
-    t.truth_velocity.update(truth_env, item.capture_ns);
-    out_.truth->write(make_pose_sample(t.id, item.seq, item.capture_ns, truth_env, t.truth_velocity.linear(),
-                                       t.truth_velocity.angular(), 1.0));
+    n.truth_velocity.update(truth_env, item.capture_ns);
+    out_.truth->write(make_pose_sample(t.id, item.seq, item.capture_ns, truth_env, n.truth_velocity.linear(),
+                                       n.truth_velocity.angular(), 1.0));
     if (!record) return;
     const double err_mm = translation_distance(pose_env, truth_env) * 1e3;
-    t.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
-    t.error_udeg.record(static_cast<std::int64_t>(box_rotation_angle(pose_env, truth_env) * 180.0 / M_PI * 1e6));
+    n.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
+    const double err_deg = symmetric_rotation_angle(pose_env, truth_env, t.symmetry()) * 180.0 / M_PI;
+    n.error_udeg.record(static_cast<std::int64_t>(err_deg * 1e6));
     if (error_mm) *error_mm = err_mm;
   }
 
   // The horizontal speed between the oldest kept position and this one, m/s (0 until the window has filled).
-  static double horizontal_speed(Track& t, const Eigen::Vector3d& p, Nanos stamp) {
+  static double horizontal_speed(NodeTrack& t, const Eigen::Vector3d& p, Nanos stamp) {
     const std::size_t n = t.recent_m.size();
     const std::size_t slot = t.recent_count % n;
     const std::size_t oldest = t.recent_count >= n ? slot : 0;
@@ -729,33 +659,31 @@ class TrackingStep {
   static constexpr double kToolMarginM = 0.01;  // the tool's points: within this of its sphere or rod
   static constexpr double kMovingSpeedMPerS = 0.01;  // a tracked box slower than this is not sliding
 
-  Startup& st_;
+  TrackedScene& st_;
   const Intrinsics& in_;
   Writers& out_;
   double tool_radius_m_;
-  const FloorRemoval& floor_;
-  DetectionConfig detection_;
   Slave* slave_;
   CsvLog log_;
   Cloud without_tool_;
 };
 
-std::uint64_t poses_published(const Startup& st) {
+std::uint64_t poses_published(const TrackedScene& st) {
   std::uint64_t n = 0;
-  for (const Track& t : st.tracks) n += t.published;
+  for (const NodeTrack& t : st.tracks) n += t.published;
   return n;
 }
 
 // Stage 5: mmt/status, every status period and once more after a fault (`fault` names it).
 void publish_status(Writers& out, std::uint64_t seq, Nanos start, std::uint64_t tracked, const Histogram& track_ns,
-                    const Acquisition& acq, const Startup& st, double quality, const std::string& fault) {
+                    const Acquisition& acq, const TrackedScene& st, double quality, const std::string& fault) {
   mmt::msg::NodeStatus s;
   s.node("controlled");
   s.seq(seq);
   s.stamp_ns(wall_now_ns());
   s.uptime_s(to_seconds(mono_now_ns() - start));
   std::string lost;
-  for (const Track& t : st.tracks)
+  for (const Track& t : st.set->tracks())
     if (t.loss.lost()) lost += (lost.empty() ? "lost (re-detecting): object " : ", ") + std::to_string(t.id);
   s.health(!fault.empty()                   ? mmt::msg::HEALTH_FAULT
            : quality > 0.3 && lost.empty() ? mmt::msg::HEALTH_OK
@@ -774,7 +702,7 @@ void publish_status(Writers& out, std::uint64_t seq, Nanos start, std::uint64_t 
 
 // Stage 6: the summary (README "Summary JSON").
 nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source, const Preprocessor& pre,
-                            const Startup& st, const Acquisition& acq, const Histogram& track_ns,
+                            const TrackedScene& st, const Acquisition& acq, const Histogram& track_ns,
                             const Histogram& particles, std::uint64_t tracked, double elapsed, const Writers& out,
                             const dds::Participant& participant, const Recorder* recorder) {
   nlohmann::json j;
@@ -782,27 +710,29 @@ nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source
   j["source"] = source.description();
   j["scenario"] = scenario_name(c.synthetic.scenario);
   j["object"] = c.object_entry.name;
-  j["tracker"] = st.tracks.front().tracker->name();
+  j["tracker"] = st.set->tracks().front().tracker->name();
   j["duration_s"] = elapsed;
   j["frames"] = acq.acquired.load();
   j["frames_tracked"] = tracked;
   j["frames_dropped"] = acq.dropped.load();
   nlohmann::json objects = nlohmann::json::array();
   bool any_truth = false, any_detection = false;
-  for (const Track& t : st.tracks) {
-    nlohmann::json o = {{"id", t.id}, {"name", t.entry.name}, {"poses_published", t.published}, {"init", t.init}};
+  for (std::size_t k = 0; k < st.tracks.size(); ++k) {
+    const Track& t = st.set->tracks()[k];
+    const NodeTrack& n = st.tracks[k];
+    nlohmann::json o = {{"id", t.id}, {"name", t.entry.name}, {"poses_published", n.published}, {"init", t.init}};
     nlohmann::json windows = nlohmann::json::array();
     for (const auto& w : t.loss.windows()) windows.push_back({{"lost_at_frame", w.from_frame}, {"found_at_frame", w.to_frame}});
     o["lost"] = {{"events", t.loss.windows().size()}, {"frames", t.loss.lost_frames()}, {"windows", windows}};
     if (c.slave)
-      o["contact_fusion"] = {{"frames", t.contact.contact_frames()},
-                             {"offset_mm", {t.contact.offset().x() * 1e3, t.contact.offset().y() * 1e3,
-                                            t.contact.offset().z() * 1e3}}};
+      o["contact_fusion"] = {{"frames", n.contact.contact_frames()},
+                             {"offset_mm", {n.contact.offset().x() * 1e3, n.contact.offset().y() * 1e3,
+                                            n.contact.offset().z() * 1e3}}};
     (std::string(t.init) == "truth" ? any_truth : any_detection) = true;
-    if (t.track_ns.count() > 0) o["tracking_ms"] = stats_json(t.track_ns, 1e-6);
-    if (t.error_um.count() > 0) {
-      o["error_mm"] = stats_json(t.error_um, 1e-3);
-      o["error_deg"] = stats_json(t.error_udeg, 1e-6);
+    if (n.track_ns.count() > 0) o["tracking_ms"] = stats_json(n.track_ns, 1e-6);
+    if (n.error_um.count() > 0) {
+      o["error_mm"] = stats_json(n.error_um, 1e-3);
+      o["error_deg"] = stats_json(n.error_udeg, 1e-6);  // what the object's symmetry hides left out
     }
     objects.push_back(o);
   }
@@ -846,19 +776,20 @@ std::string flush_recording(Recorder& recorder) {
 
 // Estimation: the remote world's boxes are the first tracks, in order; each gets its deadband, starting from what
 // the master models now (the library's values).
-void arm_deadbands(Startup& st, const RemoteWorld& world, const DeadbandConfig& config) {
+void arm_deadbands(TrackedScene& st, const RemoteWorld& world, const DeadbandConfig& config) {
   for (int k = 0; k < world.box_count() && k < static_cast<int>(st.tracks.size()); ++k) {
-    Track& t = st.tracks[static_cast<std::size_t>(k)];
-    t.deadband.emplace(config, t.entry.friction, t.entry.mass_kg);
+    const ObjectEntry& e = st.set->tracks()[static_cast<std::size_t>(k)].entry;
+    st.tracks[static_cast<std::size_t>(k)].deadband.emplace(config, e.friction, e.mass_kg);
   }
 }
 
 // The summary's `estimation`: per box of the remote world, what was learned and what was sent.
-nlohmann::json estimation_json(const Startup& st, const Slave& slave) {
+nlohmann::json estimation_json(const TrackedScene& st, const Slave& slave) {
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t k = 0; k < st.tracks.size(); ++k) {
-    const Track& t = st.tracks[k];
-    if (!t.deadband) continue;
+    const Track& t = st.set->tracks()[k];
+    const NodeTrack& n = st.tracks[k];
+    if (!n.deadband) continue;
     const SlaveEstimate e = slave.estimate(static_cast<int>(k)).value_or(SlaveEstimate{});
     const bool any = e.parameters.samples > 0;
     list.push_back({{"id", t.id},
@@ -872,9 +803,9 @@ nlohmann::json estimation_json(const Startup& st, const Slave& slave) {
                     {"prior_mass_kg", t.entry.mass_kg},
                     {"samples", e.parameters.samples},
                     {"sliding_s", e.sliding_s},
-                    {"updates_sent", t.deadband->sent()},
-                    {"updates_suppressed", t.deadband->suppressed()},
-                    {"model_revision", t.model_revision},
+                    {"updates_sent", n.deadband->sent()},
+                    {"updates_suppressed", n.deadband->suppressed()},
+                    {"model_revision", n.model_revision},
                     {"converged_after_s", e.converged_after_s >= 0.0 ? nlohmann::json(e.converged_after_s)
                                                                       : nlohmann::json(nullptr)}});
   }
@@ -959,15 +890,15 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   std::unique_ptr<ControlledView> view;
   if (c.view.enabled()) view = std::make_unique<ControlledView>(c.view, in, c.box_size_m, c.tracker.leaf_m);
 
-  Startup st = initial_poses(c, *source, pre);
+  TrackedScene st = initial_poses(c, *source, pre);
   announce(*source, pre, st, out);
   std::string names;
-  for (const Track& t : st.tracks) names += (names.empty() ? "" : ", ") + t.entry.name;
+  for (const Track& t : st.set->tracks()) names += (names.empty() ? "" : ", ") + t.entry.name;
   const FloorRemoval& floor = pre.floor();
   log::info("floor normal (sensor) = [%.3f %.3f %.3f], cut at %.1f mm; tracking %s with %s (first pose from %s)",
             floor.floor().normal.x(), floor.floor().normal.y(), floor.floor().normal.z(),
-            floor.cut_height_m() * 1e3, names.c_str(), st.tracks.front().tracker->name().c_str(),
-            st.tracks.front().init);
+            floor.cut_height_m() * 1e3, names.c_str(), st.set->tracks().front().tracker->name().c_str(),
+            st.set->tracks().front().init);
 
   const Nanos start = mono_now_ns();
   const Nanos end = c.common.duration_s > 0 ? start + from_seconds(c.common.duration_s) : 0;
@@ -979,7 +910,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
 
   // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
   // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
-  TrackingStep step(st, in, out, c.tool_radius_m, pre.floor(), c.detection, slave.get(), c.common.log_dir);
+  TrackingStep step(st, in, out, c.tool_radius_m, slave.get(), c.common.log_dir);
   if (slave && c.slave_config.estimation) arm_deadbands(st, *world, c.deadband);
   Histogram track_ns, particles;
   std::uint64_t tracked = 0, status_seq = 0;

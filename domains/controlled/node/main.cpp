@@ -10,7 +10,10 @@ int main(int argc, char** argv) {
   return mmt::run_main("controlled", argc, argv, [](int n, char** v) {
     const auto config = mmt::controlled::parse_controlled_args(n, v);
     if (!config) return 0;
-    const nlohmann::json summary = mmt::controlled::run_controlled(*config);
+    nlohmann::json summary = mmt::controlled::run_controlled(*config);
+    // A slave that no operator command reached ran without a master: said in the summary and the log.
+    if (summary.contains("slave"))
+      summary["slave"]["master_found"] = summary["slave"]["commands_received"].get<unsigned long long>() > 0;
     if (!config->common.summary_json.empty()) mmt::write_json_file(config->common.summary_json, summary);
     std::printf("controlled: %llu frames, %llu poses published, tracking %.1f ms mean (p99 %.1f)",
                 summary["frames"].get<unsigned long long>(), summary["poses_published"].get<unsigned long long>(),
@@ -27,7 +30,14 @@ int main(int argc, char** argv) {
                   sl["contact_force_n"]["max"].get<double>());
       if (summary.contains("world") && !summary["world"]["objects"].empty())
         std::printf(", remote box pushed %.1f mm", summary["world"]["objects"][0]["displacement_m"].get<double>() * 1e3);
+      if (sl["handovers"].get<unsigned long long>() > 0)
+        std::printf(", %llu hand-overs (gap %.2f s, tool jump %.1f mm at most)", sl["handovers"].get<unsigned long long>(),
+                    sl["handover_gap_s"].get<double>(), sl["handover_tool_jump_mm"].get<double>());
       std::printf("\n");
+      std::fflush(stdout);  // the warning after the line it explains
+      if (!sl["master_found"].get<bool>())
+        mmt::log::warn("no master found: no operator command (mmt/operator) arrived, so the slave held still all "
+                       "run; start mmt-master on the same --domain and QoS (see README, Teleoperation)");
     }
     if (summary.contains("error")) {
       mmt::log::error("%s", summary["error"].get<std::string>().c_str());

@@ -1,7 +1,7 @@
 # mmt::sensing — what the camera gives: frames (PCL clouds: their include dirs travel with this library), the
 # depth sources (synthetic aside: sim/), preprocessing, detection and the object library. Nothing outside the
 # controlled domain links PCL.
-add_library(mmt_sensing STATIC preprocess.cpp detection.cpp object_library.cpp mesh.cpp convex_parts.cpp
+add_library(mmt_sensing STATIC preprocess.cpp detection.cpp object_library.cpp mesh.cpp mesh_file.cpp convex_parts.cpp
   sources/depth_image.cpp sources/freenect_source.cpp sources/openni_source.cpp sources/pcd_header.cpp
   sources/pcd_sequence.cpp)
 find_package(PNG REQUIRED)

@@ -47,6 +47,23 @@ struct FloorBasis {
   }
 };
 
+// A cluster that cannot be a box of edges `size` (sorted) resting on the floor: higher than its longest edge, or
+// wider along either floor axis than its footprint's diagonal, by more than `margin`. One pass, no fit.
+bool unlike_box(const Cloud& part, const Plane& floor, const FloorBasis& basis, const Eigen::Vector3d& size,
+                double margin) {
+  double top = -INFINITY;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
+  for (const auto& p : part.points) {
+    const Eigen::Vector3d v(p.x, p.y, p.z);
+    top = std::max(top, floor.signed_distance(v));
+    const Eigen::Vector2d xy(basis.e1.dot(v), basis.e2.dot(v));
+    lo = lo.cwiseMin(xy);
+    hi = hi.cwiseMax(xy);
+  }
+  const double diagonal = std::hypot(size.x(), size.y());
+  return top > size.x() + margin || (hi - lo).maxCoeff() > diagonal + margin;
+}
+
 }  // namespace
 
 OrientedBox fit_oriented_box(const Cloud& cloud) {
@@ -196,6 +213,9 @@ std::optional<Detection> detect_box(const Cloud& frame, const Plane& floor, doub
   for (const auto& idx : clusters) {
     Cloud part;
     for (int i : idx.indices) part.push_back((*down)[static_cast<std::size_t>(i)]);
+    if (c.skip_unlike_clusters && c.expected_size &&
+        unlike_box(part, floor, basis, *c.expected_size, 2 * c.size_tolerance_m))
+      continue;
     const OrientedBox box = fit_box_on_floor(part, floor, 0.0);
     double score = -static_cast<double>(part.size()) * 1e-6;  // all else equal, the biggest cluster
     if (c.expected_position_in_sensor) {

@@ -40,6 +40,10 @@ struct DetectionConfig {
   std::optional<Eigen::Vector3d> expected_size;                //!< library edges (sorted); prefer clusters like it
   double size_tolerance_m = 0.02;         //!< per edge; beyond it the detection reports a mismatch
   bool accept_size_mismatch = false;      //!< --accept-size-mismatch: track the closest cluster anyway
+  //! Re-detection: a cluster that cannot be the expected box (higher than its longest edge, or wider along the
+  //! floor than its footprint's diagonal, each by more than two tolerances) is passed over before it is fitted,
+  //! so a large occluder in view costs a pass over its points, not a box fit.
+  bool skip_unlike_clusters = false;
 };
 
 //! A cluster detection weighed, for the message when none is the object sought.

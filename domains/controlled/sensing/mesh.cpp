@@ -6,11 +6,15 @@
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <random>
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/signals.hpp"
+#include "domains/controlled/sensing/mesh_file.hpp"
 
 namespace mmt::controlled {
 namespace {
@@ -94,8 +98,13 @@ std::string mesh_fault(const TriangleMesh& m) {
   std::ostringstream size;
   size.precision(3);
   size << extent.x() << " x " << extent.y() << " x " << extent.z() << " m";
-  if (extent.maxCoeff() < 0.01) return "it spans " + size.str() + ", below 1 cm (is it in millimetres? use metres)";
-  if (extent.maxCoeff() > 1.0) return "it spans " + size.str() + ", above 1 m (is it in millimetres? use metres)";
+  // Millimetres read as metres make a mesh a thousand times too large; one too small is in a larger unit, or tiny.
+  if (extent.maxCoeff() < 0.01)
+    return "it spans " + size.str() + ", below 1 cm: the accepted extent is 1 cm to 1 m, in metres (an object this "
+           "small is too small for the depth camera to track; if the file is in another unit, scale it to metres)";
+  if (extent.maxCoeff() > 1.0)
+    return "it spans " + size.str() + ", above 1 m: the accepted extent is 1 cm to 1 m (is it in millimetres? use "
+           "metres)";
   if (m.volume() <= 0) return "its faces point inwards (negative volume): list them counter-clockwise seen from outside";
   return {};
 }
@@ -105,13 +114,18 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
   if (ext != ".obj" && ext != ".ply")
     throw ConfigError("mesh " + path.string() + ": use a Wavefront .obj or a .ply file");
   if (!std::filesystem::exists(path)) throw ConfigError("mesh " + path.string() + " does not exist");
+  if (!std::filesystem::is_regular_file(path)) throw ConfigError("mesh " + path.string() + " is not a file");
+  check_mesh_file(path);  // assimp trusts the file: a cut PLY header made it spin, a bad face index abort
   Assimp::Importer importer;
   // Texture coordinates and normals are not needed: leaving them out also keeps seams from splitting vertices.
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS | aiComponent_TEXCOORDS |
                                                           aiComponent_COLORS | aiComponent_MATERIALS);
-  const aiScene* scene = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_RemoveComponent |
-                                                              aiProcess_JoinIdenticalVertices |
-                                                              aiProcess_PreTransformVertices);
+  const aiScene* scene = nullptr;
+  {
+    const DefaultStopSignals interruptible;  // assimp polls no stop flag: Ctrl-C and SIGTERM end the process
+    scene = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_RemoveComponent |
+                                                 aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
+  }
   if (scene == nullptr || scene->mNumMeshes == 0)
     throw ConfigError("mesh " + path.string() + " cannot be read: " +
                       (scene == nullptr ? importer.GetErrorString() : "it holds no mesh"));
@@ -217,6 +231,25 @@ TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& outline, double heig
     m.faces.push_back({n, n + i, n + i + 1});  // top, facing +z
   }
   return m;
+}
+
+TriangleMesh builtin_mesh(const std::string& name) {
+  if (name == "can") return can_mesh();
+  if (name == "bracket") return bracket_mesh();
+  throw ConfigError("no built-in mesh '" + name + "'; use can or bracket");
+}
+
+void write_obj(const TriangleMesh& mesh, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw ConfigError("cannot write the mesh to '" + path + "'; check the directory exists and is writable");
+  out << "# mmt built-in mesh, metres\n";
+  char line[96];
+  for (const Eigen::Vector3d& v : mesh.vertices) {
+    std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", v.x(), v.y(), v.z());
+    out << line;
+  }
+  for (const auto& f : mesh.faces) out << "f " << f[0] + 1 << ' ' << f[1] + 1 << ' ' << f[2] + 1 << '\n';
+  if (!out.flush()) throw ConfigError("writing the mesh to '" + path + "' failed (disk full?)");
 }
 
 TriangleMesh can_mesh() {

@@ -55,5 +55,10 @@ TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& outline, double heig
 TriangleMesh can_mesh();
 //! An L bracket lying flat: arms 140 mm along x and 90 mm along y, 35 mm wide, 50 mm tall (as the shared one).
 TriangleMesh bracket_mesh();
+//! The built-in meshes by name ("can", "bracket"); ConfigError naming the choices otherwise.
+TriangleMesh builtin_mesh(const std::string& name);
+//! Writes `mesh` as a Wavefront OBJ (metres, faces counter-clockwise from outside), which load_mesh reads back;
+//! ConfigError naming the file when it cannot be written.
+void write_obj(const TriangleMesh& mesh, const std::string& path);
 
 }  // namespace mmt::controlled

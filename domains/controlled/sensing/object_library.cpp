@@ -105,6 +105,12 @@ Triangles box_triangles(const Eigen::Vector3d& size) {
 }  // namespace
 
 ObjectLibrary ObjectLibrary::load(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw ConfigError("object library " + path.string() + " does not exist");
+  if (!fs::is_regular_file(path, ec))  // a directory read as YAML is a raw libstdc++ error
+    throw ConfigError("object library " + path.string() + " is " +
+                      (fs::is_directory(path, ec) ? "a directory" : "not a regular file") +
+                      ": give the YAML file itself, e.g. domains/controlled/sensing/objects.yaml");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path.string());
@@ -210,6 +216,12 @@ Cloud::Ptr sample_model_cloud(const ObjectEntry& e, double spacing_m, std::uint6
 Eigen::Vector3d parse_box_object(const std::string& spec) {
   const std::string fix = "; use box:LxWxH in metres, e.g. box:0.21x0.09x0.06";
   if (spec.rfind("box:", 0) != 0) throw ConfigError("--object '" + spec + "': unknown object" + fix);
+  if (spec.find(',') != std::string::npos) {  // box:0.21,0.09,0.06: the edges are separated by x
+    std::string with_x = spec;
+    std::replace(with_x.begin(), with_x.end(), ',', 'x');
+    throw ConfigError("--object '" + spec + "': separate a box's edges by 'x', not ',' (commas separate objects): " +
+                      with_x);
+  }
   const std::vector<double> edges = parse_number_list("--object", std::string_view(spec).substr(4), 3, 'x', fix);
   std::array<double, 3> v{edges[0], edges[1], edges[2]};
   for (double e : v)
@@ -217,6 +229,23 @@ Eigen::Vector3d parse_box_object(const std::string& spec) {
       throw ConfigError("--object '" + spec + "': edge " + std::to_string(e) + " must be a length in (0.005, 2) m" + fix);
   std::sort(v.begin(), v.end(), std::greater<>());
   return {v[0], v[1], v[2]};
+}
+
+std::vector<std::string> split_object_list(const std::string& list) {
+  const std::vector<std::string> specs = split_list("--object", list);
+  const auto is_number = [](const std::string& s) {
+    char* end = nullptr;
+    (void)std::strtod(s.c_str(), &end);
+    return end == s.c_str() + s.size();
+  };
+  for (std::size_t k = 1; k < specs.size(); ++k) {
+    if (specs[k - 1].rfind("box:", 0) != 0 || !is_number(specs[k])) continue;
+    std::string box = specs[k - 1];  // the box with the numbers after it joined by x
+    for (std::size_t j = k; j < specs.size() && is_number(specs[j]); ++j) box += "x" + specs[j];
+    throw ConfigError("--object '" + list + "': separate a box's edges by 'x', not ',' (commas separate objects): " +
+                      box);
+  }
+  return specs;
 }
 
 namespace {
@@ -246,7 +275,12 @@ ObjectEntry resolve_object(const std::string& spec, const fs::path& library, con
   }
   e = ObjectLibrary::load(library).at(spec);
   const std::string ext = e.mesh.extension().string();
-  if (ext != ".obj" && ext != ".ply") return e;  // the box primitive, or a .pcd model cloud: tracked as the box
+  if (ext != ".obj" && ext != ".ply") {  // the box primitive, or a .pcd model cloud: tracked as the box
+    if (!e.mesh.empty() && !fs::is_regular_file(e.mesh))  // PCL's tracker samples it: it must be there
+      throw ConfigError("object library " + library.string() + ", entry '" + spec + "': 'model' " + e.mesh.string() +
+                        " does not exist");
+    return e;
+  }
   const Eigen::Vector3d listed = e.dimensions_m;
   try {
     make_mesh_object(e, symmetry == "auto" ? e.library_symmetry : symmetry);

@@ -54,6 +54,10 @@ Cloud::Ptr sample_model_cloud(const ObjectEntry& entry, double spacing_m, std::u
 //! "box:LxWxH" in metres → full edges sorted longest first (x) to shortest (z); ConfigError naming the fix.
 Eigen::Vector3d parse_box_object(const std::string& spec);
 
+//! `--object A,B,...` split into its specs; ConfigError hinting the 'x' when a box's edges were separated by
+//! commas (box:0.21,0.09,0.06 reads as the objects "box:0.21", "0.09" and "0.06").
+std::vector<std::string> split_object_list(const std::string& list);
+
 //! One object as the command line names it (`--object`, both executables): `box:LxWxH`; `mesh:FILE` (.obj or
 //! .ply, loaded and checked now); or the name of an entry of the object library at `library`, whose .obj/.ply
 //! model is loaded the same way and tracked and modelled as that mesh (its `dimensions` must be the mesh's

@@ -103,7 +103,8 @@ SyntheticScene::SyntheticScene(const SyntheticConfig& config) : config_(config) 
                    "synthetic scene: intrinsics must be positive");
   MMT_THROW_UNLESS(config_.camera_height_m > 0.1, "synthetic scene: the camera must be above the floor");
   if (config_.object_mesh) raycaster_ = std::make_shared<MeshRaycaster>(*config_.object_mesh);
-  if (config_.scenario == Scenario::FiveObjects) {
+  // five-objects' still objects; any other scenario renders those it is given (one of five behind hidden's panel)
+  if (config_.scenario == Scenario::FiveObjects || !config_.still_objects.empty()) {
     still_ = config_.still_objects;
     if (still_.empty()) {  // behind the moving box's path, apart from each other
       const auto can = std::make_shared<TriangleMesh>(can_mesh());

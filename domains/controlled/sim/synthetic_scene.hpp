@@ -63,7 +63,8 @@ struct SyntheticConfig {
   Eigen::Vector3d second_box_start_m{0.15, 0.22, 0.0};
   double second_box_yaw_deg = -30.0;
   //! five-objects: the still objects behind the moving one (as in translate), each resting on the floor at
-  //! (x, y) turned by yaw; a null mesh is a box of size_m. Empty: two boxes, a can and an L bracket.
+  //! (x, y) turned by yaw; a null mesh is a box of size_m. Empty: two boxes, a can and an L bracket. Another
+  //! scenario renders the still objects it is given (none by default).
   struct StillObject {
     Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
     std::shared_ptr<const TriangleMesh> mesh;

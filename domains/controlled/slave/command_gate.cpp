@@ -5,12 +5,27 @@
 
 namespace mmt::controlled {
 
-CommandGate::Verdict CommandGate::offer(const mmt::msg::OperatorState& s, Nanos now_ns) {
+CommandGate::Verdict CommandGate::offer(const mmt::msg::OperatorState& s, const WriterId& writer, Nanos now_ns) {
   if (dds::check(s) != nullptr) {
     ++invalid_;
     return Verdict::kInvalid;
   }
-  if (last_ && s.seq() <= last_->seq) {
+  const bool other = last_ && writer != last_->writer;
+  if (other && now_ns - last_->received_ns <= timeout_ns_) {  // the followed writer is still live
+    ++not_owner_;
+    return Verdict::kNotOwner;
+  }
+  if (!last_ || other) {  // none followed: settle on one writer first
+    if (writer != candidate_) {
+      candidate_ = writer;
+      candidate_ns_ = now_ns;
+    }
+    if (now_ns - candidate_ns_ < settle_ns_) {
+      ++settling_;
+      return Verdict::kSettling;
+    }
+  }
+  if (last_ && !other && s.seq() <= last_->seq) {
     ++out_of_order_;
     return Verdict::kOutOfOrder;
   }
@@ -19,7 +34,13 @@ CommandGate::Verdict CommandGate::offer(const mmt::msg::OperatorState& s, Nanos 
     ++out_of_workspace_;
     return Verdict::kOutOfWorkspace;
   }
-  last_ = Command{p, dds::from_wire(s.force()), s.seq(), now_ns};
+  if (other) {
+    ++handovers_;
+    last_handover_ = {last_->writer, writer, last_->received_ns, now_ns};
+  }
+  last_ = Command{p, dds::from_wire(s.force()), s.seq(), now_ns, writer};
+  candidate_ = {};
+  owner_ = writer;
   ++accepted_;
   return Verdict::kAccepted;
 }

@@ -1,5 +1,6 @@
 #include "domains/controlled/slave/impedance.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/error.hpp"
@@ -27,7 +28,8 @@ Eigen::Vector3d ImpedanceController::update(const Eigen::Vector3d& command, cons
   const double a = config_.command_filter_hz > 0.0 ? 1.0 - std::exp(-2.0 * M_PI * config_.command_filter_hz * dt) : 1.0;
   filtered_ += a * (command - filtered_);
   const Eigen::Vector3d to_go = filtered_ - reference_;
-  const double step = config_.max_speed_m_s * dt;
+  const double speed = speed_cap_m_s_ > 0.0 ? std::min(speed_cap_m_s_, config_.max_speed_m_s) : config_.max_speed_m_s;
+  const double step = speed * dt;
   const Eigen::Vector3d move = to_go.norm() > step ? Eigen::Vector3d(to_go.normalized() * step) : to_go;
   reference_ += move;
   reference_velocity_ = dt > 0.0 ? Eigen::Vector3d(move / dt) : Eigen::Vector3d::Zero();

@@ -32,6 +32,10 @@ class ImpedanceController {
   //! One control step toward `command` from the tool's state; returns the actuation force, N.
   Eigen::Vector3d update(const Eigen::Vector3d& command, const Eigen::Vector3d& position,
                          const Eigen::Vector3d& velocity, double dt);
+  //! Caps the reference's speed below max_speed from now on (a hand-over's catch-up), m/s; <= 0 lifts the cap.
+  void cap_speed(double m_s) { speed_cap_m_s_ = m_s; }
+  //! How far the reference is behind the (filtered) command, m: 0 once it caught up.
+  double lag_m() const { return (filtered_ - reference_).norm(); }
   const Eigen::Vector3d& reference() const { return reference_; }
   const Eigen::Vector3d& reference_velocity() const { return reference_velocity_; }
   //! The last update() was clipped to max_force.
@@ -45,6 +49,7 @@ class ImpedanceController {
   Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d reference_velocity_ = Eigen::Vector3d::Zero();
   bool saturated_ = false;
+  double speed_cap_m_s_ = 0.0;
 };
 
 }  // namespace mmt::controlled

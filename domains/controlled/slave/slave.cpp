@@ -12,7 +12,7 @@
 namespace mmt::controlled {
 
 Slave::Slave(const SlaveConfig& config, RemoteWorld& world, dds::Participant& participant)
-    : config_(config), world_(world), gate_(config.workspace, config.command_timeout_s),
+    : config_(config), world_(world), participant_(participant), gate_(config.workspace, config.command_timeout_s),
       controller_(config.impedance),
       commands_(participant.make_reader<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorReader)),
       states_(participant.make_writer<mmt::msg::SlaveState>(dds::topic::kSlave, dds::profile::kSlaveWriter)),
@@ -24,6 +24,7 @@ Slave::Slave(const SlaveConfig& config, RemoteWorld& world, dds::Participant& pa
                       "stamp_ns,object_id,push_n,accel_m_s2,reference_accel_m_s2,down_n,friction,mass_kg,friction_confidence,"
                       "mass_confidence") {
   MMT_THROW_UNLESS(config.command_timeout_s > 0.0, "--slave-command-timeout must be > 0");
+  MMT_THROW_UNLESS(config.handover_speed_m_s > 0.0, "--slave-handover-speed must be > 0");
   MMT_THROW_UNLESS(config.rate_hz > 0.0 && config.publish_every >= 1, "slave rate must be > 0");
   controller_.reset(hold_at_);
   if (config.estimation) {
@@ -35,6 +36,7 @@ Slave::Slave(const SlaveConfig& config, RemoteWorld& world, dds::Participant& pa
   for (auto& m : moving_ns_) m.store(-1);
   converged_s_.fill(-1.0);
   tool_.store({{hold_at_.x(), hold_at_.y(), hold_at_.z()}, {}, -1});
+  recent_tool_.fill(hold_at_);
 }
 
 Slave::Reading Slave::reading() const {
@@ -67,15 +69,22 @@ void Slave::run(const std::atomic<bool>& stop) {
 }
 
 void Slave::tick(Nanos now_ns) {
-  mmt::msg::OperatorState s;
-  while (commands_->take(s)) gate_.offer(s, now_ns);
+  take_commands(now_ns);
   const std::optional<Command> cmd = gate_.current(now_ns);
   const ToolState& tool = world_.tool();
   if (!cmd && !holding_) {  // the commands stopped: hold still where the tool is
     hold_at_ = tool.position;
     ++holds_;
+    window_jump_m_ = 0.0;
   }
   if (cmd && holding_) controller_.reset(tool.position);  // resume from where the tool is, not from a jump
+  if (gate_.handovers() != seen_handovers_) {  // a new owner: catch up with its hand slowly
+    seen_handovers_ = gate_.handovers();
+    const Handover& h = gate_.last_handover();
+    max_handover_gap_s_ = std::max(max_handover_gap_s_, to_seconds(h.first_to_ns - h.last_from_ns));
+    controller_.cap_speed(config_.handover_speed_m_s);
+    catching_up_ = true;
+  }
   holding_ = !cmd;
   if (holding_) ++hold_ticks_;
   const Eigen::Vector3d target = cmd ? cmd->position : hold_at_;
@@ -85,6 +94,7 @@ void Slave::tick(Nanos now_ns) {
   saturated_ticks_ += controller_.saturated() ? 1 : 0;
   world_.step(f);
   const ToolState& after = world_.tool();
+  track_handover(after.position);
   tool_.store({{after.position.x(), after.position.y(), after.position.z()},
                {after.contact_force.x(), after.contact_force.y(), after.contact_force.z()},
                after.contact_id});
@@ -92,6 +102,33 @@ void Slave::tick(Nanos now_ns) {
   else if (cmd) tracking_error_um_.record(static_cast<std::int64_t>((after.position - cmd->position).norm() * 1e6));
   estimate_tick(now_ns, dt);
   if (++ticks_ % static_cast<std::uint64_t>(config_.publish_every) == 0) publish(now_ns, cmd);
+}
+
+void Slave::take_commands(Nanos now_ns) {
+  if (const std::uint64_t losses = commands_->liveliness_losses(); losses != seen_liveliness_losses_) {
+    seen_liveliness_losses_ = losses;
+    if (commands_->last_lost_writer() == gate_.owner()) {  // see the header: ownership starts afresh
+      commands_ = participant_.make_reader<mmt::msg::OperatorState>(dds::topic::kOperator,
+                                                                    dds::profile::kOperatorReader);
+      seen_liveliness_losses_ = 0;  // the new reader counts afresh
+      ++reader_restarts_;
+    }
+  }
+  mmt::msg::OperatorState s;
+  WriterId from;
+  while (commands_->take(s, &from)) gate_.offer(s, from, now_ns);
+}
+
+// The tool's largest move over kJumpWindow ticks, from the start of a hold through a hand-over's catch-up.
+void Slave::track_handover(const Eigen::Vector3d& tool_position) {
+  Eigen::Vector3d& oldest = recent_tool_[ticks_ % kJumpWindow];
+  if (holding_ || catching_up_) window_jump_m_ = std::max(window_jump_m_, (tool_position - oldest).norm());
+  oldest = tool_position;
+  if (catching_up_ && !holding_ && controller_.lag_m() < 0.0005) {
+    catching_up_ = false;
+    controller_.cap_speed(0.0);
+    max_handover_jump_m_ = std::max(max_handover_jump_m_, window_jump_m_);
+  }
 }
 
 // Every box's observer sees every tick (its filters run on), but only the touched box learns.
@@ -129,6 +166,8 @@ void Slave::publish(Nanos now_ns, const std::optional<Command>& cmd) {
   s.tool_position(dds::to_wire(tool.position));
   s.contact_force(dds::to_wire(tool.contact_force));
   s.contact_object_id(tool.contact_id);
+  s.following_writer(gate_.owner());
+  s.handovers(static_cast<std::uint32_t>(gate_.handovers()));
   if (states_->write(s)) ++published_;
   if (log_.enabled()) {
     const Eigen::Vector3d c = cmd ? cmd->position : hold_at_;
@@ -140,10 +179,17 @@ void Slave::publish(Nanos now_ns, const std::optional<Command>& cmd) {
 }
 
 nlohmann::json Slave::summary() const {
-  nlohmann::json j = {{"commands_received", gate_.accepted() + gate_.rejected()},
+  nlohmann::json j = {{"commands_received", gate_.accepted() + gate_.rejected() + gate_.settling()},
                       {"commands_accepted", gate_.accepted()},
                       {"commands_rejected", gate_.rejected()},
                       {"commands_invalid", gate_.invalid()},
+                      {"commands_not_owner", gate_.not_owner()},
+                      {"commands_settling", gate_.settling()},
+                      {"following", dds::to_string(gate_.owner())},
+                      {"handovers", gate_.handovers()},
+                      {"operator_reader_restarts", reader_restarts_},
+                      {"handover_gap_s", max_handover_gap_s_},
+                      {"handover_tool_jump_mm", max_handover_jump_m_ * 1e3},
                       {"commands_out_of_order", gate_.out_of_order()},
                       {"commands_out_of_workspace", gate_.out_of_workspace()},
                       {"holds", holds_},

@@ -1,10 +1,17 @@
 #pragma once
 // The slave (controller model C', thesis Fig. 3.1b): executes the operator's commands from mmt/operator on the
 // remote world at 1 kHz and reports what the tool meets on mmt/slave. Its own thread (run()): takes every new
-// command (CommandGate: checked, ordered, bounded, timed out → hold still), drives the tool with the impedance
+// command (CommandGate: owned, checked, ordered per writer, bounded, timed out → hold still), drives the tool with the impedance
 // controller, steps the remote world, and publishes a SlaveState every publish_every ticks (500 Hz by default).
 // The tool's position is what a robot knows of its own end effector (forward kinematics), so the tracker may
 // use it to ignore the tool's points; nothing here reads the boxes' truth.
+// Hand-over: when command passes to another operator writer (the owner stopped, or a stronger one joined), the
+// slave has held still for the command timeout, then follows the new owner with its reference capped at
+// handover_speed_m_s until it caught up (no jolt however far the new station's hand is); mmt/slave says whom it
+// follows, so a station starts its work only once it commands. Fast DDS 2.9 passes exclusive ownership on when the
+// owner's writer is unmatched (deleted, or its participant's lease expired: 3 s), not when its liveliness lapses;
+// so when the followed writer's 0.3 s liveliness lapses the slave re-creates its mmt/operator reader, whose
+// ownership then starts afresh with the live writers (a one-off allocation on the slave thread, while it holds).
 // Estimation (on by default): per box a PushObserver learns friction and mass from the wrist sensor and the
 // tool's kinematics while it pushes the box, gated by the tracker's "it moves" (observe_motion()); estimate()
 // hands the latest to any thread.
@@ -30,6 +37,7 @@ struct SlaveConfig {
   ImpedanceConfig impedance;
   Workspace workspace;
   double command_timeout_s = 0.1;  //!< --slave-command-timeout: hold still after this long without a command
+  double handover_speed_m_s = 0.1;  //!< --slave-handover-speed: the tool's top speed until it reached a new owner's command
   double rate_hz = 1000.0;         //!< control and world rate
   int publish_every = 2;           //!< mmt/slave every this many ticks (500 Hz)
   std::string log_dir;             //!< --log DIR: slave.csv, one row per published state; estimation.csv
@@ -74,9 +82,12 @@ class Slave {
   void tick(Nanos now_ns);
   void publish(Nanos now_ns, const std::optional<Command>& cmd);
   void estimate_tick(Nanos now_ns, double dt);
+  void track_handover(const Eigen::Vector3d& tool_position);
+  void take_commands(Nanos now_ns);
 
   SlaveConfig config_;
   RemoteWorld& world_;
+  dds::Participant& participant_;
   CommandGate gate_;
   ImpedanceController controller_;
   std::unique_ptr<dds::Reader<mmt::msg::OperatorState>> commands_;
@@ -85,6 +96,12 @@ class Slave {
   Eigen::Vector3d hold_at_;
   std::uint64_t ticks_ = 0, hold_ticks_ = 0, holds_ = 0, published_ = 0, saturated_ticks_ = 0;
   double max_actuation_n_ = 0.0;
+  // Hand-over: the tool's largest move over any kJumpWindow ticks from a hold's start through the catch-up.
+  static constexpr int kJumpWindow = 10;
+  std::array<Eigen::Vector3d, kJumpWindow> recent_tool_{};
+  std::uint64_t seen_handovers_ = 0, seen_liveliness_losses_ = 0, reader_restarts_ = 0;
+  bool catching_up_ = false;
+  double window_jump_m_ = 0.0, max_handover_gap_s_ = 0.0, max_handover_jump_m_ = 0.0;
   Histogram contact_force_mn_, tracking_error_um_;
   struct PlainReading {
     std::array<double, 3> position{}, force{};

@@ -1,8 +1,9 @@
 # mmt::tracking — the tracking seam (tracker.hpp) and its implementations: the particle-filter family with the
-# box likelihood and the IMM fusion (imm.hpp), PCL's KLD tracker, the factory, and the loss monitor. Links neither sim nor eval: a tracker
-# cannot reach ground truth, even by mistake.
-add_library(mmt_tracking STATIC tracker.cpp object_likelihood.cpp imm.cpp distance_field.cpp mesh_detection.cpp particle_filter.cpp pcl_tracker.cpp
-  tracker_factory.cpp loss_monitor.cpp)
+# box likelihood and the IMM fusion (imm.hpp), PCL's KLD tracker, the factory, the loss monitor, mesh detection, and
+# the set of tracks of a run (track_set.hpp: start-up detection, loss, re-detection; shared by mmt-controlled and
+# mmt-track-eval). Links neither sim nor eval: a tracker cannot reach ground truth, even by mistake.
+add_library(mmt_tracking STATIC tracker.cpp object_likelihood.cpp imm.cpp distance_field.cpp mesh_detection.cpp
+  particle_filter.cpp pcl_tracker.cpp tracker_factory.cpp loss_monitor.cpp track_set.cpp)
 add_library(mmt::tracking ALIAS mmt_tracking)
 target_include_directories(mmt_tracking PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mmt_tracking

@@ -48,6 +48,9 @@ class HapticDevice {
   //! The same object's axis-aligned half extents (device frame, m): where a simulated operator finds the face
   //! to push.
   virtual void show_extent(const Eigen::Vector3d& half_extent_device_frame) { (void)half_extent_device_frame; }
+  //! Whether this station's commands move the slave (false: another station is in command, or this one only
+  //! observes). Real hands ignore it (the view says it); a simulated operator waits at rest until it commands.
+  virtual void show_in_command(bool in_command) { (void)in_command; }
 };
 
 }  // namespace mmt::master

@@ -133,7 +133,7 @@ bool SimOperatorDevice::write(const Eigen::Vector3d& force_n) {
 
   const double dt = config_.tick_s;
   const Eigen::Vector3d previous_set_point = set_point_;
-  run_script(dt);
+  if (in_command_) run_script(dt);
   set_point_ = set_point_.cwiseMax(set_point_min_).cwiseMin(set_point_max_);
   const Eigen::Vector3d set_point_velocity = (set_point_ - previous_set_point) / dt;
   const Eigen::Vector3d accel = (config_.hand_stiffness_n_per_m * (set_point_ - hand_x_) +

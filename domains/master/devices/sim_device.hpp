@@ -82,6 +82,8 @@ class SimOperatorDevice final : public HapticDevice {
   bool write(const Eigen::Vector3d& force_n) override;
   void show_target(const Eigen::Vector3d& target_device_frame) override;
   void show_extent(const Eigen::Vector3d& half_extent_device_frame) override;
+  //! Out of command the script stands still (its set-point held, no phase advances); it resumes where it was.
+  void show_in_command(bool in_command) override { in_command_ = in_command; }
   std::uint64_t pushes() const { return pushes_; }            //!< completed pushes (push script)
 
   SimPhase phase() const { return phase_; }
@@ -132,6 +134,7 @@ class SimOperatorDevice final : public HapticDevice {
 
   Eigen::Vector3d half_extent_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   bool target_shown_ = false;
+  bool in_command_ = true;
   double push_start_ = 0.0;      // the face's coordinate along the push when Push began
   double push_set_start_ = 0.0;  // the set-point's coordinate along the push when Push began
   std::uint64_t pushes_ = 0;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "common/error.hpp"
 #include "tests/support/expect_error.hpp"
 
@@ -94,6 +96,61 @@ TEST(CliParser, BadValueLeavesTheFieldUntouched) {
   Parsed p;
   EXPECT_THROW(parse(p, {"--count", "42"}), ConfigError);
   EXPECT_EQ(p.count, 3);
+}
+
+// A count given as a fraction is "not an integer", not "not a number" (it is one).
+TEST(CliParser, AFractionForAnIntegerOptionSaysNotAnInteger) {
+  Parsed p;
+  test::expect_config_error([&] { parse(p, {"--count", "2.5"}); }, "--count: '2.5' is not an integer");
+  test::expect_config_error([&] { parse(p, {"--count", "two"}); }, "--count: 'two' is not a number");
+}
+
+// An option that would have no effect is refused in one wording; one left out, or one that applies, is not.
+TEST(CliParser, OnlyWithRefusesAGivenOptionThatDoesNotApply) {
+  CliParser cli("prog", "test program");
+  int count = 3;
+  std::string mode = "a";
+  cli.option("count", "N", &count, "count", 1, 10);
+  cli.choice("mode", &mode, {"a", "b"}, "mode");
+  const char* args[] = {"prog", "--count", "4"};
+  ASSERT_TRUE(cli.parse(3, args));
+  EXPECT_TRUE(cli.given("count"));
+  EXPECT_FALSE(cli.given("mode"));
+  test::expect_config_error([&] { cli.only_with("count", false, "--mode b"); },
+                            "--count applies only with --mode b (here it would have no effect); leave it out");
+  EXPECT_NO_THROW(cli.only_with("count", true, "--mode b"));
+  EXPECT_NO_THROW(cli.only_with("mode", false, "--count"));
+}
+
+// A renamed option's old spelling still works, with a note on stderr naming the new one.
+TEST(CliParser, ADeprecatedSpellingStillWorksWithANote) {
+  CliParser cli("prog", "test program");
+  double leaf = 10;
+  cli.option("leaf-mm", "MM", &leaf, "leaf", 2, 50);
+  cli.alias("leaf", "leaf-mm");
+  const char* args[] = {"prog", "--leaf", "7"};
+  ::testing::internal::CaptureStderr();
+  ASSERT_TRUE(cli.parse(3, args));
+  const std::string said = ::testing::internal::GetCapturedStderr();
+  EXPECT_DOUBLE_EQ(leaf, 7);
+  EXPECT_TRUE(cli.given("leaf-mm"));
+  EXPECT_NE(said.find("--leaf is deprecated: use --leaf-mm"), std::string::npos) << said;
+}
+
+// --interface must name an address of this host: 192.0.2.1 (TEST-NET-1) and 0.0.0.0 are refused, listing them.
+TEST(CliParser, AnInterfaceThisHostLacksIsRefusedListingItsAddresses) {
+  const std::vector<std::string> host = host_ipv4_addresses();
+  ASSERT_NE(std::find(host.begin(), host.end(), "127.0.0.1"), host.end());
+  CommonOptions o;
+  o.interface_address = "127.0.0.1";
+  EXPECT_NO_THROW(check_interface_address(o));
+  o.interface_address = "192.0.2.1";
+  test::expect_config_error([&] { check_interface_address(o); }, "--interface 192.0.2.1: not an address of this host");
+  test::expect_config_error([&] { check_interface_address(o); }, "127.0.0.1");
+  o.interface_address = "0.0.0.0";
+  test::expect_config_error([&] { check_interface_address(o); }, "leave --interface out");
+  o.interface_address.clear();
+  EXPECT_NO_THROW(check_interface_address(o));
 }
 
 }  // namespace

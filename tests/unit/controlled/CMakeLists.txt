@@ -2,7 +2,8 @@
 find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree sample_consensus)
 mmt_unit_test(controlled_sensing_tests
   SOURCES sensing/detection_test.cpp sensing/object_library_test.cpp sensing/preprocess_test.cpp
-          sensing/sensing_test.cpp sensing/sources_test.cpp sensing/mesh_test.cpp sensing/convex_parts_test.cpp
+          sensing/sensing_test.cpp sensing/sources_test.cpp sensing/mesh_test.cpp sensing/mesh_file_test.cpp
+          sensing/convex_parts_test.cpp
   LIBS mmt::sensing mmt::sim pcl_kdtree pcl_sample_consensus ${PCL_IO_LIBRARY} ${PCL_SEGMENTATION_LIBRARY}
        ${CMAKE_DL_LIBS})
 
@@ -13,7 +14,7 @@ mmt_unit_test(controlled_sim_tests
 # The filters' accuracy tests run them through the evaluation runner (eval), as mmt-track-eval does.
 mmt_unit_test(controlled_tracking_tests
   SOURCES tracking/particle_filter_test.cpp tracking/tracker_test.cpp tracking/loss_monitor_test.cpp
-    tracking/imm_test.cpp tracking/distance_field_test.cpp tracking/mesh_tracking_test.cpp
+    tracking/imm_test.cpp tracking/distance_field_test.cpp tracking/mesh_tracking_test.cpp tracking/track_set_test.cpp
   LIBS mmt::tracking mmt::sim mmt::eval)
 
 mmt_unit_test(controlled_eval_tests SOURCES eval/metrics_test.cpp LIBS mmt::eval)

@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "common/error.hpp"
 #include "domains/controlled/sensing/mesh.hpp"
@@ -47,6 +49,48 @@ TEST(ControlledArgs, TeleopWithAMeshObjectIsRefused) {
   }
   const char* tracked[] = {"mmt-controlled", "--scenario", "translate", "--object", spec.c_str()};
   EXPECT_TRUE(parse_controlled_args(5, tracked).has_value());  // elsewhere a mesh is fine
+}
+
+std::string refusal(std::vector<const char*> args) {
+  args.insert(args.begin(), "mmt-controlled");
+  try {
+    parse_controlled_args(static_cast<int>(args.size()), args.data());
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Options that would have no effect are refused, naming the option and what it needs, so that nobody believes a
+// parameter took effect; with what they need they are accepted.
+TEST(ControlledArgs, OptionsThatDoNotApplyAreRefusedNamingWhatTheyNeed) {
+  const std::string dir = std::filesystem::temp_directory_path() / "mmt_args_test_rec";
+  std::filesystem::create_directories(dir);
+  const std::string pcd = "pcd:" + dir;
+  EXPECT_NE(refusal({"--scenario", "teleop", "--source", pcd.c_str()}).find("--scenario applies only with --source synthetic"),
+            std::string::npos);
+  for (const char* o : {"--world-friction", "--world-mass-scale"})
+    EXPECT_NE(refusal({o, "0.8"}).find(std::string(o) + " applies only with --scenario teleop"), std::string::npos) << o;
+  EXPECT_NE(refusal({"--no-estimation"}).find("--no-estimation applies only with the simulated slave"), std::string::npos);
+  EXPECT_NE(refusal({"--slave-max-force", "5"}).find("--slave-max-force applies only with"), std::string::npos);
+  EXPECT_NE(refusal({"--scenario", "teleop", "--no-estimation", "--estimation-deadband", "0.2"})
+                .find("--estimation-deadband applies only with the slave's estimation"),
+            std::string::npos);
+  EXPECT_NE(refusal({"--symmetry", "axial"}).find("--symmetry applies only with a mesh object"), std::string::npos);
+  EXPECT_NE(refusal({"--fast"}).find("--fast applies only with --source pcd:DIR"), std::string::npos);
+  EXPECT_EQ(refusal({"--scenario", "teleop", "--world-friction", "0.8", "--world-mass-scale", "2", "--no-estimation"}),
+            "");
+}
+
+TEST(ControlledArgs, MisleadingInputsGetMessagesThatSayWhatIsWrong) {
+  EXPECT_NE(refusal({"--particles", "2000.5"}).find("--particles: '2000.5' is not an integer"), std::string::npos);
+  EXPECT_NE(refusal({"--object", "box:0.21,0.09,0.06"}).find("separate a box's edges by 'x', not ','"),
+            std::string::npos);
+  EXPECT_NE(refusal({"--object", "box:0.21,0.09,0.06"}).find("box:0.21x0.09x0.06"), std::string::npos);
+  const std::string dir = std::filesystem::temp_directory_path();
+  EXPECT_NE(refusal({"--objects", dir.c_str()}).find("is a directory"), std::string::npos)
+      << refusal({"--objects", dir.c_str()});
+  EXPECT_NE(refusal({"--interface", "192.0.2.1"}).find("not an address of this host"), std::string::npos);
 }
 
 }  // namespace

@@ -57,6 +57,28 @@ TEST(Detection, FindsEveryLibraryBoxAndItsSize) {
   }
 }
 
+// Re-detection is tried every frame while an object is lost: the hidden scenario's panel (70 x 60 cm, the box
+// behind it) is passed over before any fit, and the box is found as before once it shows again.
+TEST(Detection, ReDetectionPassesOverAClusterThatCannotBeTheObject) {
+  SyntheticConfig c;
+  c.scenario = Scenario::Hidden;
+  const SyntheticScene scene(c);
+  const FloorRemoval floor = learn_floor(*scene.render(0).cloud);
+  DetectionConfig dc;
+  dc.expected_size = c.box_size_m;
+  const Frame hidden = scene.render(75);
+  const auto panel = detect_box(*hidden.cloud, floor.floor(), floor.cut_height_m(), dc);
+  ASSERT_TRUE(panel.has_value());
+  EXPECT_FALSE(panel->size_matches) << panel->describe();
+  dc.skip_unlike_clusters = true;
+  EXPECT_FALSE(detect_box(*hidden.cloud, floor.floor(), floor.cut_height_m(), dc).has_value());
+  const Frame shown = scene.render(95);
+  const auto box = detect_box(*shown.cloud, floor.floor(), floor.cut_height_m(), dc);
+  ASSERT_TRUE(box.has_value());
+  EXPECT_TRUE(box->size_matches) << box->describe();
+  EXPECT_LT(translation_distance(box->box.pose, *shown.truth_in_sensor), 0.005) << box->describe();
+}
+
 TEST(Detection, ReportsASizeMismatchWithTheLibraryEntry) {
   const Frame f = SyntheticScene(SyntheticConfig{}).render(0);
   DetectionConfig dc;

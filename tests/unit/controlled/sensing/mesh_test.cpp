@@ -13,11 +13,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path write_obj(const std::string& name, const TriangleMesh& m, double scale = 1.0) {
+fs::path temp_obj(const std::string& name, TriangleMesh m, double scale = 1.0) {
   const fs::path p = fs::temp_directory_path() / ("mmt_mesh_test_" + name + ".obj");
-  std::ofstream f(p);
-  for (const auto& v : m.vertices) f << "v " << scale * v.x() << " " << scale * v.y() << " " << scale * v.z() << "\n";
-  for (const auto& t : m.faces) f << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  for (auto& v : m.vertices) v *= scale;
+  write_obj(m, p.string());
   return p;
 }
 
@@ -35,7 +34,7 @@ TEST(Mesh, TheBoxMeshIsClosedOutwardAndMeasured) {
   EXPECT_EQ(mesh_fault(box), "");
   EXPECT_NEAR(box.volume(), 0.2 * 0.1 * 0.05, 1e-12);
   EXPECT_NEAR(box.area(), 2 * (0.02 + 0.01 + 0.005), 1e-12);
-  const TriangleMesh loaded = load_mesh(write_obj("box", box));
+  const TriangleMesh loaded = load_mesh(temp_obj("box", box));
   EXPECT_EQ(loaded.faces.size(), 12u);
   EXPECT_EQ(loaded.vertices.size(), 8u);
 }
@@ -61,26 +60,26 @@ TEST(Mesh, TexturedYcbMeshesAreWeldedClosed) {
 TEST(Mesh, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   TriangleMesh open = box_mesh({0.2, 0.1, 0.05});
   open.faces.pop_back();
-  const fs::path p = write_obj("open", open);
+  const fs::path p = temp_obj("open", open);
   EXPECT_NE(refusal(p).find(p.string()), std::string::npos);
   EXPECT_NE(refusal(p).find("not closed"), std::string::npos) << refusal(p);
 
-  EXPECT_NE(refusal(write_obj("mm", box_mesh({0.2, 0.1, 0.05}), 1000.0)).find("above 1 m"), std::string::npos);
-  EXPECT_NE(refusal(write_obj("tiny", box_mesh({0.005, 0.004, 0.003}))).find("below 1 cm"), std::string::npos);
+  EXPECT_NE(refusal(temp_obj("mm", box_mesh({0.2, 0.1, 0.05}), 1000.0)).find("above 1 m"), std::string::npos);
+  EXPECT_NE(refusal(temp_obj("tiny", box_mesh({0.005, 0.004, 0.003}))).find("below 1 cm"), std::string::npos);
 
   TriangleMesh flat = box_mesh({0.2, 0.1, 0.05});
   flat.faces[3] = {flat.faces[3][0], flat.faces[3][0], flat.faces[3][1]};
-  EXPECT_NE(refusal(write_obj("degenerate", flat)).find("degenerate"), std::string::npos);
+  EXPECT_NE(refusal(temp_obj("degenerate", flat)).find("degenerate"), std::string::npos);
 
   TriangleMesh inside_out = box_mesh({0.2, 0.1, 0.05});
   for (auto& f : inside_out.faces) std::swap(f[1], f[2]);
-  EXPECT_NE(refusal(write_obj("inverted", inside_out)).find("inwards"), std::string::npos);
+  EXPECT_NE(refusal(temp_obj("inverted", inside_out)).find("inwards"), std::string::npos);
 
   EXPECT_NE(refusal("/nonexistent/thing.obj").find("does not exist"), std::string::npos);
   EXPECT_NE(refusal("/tmp/thing.stl").find("use a Wavefront .obj or a .ply"), std::string::npos);
   const fs::path junk = fs::temp_directory_path() / "mmt_mesh_test_junk.obj";
   std::ofstream(junk) << "this is not a mesh\n";
-  EXPECT_NE(refusal(junk).find("cannot be read"), std::string::npos) << refusal(junk);
+  EXPECT_NE(refusal(junk).find("no faces"), std::string::npos) << refusal(junk);
 }
 
 TEST(Mesh, SurfaceSamplesLieOnTheSurfaceWithOutwardNormals) {
@@ -106,6 +105,20 @@ TEST(Mesh, TheBuiltInCanAndBracketAreClosedWithTheSharedVolumes) {
   const auto hull = hull_points(can, 1024);
   EXPECT_EQ(hull.size(), 96u);
   EXPECT_LE(hull_points(bracket, 1024).size(), 12u);  // the inner corner's two vertices are not on the hull
+}
+
+TEST(Mesh, BuiltInMeshesExportAndLoadBackUnchanged) {
+  for (const std::string name : {"can", "bracket"}) {
+    const TriangleMesh m = builtin_mesh(name);
+    const TriangleMesh back = load_mesh(temp_obj("export_" + name, m));
+    EXPECT_EQ(back.faces.size(), m.faces.size()) << name;
+    // assimp reads in single precision: a micrometre is what survives the round trip
+    EXPECT_NEAR(back.volume(), m.volume(), 1e-6 * m.volume()) << name;
+    EXPECT_LT((back.bounds().min() - m.bounds().min()).norm(), 1e-6) << name;
+    EXPECT_LT((back.bounds().max() - m.bounds().max()).norm(), 1e-6) << name;
+  }
+  EXPECT_THROW(builtin_mesh("teapot"), ConfigError);
+  EXPECT_THROW(write_obj(can_mesh(), "/nonexistent-dir/can.obj"), ConfigError);
 }
 
 TEST(Mesh, SymmetryNames) {

@@ -97,8 +97,11 @@ TEST(FalconIoLoop, TicksNeverWaitForUsbAndTheNewestCommandGoesOut) {
   }
   EXPECT_EQ(bus.writes(), 0);
   bus.open(true);
-  for (int spin = 0; spin < 2000 && !io.latest(in, frames); ++spin) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  ASSERT_TRUE(io.latest(in, frames));
+  // latest() consumes the frame it reports: the spin keeps what it got instead of asking for a second one.
+  bool got = false;
+  for (int spin = 0; spin < 2000 && !(got = io.latest(in, frames)); ++spin)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(got);
   EXPECT_TRUE(in.all_homed());
   EXPECT_EQ(in.buttons, 5);
   EXPECT_EQ(bus.last_written(), falcon::encode(c));  // the newest command, not a queue of old ones

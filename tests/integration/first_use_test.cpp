@@ -1,0 +1,134 @@
+// What a new user types or feeds in first (issue 25): nothing hangs or crashes, and an option that would have no
+// effect is refused. Each bad case exits 2 at once, naming the input and the fix; one short run (teleop without a
+// master) checks that the node says what it missed.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "tests/support/process.hpp"
+
+namespace mmt::test {
+namespace {
+
+const std::string kControlled = MMT_CONTROLLED_BIN;
+const std::string kMaster = MMT_MASTER_BIN;
+const std::string kTrackEval = MMT_TRACK_EVAL_BIN;
+const std::string kSeeds = std::string(MMT_SOURCE_DIR) + "/tests/fuzz/corpus/mesh_file/";
+
+void expect_refused(const ProcessResult& r, const std::string& fragment) {
+  EXPECT_FALSE(r.timed_out) << "still running: " << r.output;
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(fragment), std::string::npos) << "no '" << fragment << "' in: " << r.output;
+}
+
+// A PLY cut before end_header made both programs spin for ever, deaf to SIGINT and SIGTERM; one whose faces name
+// vertices it lacks aborted inside assimp (exit 134). Both are refused promptly, naming the file and the fault.
+TEST(FirstUse, BrokenMeshFilesAreRefusedPromptly) {
+  const std::string cut = kSeeds + "cut-before-end-header-spun-assimp.ply";
+  const std::string few = kSeeds + "fewer-vertices-than-faces-aborted-assimp.ply";
+  for (const std::string& bin : {kControlled, kTrackEval}) {
+    expect_refused(run_process({bin, "--object", "mesh:" + cut, "--frames", "1"}, 15),
+                   cut + " is refused: its header ends before 'end_header'");
+    expect_refused(run_process({bin, "--object", "mesh:" + few, "--frames", "1"}, 15),
+                   "face 2 names vertex 4, but the file has 4 vertices");
+  }
+}
+
+// A DISPLAY nobody answers made VTK abort (exit 134): it is found before VTK is asked.
+TEST(FirstUse, ADisplayThatDoesNotAnswerIsRefusedNamingIt) {
+  for (const std::string& bin : {kControlled, kMaster}) {
+    for (const char* opt : {"--view", "--screenshot"}) {
+      std::vector<std::string> args = {"/usr/bin/env", "DISPLAY=:7351", bin, opt};
+      if (std::string(opt) == "--screenshot") args.push_back(make_temp_dir("display") + "/shot.png");
+      args.insert(args.end(), {"--duration", "1"});
+      expect_refused(run_process(args, 15), "DISPLAY=:7351 does not answer");
+      expect_refused(run_process(args, 15), "xvfb-run -a");
+    }
+  }
+}
+
+TEST(FirstUse, AnObjectLibraryThatIsADirectoryIsRefused) {
+  const std::string dir = make_temp_dir("objects");
+  for (const std::string& bin : {kControlled, kTrackEval})
+    expect_refused(run_process({bin, "--objects", dir, "--frames", "1"}, 15), dir + " is a directory");
+}
+
+TEST(FirstUse, AnInterfaceThisHostLacksIsRefusedListingItsAddresses) {
+  for (const std::string& bin : {kControlled, kMaster}) {
+    expect_refused(run_process({bin, "--interface", "192.0.2.1", "--duration", "1"}, 15),
+                   "--interface 192.0.2.1: not an address of this host; use one of: ");
+    expect_refused(run_process({bin, "--interface", "0.0.0.0", "--duration", "1"}, 15), "127.0.0.1");
+  }
+}
+
+// --help of every program prints the help and runs nothing (the preprocessing bench ran and printed zeros).
+TEST(FirstUse, HelpRunsNothing) {
+  for (const std::string& bin : {kControlled, kMaster, kTrackEval, std::string(MMT_BENCH_PREPROCESS_BIN)}) {
+    const auto r = run_process({bin, "--help"}, 15);
+    EXPECT_EQ(r.exit_code, 0) << bin << ": " << r.output;
+    EXPECT_NE(r.output.find("usage: "), std::string::npos) << bin << ": " << r.output;
+    EXPECT_EQ(r.output.find("ms per frame"), std::string::npos) << bin << " ran: " << r.output;
+  }
+}
+
+// Options that would have no effect are refused, in one wording, naming what they need.
+TEST(FirstUse, OptionsThatDoNotApplyAreRefused) {
+  const std::string dir = make_temp_dir("inapplicable");
+  std::ofstream(dir + "/falcon.bin") << "firmware";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{kControlled, "--scenario", "teleop", "--source", "pcd:" + dir}, "--scenario applies only with --source synthetic"},
+      {{kControlled, "--world-friction", "0.8"}, "--world-friction applies only with --scenario teleop"},
+      {{kControlled, "--no-estimation"}, "--no-estimation applies only with the simulated slave"},
+      {{kControlled, "--symmetry", "axial"}, "--symmetry applies only with a mesh object"},
+      {{kMaster, "--falcon-firmware", dir + "/falcon.bin"}, "--falcon-firmware applies only with --device falcon"},
+      {{kMaster, "--device", "falcon", "--falcon-firmware", dir + "/none.bin"}, "none.bin': does not exist"},
+      {{kMaster, "--hid-mode", "rate"}, "--hid-mode applies only with --device hid"},
+      {{kMaster, "--sim-push-pattern", "alternate"}, "--sim-push-pattern applies only with --sim-script push"},
+      {{kTrackEval, "--scenario", "fast", "--sequence", dir}, "--scenario applies only with a synthetic run"},
+  };
+  for (auto [args, fragment] : cases) {
+    args.insert(args.end(), {"--duration", "1"});
+    if (args[0] == kTrackEval) args.resize(args.size() - 2);  // it has no --duration
+    expect_refused(run_process(args, 15), fragment);
+  }
+}
+
+// Fast DDS ignores an unknown element under <participant> (and refuses one in <rtps> without naming it).
+TEST(FirstUse, AnUnknownQosElementIsNamed) {
+  const std::string dir = make_temp_dir("qos-element");
+  std::ifstream in(std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = xml.find("<domainId>");
+  ASSERT_NE(at, std::string::npos);
+  std::ofstream(dir + "/q.xml") << xml.insert(at, "<domainID>3</domainID>");
+  for (const std::string& bin : {kControlled, kMaster})
+    expect_refused(run_process({bin, "--qos", dir + "/q.xml", "--duration", "1"}, 15),
+                   "<participant profile_name=\"mmt_participant\"> has an unknown element <domainID>");
+}
+
+// A teleop run that no master joined says so (a slave that held still all run is otherwise a silent zero).
+TEST(FirstUse, TeleopWithoutAMasterSaysNoMasterWasFound) {
+  const std::string dir = make_temp_dir("no-master");
+  const auto r = run_process({kControlled, "--scenario", "teleop", "--duration", "3", "--domain", "211",
+                              "--summary-json", dir + "/c.json"}, 30);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("no master found: no operator command"), std::string::npos) << r.output;
+  EXPECT_FALSE(read_json(dir + "/c.json")["slave"]["master_found"].get<bool>());
+}
+
+// One name per option across the programs; mmt-track-eval's old spellings still work, with a note.
+TEST(FirstUse, TrackEvalTakesTheControlledNamesAndNotesTheOldOnes) {
+  const auto help = run_process({kTrackEval, "--help"}, 15);
+  for (const char* opt : {"--leaf-mm", "--covariance-mm", "--tracker-threads"})
+    EXPECT_NE(help.output.find(opt), std::string::npos) << opt;
+  const auto old = run_process({kTrackEval, "--leaf", "8", "--threads", "1", "--sweep", "particles=ten"}, 15);
+  expect_refused(old, "--leaf is deprecated: use --leaf-mm");
+  EXPECT_NE(old.output.find("--threads is deprecated: use --tracker-threads"), std::string::npos) << old.output;
+  expect_refused(run_process({kTrackEval, "--symmetry", "auto", "--sweep", "particles=ten"}, 15),
+                 "--sweep particles: 'ten'");  // auto is accepted: the sweep is what is refused
+}
+
+}  // namespace
+}  // namespace mmt::test

@@ -22,7 +22,7 @@
 #include "common/main_support.hpp"
 #include "common/summary.hpp"
 #include "common/time.hpp"
-#include "domains/master/haptic_loop.hpp"
+#include "domains/master/model/haptic_loop.hpp"
 #include "domains/master/devices/sim_device.hpp"
 
 namespace mmt::bench {

@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "common/dds/convert.hpp"
-#include "domains/master/network_input.hpp"
+#include "domains/master/node/network_input.hpp"
 #include "tests/fuzz/dds_decode.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,8 +3,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "domains/master/network_input.hpp"
-#include "domains/master/transparency.hpp"
+#include "domains/master/node/network_input.hpp"
+#include "domains/master/node/transparency.hpp"
 #include "tests/fuzz/dds_decode.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

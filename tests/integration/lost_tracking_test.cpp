@@ -65,11 +65,13 @@ TEST(LostTracking, AHiddenBoxIsSaidLostHeldStillAndFoundAgain) {
 
 // Mesh objects behind the same panel: the can (its edges not longest first in its own axes) and the L bracket
 // are found again within 1 s of reappearing (by frame 120), each re-detected by its own mesh fit, and the can's
-// rotation error leaves out its spin, which no camera sees (as the master's evaluation does).
+// rotation error leaves out its spin, which no camera sees (as the master's evaluation does). The meshes are the
+// built-in ones, as a user gets them (mmt-track-eval --export-mesh NAME:FILE, then --object mesh:FILE).
 void expect_mesh_found_again(const std::string& name, const std::string& domain) {
-  const std::string mesh = std::string(MMT_SHARED_DATA_DIR) + "/meshes/" + name;
-  if (!std::ifstream(mesh)) GTEST_SKIP() << "real data absent: " << mesh;
   const std::string dir = make_temp_dir("lost-mesh");
+  const std::string mesh = dir + "/" + name + ".obj";
+  const auto exported = run_process({MMT_TRACK_EVAL_BIN, "--export-mesh", name + ":" + mesh}, 30);
+  ASSERT_EQ(exported.exit_code, 0) << exported.output;
   const auto c = run_process({MMT_CONTROLLED_BIN, "--frames", "150", "--duration", "5", "--domain", domain,
                               "--scenario", "hidden", "--object", "mesh:" + mesh, "--summary-json",
                               dir + "/controlled.json"},
@@ -86,9 +88,9 @@ void expect_mesh_found_again(const std::string& name, const std::string& domain)
   EXPECT_LT(cj["error_deg"]["mean"].get<double>(), 2.0) << cj.dump(1);
 }
 
-TEST(LostTracking, AHiddenCanIsFoundAgainWithinASecond) { expect_mesh_found_again("can_330ml.obj", "146"); }
+TEST(LostTracking, AHiddenCanIsFoundAgainWithinASecond) { expect_mesh_found_again("can", "146"); }
 
-TEST(LostTracking, AHiddenBracketIsFoundAgainWithinASecond) { expect_mesh_found_again("l_bracket.obj", "147"); }
+TEST(LostTracking, AHiddenBracketIsFoundAgainWithinASecond) { expect_mesh_found_again("bracket", "147"); }
 
 }  // namespace
 }  // namespace mmt::test

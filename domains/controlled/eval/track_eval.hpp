@@ -1,7 +1,9 @@
 #pragma once
 // Offline tracking experiments (mmt-track-eval, thesis chapter 5 with absolute ground truth): run a tracker over
 // every frame of a source as fast as it goes — the same preprocessing as mmt-controlled (floor learned on the
-// first frame, range-aware height cut, voxel grid: the shared Preprocessor) — and score it with metrics.hpp.
+// first frame, range-aware height cut, voxel grid: the shared Preprocessor) and the same set of tracks
+// (tracking/track_set.hpp: the one detection at start, a lost object held and re-detected) — and score it with
+// metrics.hpp.
 // A source without ground truth (a real recording) is evaluated for what it can tell: rate and timing, the
 // tracker's quality, frames lost (LossMonitor), and jitter and drift (meaningful when the scene is still).
 #include <nlohmann/json.hpp>

@@ -1,9 +1,10 @@
 #pragma once
 // RemoteWorld: the real environment at the controlled side, simulated — the stand-in for the robot's workcell as
-// the synthetic Kinect stands in for the camera. A Bullet world (RAII facade; no Bullet type leaves this header):
-// a static floor (top face z = 0), each box a dynamic rigid body with the world's own physical parameters (its
-// box–floor Coulomb coefficient and mass, which may differ from the master's model: the experiment's input),
-// and the slave's tool, a sphere driven by a force (no gravity: the robot carries its own weight).
+// the synthetic Kinect stands in for the camera: the slave's Plant (slave/plant.hpp) in simulation. A Bullet
+// world (RAII facade; no Bullet type leaves this header): a static floor (top face z = 0), each box a dynamic
+// rigid body with the world's own physical parameters (its box–floor Coulomb coefficient and mass, which may
+// differ from the master's model: the experiment's input), and the slave's tool, a sphere driven by a force (no
+// gravity: the robot carries its own weight).
 // Environment frame, SI units. Fixed step; step() never sleeps or reads a clock.
 // Threads: one thread (the slave's) calls step() and tool(); snapshot() may be called from any thread (a SeqLock
 // copy of the latest box and tool poses, which the synthetic Kinect renders).
@@ -15,6 +16,7 @@
 
 #include "common/geometry.hpp"
 #include "common/lockfree.hpp"
+#include "domains/controlled/slave/plant.hpp"
 
 namespace mmt::controlled {
 
@@ -42,17 +44,9 @@ struct RemoteBox {
   Pose pose;                                          //!< initial pose (resting on the floor), environment frame
 };
 
-//! What the tool meets: the environment's force on it (a wrist force sensor), and on what.
-struct ToolState {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();        //!< sphere centre, m
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();        //!< m/s
-  Eigen::Vector3d contact_force = Eigen::Vector3d::Zero();   //!< N, on the tool, from the last step
-  int contact_id = -1;                                       //!< -1 none, 0 floor, else the object id
-};
-
 //! Plain copy of the world's state for renderers (fixed size, trivially copyable).
 struct WorldSnapshot {
-  static constexpr int kMaxBoxes = 8;
+  static constexpr int kMaxBoxes = Plant::kMaxObjects;
   int boxes = 0;
   std::array<std::array<double, 7>, kMaxBoxes> box_pose{};  //!< x, y, z, qw, qx, qy, qz
   std::array<std::array<double, 3>, kMaxBoxes> box_size{};
@@ -62,17 +56,19 @@ struct WorldSnapshot {
   Eigen::Vector3d tool_position() const { return {tool[0], tool[1], tool[2]}; }
 };
 
-class RemoteWorld {
+//! The tool's ToolState::position is its sphere's centre.
+class RemoteWorld final : public Plant {
  public:
   //! Throws ConfigError on an invalid config or box (at most WorldSnapshot::kMaxBoxes boxes).
   RemoteWorld(const RemoteWorldConfig& config, const std::vector<RemoteBox>& boxes);
-  ~RemoteWorld();
-  RemoteWorld(const RemoteWorld&) = delete;
-  RemoteWorld& operator=(const RemoteWorld&) = delete;
+  ~RemoteWorld() override;
 
   //! One step with `actuation_n` (N, environment frame) on the tool; then the contact force is measured.
-  void step(const Eigen::Vector3d& actuation_n);
-  const ToolState& tool() const { return tool_; }
+  void step(const Eigen::Vector3d& actuation_n) override;
+  const ToolState& tool() const override { return tool_; }
+  //! The plant's objects are the boxes, in order.
+  int object_count() const override { return box_count(); }
+  std::uint32_t object_id(int i) const override { return box_id(i); }
   //! Box i's pose now (the slave's thread).
   Pose box_pose(int i) const;
   int box_count() const;

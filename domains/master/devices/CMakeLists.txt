@@ -4,4 +4,4 @@
 add_library(mmt_devices STATIC falcon.cpp sim_device.cpp spacemouse.cpp)
 add_library(mmt::devices ALIAS mmt_devices)
 target_include_directories(mmt_devices PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mmt_devices PUBLIC mmt::common PRIVATE mmt::warnings PkgConfig::HIDAPI PkgConfig::LIBUSB)
+target_link_libraries(mmt_devices PUBLIC mmt::common_core PRIVATE mmt::warnings PkgConfig::HIDAPI PkgConfig::LIBUSB)

@@ -21,6 +21,7 @@ mmt_unit_test(controlled_eval_tests SOURCES eval/metrics_test.cpp LIBS mmt::eval
 
 mmt_unit_test(controlled_slave_tests
   SOURCES slave/command_gate_test.cpp slave/impedance_test.cpp slave/contact_fusion_test.cpp
+          slave/slave_control_test.cpp slave/slave_test.cpp
   LIBS mmt::slave)
 
 mmt_unit_test(controlled_node_tests SOURCES node/controlled_args_test.cpp LIBS mmt::controlled)

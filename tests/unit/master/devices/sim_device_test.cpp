@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "common/error.hpp"
-#include "domains/master/haptic_proxy.hpp"
-#include "domains/master/physics_world.hpp"
+#include "domains/master/model/haptic_proxy.hpp"
+#include "domains/master/model/physics_world.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace mmt::master {

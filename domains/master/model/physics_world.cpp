@@ -1,4 +1,4 @@
-#include "domains/master/physics_world.hpp"
+#include "domains/master/model/physics_world.hpp"
 
 #include <Eigen/Eigenvalues>
 

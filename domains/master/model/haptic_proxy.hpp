@@ -30,7 +30,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "domains/master/physics_world.hpp"
+#include "domains/master/model/physics_world.hpp"
 
 namespace mmt::master {
 

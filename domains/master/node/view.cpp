@@ -1,4 +1,4 @@
-#include "domains/master/view.hpp"
+#include "domains/master/node/view.hpp"
 
 #include <algorithm>
 #include <cstdio>

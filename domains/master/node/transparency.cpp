@@ -1,4 +1,4 @@
-#include "domains/master/transparency.hpp"
+#include "domains/master/node/transparency.hpp"
 
 #include <cmath>
 #include <optional>

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "common/geometry.hpp"
-#include "domains/master/physics_world.hpp"
+#include "domains/master/model/physics_world.hpp"
 
 namespace mmt::master::fixtures {
 

@@ -1,4 +1,4 @@
-#include "domains/master/pose_gate.hpp"
+#include "domains/master/model/pose_gate.hpp"
 
 #include <gtest/gtest.h>
 

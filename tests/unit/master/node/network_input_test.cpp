@@ -1,9 +1,9 @@
-#include "domains/master/network_input.hpp"
+#include "domains/master/node/network_input.hpp"
 
 #include <gtest/gtest.h>
 
 #include "common/time.hpp"
-#include "domains/master/haptic_loop.hpp"
+#include "domains/master/model/haptic_loop.hpp"
 #include "tests/support/wire_samples.hpp"
 
 namespace mmt::master {

@@ -1,4 +1,4 @@
-#include "domains/master/network_input.hpp"
+#include "domains/master/node/network_input.hpp"
 
 #include <Eigen/Core>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/time.hpp"
-#include "domains/master/haptic_loop.hpp"
-#include "domains/master/physics_world.hpp"
+#include "domains/master/model/haptic_loop.hpp"
+#include "domains/master/model/physics_world.hpp"
 
 namespace mmt::master {
 namespace {

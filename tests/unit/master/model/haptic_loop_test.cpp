@@ -1,7 +1,7 @@
 // HapticLoop: no allocation per tick, absolute deadlines on a fake clock, force continuity while a large
 // correction lands under a pressing operator, delay-aware corrections, stale bodies, and the mapping checks.
-#include "tests/unit/master/world_helpers.hpp"
-#include "domains/master/haptic_loop.hpp"
+#include "tests/unit/master/model/world_helpers.hpp"
+#include "domains/master/model/haptic_loop.hpp"
 
 #include <gtest/gtest.h>
 

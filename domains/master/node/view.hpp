@@ -8,9 +8,9 @@
 #include <optional>
 
 #include "common/view/scene_view.hpp"
-#include "domains/master/haptic_loop.hpp"
-#include "domains/master/model_mailbox.hpp"
-#include "domains/master/truth_board.hpp"
+#include "domains/master/model/haptic_loop.hpp"
+#include "domains/master/model/model_mailbox.hpp"
+#include "domains/master/node/truth_board.hpp"
 
 namespace mmt::master {
 

@@ -1,4 +1,4 @@
-#include "domains/master/model_mailbox.hpp"
+#include "domains/master/model/model_mailbox.hpp"
 
 namespace mmt::master {
 

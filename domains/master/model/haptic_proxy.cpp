@@ -1,4 +1,4 @@
-#include "domains/master/haptic_proxy.hpp"
+#include "domains/master/model/haptic_proxy.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>

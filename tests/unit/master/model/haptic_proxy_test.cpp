@@ -1,7 +1,7 @@
 // GodObjectProxy against a PhysicsWorld: resting, sliding and releasing on the floor, edges and corners, bodies
 // moved into the proxy, saturation, damping, and no allocation on the haptic path.
-#include "tests/unit/master/world_helpers.hpp"
-#include "domains/master/haptic_proxy.hpp"
+#include "tests/unit/master/model/world_helpers.hpp"
+#include "domains/master/model/haptic_proxy.hpp"
 
 #include <gtest/gtest.h>
 

@@ -13,9 +13,9 @@
 
 #include "common/csv_log.hpp"
 #include "common/histogram.hpp"
-#include "domains/master/model_mailbox.hpp"
-#include "domains/master/network_input.hpp"
-#include "domains/master/truth_board.hpp"
+#include "domains/master/model/model_mailbox.hpp"
+#include "domains/master/node/network_input.hpp"
+#include "domains/master/node/truth_board.hpp"
 
 namespace mmt::master {
 

@@ -13,7 +13,7 @@
 #include "common/geometry.hpp"
 #include "common/lockfree.hpp"
 #include "common/time.hpp"
-#include "domains/master/physics_world.hpp"
+#include "domains/master/model/physics_world.hpp"
 
 namespace mmt::master {
 

@@ -9,7 +9,7 @@
 #include "common/cli.hpp"
 #include "common/view/scene_view.hpp"
 #include "domains/master/devices/falcon.hpp"
-#include "domains/master/haptic_loop.hpp"
+#include "domains/master/model/haptic_loop.hpp"
 #include "domains/master/devices/sim_device.hpp"
 #include "domains/master/devices/spacemouse.hpp"
 

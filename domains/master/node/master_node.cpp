@@ -1,4 +1,4 @@
-#include "domains/master/master_node.hpp"
+#include "domains/master/node/master_node.hpp"
 
 #include <Eigen/Geometry>
 #include <array>
@@ -19,9 +19,9 @@
 #include "common/signals.hpp"
 #include "common/summary.hpp"
 #include "common/thread.hpp"
-#include "domains/master/view.hpp"
-#include "domains/master/network_input.hpp"
-#include "domains/master/transparency.hpp"
+#include "domains/master/node/view.hpp"
+#include "domains/master/node/network_input.hpp"
+#include "domains/master/node/transparency.hpp"
 
 namespace mmt::master {
 namespace {

@@ -12,9 +12,9 @@
 
 #include "common/lockfree.hpp"
 
-#include "domains/master/model_mailbox.hpp"
-#include "domains/master/pose_gate.hpp"
-#include "domains/master/truth_board.hpp"
+#include "domains/master/model/model_mailbox.hpp"
+#include "domains/master/model/pose_gate.hpp"
+#include "domains/master/node/truth_board.hpp"
 #include "mmt_types.h"
 
 namespace mmt::master {

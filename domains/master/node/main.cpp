@@ -4,7 +4,7 @@
 #include "common/log.hpp"
 #include "common/main_support.hpp"
 #include "common/summary.hpp"
-#include "domains/master/master_node.hpp"
+#include "domains/master/node/master_node.hpp"
 
 int main(int argc, char** argv) {
   return mmt::run_main("master", argc, argv, [](int n, char** v) {

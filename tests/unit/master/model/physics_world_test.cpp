@@ -1,7 +1,7 @@
 // PhysicsWorld: floor geometry, fixed stepping, smooth kinematic corrections, the proxy queries, and the
 // no-allocation contract of the real-time calls.
-#include "tests/unit/master/world_helpers.hpp"
-#include "domains/master/physics_world.hpp"
+#include "tests/unit/master/model/world_helpers.hpp"
+#include "domains/master/model/physics_world.hpp"
 
 #include <gtest/gtest.h>
 

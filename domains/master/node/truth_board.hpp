@@ -5,7 +5,7 @@
 #include <array>
 
 #include "common/lockfree.hpp"
-#include "domains/master/model_mailbox.hpp"
+#include "domains/master/model/model_mailbox.hpp"
 
 namespace mmt::master {
 

@@ -15,9 +15,9 @@
 #include "common/lockfree.hpp"
 #include "common/rate_loop.hpp"
 #include "domains/master/devices/haptic_device.hpp"
-#include "domains/master/haptic_proxy.hpp"
-#include "domains/master/model_mailbox.hpp"
-#include "domains/master/physics_world.hpp"
+#include "domains/master/model/haptic_proxy.hpp"
+#include "domains/master/model/model_mailbox.hpp"
+#include "domains/master/model/physics_world.hpp"
 
 namespace mmt::master {
 

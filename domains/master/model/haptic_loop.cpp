@@ -1,4 +1,4 @@
-#include "domains/master/haptic_loop.hpp"
+#include "domains/master/model/haptic_loop.hpp"
 
 #include <sys/mman.h>
 

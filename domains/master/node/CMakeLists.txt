@@ -1,0 +1,11 @@
+# mmt::master — the master node around the real-time core: DDS input (NetworkInput) and output, the telemetry
+# thread (commands to the slave, status, logs, model error, transparency), the view, the command line.
+add_library(mmt_master STATIC master_node.cpp network_input.cpp transparency.cpp view.cpp)
+add_library(mmt::master ALIAS mmt_master)
+target_include_directories(mmt_master PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mmt_master
+  PUBLIC mmt::master_model mmt::common mmt::view mmt::devices
+  PRIVATE mmt::warnings)
+
+add_executable(mmt-master main.cpp)
+target_link_libraries(mmt-master PRIVATE mmt::master mmt::warnings)

@@ -5,6 +5,8 @@
 #                                   (observer: an mmt-master --observe station, which may not write mmt/operator)
 #   governance.p7s, permissions.p7s governance and permissions, S/MIME-signed by the CA (openssl smime)
 #   controlled.xml, master.xml, observer.xml   qos/secure.xml with this directory and the node's identity filled in
+#   endpoints.xml                   a copy of qos/endpoints.xml (the endpoint profiles, loaded beside each of the
+#                                   above), so the directory is complete wherever it is deployed
 # Usage: scripts/make-security.sh OUTDIR [CA_NAME]   (CA_NAME only changes the CA's common name; another run
 # into another directory gives an independent CA whose participants the first CA's participants refuse).
 # Keys are written 0600 and must never be committed: generate them where they are used (ctest does, in build/).
@@ -103,5 +105,6 @@ done
 for node in controlled master observer; do
   sed -e "s|@SECURITY_DIR@|$out|g" -e "s|@IDENTITY@|$node|g" "$root/qos/secure.xml" >"$node.xml"
 done
+cp "$root/qos/endpoints.xml" endpoints.xml
 chmod 0644 ./*.pem ./*.p7s ./*.xml
 echo "security files in $out (CA '$ca_name'): --qos $out/master.xml / --qos $out/controlled.xml"

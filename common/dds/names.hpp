@@ -1,6 +1,9 @@
 #pragma once
-// Topic and QoS profile names: the one place code names what qos/*.xml defines. Every profile file must
-// provide all of these profiles (see qos/mmt.xml).
+// Topic and QoS profile names: the one place code names what qos/*.xml defines. Every participant profiles file
+// (qos/mmt.xml, lan, wan, compose, secure) provides kParticipant; qos/endpoints.xml, loaded beside it, provides
+// every endpoint profile.
+#include <array>
+
 namespace mmt::dds {
 
 namespace topic {
@@ -27,6 +30,11 @@ inline constexpr const char* kSlaveWriter = "slave_writer";
 inline constexpr const char* kSlaveReader = "slave_reader";
 inline constexpr const char* kStatusWriter = "status_writer";
 inline constexpr const char* kStatusReader = "status_reader";
+//! Every endpoint profile above, writers and readers (for the checks that every profile file provides them).
+inline constexpr std::array<const char*, 6> kWriters = {kSceneWriter,    kObjectsWriter, kPosesWriter,
+                                                        kOperatorWriter, kSlaveWriter,   kStatusWriter};
+inline constexpr std::array<const char*, 6> kReaders = {kSceneReader,    kObjectsReader, kPosesReader,
+                                                        kOperatorReader, kSlaveReader,   kStatusReader};
 }  // namespace profile
 
 }  // namespace mmt::dds

@@ -33,6 +33,7 @@
 
 #include "common/dds/dds_log.hpp"
 #include "common/dds/names.hpp"
+#include "common/dds/qos_check.hpp"
 #include "common/error.hpp"
 #include "common/lockfree.hpp"
 #include "common/thread.hpp"
@@ -43,6 +44,8 @@ namespace mmt::dds {
 namespace {
 constexpr const char* kProfilesEnv = "FASTRTPS_DEFAULT_PROFILES_FILE";
 const char* kFix = "pass --qos with a valid Fast DDS profiles file (the default is the repo's qos/mmt.xml)";
+// The endpoint profiles beside a participant profiles file (qos/endpoints.xml in the source tree).
+constexpr const char* kEndpointsFile = "endpoints.xml";
 
 // Replaces the profile's transports as `options` ask, loopback only. Multicast on `lo` is not guaranteed, so
 // UDP participants also find each other by unicast on 127.0.0.1 (Fast DDS probes the first few participant ports).
@@ -231,7 +234,9 @@ std::string resolve_qos_file(const std::string& cli_value, const std::string& fa
   return chosen;
 }
 
-void load_qos_profiles(const std::string& path) {
+namespace {
+// One profiles file, once per process (Fast DDS refuses a profile name it already has).
+void load_profiles_file(const std::string& path) {
   static std::mutex mutex;
   static std::set<std::string> loaded;
   std::lock_guard lock(mutex);
@@ -248,6 +253,21 @@ void load_qos_profiles(const std::string& path) {
                       (said.empty() ? std::string() : " (Fast DDS: " + said + ")") + "; " + kFix);
   }
   loaded.insert(key);
+}
+}  // namespace
+
+std::string endpoints_file_for(const std::string& qos_file) {
+  if (defines_endpoint_profiles(qos_file)) return {};
+  namespace fs = std::filesystem;
+  const fs::path beside = fs::path(qos_file).parent_path() / kEndpointsFile;
+  std::error_code ec;
+  if (fs::is_regular_file(beside, ec)) return beside.string();
+  return (fs::path(MMT_DEFAULT_QOS_FILE).parent_path() / kEndpointsFile).string();
+}
+
+void load_qos_profiles(const std::string& path) {
+  load_profiles_file(path);
+  if (const std::string endpoints = endpoints_file_for(path); !endpoints.empty()) load_profiles_file(endpoints);
 }
 
 Endpoint::Endpoint(Participant& p, fdds::DataWriter* w, fdds::DataReader* r)
@@ -357,6 +377,7 @@ MMT_DDS_INSTANTIATE(mmt::msg::NodeStatus);
 
 Participant::Participant(const std::string& qos_file, int domain, const ParticipantOptions& options)
     : qos_file_(qos_file),
+      endpoints_file_(endpoints_file_for(qos_file)),
       bypasses_closed_(options.netem || options.transport != Transport::kProfile || !options.interface_address.empty()) {
   load_qos_profiles(qos_file);
   reannouncer_ = std::make_unique<Reannouncer>([this] {
@@ -439,11 +460,16 @@ fdds::Topic* Participant::topic_for(const std::string& name, const std::string& 
   return t;
 }
 
+std::string Participant::where() const {
+  if (endpoints_file_.empty()) return "QoS file '" + qos_file_ + "' has";
+  return "QoS files '" + qos_file_ + "' and '" + endpoints_file_ + "' have";
+}
+
 fdds::DataWriter* Participant::create_writer(const std::string& topic, const std::string& type,
                                              const std::string& profile, int ownership_strength) {
   fdds::DataWriterQos qos;
   if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
-    throw ConfigError("QoS file '" + qos_file_ + "' has no data_writer profile '" + profile + "'; " + kFix);
+    throw ConfigError(where() + " no data_writer profile '" + profile + "'; " + kFix);
   if (ownership_strength >= 0) qos.ownership_strength().value = static_cast<std::uint32_t>(ownership_strength);
   if (bypasses_closed_) qos.data_sharing().off();
   fdds::DataWriter* w = nullptr;
@@ -462,7 +488,7 @@ fdds::DataReader* Participant::create_reader(const std::string& topic, const std
                                              const std::string& profile) {
   fdds::DataReaderQos qos;
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
-    throw ConfigError("QoS file '" + qos_file_ + "' has no data_reader profile '" + profile + "'; " + kFix);
+    throw ConfigError(where() + " no data_reader profile '" + profile + "'; " + kFix);
   if (bypasses_closed_) qos.data_sharing().off();
   fdds::DataReader* r = nullptr;
   {

@@ -38,7 +38,13 @@ namespace mmt::dds {
 //! Clears that variable (and disables DEFAULT_FASTRTPS_PROFILES.xml) so Fast DDS never loads a file twice.
 std::string resolve_qos_file(const std::string& cli_value, const std::string& fallback);
 
-//! Loads a profiles file once per process; ConfigError naming the file when it is missing or malformed.
+//! The endpoint profiles (data_writer, data_reader) that go with the participant profiles file `qos_file`: none
+//! ("") when the file defines endpoint profiles itself (a self-contained file of one's own), else endpoints.xml
+//! beside it when there is one, else the source tree's qos/endpoints.xml.
+std::string endpoints_file_for(const std::string& qos_file);
+
+//! Loads a profiles file and the endpoint profiles that go with it (endpoints_file_for), each once per process;
+//! ConfigError naming the file when it is missing or malformed.
 void load_qos_profiles(const std::string& path);
 
 template <typename T> struct TypeTraits;
@@ -185,6 +191,8 @@ class Participant {
   //! Times this participant re-announced its endpoints to repair lost endpoint discovery (see the .cpp).
   std::uint64_t reannouncements() const;
   const std::string& qos_file() const { return qos_file_; }
+  //! The endpoint profiles file loaded beside it (empty: the QoS file has its own).
+  const std::string& endpoints_file() const { return endpoints_file_; }
   //! The emulator's counters, or nullptr without --netem.
   const netem::NetemStats* netem_stats() const { return netem_stats_.get(); }
 
@@ -198,10 +206,12 @@ class Participant {
   eprosima::fastdds::dds::DataReader* create_reader(const std::string& topic, const std::string& type,
                                                     const std::string& profile);
   void destroy(eprosima::fastdds::dds::DataWriter* w, eprosima::fastdds::dds::DataReader* r);
+  std::string where() const;  // "QoS file(s) … has/have", for a missing endpoint profile
 
   struct Reannouncer;
 
   std::string qos_file_;
+  std::string endpoints_file_;
   bool bypasses_closed_ = false;  // data-sharing forced off on every endpoint
   std::shared_ptr<netem::NetemStats> netem_stats_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;

@@ -34,16 +34,32 @@ void check_children(const std::string& path, const tinyxml2::XMLElement& parent,
   }
 }
 
+// <dds><profiles>…</profiles></dds>, or <profiles> as the root (both are accepted by Fast DDS); null when none.
+const tinyxml2::XMLElement* first_profiles(const tinyxml2::XMLDocument& doc) {
+  const tinyxml2::XMLElement* root = doc.RootElement();
+  if (root == nullptr) return nullptr;
+  return std::string_view(root->Name()) == "profiles" ? root : root->FirstChildElement("profiles");
+}
+
 }  // namespace
+
+bool defines_endpoint_profiles(const std::string& path) {
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) return false;
+  const tinyxml2::XMLElement* profiles = first_profiles(doc);
+  for (; profiles != nullptr; profiles = profiles->NextSiblingElement("profiles")) {
+    if (profiles->FirstChildElement("data_writer") != nullptr || profiles->FirstChildElement("data_reader") != nullptr)
+      return true;
+    if (profiles == doc.RootElement()) break;
+  }
+  return false;
+}
 
 void check_qos_elements(const std::string& path) {
   tinyxml2::XMLDocument doc;
   if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) return;  // the loader says what is wrong
   const tinyxml2::XMLElement* root = doc.RootElement();
-  if (root == nullptr) return;
-  // <dds><profiles>…</profiles></dds>, or <profiles> as the root (both are accepted by Fast DDS).
-  const tinyxml2::XMLElement* profiles =
-      std::string_view(root->Name()) == "profiles" ? root : root->FirstChildElement("profiles");
+  const tinyxml2::XMLElement* profiles = first_profiles(doc);
   for (; profiles != nullptr; profiles = profiles->NextSiblingElement("profiles")) {
     for (const tinyxml2::XMLElement* p = profiles->FirstChildElement("participant"); p != nullptr;
          p = p->NextSiblingElement("participant")) {

@@ -11,4 +11,7 @@ namespace mmt::dds {
 //! loader reports those, with Fast DDS's words).
 void check_qos_elements(const std::string& path);
 
+//! Whether the file defines a <data_writer> or <data_reader> profile (false when missing or not well-formed).
+bool defines_endpoint_profiles(const std::string& path);
+
 }  // namespace mmt::dds

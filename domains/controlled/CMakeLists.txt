@@ -2,12 +2,12 @@
 #   sensing/   frames, depth sources, preprocessing, detection, the object library   (mmt::sensing)
 #   sim/       the synthetic Kinect scene and the remote world: the only producers of truth besides recordings
 #   tracking/  the tracker seam and its implementations                                (mmt::tracking)
-#   slave/     the slave (controller model C') of teleoperation                        (mmt::slave)
+#   slave/     the slave (controller model C') on a plant interface             (mmt::slave, mmt::plant)
 #   estimation/ friction and mass of pushed boxes learned at the slave, the deadband   (mmt::estimation)
 #   node/      the controlled node and its view; mmt-controlled                        (mmt::controlled)
 #   eval/      metrics and mmt-track-eval                                              (mmt::eval)
 # The build enforces the contract: tracking links neither sim nor eval (ground truth never reaches a tracker),
-# and the node does not link eval.
+# and the node does not link eval. The slave links no sim either: the remote world implements its Plant.
 find_package(PCL 1.13 REQUIRED COMPONENTS common filters search octree kdtree tracking sample_consensus)
 # PCL's io and segmentation components drag in VTK, whose exported targets need MPI for C (a language this
 # project does not enable); the PCD/PLY/OBJ readers and the clustering need none of that, so link the

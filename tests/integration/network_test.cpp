@@ -193,8 +193,8 @@ TEST(Docker, EntrypointAppliesNetemFromTheEnvironment) {
 }
 
 // qos/compose.xml, qos/lan.xml and qos/wan.xml are parsed only (a participant from them would send off this host): UDPv4
-// alone (netem must see every packet), compose's unicast peers are the service names, and both files carry
-// every profile of qos/mmt.xml.
+// alone (netem must see every packet), compose's unicast peers are the service names, and each file carries
+// qos/mmt.xml's participant profile and no endpoint profile (those are qos/endpoints.xml's, loaded beside them).
 TEST(Docker, ComposeAndLanProfilesAreUdpOnlyAndComplete) {
   const std::string script = R"(
 import re, sys, xml.etree.ElementTree as ET
@@ -207,6 +207,7 @@ _, want = profiles(src + '/qos/mmt.xml')
 for name in ('compose', 'lan', 'wan'):
     root, have = profiles(src + '/qos/' + name + '.xml')
     assert want <= have, (name, want - have)
+    assert not root.findall('.//d:data_writer', ns) + root.findall('.//d:data_reader', ns), name
     types = [t.text for t in root.iterfind('.//d:transport_descriptor/d:type', ns)]
     assert types == ['UDPv4'], (name, types)
     assert root.find('.//d:useBuiltinTransports', ns).text == 'false', name

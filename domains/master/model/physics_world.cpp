@@ -21,6 +21,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
+#include <BulletCollision/CollisionDispatch/btSimulationIslandManager.h>
 #include <LinearMath/btConvexHullComputer.h>
 #pragma GCC diagnostic pop
 
@@ -51,6 +52,14 @@ bool valid_pose(const Pose& p) {
   return p.position.allFinite() && p.orientation.coeffs().allFinite() && p.orientation.norm() > 1e-9;
 }
 
+// Collision groups: the floor and the bodies' carriers simulate together (Bullet's default group); a compound's
+// parts are query-only objects that meet only our queries, which carry kQueryGroup.
+constexpr int kSimGroup = btBroadphaseProxy::DefaultFilter;
+constexpr int kPartGroup = 1 << 6;
+constexpr int kQueryGroup = 1 << 7;
+// userIndex2 of a compound's carrier: simulated (floor, other bodies), never met by a query (its parts are).
+constexpr int kCarrierOnly = -2;
+
 // An entry with part -1 skips every part of its body; one with part k only that part.
 bool ignored(std::span<const Surface> ignore, int id, int part) {
   return std::any_of(ignore.begin(), ignore.end(),
@@ -61,7 +70,7 @@ int contact_id_of(const btCollisionObject* obj) { return obj->getUserIndex(); }
 int part_of(const btCollisionObject* obj) { return obj->getUserIndex2(); }
 bool skipped(std::span<const Surface> ignore, const btBroadphaseProxy* proxy) {
   const auto* obj = static_cast<const btCollisionObject*>(proxy->m_clientObject);
-  return ignored(ignore, contact_id_of(obj), part_of(obj));
+  return part_of(obj) == kCarrierOnly || ignored(ignore, contact_id_of(obj), part_of(obj));
 }
 
 // Rotation by angular velocity w over dt (world frame), as a unit quaternion.
@@ -77,11 +86,29 @@ class ReservingWorld final : public btDiscreteDynamicsWorld {
   }
 };
 
+// Reserves the solver's pools so that contacts beyond the most seen so far (a body tipping onto an edge, a second
+// body touching) do not grow them on the haptic thread: room for kContacts contact points, two friction
+// directions each.
+class ReservingSolver final : public btSequentialImpulseConstraintSolver {
+ public:
+  void reserve(int bodies) {
+    constexpr int kContacts = 1024;
+    m_tmpSolverBodyPool.reserve(kMaxParts * bodies + 2);
+    m_tmpSolverContactConstraintPool.reserve(kContacts);
+    m_tmpSolverContactFrictionConstraintPool.reserve(2 * kContacts);
+    m_tmpSolverContactRollingFrictionConstraintPool.reserve(2 * kContacts);
+    m_orderTmpConstraintPool.reserve(kContacts);
+    m_orderFrictionConstraintPool.reserve(2 * kContacts);
+  }
+};
+
 // Closest hit, skipping ignored contact ids.
 class ClosestSweep final : public btCollisionWorld::ClosestConvexResultCallback {
  public:
   ClosestSweep(const btVector3& from, const btVector3& to, std::span<const Surface> ignore)
-      : ClosestConvexResultCallback(from, to), ignore_(ignore) {}
+      : ClosestConvexResultCallback(from, to), ignore_(ignore) {
+    m_collisionFilterGroup = kSimGroup | kQueryGroup;
+  }
   bool needsCollision(btBroadphaseProxy* proxy) const override {
     return ClosestConvexResultCallback::needsCollision(proxy) && !skipped(ignore_, proxy);
   }
@@ -94,7 +121,9 @@ class ClosestSweep final : public btCollisionWorld::ClosestConvexResultCallback 
 // reports each body rather than only those closer than the best so far.
 class AllSweep final : public btCollisionWorld::ConvexResultCallback {
  public:
-  AllSweep(std::span<const Surface> ignore, std::span<SweepHit> out) : ignore_(ignore), out_(out) {}
+  AllSweep(std::span<const Surface> ignore, std::span<SweepHit> out) : ignore_(ignore), out_(out) {
+    m_collisionFilterGroup = kSimGroup | kQueryGroup;
+  }
   bool needsCollision(btBroadphaseProxy* proxy) const override {
     return ConvexResultCallback::needsCollision(proxy) && !skipped(ignore_, proxy);
   }
@@ -135,7 +164,12 @@ class AllSweep final : public btCollisionWorld::ConvexResultCallback {
 // Deepest penetrating contact of the query object with anything else.
 class DeepestContact final : public btCollisionWorld::ContactResultCallback {
  public:
-  explicit DeepestContact(const btCollisionObject* self) : self_(self) {}
+  explicit DeepestContact(const btCollisionObject* self) : self_(self) {
+    m_collisionFilterGroup = kSimGroup | kQueryGroup;
+  }
+  bool needsCollision(btBroadphaseProxy* proxy) const override {
+    return ContactResultCallback::needsCollision(proxy) && !skipped({}, proxy);
+  }
   btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper* a, int, int,
                            const btCollisionObjectWrapper* b, int, int) override {
     const double distance = static_cast<double>(cp.getDistance());
@@ -158,6 +192,16 @@ class DeepestContact final : public btCollisionWorld::ContactResultCallback {
 
 // ---------------------------------------------------------------------------------------------------------------
 
+// One step of a body's past: where the model had it, how fast, and the corrections applied so far (so that a
+// delayed pose is compared with the model as it was at its capture, and corrections made since are not counted
+// twice).
+struct HistoryEntry {
+  Pose pose;
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero(), angular_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d corrected_position = Eigen::Vector3d::Zero(), corrected_rotation = Eigen::Vector3d::Zero();
+};
+constexpr int kHistorySteps = 1024;  // 1 s at 1 kHz: older poses are carried forward at constant velocity
+
 struct PreparedBody::Impl {
   std::uint32_t object_id = 0;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
@@ -166,27 +210,50 @@ struct PreparedBody::Impl {
   // A learned update of mass and friction, ramped in from (from_*) by `progress` in [0, 1].
   double from_mass_kg = 0.0, from_friction = 0.0, to_mass_kg = 0.0, to_friction = 0.0;
   double progress = 1.0;
-  void ramp_parameters(double g, double dt, double rate_n_per_s);
-  // Destroyed in reverse: bodies, then motion state, then shapes. One Bullet body per convex shape: a box, a
-  // hull, or each part of a compound, all sharing the one kinematic motion state (Bullet only reads it). Parts
-  // as bodies rather than a btCompoundShape: every query then meets convex shapes only, and Bullet's compound
-  // contact algorithm, which allocates on each contact test, never runs on the haptic thread.
-  std::vector<std::unique_ptr<btConvexShape>> shapes;
-  std::unique_ptr<btDefaultMotionState> motion_state;
-  std::vector<std::unique_ptr<btRigidBody>> bodies;
+  bool ramp_parameters(double g, double dt, double rate_n_per_s);  // true when they changed
+  // Mass properties: the principal frame (origin at the centre of mass, axes the principal axes) in the object
+  // frame, and the principal moments of inertia per kilogram.
+  Pose principal;
+  Eigen::Vector3d inertia_per_kg = Eigen::Vector3d::Ones();
+  // Destroyed in reverse: carrier, parts, then shapes. The carrier is the dynamic Bullet body (its shape in the
+  // principal frame): a box's or a hull's is also what the queries meet; a compound's carrier is the hull of all
+  // its parts and only simulates (floor, other bodies), while each part is a query-only collision object that
+  // follows it, so every query meets convex shapes only and Bullet's compound contact algorithm (which allocates
+  // on each contact test) never runs on the haptic thread.
+  std::vector<std::unique_ptr<btConvexShape>> shapes;  // the parts' (compounds only)
+  std::unique_ptr<btConvexShape> carrier_shape;
+  std::vector<std::unique_ptr<btCollisionObject>> parts;
+  std::unique_ptr<btRigidBody> carrier;
   bool hull = false;  // hull shapes were shrunk by kHullMargin (Bullet adds the margin back outside them)
   // Tracking state.
-  Pose pose;
+  Pose pose;           // of the object frame
   Pose previous_pose;  // before the latest step(), for carried()
   bool has_target = false;
-  double target_age_s = 0.0;  // since the latest set_target()
-  Pose target;
-  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();
+  double target_age_s = 0.0;  // since the latest set_target()'s capture
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();   // the tracked ones, for the tracked mode
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d error_position = Eigen::Vector3d::Zero();    // what corrections still have to remove
+  Eigen::Vector3d error_rotation = Eigen::Vector3d::Zero();    // rotation vector, world
+  Eigen::Vector3d corrected_position = Eigen::Vector3d::Zero(), corrected_rotation = Eigen::Vector3d::Zero();
+  std::vector<HistoryEntry> history;  // ring of kHistorySteps, allocated when prepared
+  std::uint64_t history_head = 0;     // entries written
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   Eigen::Vector3d force_point = Eigen::Vector3d::Zero();
-  bool touched = false;  // apply_force() since the latest step()
+  bool touched = false;          // apply_force() since the latest step()
+  double untouched_s = 1e9;      // since the latest touch
   double correction_shift_m = 0.0;  // how far the latest step's correction moved the touched point
+  double correction_work_j = 0.0;   // the corrections' work on the operator over the run, J
+
+  Pose carrier_pose() const;  // of the principal frame
+  void set_pose(const Pose& p);   // moves the carrier and the parts there
+  void follow_carrier();          // pose (and the parts) from the carrier, after a step
+  const HistoryEntry* at_age(double age_s, double dt) const;
+  void record();
+  Eigen::Vector3d correct(double fraction, bool on_floor, bool in_contact, double allowed_shift_m);
+  void dead_reckon(double dt, double max_extrapolation_s);
+  void set_dynamic(bool on, double max_extrapolation_s);
+  bool dynamic = true;  // its carrier's mode (set_dynamic)
+  bool tipped_by(const Eigen::Vector3d& f, const Eigen::Vector3d& p, const Eigen::Vector3d& com, double g) const;
 };
 
 PreparedBody::PreparedBody(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -198,7 +265,7 @@ struct PhysicsWorld::Impl {
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
-  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<ReservingSolver> solver;
   std::unique_ptr<ReservingWorld> world;
   std::unique_ptr<btBoxShape> floor_shape;
   std::unique_ptr<btRigidBody> floor_body;
@@ -209,13 +276,17 @@ struct PhysicsWorld::Impl {
 
   ~Impl() {
     if (!world) return;
-    for (auto& b : bodies)
-      for (auto& part : b->impl_->bodies) world->removeRigidBody(part.get());
+    for (auto& b : bodies) {
+      for (auto& part : b->impl_->parts) world->removeCollisionObject(part.get());
+      world->removeRigidBody(b->impl_->carrier.get());
+    }
     if (floor_body) world->removeRigidBody(floor_body.get());
   }
 
+  // An index out of range is a caller's broken invariant (indices come from add() and find()), never a user's
+  // mistake: it aborts, also on the haptic thread, instead of throwing there.
   PreparedBody::Impl& body(int index) const {
-    MMT_THROW_UNLESS(index >= 0 && index < static_cast<int>(bodies.size()), "PhysicsWorld: body index out of range");
+    MMT_DEMAND(index >= 0 && index < static_cast<int>(bodies.size()), "PhysicsWorld: body index out of range");
     return *bodies[static_cast<std::size_t>(index)]->impl_;
   }
 };
@@ -231,8 +302,6 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
                    "PhysicsConfig.contact_correction_speed_m_s must be > 0");
   MMT_THROW_UNLESS(config.stale_after_s > 0.0 && std::isfinite(config.stale_after_s),
                    "PhysicsConfig.stale_after_s must be > 0");
-  MMT_THROW_UNLESS(config.push_damping_n_s_per_m > 0.0 && std::isfinite(config.push_damping_n_s_per_m),
-                   "PhysicsConfig.push_damping_n_s_per_m must be > 0");
   MMT_THROW_UNLESS(config.max_extrapolation_s >= 0.0 && std::isfinite(config.max_extrapolation_s),
                    "PhysicsConfig.max_extrapolation_s must be >= 0");
   MMT_THROW_UNLESS(config.parameter_force_rate_n_per_s > 0.0 && std::isfinite(config.parameter_force_rate_n_per_s),
@@ -249,13 +318,20 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
   w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();
-  w.solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+  w.solver = std::make_unique<ReservingSolver>();
+  w.solver->reserve(config.max_bodies);
   w.world = std::make_unique<ReservingWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
                                              w.collision_config.get());
   w.world->setGravity(btVector3(0, 0, static_cast<btScalar>(config.gravity)));
+  // Coulomb friction that holds, as in the remote world: two friction directions, cached, and a converged solver
+  // keep a body at rest under a steady push below μ·m·g (Bullet's default lets it creep).
+  btContactSolverInfo& solver = w.world->getSolverInfo();
+  solver.m_numIterations = 50;
+  solver.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_ENABLE_FRICTION_DIRECTION_CACHING;
   // The floor is static and tracked bodies never deactivate, so only active objects need new AABBs.
   w.world->setForceUpdateAllAabbs(false);
   w.world->reserve(config.max_bodies);
+  w.world->getSimulationIslandManager()->getUnionFind().allocate(kMaxParts * config.max_bodies + 2);
   w.bodies.reserve(static_cast<std::size_t>(config.max_bodies));
 
   constexpr double kFloorHalfThickness = 0.05;
@@ -319,7 +395,93 @@ std::unique_ptr<btConvexHullShape> hull_shape(const std::vector<Eigen::Vector3d>
   shape->setMargin(static_cast<btScalar>(kHullMargin));
   return shape;
 }
+
+// Where the mass is: the principal frame (centre of mass, principal axes) in the object frame, and the principal
+// moments of inertia per kilogram, for a uniform density.
+struct MassProperties {
+  Pose principal;
+  Eigen::Vector3d inertia_per_kg = Eigen::Vector3d::Ones();
+};
+
+MassProperties box_mass_properties(const Eigen::Vector3d& size) {
+  const Eigen::Vector3d s2 = size.cwiseProduct(size);
+  return {Pose{}, Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()) / 12.0};
+}
+
+// Volume and second moment ∫ x xᵀ dV of each part's convex hull (its faces fanned into tetrahedra from an inner
+// point), summed: a compound is the union of its parts.
+MassProperties hull_mass_properties(const std::vector<std::vector<Eigen::Vector3d>>& hulls) {
+  double volume = 0.0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (const auto& points : hulls) {
+    btConvexHullComputer hull;
+    hull.compute(points.front().data(), static_cast<int>(sizeof(Eigen::Vector3d)), static_cast<int>(points.size()),
+                 0.0, 0.0);
+    Eigen::Vector3d inner = Eigen::Vector3d::Zero();
+    for (int i = 0; i < hull.vertices.size(); ++i) inner += from_bt(hull.vertices[i]);
+    inner /= std::max(1, hull.vertices.size());
+    for (int f = 0; f < hull.faces.size(); ++f) {
+      const btConvexHullComputer::Edge* e0 = &hull.edges[hull.faces[f]];
+      const Eigen::Vector3d a = from_bt(hull.vertices[e0->getSourceVertex()]);
+      for (const btConvexHullComputer::Edge* e = e0->getNextEdgeOfFace(); e->getTargetVertex() != e0->getSourceVertex();
+           e = e->getNextEdgeOfFace()) {
+        const Eigen::Vector3d b = from_bt(hull.vertices[e->getSourceVertex()]);
+        const Eigen::Vector3d c = from_bt(hull.vertices[e->getTargetVertex()]);
+        const double v = std::abs((a - inner).dot((b - inner).cross(c - inner))) / 6.0;
+        const Eigen::Vector3d sum = inner + a + b + c;
+        Eigen::Matrix3d outer = sum * sum.transpose();
+        outer += inner * inner.transpose() + a * a.transpose() + b * b.transpose() + c * c.transpose();
+        volume += v;
+        first += v * sum / 4.0;
+        second += v / 20.0 * outer;
+      }
+    }
+  }
+  MassProperties mp;
+  if (!(volume > 0.0)) return mp;  // prepare_* refused flat hulls already; keep the identity frame
+  const Eigen::Vector3d com = first / volume;
+  const Eigen::Matrix3d central = second / volume - com * com.transpose();  // per unit mass, about the com
+  const Eigen::Matrix3d inertia = central.trace() * Eigen::Matrix3d::Identity() - central;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia);
+  Eigen::Matrix3d axes = eig.eigenvectors();
+  if (axes.determinant() < 0.0) axes.col(2) = -axes.col(2);
+  mp.principal.position = com;
+  mp.principal.orientation = Eigen::Quaterniond(axes).normalized();
+  mp.inertia_per_kg = eig.eigenvalues().cwiseMax(1e-12);
+  return mp;
+}
 }  // namespace
+
+Pose PreparedBody::Impl::carrier_pose() const { return pose * principal; }
+
+void PreparedBody::Impl::set_pose(const Pose& p) {
+  pose = p;
+  carrier->setWorldTransform(to_bt(carrier_pose()));
+  carrier->setInterpolationWorldTransform(carrier->getWorldTransform());
+  for (auto& part : parts) part->setWorldTransform(to_bt(pose));
+}
+
+void PreparedBody::Impl::follow_carrier() {
+  pose = from_bt(carrier->getWorldTransform()) * principal.inverse();
+  for (auto& part : parts) part->setWorldTransform(to_bt(pose));
+}
+
+void PreparedBody::Impl::record() {
+  HistoryEntry& h = history[history_head % kHistorySteps];
+  h.pose = pose;
+  h.linear_velocity = from_bt(carrier->getLinearVelocity());
+  h.angular_velocity = from_bt(carrier->getAngularVelocity());
+  h.corrected_position = corrected_position;
+  h.corrected_rotation = corrected_rotation;
+  ++history_head;
+}
+
+const HistoryEntry* PreparedBody::Impl::at_age(double age_s, double dt) const {
+  const auto back = static_cast<std::uint64_t>(std::llround(std::max(0.0, age_s) / dt));
+  if (back >= history_head || back >= static_cast<std::uint64_t>(kHistorySteps)) return nullptr;
+  return &history[(history_head - 1 - back) % kHistorySteps];
+}
 
 std::unique_ptr<PreparedBody> PhysicsWorld::prepare_hull(std::uint32_t object_id,
                                                          const std::vector<Eigen::Vector3d>& points,
@@ -361,21 +523,39 @@ std::unique_ptr<PreparedBody> PhysicsWorld::prepare_body(std::uint32_t object_id
   impl->pose.position = initial.position;
   impl->pose.orientation = initial.orientation.normalized();
   impl->previous_pose = impl->pose;
-  if (hulls.empty()) impl->shapes.push_back(std::make_unique<btBoxShape>(to_bt(0.5 * size_m)));
-  for (const auto& hull : hulls) impl->shapes.push_back(hull_shape(hull));
   impl->hull = !hulls.empty();
-  impl->motion_state = std::make_unique<btDefaultMotionState>(to_bt(impl->pose));
-  for (std::size_t k = 0; k < impl->shapes.size(); ++k) {
-    // Kinematic: zero inverse mass, moved only through its motion state.
-    btRigidBody::btRigidBodyConstructionInfo info(0, impl->motion_state.get(), impl->shapes[k].get());
-    info.m_friction = static_cast<btScalar>(friction);
-    info.m_restitution = static_cast<btScalar>(restitution);
-    auto& body = impl->bodies.emplace_back(std::make_unique<btRigidBody>(info));
-    body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
-    body->setActivationState(DISABLE_DEACTIVATION);
-    body->setUserIndex(static_cast<int>(object_id));
-    body->setUserIndex2(impl->shapes.size() > 1 ? static_cast<int>(k) : -1);  // its part of a compound
+  const MassProperties mp = hulls.empty() ? box_mass_properties(size_m) : hull_mass_properties(hulls);
+  impl->principal = mp.principal;
+  impl->inertia_per_kg = mp.inertia_per_kg;
+  // The carrier: the shape in the principal frame (a box is its own), mass and inertia, the body's friction.
+  if (hulls.empty()) {
+    impl->carrier_shape = std::make_unique<btBoxShape>(to_bt(0.5 * size_m));
+  } else {
+    std::vector<Eigen::Vector3d> all;
+    for (const auto& hull : hulls) all.insert(all.end(), hull.begin(), hull.end());
+    for (auto& q : all) q = mp.principal.orientation.conjugate() * (q - mp.principal.position);
+    impl->carrier_shape = hull_shape(all);
   }
+  btRigidBody::btRigidBodyConstructionInfo info(mass_kg, nullptr, impl->carrier_shape.get(),
+                                                to_bt(mass_kg * mp.inertia_per_kg));
+  info.m_friction = static_cast<btScalar>(friction);
+  info.m_restitution = static_cast<btScalar>(restitution);
+  info.m_startWorldTransform = to_bt(impl->carrier_pose());
+  impl->carrier = std::make_unique<btRigidBody>(info);
+  impl->carrier->setActivationState(DISABLE_DEACTIVATION);  // a body at rest must still feel the first touch
+  impl->carrier->setUserIndex(static_cast<int>(object_id));
+  impl->carrier->setUserIndex2(hulls.size() > 1 ? kCarrierOnly : -1);
+  if (hulls.size() > 1) {  // a compound: its parts are what the queries meet
+    for (std::size_t k = 0; k < hulls.size(); ++k) {
+      impl->shapes.push_back(hull_shape(hulls[k]));
+      auto& part = impl->parts.emplace_back(std::make_unique<btCollisionObject>());
+      part->setCollisionShape(impl->shapes.back().get());
+      part->setWorldTransform(to_bt(impl->pose));
+      part->setUserIndex(static_cast<int>(object_id));
+      part->setUserIndex2(static_cast<int>(k));
+    }
+  }
+  impl->history.resize(kHistorySteps);
   return std::unique_ptr<PreparedBody>(new PreparedBody(std::move(impl)));
 }
 
@@ -395,7 +575,10 @@ int PhysicsWorld::add(std::unique_ptr<PreparedBody> body) {
   Impl& w = *impl_;
   PreparedBody::Impl& b = *body->impl_;
   for (auto& shape : b.shapes) shape->setMargin(static_cast<btScalar>(config_.collision_margin_m));
-  for (auto& part : b.bodies) w.world->addRigidBody(part.get());
+  b.carrier_shape->setMargin(static_cast<btScalar>(config_.collision_margin_m));
+  w.world->addRigidBody(b.carrier.get(), kSimGroup, btBroadphaseProxy::AllFilter & ~kPartGroup);
+  b.set_dynamic(false, config_.max_extrapolation_s);  // until the operator touches it
+  for (auto& part : b.parts) w.world->addCollisionObject(part.get(), kPartGroup, kQueryGroup);
   w.bodies.push_back(std::move(body));
   return body_count() - 1;
 }
@@ -415,15 +598,24 @@ std::uint32_t PhysicsWorld::object_id(int index) const { return impl_->body(inde
 Pose PhysicsWorld::body_pose(int index) const { return impl_->body(index).pose; }
 Eigen::Vector3d PhysicsWorld::body_size(int index) const { return impl_->body(index).size; }
 
+// The error is measured against the model as it was at the capture (its history), less the corrections applied
+// since: the model's own motion since then (a push, friction, a fall) carries the pose to the present. A capture
+// older than the history is carried forward at its velocity instead.
 bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
                               const Eigen::Vector3d& angular_velocity, double age_s) {
   PreparedBody::Impl& b = impl_->body(index);
   if (!(valid_pose(target) && finite(linear_velocity) && finite(angular_velocity) && std::isfinite(age_s)))
     return false;
   const double age = std::max(0.0, age_s);
-  const double ahead = std::min(age, config_.max_extrapolation_s);  // the pose as it is now, not at capture
-  b.target.position = target.position + linear_velocity * ahead;
-  b.target.orientation = (rotation_increment(angular_velocity, ahead) * target.orientation.normalized()).normalized();
+  const Eigen::Quaterniond q = target.orientation.normalized();
+  if (const HistoryEntry* then = b.at_age(age, config_.step_s)) {
+    b.error_position = target.position - then->pose.position - (b.corrected_position - then->corrected_position);
+    b.error_rotation = so3_log(q * then->pose.orientation.conjugate()) - (b.corrected_rotation - then->corrected_rotation);
+  } else {
+    const double ahead = std::min(age, config_.max_extrapolation_s);
+    b.error_position = target.position + linear_velocity * ahead - b.pose.position;
+    b.error_rotation = so3_log(rotation_increment(angular_velocity, ahead) * q * b.pose.orientation.conjugate());
+  }
   b.linear_velocity = linear_velocity;
   b.angular_velocity = angular_velocity;
   b.has_target = true;
@@ -433,11 +625,18 @@ bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
 
 double PhysicsWorld::correction_shift_m(int index) const { return impl_->body(index).correction_shift_m; }
 
+double PhysicsWorld::correction_energy_j() const {
+  double sum = 0.0;
+  for (const auto& b : impl_->bodies) sum += b->impl_->correction_work_j;
+  return sum;
+}
+
 void PhysicsWorld::set_pushable(bool pushable) { config_.pushable = pushable; }
 
 void PhysicsWorld::hold(int index) {
   PreparedBody::Impl& b = impl_->body(index);
-  b.target = b.pose;
+  b.error_position.setZero();
+  b.error_rotation.setZero();
   b.linear_velocity.setZero();
   b.angular_velocity.setZero();
 }
@@ -458,24 +657,19 @@ Eigen::Vector3d PhysicsWorld::carried(int contact_id, const Eigen::Vector3d& poi
                                                  (point - b.previous_pose.position));
 }
 
-namespace {
-// Where the body-fixed point c goes when the body moves from pose a to pose b.
-Eigen::Vector3d moved_point(const Pose& a, const Pose& b, const Eigen::Vector3d& c) {
-  return b.position + b.orientation * (a.orientation.conjugate() * (c - a.position));
-}
-}  // namespace
 
 
 // Learned parameters enter by a linear path from the old to the new values, at a pace that keeps the friction
 // force μ·m·g changing by at most rate·dt per step: its slope along the path is bounded by
 // g·(|Δμ|·max m + max μ·|Δm|), so the felt force of a sliding push cannot step however large the update.
-void PreparedBody::Impl::ramp_parameters(double g, double dt, double rate_n_per_s) {
-  if (progress >= 1.0) return;
+bool PreparedBody::Impl::ramp_parameters(double g, double dt, double rate_n_per_s) {
+  if (progress >= 1.0) return false;
   const double dmu = std::abs(to_friction - from_friction), dm = std::abs(to_mass_kg - from_mass_kg);
   const double slope = g * (dmu * std::max(from_mass_kg, to_mass_kg) + std::max(from_friction, to_friction) * dm);
   progress = slope > 0.0 ? std::min(1.0, progress + rate_n_per_s * dt / slope) : 1.0;
   friction = from_friction + progress * (to_friction - from_friction);
   mass_kg = from_mass_kg + progress * (to_mass_kg - from_mass_kg);
+  return true;
 }
 
 bool PhysicsWorld::set_parameters(int index, double mass_kg, double friction) {
@@ -492,62 +686,139 @@ bool PhysicsWorld::set_parameters(int index, double mass_kg, double friction) {
 double PhysicsWorld::body_mass_kg(int index) const { return impl_->body(index).mass_kg; }
 double PhysicsWorld::body_friction(int index) const { return impl_->body(index).friction; }
 
+namespace {
+// A body resting on the floor is held there by it: the tracker's noise in height and tilt (a fraction of a
+// millimetre, a few tenths of a degree) is not corrected on a dynamic body, or the solver and the corrections
+// would fight under the operator's hand. Beyond these, a real fall or tip is.
+constexpr double kFloorBandM = 0.002;
+constexpr double kTiltBandRad = 2.0 * M_PI / 180.0;
+// A body stays dynamic after the last touch until poses captured after it arrive (their age), and this long more.
+constexpr double kReleaseS = 0.1;
+double deadband(double e, double band) { return std::abs(e) <= band ? 0.0 : e - std::copysign(band, e); }
+}  // namespace
+
+// Removes a fraction of the remaining error by moving the body; in contact no faster than the touched point may
+// move (`allowed_shift_m` per step). Returns the touched point's move.
+Eigen::Vector3d PreparedBody::Impl::correct(double fraction, bool on_floor, bool in_contact, double allowed_shift_m) {
+  Eigen::Vector3d ep = error_position, er = error_rotation;
+  if (on_floor) {
+    ep.z() = deadband(ep.z(), kFloorBandM);
+    er.x() = deadband(er.x(), kTiltBandRad);
+    er.y() = deadband(er.y(), kTiltBandRad);
+  }
+  const Eigen::Vector3d arm = force_point - pose.position;
+  const auto shift = [&](double f) -> Eigen::Vector3d { return f * ep + (so3_exp(f * er) * arm - arm); };
+  if (in_contact) {
+    const double moved = shift(fraction).norm();
+    if (moved > allowed_shift_m) fraction *= allowed_shift_m / moved;  // linear in the fraction for such steps
+  }
+  Pose next;
+  next.position = pose.position + fraction * ep;
+  next.orientation = (so3_exp(fraction * er) * pose.orientation).normalized();
+  error_position -= fraction * ep;
+  error_rotation -= fraction * er;
+  corrected_position += fraction * ep;
+  corrected_rotation += fraction * er;
+  set_pose(next);
+  return in_contact ? shift(fraction) : Eigen::Vector3d::Zero();
+}
+
+// Whether force f at p tips the body over the edge of its footprint it leans toward: its moment about that edge
+// beats the weight's. The footprint is the bounding box's face toward the floor (exact for a box resting on a
+// face, an approximation for hulls); the edge is the footprint's support point along the force's horizontal
+// direction (or the lean of p, for a press).
+bool PreparedBody::Impl::tipped_by(const Eigen::Vector3d& f, const Eigen::Vector3d& p, const Eigen::Vector3d& com,
+                                   double g) const {
+  Eigen::Vector2d u = f.head<2>();
+  if (u.norm() < 0.05) u = (p - com).head<2>();
+  if (u.norm() < 1e-9) return false;
+  u.normalize();
+  const Eigen::Matrix3d axes = pose.orientation.toRotationMatrix();
+  int up = 0;
+  for (int i = 1; i < 3; ++i) up = std::abs(axes(2, i)) > std::abs(axes(2, up)) ? i : up;
+  double reach = 0.0;  // the footprint's extent along u from the centre of mass
+  for (int i = 0; i < 3; ++i)
+    if (i != up) reach += 0.5 * size[i] * std::abs(axes.col(i).head<2>().dot(u));
+  const Eigen::Vector3d edge(com.x() + reach * u.x(), com.y() + reach * u.y(), 0.0);
+  const Eigen::Vector3d axis(-u.y(), u.x(), 0.0);  // tipping about it carries the top along u
+  const double moment = (p - edge).cross(f).dot(axis) + (com - edge).cross(Eigen::Vector3d(0, 0, -mass_kg * g)).dot(axis);
+  return moment > 0.0;
+}
+
+// Out of contact the tracker moves the body: kinematic (the solver does not move it, the floor does not push it),
+// dead-reckoned at the tracked velocities for at most max_extrapolation_s after the capture, as nothing local
+// explains the motion of a body nobody here pushes.
+void PreparedBody::Impl::dead_reckon(double dt, double max_extrapolation_s) {
+  if (target_age_s >= max_extrapolation_s) return;
+  Pose next;
+  next.position = pose.position + linear_velocity * dt;
+  next.orientation = (rotation_increment(angular_velocity, dt) * pose.orientation).normalized();
+  set_pose(next);
+}
+
+// Dynamic (mass, inertia, gravity: the solver moves it) or kinematic (we do). Entering the dynamics the body
+// keeps the velocity it was dead-reckoned with. Flags and mass only: nothing is allocated.
+void PreparedBody::Impl::set_dynamic(bool on, double max_extrapolation_s) {
+  if (on == dynamic) return;
+  dynamic = on;
+  if (on) {
+    carrier->setCollisionFlags(carrier->getCollisionFlags() & ~btCollisionObject::CF_KINEMATIC_OBJECT);
+    carrier->setMassProps(static_cast<btScalar>(mass_kg), to_bt(mass_kg * inertia_per_kg));
+    carrier->updateInertiaTensor();
+    const bool fresh = has_target && target_age_s < max_extrapolation_s;
+    const Eigen::Vector3d w = fresh ? angular_velocity : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d v = fresh ? linear_velocity : Eigen::Vector3d::Zero();
+    carrier->setLinearVelocity(to_bt(v + w.cross(pose.orientation * principal.position)));
+    carrier->setAngularVelocity(to_bt(w));
+  } else {
+    carrier->setMassProps(0, btVector3(0, 0, 0));
+    carrier->setCollisionFlags(carrier->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    carrier->setLinearVelocity(btVector3(0, 0, 0));
+    carrier->setAngularVelocity(btVector3(0, 0, 0));
+  }
+  carrier->activate(true);
+}
+
+void PhysicsWorld::step_body(PreparedBody::Impl& b) {
+  const double dt = config_.step_s;
+  b.previous_pose = b.pose;
+  const bool touched = b.touched;
+  b.touched = false;
+  b.untouched_s = touched ? 0.0 : b.untouched_s + dt;
+  b.set_dynamic(config_.pushable && b.untouched_s <= b.target_age_s + kReleaseS, config_.max_extrapolation_s);
+  if (b.ramp_parameters(std::abs(config_.gravity), dt, config_.parameter_force_rate_n_per_s)) {
+    if (b.dynamic) b.carrier->setMassProps(static_cast<btScalar>(b.mass_kg), to_bt(b.mass_kg * b.inertia_per_kg));
+    b.carrier->updateInertiaTensor();
+    b.carrier->setFriction(static_cast<btScalar>(b.friction));
+  }
+  b.correction_shift_m = 0.0;
+  if (b.has_target) {
+    if (!b.dynamic) b.dead_reckon(dt, config_.max_extrapolation_s);
+    b.target_age_s += dt;
+    const Eigen::Vector3d moved = b.correct(impl_->blend, b.dynamic, touched, config_.contact_correction_speed_m_s * dt);
+    b.correction_shift_m = moved.norm();
+    b.correction_work_j -= b.force.dot(moved);  // the surface moved by `moved` against the operator's force
+  }
+  if (touched && b.dynamic) {
+    const Eigen::Vector3d com = from_bt(b.carrier->getWorldTransform().getOrigin());
+    Eigen::Vector3d torque = (b.force_point - com).cross(b.force);
+    // Bullet's contact solver lets a body under a tipping torque it resists walk (a steady 0.1 N·m moves a
+    // 10 cm box 7.5 mm/s): below the torque that tips it, only the yaw part acts.
+    if (!b.tipped_by(b.force, b.force_point, com, std::abs(config_.gravity))) torque.head<2>().setZero();
+    b.carrier->applyCentralForce(to_bt(b.force));
+    b.carrier->applyTorque(to_bt(torque));
+  }
+}
+
 int PhysicsWorld::step() {
   Impl& w = *impl_;
-  const double dt = config_.step_s;
-  const double g = std::abs(config_.gravity);
-  for (auto& body : w.bodies) {
-    PreparedBody::Impl& b = *body->impl_;
-    b.previous_pose = b.pose;
-    const bool touched = b.touched;
-    b.touched = false;
-    if (b.has_target) {
-      // 1. Dead-reckon the target and carry the body along with it (steady motion has no lag); after
-      //    max_extrapolation_s without a pose the body freezes instead of drifting away.
-      if (b.target_age_s < config_.max_extrapolation_s) {
-        const Eigen::Quaterniond dq = rotation_increment(b.angular_velocity, dt);
-        b.target.position += b.linear_velocity * dt;
-        b.target.orientation = (dq * b.target.orientation).normalized();
-        b.pose.position += b.linear_velocity * dt;
-        b.pose.orientation = (dq * b.pose.orientation).normalized();
-      }
-      b.target_age_s += dt;
-      // 2. Remove a fixed fraction of the remaining error; in contact, no faster than the touched point may move.
-      double fraction = w.blend;
-      Pose next;
-      next.position = b.pose.position + fraction * (b.target.position - b.pose.position);
-      next.orientation = b.pose.orientation.slerp(fraction, b.target.orientation).normalized();
-      if (touched) {
-        const double moved = (moved_point(b.pose, next, b.force_point) - b.force_point).norm();
-        const double allowed = config_.contact_correction_speed_m_s * dt;
-        if (moved > allowed) {
-          fraction *= allowed / moved;  // the blend's motion is linear in the fraction for such small steps
-          next.position = b.pose.position + fraction * (b.target.position - b.pose.position);
-          next.orientation = b.pose.orientation.slerp(fraction, b.target.orientation).normalized();
-        }
-      }
-      b.correction_shift_m = touched ? (moved_point(b.pose, next, b.force_point) - b.force_point).norm() : 0.0;
-      b.pose = next;
-    }
-    b.ramp_parameters(g, dt, config_.parameter_force_rate_n_per_s);
-    // 3. Quasi-static pushing on the floor: only force beyond static friction moves the box.
-    if (touched && config_.pushable) {
-      const Eigen::Vector2d tangential = b.force.head<2>();
-      const double load = b.mass_kg * g + std::max(0.0, -b.force.z());
-      const double excess = tangential.norm() - b.friction * config_.floor_friction * load;
-      if (excess > 0.0) {
-        Eigen::Vector3d push = Eigen::Vector3d::Zero();
-        push.head<2>() = tangential.normalized() * (excess / config_.push_damping_n_s_per_m * dt);
-        b.pose.position += push;
-        b.target.position += push;
-      }
-    }
-    // Bullet reads a kinematic body's motion state in saveKinematicState() and derives its velocities from the
-    // previous interpolation transform, so transform, interpolation transform and velocities stay consistent.
-    b.motion_state->setWorldTransform(to_bt(b.pose));
-  }
-  const auto h = static_cast<btScalar>(dt);
+  for (auto& body : w.bodies) step_body(*body->impl_);
+  const auto h = static_cast<btScalar>(config_.step_s);
   const int substeps = w.world->stepSimulation(h, 1, h);
+  for (auto& body : w.bodies) {
+    body->impl_->follow_carrier();
+    body->impl_->record();
+  }
   const int dropped = std::max(0, substeps - 1);
   dropped_substeps_ += static_cast<std::uint64_t>(dropped);
   ++steps_;

@@ -3,29 +3,34 @@
 // leaks out of this header). World = environment frame: z up, the floor is the plane z = 0, SI units throughout.
 //
 // Contents: a static floor (a thin box whose top face is z = 0) and up to max_bodies tracked bodies (boxes,
-// convex hulls, compounds of convex parts; "box" below is any of them). Tracked boxes
-// are kinematic: the remote tracker is the authority on where they are, and only what it cannot know (the
-// operator's push, the delay) is predicted locally. Each step() moves a body by
-//   1. dead reckoning: the target and the body advance with the target's velocities (at most
-//      max_extrapolation_s after the latest pose, counted from its capture stamp, so delay is compensated);
-//   2. correction: a first-order blend toward the target (time constant correction_time_constant_s). While the
-//      proxy touches the body (apply_force() this tick) the blend is slowed so that the touched point moves at
-//      most contact_correction_speed_m_s: with proxy stiffness k the rendered force then changes by at most
-//      k·speed·step_s per tick, however large the correction. The rest of the correction waits for release;
-//   3. pushing: the operator's reaction force slides the box on the floor (quasi-static Coulomb model): the
-//      horizontal force beyond μ·(m·g + downward push) moves it at excess / push_damping. The push moves the
-//      target as well (the remote robot is expected to push the real box alike); the next tracked pose rules.
-//      μ and m start as the descriptor's and may be replaced by learned ones (set_parameters(), ramped).
-// A body whose poses stopped arriving for stale_after_s is stale(): it stays where dead reckoning left it.
+// convex hulls, compounds of convex parts), each a **dynamic** Bullet rigid body: mass, inertia from its shape
+// (uniform density: a box's, or the union of its convex parts'), friction and restitution against the floor and the
+// other bodies, solved as the remote world is (50 iterations, two cached friction directions, so a body at rest
+// under a steady push below μ·m·g stays put). The tracker is the authority on where bodies are; the model
+// predicts what it cannot know yet (the operator's push over the delay). Each step() per body:
+//   1. mode: *dynamic* while the proxy touches it (apply_force() this tick) and until poses captured after the
+//      last touch arrive (their age, plus 0.1 s): gravity, the operator's reaction force at the contact point,
+//      so a surge accelerates the mass, a push off the centre line yaws it and a push high on a tall body tips
+//      it. Otherwise *tracked*: weightless, moved at the tracked velocities (at most max_extrapolation_s after
+//      the capture), as nothing local explains the motion of a body nobody here pushes;
+//   2. correction: a delayed pose is compared with the model as it was at its capture (a 1 s history of poses,
+//      less the corrections applied since), so the model's own motion carries it to the present; a first-order
+//      blend removes that error (time constant correction_time_constant_s). On a dynamic body the floor holds
+//      height and tilt (errors within 2 mm and 2° are left to it), and while touched the blend is slowed so that
+//      the touched point moves at most contact_correction_speed_m_s: with proxy stiffness k the rendered force
+//      changes by at most k·speed·step_s per tick, however large the correction. Their work on the operator is
+//      summed (correction_energy_j()).
+//   3. μ and m start as the descriptor's and may be replaced by learned ones (set_parameters(), ramped).
+// A body whose poses stopped arriving for stale_after_s is stale(): it rests where the model left it.
 //
 // Contact ids, used by every query here and by GodObjectProxy:
 //   kNoContact (-1) nothing was hit, kFloorContact (0) the floor, otherwise the body's object_id (>= 1).
 //
-// Real time: prepare_box() allocates and must run off the haptic thread; add(), step(), the queries and
-// apply_force() never grow our containers. Bullet itself allocates with malloc (btAlignedAlloc), which
-// test::AllocationCounter cannot see; bullet_allocation_count() counts those. Measured: step() and the queries
-// make no Bullet allocation after warm-up; add() makes 3 (broadphase proxy and tree node), so a new body costs
-// a few malloc calls on the haptic thread.
+// Real time: prepare_*() allocate and must run off the haptic thread; add() inserts a prepared body (Bullet's
+// broadphase proxy and tree node: a few allocations, once per object, when it is discovered). step(), the
+// queries and apply_force() allocate nothing after warm-up (tests count every allocation, Bullet's included).
+// Errors there are values (a refused target returns false); an index out of range is a broken invariant and
+// aborts.
 // Not thread-safe: one thread owns the world (the queries reuse a shared sphere).
 //
 // Bullet is linked in double precision (Debian's libBullet*-float64, see CMakeLists.txt): in float its GJK
@@ -51,10 +56,7 @@ struct PhysicsConfig {
   double contact_correction_speed_m_s = 0.1; //!< in contact: fastest correction motion of the touched point, m/s (> 0)
   double max_extrapolation_s = 0.2;          //!< dead-reckon a target with its velocity at most this long, s (>= 0)
   double stale_after_s = 0.5;                //!< a body with no pose for this long is stale, s (> 0)
-  bool pushable = true;                      //!< the operator's reaction force slides boxes on the floor
-  double push_damping_n_s_per_m = 2.0;       //!< sliding speed per N of force beyond friction, N·s/m (> 0):
-                                             //!< adds b·v to the felt force (0.1 N at 5 cm/s) that a real
-                                             //!< sliding box does not resist with; 4 ms time constant at 500 N/m
+  bool pushable = true;                      //!< the operator's reaction force acts on the bodies
   double parameter_force_rate_n_per_s = 20.0; //!< a learned mass or friction enters so that μ·m·g changes by at
                                              //!< most this, N/s (> 0): 0.02 N per 1 ms step, below the JND
   double floor_friction = 1.0;               //!< the floor's factor: μ(box, floor) = the box's friction × this, >= 0
@@ -133,7 +135,7 @@ class PhysicsWorld {
                                                         const Pose& initial);
   //! Inserts a prepared body and returns its index (0, 1, … in insertion order); sets the box's margin to this
   //! world's. Throws ConfigError on a null body, a duplicate object_id, an edge <= 2·margin, or when full.
-  //! Index arguments below throw ConfigError when out of range.
+  //! Index arguments below out of range are a broken invariant: they abort.
   int add(std::unique_ptr<PreparedBody> body);
   //! Why add() would refuse this body, or nullptr when it would take it (never throws: the haptic tick asks
   //! first and counts a refusal instead of throwing on the real-time thread).
@@ -152,12 +154,15 @@ class PhysicsWorld {
   //! A pose correction: from the next step() on, the body blends toward `target`, which is extrapolated by the
   //! velocities (world frame, m/s and rad/s), starting with `age_s` (capture to now, s; negative counts as 0) so
   //! a delayed pose is carried to the present. Before the first target a body stays put. A non-finite target,
-  //! velocity or age is refused (returns false, nothing changes); an index out of range throws ConfigError.
+  //! velocity or age is refused (returns false, nothing changes).
   bool set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
                   const Eigen::Vector3d& angular_velocity, double age_s = 0.0);
   //! How far the latest step()'s correction moved the point where the proxy touches body `index` (0 when it was
   //! not touched): times the proxy stiffness, the part of this tick's force change that corrections caused.
   double correction_shift_m(int index) const;
+  //! The work corrections did on the operator over the run, J: the touched surface's correction moves against
+  //! the operator's force (positive: energy injected; a passive model keeps it near zero).
+  double correction_energy_j() const;
   //! Learned parameters (the slave's estimate): mass (> 0) and friction (>= 0) replace the body's along a ramp
   //! that changes its friction force by at most parameter_force_rate_n_per_s (no step in a felt push). A
   //! non-finite or out-of-range value is refused (false, nothing changes); never allocates.
@@ -218,6 +223,7 @@ class PhysicsWorld {
   static std::uint64_t bullet_allocation_count();
 
  private:
+  void step_body(PreparedBody::Impl& b);
   static std::unique_ptr<PreparedBody> prepare_body(std::uint32_t object_id, const Eigen::Vector3d& size_m,
                                                     const std::vector<std::vector<Eigen::Vector3d>>& hulls,
                                                     double mass_kg, double friction, double restitution,

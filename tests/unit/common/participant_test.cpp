@@ -13,7 +13,13 @@
 #include <fstream>
 #include <thread>
 
+#include <fastrtps/attributes/ParticipantAttributes.h>
+#include <fastrtps/attributes/PublisherAttributes.h>
+#include <fastrtps/attributes/SubscriberAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
 #include "common/dds/names.hpp"
+#include "common/dds/qos_check.hpp"
 #include "common/error.hpp"
 #include "tests/support/expect_error.hpp"
 
@@ -76,6 +82,7 @@ TEST(QosLoading, ResolveOrderIsCliThenEnvironmentThenFallback) {
 TEST(Participant, RepoProfilesProvideEveryNamedEndpoint) {
   Participant p(kRepoQos, kTestDomain);
   EXPECT_EQ(p.domain_id(), kTestDomain);
+  EXPECT_EQ(p.endpoints_file(), std::string(MMT_SOURCE_DIR) + "/qos/endpoints.xml");
   EXPECT_NO_THROW({
     auto a = p.make_writer<mmt::msg::SceneInfo>(topic::kScene, profile::kSceneWriter);
     auto b = p.make_reader<mmt::msg::SceneInfo>(topic::kScene, profile::kSceneReader);
@@ -85,9 +92,60 @@ TEST(Participant, RepoProfilesProvideEveryNamedEndpoint) {
     auto f = p.make_reader<mmt::msg::ObjectPose>(topic::kPoses, profile::kPosesReader);
     auto g = p.make_writer<mmt::msg::OperatorState>(topic::kOperator, profile::kOperatorWriter);
     auto h = p.make_reader<mmt::msg::OperatorState>(topic::kOperator, profile::kOperatorReader);
-    auto i = p.make_writer<mmt::msg::NodeStatus>(topic::kStatus, profile::kStatusWriter);
-    auto j = p.make_reader<mmt::msg::NodeStatus>(topic::kStatus, profile::kStatusReader);
+    auto i = p.make_writer<mmt::msg::SlaveState>(topic::kSlave, profile::kSlaveWriter);
+    auto j = p.make_reader<mmt::msg::SlaveState>(topic::kSlave, profile::kSlaveReader);
+    auto k = p.make_writer<mmt::msg::NodeStatus>(topic::kStatus, profile::kStatusWriter);
+    auto l = p.make_reader<mmt::msg::NodeStatus>(topic::kStatus, profile::kStatusReader);
   });
+}
+
+// Every shipped profiles file, loaded as the executables load it (one process each: Fast DDS refuses a second
+// transport of the same id), gives the participant profile and, from qos/endpoints.xml beside it, every named
+// endpoint profile. Only loaded, not used: a participant from lan.xml would send off this host, and secure.xml is
+// scripts/make-security.sh's template. compose.xml is not even loaded: its unicast peers are the compose service
+// names, which resolve only inside the containers (tests/integration/network_test.cpp parses it).
+class EveryProfileFile : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EveryProfileFile, ProvidesTheParticipantAndEveryNamedEndpoint) {
+  namespace xml = eprosima::fastrtps::xmlparser;
+  const std::string file = std::string(MMT_SOURCE_DIR) + "/qos/" + GetParam();
+  EXPECT_FALSE(defines_endpoint_profiles(file)) << "the endpoint profiles' one home is qos/endpoints.xml";
+  EXPECT_EQ(endpoints_file_for(file), std::string(MMT_SOURCE_DIR) + "/qos/endpoints.xml");
+  const bool compose = std::string(GetParam()) == "compose.xml";
+  load_qos_profiles(compose ? endpoints_file_for(file) : file);
+  if (!compose) {
+    eprosima::fastrtps::ParticipantAttributes participant;
+    EXPECT_EQ(xml::XMLProfileManager::fillParticipantAttributes(profile::kParticipant, participant),
+              xml::XMLP_ret::XML_OK);
+  }
+  for (const char* w : profile::kWriters) {
+    eprosima::fastrtps::PublisherAttributes a;
+    EXPECT_EQ(xml::XMLProfileManager::fillPublisherAttributes(w, a, false), xml::XMLP_ret::XML_OK) << w;
+  }
+  for (const char* r : profile::kReaders) {
+    eprosima::fastrtps::SubscriberAttributes a;
+    EXPECT_EQ(xml::XMLProfileManager::fillSubscriberAttributes(r, a, false), xml::XMLP_ret::XML_OK) << r;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Qos, EveryProfileFile,
+                         ::testing::Values("mmt.xml", "lan.xml", "wan.xml", "compose.xml", "secure.xml"));
+
+// A --qos file of one's own that defines endpoint profiles is complete: nothing is loaded beside it. One without
+// them gets endpoints.xml beside it, or the source tree's.
+TEST(QosLoading, EndpointProfilesComeFromBesideTheFileUnlessItHasItsOwn) {
+  const auto own = write_temp("own.xml",
+                              "<dds><profiles><data_writer profile_name=\"w\"><qos><reliability><kind>BEST_EFFORT"
+                              "</kind></reliability></qos></data_writer></profiles></dds>");
+  EXPECT_EQ(endpoints_file_for(own), "");
+  const auto dir = std::filesystem::temp_directory_path() / ("mmt_qos_beside_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string participant_only = (dir / "site.xml").string();
+  std::ofstream(participant_only) << "<dds><profiles><participant profile_name=\"p\"/></profiles></dds>";
+  EXPECT_EQ(endpoints_file_for(participant_only), std::string(MMT_SOURCE_DIR) + "/qos/endpoints.xml");
+  std::ofstream(dir / "endpoints.xml") << "<dds><profiles/></dds>";
+  EXPECT_EQ(endpoints_file_for(participant_only), (dir / "endpoints.xml").string());
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Participant, TransientLocalObjectsReachALateReaderPerKey) {

@@ -42,27 +42,13 @@ void cloud_from_depth(const DepthImage& depth, const Intrinsics& k, double scale
   if (depth.width <= 0 || depth.height <= 0 ||
       depth.pixels.size() != static_cast<std::size_t>(depth.width) * static_cast<std::size_t>(depth.height))
     throw ConfigError("a depth image's pixels do not match its size");
-  out.width = static_cast<std::uint32_t>(depth.width);
-  out.height = static_cast<std::uint32_t>(depth.height);
-  out.is_dense = false;
-  out.resize(depth.pixels.size());
-  out.width = static_cast<std::uint32_t>(depth.width);  // resize() flattens; an organised cloud keeps its rows
-  out.height = static_cast<std::uint32_t>(depth.height);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int v = 0; v < depth.height; ++v)
-    for (int u = 0; u < depth.width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(depth.width) + static_cast<std::size_t>(u);
-      auto& p = out[i];
-      const std::uint16_t raw = depth.pixels[i];
-      if (raw == 0) {
-        p.x = p.y = p.z = nan;
-        continue;
-      }
-      const auto z = static_cast<float>(raw / scale);
-      p.x = static_cast<float>((u - k.cx) / k.fx) * z;
-      p.y = static_cast<float>((v - k.cy) / k.fy) * z;
-      p.z = z;
-    }
+  const auto metres = [&](int u, int v) {
+    const std::uint16_t raw = depth.pixels[static_cast<std::size_t>(v) * static_cast<std::size_t>(depth.width) +
+                                           static_cast<std::size_t>(u)];
+    return raw == 0 ? nan : static_cast<float>(raw / scale);
+  };
+  back_project_image(k, depth.width, depth.height, metres, out);
 }
 
 void write_depth_png(const std::filesystem::path& file, const DepthImage& d) {

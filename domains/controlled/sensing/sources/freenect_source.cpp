@@ -9,6 +9,7 @@
 
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "domains/controlled/sensing/sources/depth_image.hpp"
 #include "domains/controlled/sensing/sources/kinect_depth.hpp"
 
 namespace mmt::controlled {
@@ -85,16 +86,10 @@ std::optional<Frame> FreenectSource::next() {
   Frame f;
   f.seq = seq_++;
   f.cloud = std::make_shared<Cloud>(static_cast<std::uint32_t>(kWidth), static_cast<std::uint32_t>(kHeight));
-  f.cloud->is_dense = false;
-  for (int v = 0; v < kHeight; ++v)
-    for (int u = 0; u < kWidth; ++u) {
-      const auto i = static_cast<std::size_t>(v * kWidth + u);
-      const float z = kinect::raw_to_metres(d.raw[i]);
-      auto& p = (*f.cloud)[i];
-      p.x = static_cast<float>((u - k.cx) / k.fx) * z;
-      p.y = static_cast<float>((v - k.cy) / k.fy) * z;
-      p.z = z;
-    }
+  const auto metres = [&](int u, int v) {
+    return kinect::raw_to_metres(d.raw[static_cast<std::size_t>(v * kWidth + u)]);  // NaN: no return
+  };
+  back_project_image(k, kWidth, kHeight, metres, *f.cloud);
   return f;
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "common/error.hpp"
+#include "domains/controlled/sensing/sources/depth_image.hpp"
 
 namespace mmt::controlled {
 
@@ -84,20 +85,11 @@ std::optional<Frame> OpenNiSource::next() {
   Frame f;
   f.seq = seq_++;
   f.cloud = std::make_shared<Cloud>(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));
-  f.cloud->is_dense = false;
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) {
-      const openni::DepthPixel raw = depth[v * stride + u];
-      auto& p = (*f.cloud)[static_cast<std::size_t>(v * w + u)];
-      if (raw == 0) {  // no return
-        p.x = p.y = p.z = nan;
-        continue;
-      }
-      const auto z = static_cast<float>(raw * d.metres_per_unit);
-      p.x = static_cast<float>((u - k.cx) / k.fx) * z;
-      p.y = static_cast<float>((v - k.cy) / k.fy) * z;
-      p.z = z;
-    }
+  const auto metres = [&](int u, int v) {
+    const openni::DepthPixel raw = depth[v * stride + u];
+    return raw == 0 ? nan : static_cast<float>(raw * d.metres_per_unit);  // 0: no return
+  };
+  back_project_image(k, w, h, metres, *f.cloud);
   return f;
 }
 

@@ -278,6 +278,28 @@ TEST(DepthImage, CloudToDepthAndBackIsThePinholeModelAndRefusesUnorganisedClouds
   EXPECT_THROW(depth_from_cloud(sparse), ConfigError);
 }
 
+// The one back-projection every organised cloud comes from (recordings, OpenNI2, libfreenect): the pinhole model
+// per pixel, NaN where the depth is, and the cloud's storage kept when the size is the same.
+TEST(DepthImage, BackProjectingAnImageIsThePinholeModelPerPixel) {
+  Intrinsics k;
+  const auto metres = [](int u, int v) {
+    return u == 1 && v == 1 ? std::numeric_limits<float>::quiet_NaN() : 1.0f + 0.1f * static_cast<float>(u + 3 * v);
+  };
+  Cloud c;
+  back_project_image(k, 3, 2, metres, c);
+  ASSERT_EQ(c.width, 3u);
+  ASSERT_EQ(c.height, 2u);
+  EXPECT_FALSE(c.is_dense);
+  const float z = metres(2, 1);
+  EXPECT_EQ(c[5].x, static_cast<float>((2 - k.cx) / k.fx) * z);
+  EXPECT_EQ(c[5].y, static_cast<float>((1 - k.cy) / k.fy) * z);
+  EXPECT_EQ(c[5].z, z);
+  EXPECT_TRUE(std::isnan(c[4].x) && std::isnan(c[4].y) && std::isnan(c[4].z));
+  const pcl::PointXYZ* storage = c.points.data();
+  back_project_image(k, 3, 2, metres, c);
+  EXPECT_EQ(c.points.data(), storage);
+}
+
 TEST(PcdSequence, ARecorderThatWroteNothingLeavesNoHalfRecording) {
   const fs::path dir = fs::path(test::make_temp_dir("pcd-nothing")) / "rec";
   { Recorder rec(dir, Intrinsics{}); }

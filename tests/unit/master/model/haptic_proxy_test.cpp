@@ -557,10 +557,12 @@ TEST(HapticProxy, UpdateAgainstACompoundDoesNotAllocateAfterWarmUp) {
     world.apply_force(out.contact_id, -out.force, out.contact_point);
     world.step();
   };
-  for (int i = 0; i < 500; ++i) tick(i);
+  // Warm-up: the path once, touching and pushing the (then dynamic) bracket, so Bullet's contact and island
+  // arrays reach the scene's high-water mark; then the same path again.
+  for (int i = 0; i < 2500; ++i) tick(i);
   const std::uint64_t bullet_before = PhysicsWorld::bullet_allocation_count();
   test::AllocationCounter counter;
-  for (int i = 500; i < 2500; ++i) tick(i);
+  for (int i = 0; i < 2500; ++i) tick(i);
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(PhysicsWorld::bullet_allocation_count() - bullet_before, 0u);
   EXPECT_GT(contacts, 200);  // the path really touched the bracket

@@ -295,7 +295,7 @@ TEST(PhysicsWorld, ApplyForceIsStoredForBodiesAndIgnoredForFloor) {
   EXPECT_EQ(world.applied_force(box), Eigen::Vector3d(0, 0, -2));
   EXPECT_EQ(world.applied_force_point(box), Eigen::Vector3d(0.1, 0, 0.04));
   world.step();
-  EXPECT_EQ(world.body_pose(box).position, Eigen::Vector3d(0.1, 0, 0.02));  // kinematic: not moved by it
+  EXPECT_LT((world.body_pose(box).position - Eigen::Vector3d(0.1, 0, 0.02)).norm(), 1e-6);  // pressed onto the floor
 }
 
 TEST(PhysicsWorld, AddRejectsMisuseAndHonoursCapacity) {
@@ -312,8 +312,15 @@ TEST(PhysicsWorld, AddRejectsMisuseAndHonoursCapacity) {
   EXPECT_EQ(world.find(2), 1);
   EXPECT_EQ(world.find(3), -1);
   EXPECT_EQ(world.object_id(1), 2u);
-  EXPECT_THROW(world.body_pose(2), ConfigError);
-  EXPECT_THROW(world.set_target(-1, Pose{}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), ConfigError);
+}
+
+// An index no add() returned is the caller's broken invariant, not a user's mistake: it aborts (also on the
+// haptic thread, where nothing may throw).
+TEST(PhysicsWorldDeathTest, AnIndexOutOfRangeAborts) {
+  PhysicsWorld world;
+  add_box(world, 1, Eigen::Vector3d::Constant(0.02), at(0, 0, 0.01));
+  EXPECT_DEATH(world.body_pose(1), "body index out of range");
+  EXPECT_DEATH(world.set_target(-1, Pose{}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "out of range");
 }
 
 TEST(PhysicsWorld, PrepareBoxAndConfigRejectBadValues) {
@@ -349,10 +356,11 @@ TEST(PhysicsWorld, AddDoesNotGrowOurContainers) {
   for (auto& body : prepared) world.add(std::move(body));
   // Every allocation is Bullet's own (its broadphase proxy and tree node, counted through btAlignedAlloc), none
   // ours, and a bounded few per body (what physics_world.hpp documents for a body added on the haptic thread):
-  // three per body, plus Bullet's own arrays growing by doubling (at most log2(64) + 1 more).
+  // four per body (the carrier's proxy and tree node, its mode set to kinematic), plus Bullet's own arrays growing
+  // by doubling (at most log2(64) + 1 more).
   const std::uint64_t bullet = PhysicsWorld::bullet_allocation_count() - bullet_before;
   EXPECT_EQ(counter.count(), bullet);
-  EXPECT_LE(bullet, 3u * 64u + 7u);
+  EXPECT_LE(bullet, 4u * 64u + 7u);
   RecordProperty("bullet_allocations_per_add", std::to_string(bullet / 64));
   EXPECT_EQ(world.body_count(), 64);
 }
@@ -439,30 +447,82 @@ TEST(PhysicsWorldPolicy, StaleAfterPosesStop) {
   EXPECT_TRUE(world.stale(0));
 }
 
-// Pushing: below μ·(m·g + press) nothing moves; beyond it the box slides at excess / damping and its target
-// moves along, so the tracking does not pull it straight back.
-TEST(PhysicsWorldPolicy, OperatorPushesBoxOnlyBeyondFloorFriction) {
+// The dynamic model (issue: the operator feels what the slave meets): a body is pushed as the remote one is.
+// Below μ·(m·g + press) it stays put — no solver creep a resting hand would feel; beyond it the excess accelerates
+// the mass (m·a = F − μ·N); released, friction stops it, and it stays where it stopped.
+TEST(PhysicsWorldDynamics, APushBeyondFrictionAcceleratesTheMassAndFrictionStopsIt) {
   PhysicsConfig c;
   c.floor_friction = 0.5;
-  c.push_damping_n_s_per_m = 10.0;
   PhysicsWorld world(c);
   world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.4, 0.6, 0.0, pose_at(0, 0, 0.05)));
-  world.set_target(0, pose_at(0, 0, 0.05), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
-  const double mu = 0.6 * 0.5;
-  const double threshold = mu * (0.4 * 9.81 + 2.0);  // with 2 N pressing down
-  for (int i = 0; i < 100; ++i) {
-    world.apply_force(1, Eigen::Vector3d(threshold * 0.99, 0.0, -2.0), Eigen::Vector3d(-0.05, 0, 0.05));
+  for (int i = 0; i < 200; ++i) world.step();  // settles on the floor
+  const double x0 = world.body_pose(0).position.x();
+  const double mu = 0.6 * 0.5, press = 2.0;
+  const double threshold = mu * (0.4 * 9.81 + press);
+  const Eigen::Vector3d face(-0.05, 0, 0.05);
+  for (int i = 0; i < 10000; ++i) {  // 10 s at 90 % of friction
+    world.apply_force(1, Eigen::Vector3d(threshold * 0.9, 0.0, -press), face);
     world.step();
   }
-  EXPECT_NEAR(world.body_pose(0).position.x(), 0.0, 1e-12);
-  for (int i = 0; i < 100; ++i) {
-    world.apply_force(1, Eigen::Vector3d(threshold + 1.0, 0.0, -2.0), Eigen::Vector3d(-0.05, 0, 0.05));
+  EXPECT_LT(std::abs(world.body_pose(0).position.x() - x0), 5e-5) << "creep under a resting hand";
+  const double excess = 0.4;
+  for (int i = 0; i < 200; ++i) {  // 0.2 s at 0.4 N beyond friction: a = 1 m/s², 20 mm
+    world.apply_force(1, Eigen::Vector3d(threshold + excess, 0.0, -press), face + Eigen::Vector3d(world.body_pose(0).position.x() - x0, 0, 0));
     world.step();
   }
-  EXPECT_NEAR(world.body_pose(0).position.x(), 1.0 / 10.0 * 0.1, 1e-6);  // 0.1 m/s for 100 ms
-  for (int i = 0; i < 300; ++i) world.step();  // released: it stays where it was pushed
-  EXPECT_NEAR(world.body_pose(0).position.x(), 0.01, 1e-6);
-  EXPECT_NEAR(world.body_pose(0).position.z(), 0.05, 1e-9);
+  const double pushed = world.body_pose(0).position.x() - x0;
+  EXPECT_NEAR(pushed, 0.5 * excess / 0.4 * 0.2 * 0.2, 0.003);
+  for (int i = 0; i < 1000; ++i) world.step();  // released: μ·g stops it within 0.2 m/s / 2.9 m/s² ≈ 70 ms
+  const double stopped = world.body_pose(0).position.x() - x0;
+  EXPECT_GT(stopped, pushed);
+  EXPECT_LT(stopped - pushed, 0.01);
+  for (int i = 0; i < 1000; ++i) world.step();
+  EXPECT_NEAR(world.body_pose(0).position.x() - x0, stopped, 5e-5);
+  EXPECT_NEAR(world.body_pose(0).position.z(), 0.05, 1e-3);
+}
+
+// A push off the centre line yaws the body; a push high on a tall one tips it — as in the remote world.
+TEST(PhysicsWorldDynamics, AnOffCentrePushYawsTheBodyAndAHighPushTipsATallOne) {
+  PhysicsWorld world;
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.2, 0.05), 0.3, 0.5, 0.0, pose_at(0, 0, 0.025)));
+  world.add(PhysicsWorld::prepare_box(2, Eigen::Vector3d(0.04, 0.04, 0.2), 0.3, 0.8, 0.0, pose_at(0.5, 0, 0.1)));
+  for (int i = 0; i < 200; ++i) {
+    const Pose p = world.body_pose(0);
+    world.apply_force(1, Eigen::Vector3d(2.0, 0, 0), p.position + p.orientation * Eigen::Vector3d(-0.05, 0.07, 0));
+    const Pose q = world.body_pose(1);
+    world.apply_force(2, Eigen::Vector3d(3.0, 0, 0), q.position + q.orientation * Eigen::Vector3d(-0.02, 0, 0.09));
+    world.step();
+  }
+  const Eigen::Vector3d yaw = so3_log(world.body_pose(0).orientation);
+  // Pushed along +x on its -x face, 7 cm to the +y side of its centre: it turns clockwise seen from above.
+  EXPECT_LT(yaw.z(), -5.0 * M_PI / 180.0) << yaw.transpose();
+  EXPECT_LT(std::abs(yaw.x()) + std::abs(yaw.y()), 0.01) << "it stays flat";
+  const double tilt = rotation_angle(Pose{}, world.body_pose(1));
+  EXPECT_GT(tilt, 20.0 * M_PI / 180.0) << "a push near the top tips a tall body";
+}
+
+// A delayed pose is compared with the model as it was at its capture: the model's own motion since (here a push)
+// is kept, and only the error at the capture is corrected.
+TEST(PhysicsWorldDynamics, ADelayedPoseCorrectsTheErrorAtItsCaptureNotTheMotionSince) {
+  PhysicsWorld world;
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.3, 0.5, 0.0, pose_at(0, 0, 0.05)));
+  for (int i = 0; i < 100; ++i) world.step();
+  const Pose before = world.body_pose(0);
+  for (int i = 0; i < 100; ++i) {  // 0.1 s of pushing
+    const Pose p = world.body_pose(0);
+    world.apply_force(1, Eigen::Vector3d(3.0, 0, 0), p.position + Eigen::Vector3d(-0.05, 0, 0));
+    world.step();
+  }
+  const Pose now = world.body_pose(0);
+  ASSERT_GT(now.position.x() - before.position.x(), 0.005);
+  // The tracker saw the body 1 mm beside where the model had it 0.1 s ago.
+  Pose seen = before;
+  seen.position.y() += 0.001;
+  ASSERT_TRUE(world.set_target(0, seen, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.1));
+  for (int i = 0; i < 400; ++i) world.step();
+  const Pose after = world.body_pose(0);
+  EXPECT_NEAR(after.position.y() - now.position.y(), 0.001, 1e-4);     // corrected by the error
+  EXPECT_GT(after.position.x(), now.position.x() - 1e-4);               // not pulled back to the old pose
 }
 
 TEST(PhysicsWorldPolicy, CarriedFollowsTheBodysLastStep) {

@@ -11,8 +11,8 @@ OUT=${OUT_DIR:-$(mktemp -d /tmp/mmt-teleop.XXXXXX)}
 RUN_S=${SECONDS_PER_RUN:-20}
 DELAYS=${DELAYS:-0 20 40 100 250 500}
 domain=150
-echo "| one-way delay | world μ | remote push (mm) | local push (mm) | model error after (mm / °) | force error rms / p99 (N) | largest correction step (N) | slave holds |"
-echo "|---|---|---|---|---|---|---|---|"
+echo "| one-way delay | world μ | remote push (mm) | local push (mm) | model error after (mm / °) | force error rms / p99 (N) | onset / steady / release rms (N) | largest correction step (N) | correction energy (J) | slave holds |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 for delay in $DELAYS; do
   for mu in 0.5 0.8; do
     dir="$OUT/d${delay}-mu${mu}"
@@ -43,9 +43,11 @@ except Exception: local = float('nan')
 t = m.get('transparency', {})
 fe = t.get('force_error_n', {})
 me, md = m.get('model_error_final_mm', float('nan')), m.get('model_error_final_deg', float('nan'))
+ph = t.get('force_error_phases', {})
+phases = " / ".join(f"{ph.get(k, {}).get('rms_n', float('nan')):.2f}" for k in ('onset', 'steady', 'release'))
 print(f"| {delay} ms | {mu} | {remote:.0f} | {local:.0f} | {me:.2f} / {md:.2f} | {fe.get('rms', float('nan')):.2f} / "
-      f"{fe.get('p99', float('nan')):.2f} | {t.get('correction_step_max_n', float('nan')):.3f} | "
-      f"{c.get('slave', {}).get('holds', '?')} |")
+      f"{fe.get('p99', float('nan')):.2f} | {phases} | {t.get('correction_step_max_n', float('nan')):.3f} | "
+      f"{t.get('correction_energy_j', float('nan')):.2f} | {c.get('slave', {}).get('holds', '?')} |")
 PY
     domain=$((domain + 1))
   done

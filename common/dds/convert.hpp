@@ -1,5 +1,8 @@
 #pragma once
-// Conversions between our geometry vocabulary (Eigen) and the IDL wire types.
+// Conversions between our geometry vocabulary (Eigen) and the IDL wire types: vectors, poses, planes, an object's
+// symmetry and the convex parts of its model (both ways; the controlled node writes them, the master reads them).
+#include <vector>
+
 #include "common/geometry.hpp"
 #include "mmt_types.h"
 
@@ -42,6 +45,46 @@ inline mmt::msg::Plane to_wire(const Plane& p) {
   w.normal(to_wire(p.normal));
   w.d(p.d);
   return w;
+}
+
+//! The three symmetries map one to one.
+inline mmt::msg::ObjectSymmetry to_wire(Symmetry s) {
+  return s == Symmetry::None    ? mmt::msg::SYMMETRY_NONE
+         : s == Symmetry::Axial ? mmt::msg::SYMMETRY_AXIAL
+                                : mmt::msg::SYMMETRY_BOX;
+}
+
+inline Symmetry from_wire(mmt::msg::ObjectSymmetry s) {
+  return s == mmt::msg::SYMMETRY_NONE    ? Symmetry::None
+         : s == mmt::msg::SYMMETRY_AXIAL ? Symmetry::Axial
+                                         : Symmetry::Box;
+}
+
+//! A model's convex parts (hull vertices, object frame) into `d`: none is SHAPE_BOX, one a SHAPE_CONVEX_HULL, more
+//! a SHAPE_COMPOUND whose part_sizes split hull_points. The caller keeps within the IDL's bounds (1024, 16).
+inline void set_parts(mmt::msg::ObjectDescriptor& d, const std::vector<std::vector<Eigen::Vector3d>>& parts) {
+  d.shape(parts.empty()       ? mmt::msg::SHAPE_BOX
+          : parts.size() == 1 ? mmt::msg::SHAPE_CONVEX_HULL
+                              : mmt::msg::SHAPE_COMPOUND);
+  for (const auto& part : parts) {
+    for (const auto& p : part) d.hull_points().push_back(to_wire(p));
+    if (parts.size() > 1) d.part_sizes().push_back(static_cast<std::uint16_t>(part.size()));
+  }
+}
+
+//! The inverse, for a descriptor check() accepted: a hull is one part of all the points, a compound's sizes split
+//! them, a box has none.
+inline std::vector<std::vector<Eigen::Vector3d>> parts_from_wire(const mmt::msg::ObjectDescriptor& d) {
+  std::vector<std::vector<Eigen::Vector3d>> parts;
+  if (d.shape() != mmt::msg::SHAPE_CONVEX_HULL && d.shape() != mmt::msg::SHAPE_COMPOUND) return parts;
+  std::size_t next = 0;
+  for (std::size_t n : d.shape() == mmt::msg::SHAPE_COMPOUND
+                           ? std::vector<std::size_t>(d.part_sizes().begin(), d.part_sizes().end())
+                           : std::vector<std::size_t>{d.hull_points().size()}) {
+    auto& part = parts.emplace_back();
+    for (std::size_t k = 0; k < n; ++k) part.push_back(from_wire(d.hull_points()[next++]));
+  }
+  return parts;
 }
 
 }  // namespace mmt::dds

@@ -228,7 +228,8 @@ Eigen::Vector3d SimOperatorDevice::direction_of(std::uint64_t push) const {
 
 Eigen::Vector3d SimOperatorDevice::face() const {
   const Eigen::Vector3d d = direction_of(pushes_);
-  return target_ - half_extent_.cwiseProduct(d.cwiseAbs()).norm() * d;
+  const Eigen::Vector3d left(-d.y(), d.x(), 0.0);
+  return target_ - half_extent_.cwiseProduct(d.cwiseAbs()).norm() * d + config_.push_offset_m * left;
 }
 
 // Above the point push_gap before the face, at the height the press script approaches from.

@@ -46,6 +46,7 @@ bool HapticLoop::tick(Nanos now_ns) {
     body_of_slot_[static_cast<std::size_t>(nb->slot)] = world_.add(std::move(nb->body));
     slots_ = std::max(slots_, nb->slot + 1);
   }
+  world_.set_command_delay(command_delay_s_.load(std::memory_order_relaxed));
   apply_corrections(now_ns);
   apply_parameters();
   if (const int push = push_request_.exchange(-1, std::memory_order_relaxed); push >= 0) {

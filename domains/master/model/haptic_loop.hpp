@@ -108,6 +108,8 @@ class HapticLoop {
   //! Whether this station's commands move the slave (any thread: the telemetry thread, from mmt/slave); the
   //! device is told each tick (a simulated operator waits until it commands).
   void set_in_command(bool in_command) { in_command_.store(in_command, std::memory_order_relaxed); }
+  //! The commands' one-way delay to the slave, s (any thread: the telemetry thread measures it from mmt/slave).
+  void set_command_delay(double delay_s) { command_delay_s_.store(delay_s, std::memory_order_relaxed); }
   //! Bodies currently stale (any thread).
   int stale_objects() const { return stale_count_.load(std::memory_order_relaxed); }
   //! Whether the body in this mailbox slot is stale (the haptic thread, or after run()).
@@ -121,6 +123,7 @@ class HapticLoop {
   WorkspaceMapping mapping_;
   std::atomic<bool> pushable_;
   std::atomic<bool> in_command_{true};
+  std::atomic<double> command_delay_s_{0.0};
   std::array<int, ModelMailbox::kMaxObjects> body_of_slot_{};
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_parameters_{};

@@ -608,7 +608,9 @@ bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
     return false;
   const double age = std::max(0.0, age_s);
   const Eigen::Quaterniond q = target.orientation.normalized();
-  if (const HistoryEntry* then = b.at_age(age, config_.step_s)) {
+  // A body the operator moves leads the remote one by the commands' delay: compare with the model that far back.
+  const double lookback = age + (b.dynamic ? command_delay_s_ : 0.0);
+  if (const HistoryEntry* then = b.at_age(lookback, config_.step_s)) {
     b.error_position = target.position - then->pose.position - (b.corrected_position - then->corrected_position);
     b.error_rotation = so3_log(q * then->pose.orientation.conjugate()) - (b.corrected_rotation - then->corrected_rotation);
   } else {
@@ -624,6 +626,10 @@ bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
 }
 
 double PhysicsWorld::correction_shift_m(int index) const { return impl_->body(index).correction_shift_m; }
+
+void PhysicsWorld::set_command_delay(double delay_s) {
+  if (std::isfinite(delay_s) && delay_s >= 0.0) command_delay_s_ = std::min(delay_s, 0.5);  // the history's reach
+}
 
 double PhysicsWorld::correction_energy_j() const {
   double sum = 0.0;
@@ -785,7 +791,8 @@ void PhysicsWorld::step_body(PreparedBody::Impl& b) {
   const bool touched = b.touched;
   b.touched = false;
   b.untouched_s = touched ? 0.0 : b.untouched_s + dt;
-  b.set_dynamic(config_.pushable && b.untouched_s <= b.target_age_s + kReleaseS, config_.max_extrapolation_s);
+  b.set_dynamic(config_.pushable && b.untouched_s <= b.target_age_s + command_delay_s_ + kReleaseS,
+                config_.max_extrapolation_s);
   if (b.ramp_parameters(std::abs(config_.gravity), dt, config_.parameter_force_rate_n_per_s)) {
     if (b.dynamic) b.carrier->setMassProps(static_cast<btScalar>(b.mass_kg), to_bt(b.mass_kg * b.inertia_per_kg));
     b.carrier->updateInertiaTensor();

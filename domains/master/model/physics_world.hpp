@@ -163,6 +163,10 @@ class PhysicsWorld {
   //! The work corrections did on the operator over the run, J: the touched surface's correction moves against
   //! the operator's force (positive: energy injected; a passive model keeps it near zero).
   double correction_energy_j() const;
+  //! The operator's commands reach the slave this long after they leave (s, >= 0; a non-finite or negative value
+  //! is ignored): a body the operator pushes is ahead of the remote one by it, so a pose of it captured at t is
+  //! compared with the model as it was at t minus this, and it stays dynamic this much longer after a touch.
+  void set_command_delay(double delay_s);
   //! Learned parameters (the slave's estimate): mass (> 0) and friction (>= 0) replace the body's along a ramp
   //! that changes its friction force by at most parameter_force_rate_n_per_s (no step in a felt push). A
   //! non-finite or out-of-range value is refused (false, nothing changes); never allocates.
@@ -233,6 +237,7 @@ class PhysicsWorld {
   std::unique_ptr<Impl> impl_;
   std::uint64_t steps_ = 0;
   std::uint64_t dropped_substeps_ = 0;
+  double command_delay_s_ = 0.0;
 };
 
 }  // namespace mmt::master

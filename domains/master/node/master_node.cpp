@@ -111,7 +111,7 @@ void refuse_inapplicable(const CliParser& cli, const MasterConfig& c, const std:
   cli.only_with("falcon-firmware", c.device == "falcon", "--device falcon");
   cli.only_with("hid-mode", c.device == "hid", "--device hid (the SpaceMouse)");
   for (const char* o : {"sim-script", "sim-fault-after"}) cli.only_with(o, c.device == "sim", "--device sim");
-  for (const char* o : {"sim-push-pattern", "sim-push-distance"})
+  for (const char* o : {"sim-push-pattern", "sim-push-distance", "sim-push-offset"})
     cli.only_with(o, c.device == "sim" && script == "push", "--sim-script push");
   if (c.device != "falcon" || c.falcon.firmware_file.empty()) return;
   std::error_code ec;
@@ -174,6 +174,10 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   double push_distance = 0.10;
   cli.option("sim-push-distance", "M", &push_distance, "push script: how far to push the box, m (environment)",
              0.005, 1.0);
+  double push_offset = 0.0;
+  cli.option("sim-push-offset", "M", &push_offset,
+             "push script: aim this far to the left of the face's middle (environment m, e.g. 0.03): the box yaws",
+             -0.2, 0.2);
   std::string pattern = "forward";
   cli.choice("sim-push-pattern", &pattern, {"forward", "alternate"},
              "push script: forward (every push along +x, until the box is out of reach) or alternate (along +x "
@@ -214,6 +218,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   c.sim.script = script == "push" ? SimScript::Push : SimScript::Press;
   c.sim.push_pattern = pattern == "alternate" ? PushPattern::Alternate : PushPattern::Forward;
   c.sim.push_distance_m = push_distance / c.mapping.scale;  // the simulated hand works in device metres
+  c.sim.push_offset_m = push_offset / c.mapping.scale;
   c.sim.push_speed_m_s = 0.05 / c.mapping.scale;
   c.sim.push_gap_m = 0.02 / c.mapping.scale;
   c.physics.contact_correction_speed_m_s = c.correction_force_rate_n_per_s / c.proxy.stiffness_n_per_m;
@@ -276,7 +281,9 @@ class Telemetry {
     publish_operator();
     while (auto s = network_.input().slave_states().pop()) {
       followed_ = s->following_writer;
-      if (operator_writer_ && followed_ == operator_id_) transparency_.received(*s);  // pairs only our commands
+      if (!operator_writer_ || followed_ != operator_id_) continue;
+      transparency_.received(*s);  // pairs only our commands
+      measure_command_delay(s->command_seq);
     }
     update_command();
     if (truth_) measure_model_error();
@@ -315,6 +322,7 @@ class Telemetry {
   std::uint64_t command_changes() const { return command_changes_; }
   //! How long a slave followed this station's commands, s.
   double commanded_s() const { return commanded_s_; }
+  double command_delay_s() const { return command_delay_s_; }
   const dds::EndpointId& operator_id() const { return operator_id_; }
   const TransparencyMeter& transparency() const { return transparency_; }
   //! At the end of the run: the last push's real distance is measured against the truth now.
@@ -332,6 +340,8 @@ class Telemetry {
     return first_model_[k] ? (last_model_[k].position - first_model_[k]->position).norm() : 0.0;
   }
   const Histogram& model_error_um() const { return model_error_um_; }
+  //! The model's rotation against the truth while the proxy touches the object, millidegrees (evaluation only).
+  const Histogram& contact_error_mdeg() const { return contact_error_mdeg_; }
   const Histogram& pose_age_us() const { return pose_age_us_; }
   std::uint64_t model_error_stale() const { return model_error_stale_; }
 
@@ -375,6 +385,16 @@ class Telemetry {
     }
   }
 
+  // Half the round trip of a command (sent, then echoed by the slave state that executes it), smoothed: the
+  // model's lead over the remote world while the operator pushes (physics_world.hpp, set_command_delay).
+  void measure_command_delay(std::uint64_t seq) {
+    const Sent& k = sent_ns_[seq % sent_ns_.size()];
+    if (seq == 0 || k.seq != seq) return;
+    const double half_rtt = 0.5 * to_seconds(mono_now_ns() - k.ns);
+    command_delay_s_ = command_delay_s_ > 0.0 ? 0.95 * command_delay_s_ + 0.05 * half_rtt : half_rtt;
+    loop_.set_command_delay(command_delay_s_);
+  }
+
   void publish_operator() {
     if (!latest_) return;
     mmt::msg::OperatorState s;
@@ -386,6 +406,8 @@ class Telemetry {
     s.contact_object_id(latest_->contact_id);
     s.buttons(latest_->buttons);
     if (operator_writer_ && operator_writer_->write(s)) ++operator_published_;
+    sent_ns_[s.seq() % sent_ns_.size()] = {s.seq(), mono_now_ns()};
+    touching_ = latest_->contact_id;
     const int push = pushes_.on_sample(latest_->stamp_ns, latest_->contact_id, mailbox_, truth_);
     transparency_.sent(latest_->tick, Eigen::Vector3d(latest_->force.data()), latest_->contact_id, push);
     latest_.reset();
@@ -421,6 +443,9 @@ class Telemetry {
       truth_now.position += truth->velocity() * truth_age_s;
       const double err = translation_distance(truth_now, model->pose());
       track_rest(i, truth_now, model->pose(), now);
+      if (touching_ > 0 && static_cast<std::uint32_t>(touching_) == mailbox_.object_id(slot))  // while the proxy touches it
+        contact_error_mdeg_.record(static_cast<std::int64_t>(
+            symmetric_rotation_angle(truth_now, model->pose(), mailbox_.symmetry(slot)) * 180.0 / M_PI * 1e3));
       model_error_um_.record(static_cast<std::int64_t>(err * 1e6));
       model_log_.row("%lld,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.3f,%.2f", static_cast<long long>(now),
                      mailbox_.object_id(slot), model->position[0], model->position[1], model->position[2],
@@ -465,7 +490,14 @@ class Telemetry {
   const double max_truth_age_s_;
   std::optional<TelemetrySample> latest_;
   std::optional<TelemetrySample> view_haptic_;  // the newest tick, kept for the view across quiet periods
-  Histogram model_error_um_, pose_age_us_;
+  Histogram model_error_um_, pose_age_us_, contact_error_mdeg_;
+  int touching_ = -1;  // the contact of the latest operator sample
+  struct Sent {
+    std::uint64_t seq = 0;
+    Nanos ns = 0;
+  };
+  std::array<Sent, 4096> sent_ns_{};  // when each command went out (by seq), for the round trip
+  double command_delay_s_ = 0.0;
   std::uint64_t model_error_stale_ = 0, operator_published_ = 0, status_seq_ = 0;
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> truth_seq_{};  // per slot: latest truth seen, and when
   std::array<Nanos, ModelMailbox::kMaxObjects> truth_seen_ns_{};
@@ -572,6 +604,7 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
   j["model_updates_applied"] = hs.model_updates_applied;
   j["haptic"] = haptic_json(c, loop, world);
   if (tel.model_error_um().count() > 0) j["model_error_mm"] = stats_json(tel.model_error_um(), 1e-3);
+  if (tel.contact_error_mdeg().count() > 0) j["model_error_in_contact_deg"] = stats_json(tel.contact_error_mdeg(), 1e-3);
   j["model_error_skipped_stale_truth"] = tel.model_error_stale();
   if (tel.pose_age_us().count() > 0) j["pose_age_ms"] = stats_json(tel.pose_age_us(), 1e-3);
   j["max_force_n"] = hs.max_force_n;
@@ -597,12 +630,14 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
   j["in_command_at_end"] = tel.in_command();
   j["command_changes"] = tel.command_changes();
   j["commanded_slave_s"] = tel.commanded_s();
+  j["command_delay_s"] = tel.command_delay_s();
   j["slave_received"] = counters.slave_received.load();
   j["slave_rejected"] = counters.slave_rejected.load();
   if (counters.slave_received > 0) {
     nlohmann::json t = tel.transparency().summary();
     t["force_step_max_n"] = hs.max_force_step_n;
     t["correction_step_max_n"] = hs.max_correction_step_n;
+    t["correction_energy_j"] = world.correction_energy_j();  // what corrections did on the operator (passive: ~0)
     j["transparency"] = t;
     j["pushes"] = tel.pushes_json();
   }

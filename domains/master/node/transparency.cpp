@@ -28,7 +28,12 @@ void TransparencyMeter::received(const SlaveSample& s) {
     ++unmatched_;
     return;
   }
-  if (k.contact < 0 && s.contact_id < 0) return;
+  if (k.contact < 0 && s.contact_id < 0) {
+    phase_ = kOnset;  // the next contact episode starts
+    return;
+  }
+  const bool both = k.contact >= 0 && s.contact_id >= 0;
+  phase_ = both ? kSteady : phase_ == kOnset ? kOnset : kRelease;
   const Eigen::Vector3d felt(k.force[0], k.force[1], k.force[2]);
   const Eigen::Vector3d met(s.contact_force[0], s.contact_force[1], s.contact_force[2]);
   const double e = (felt - met).norm();
@@ -37,6 +42,8 @@ void TransparencyMeter::received(const SlaveSample& s) {
   felt_sum_ += felt.norm();
   slave_sum_ += met.norm();
   ++pairs_;
+  phase_sum_sq_[phase_] += e * e;
+  ++phase_pairs_[phase_];
   if (k.push >= 0) {
     push_sum_sq_[static_cast<std::size_t>(k.push)] += e * e;
     ++push_pairs_[static_cast<std::size_t>(k.push)];
@@ -52,7 +59,16 @@ nlohmann::json TransparencyMeter::summary() const {
   nlohmann::json e = stats_json(error_un_, 1e-6);
   e["rms"] = rms_n();
   const double n = static_cast<double>(std::max<std::uint64_t>(pairs_, 1));
+  nlohmann::json phases;
+  const char* names[kPhases] = {"onset", "steady", "release"};
+  for (int p = 0; p < kPhases; ++p) {
+    const double count = static_cast<double>(phase_pairs_[p]);
+    phases[names[p]] = {{"rms_n", count > 0 ? std::sqrt(phase_sum_sq_[p] / count) : 0.0},
+                        {"pairs", phase_pairs_[p]},
+                        {"share", sum_sq_ > 0.0 ? phase_sum_sq_[p] / sum_sq_ : 0.0}};
+  }
   return {{"force_error_n", e},
+          {"force_error_phases", phases},
           {"pairs", pairs_},
           {"unmatched", unmatched_},
           {"felt_force_mean_n", felt_sum_ / n},

@@ -2,7 +2,9 @@
 // Transparency of model-mediated teleoperation, measured live (as the MMT papers report it): the force the
 // operator felt with command k against the contact force the slave met while executing command k. Pairing by the
 // command's seq makes the figure independent of the delay: neither side's time stamps are compared. Only pairs
-// where either side is in contact count (free motion is 0 N against 0 N). Telemetry thread only; no allocation.
+// where either side is in contact count (free motion is 0 N against 0 N), split by phase so the remaining error is
+// attributable: onset (one side touches, the other not yet), steady (both touch), release (one side let go).
+// Telemetry thread only; no allocation.
 // PushMeter cuts the run into pushes (the operator touching an object, gaps under kGapS merged) and says per
 // push how far the local model moved the object and how far the real one went (the truth, --evaluate), and the
 // force error of the commands sent during it — the figures of the estimation experiment (README).
@@ -31,7 +33,8 @@ class TransparencyMeter {
 
   std::uint64_t pairs() const { return pairs_; }
   double rms_n() const;
-  //! {force_error_n {rms, p99, max, count}, pairs, unmatched, felt_force_mean_n, slave_force_mean_n}
+  //! {force_error_n {rms, p99, max, count}, force_error_phases {onset, steady, release: {rms_n, pairs,
+  //! share (of the squared error)}}, pairs, unmatched, felt_force_mean_n, slave_force_mean_n}
   nlohmann::json summary() const;
   static constexpr int kMaxPushes = 256;
   //! Force error RMS of the pairs whose command went out during push `push` (0 without pairs), and their count.
@@ -49,6 +52,10 @@ class TransparencyMeter {
   std::array<double, kMaxPushes> push_sum_sq_{};
   std::array<std::uint64_t, kMaxPushes> push_pairs_{};
   std::array<Sent, kRemembered> sent_{};
+  enum Phase { kOnset, kSteady, kRelease, kPhases };
+  Phase phase_ = kOnset;  // of the current contact episode
+  std::array<double, kPhases> phase_sum_sq_{};
+  std::array<std::uint64_t, kPhases> phase_pairs_{};
   Histogram error_un_;  // |felt − slave| per pair, µN
   double sum_sq_ = 0.0, felt_sum_ = 0.0, slave_sum_ = 0.0;
   std::uint64_t pairs_ = 0, unmatched_ = 0;

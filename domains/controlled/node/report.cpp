@@ -139,7 +139,8 @@ nlohmann::json world_json(const RemoteWorld& world, const std::vector<Pose>& sta
     objects.push_back({{"id", kObjectId + static_cast<std::uint32_t>(i)},
                        {"displacement_m", (end.position - s0.position).norm()},
                        {"displacement_x_m", end.position.x() - s0.position.x()},
-                       {"rotation_deg", Eigen::AngleAxisd(end.orientation * s0.orientation.conjugate()).angle() * 180.0 / M_PI}});
+                       {"rotation_deg", Eigen::AngleAxisd(end.orientation * s0.orientation.conjugate()).angle() * 180.0 / M_PI},
+                       {"yaw_deg", so3_log(end.orientation * s0.orientation.conjugate()).z() * 180.0 / M_PI}});
   }
   return {{"objects", objects}};
 }

@@ -105,6 +105,42 @@ Eigen::Vector3d parse_triple(std::string_view option, std::string_view text) {
   return {v[0], v[1], v[2]};
 }
 
+// The simulated operator's options, in the units the user gives them (environment metres).
+struct SimArgs {
+  std::string script = "press", pattern = "forward";
+  double push_distance = 0.10, push_offset = 0.0;
+  int seed = 1, fault_after = 0;
+};
+
+void add_sim_options(CliParser& cli, SimArgs& a) {
+  cli.choice("sim-script", &a.script, {"press", "push"},
+             "simulated operator: press (touch the box's top and slide on it) or push (push the box along +x)");
+  cli.option("sim-push-distance", "M", &a.push_distance, "push script: how far to push the box, m (environment)",
+             0.005, 1.0);
+  cli.option("sim-push-offset", "M", &a.push_offset,
+             "push script: aim this far to the left of the face's middle (environment m, e.g. 0.03): the box yaws",
+             -0.2, 0.2);
+  cli.choice("sim-push-pattern", &a.pattern, {"forward", "alternate"},
+             "push script: forward (every push along +x, until the box is out of reach) or alternate (along +x "
+             "and -x in turn, the first half as far: the box shuttles about its start; the default box needs "
+             "--workspace-scale 4 for both faces to be in reach)");
+  cli.option("seed", "N", &a.seed, "seed of the simulated operator", 0, 2147483647);
+  cli.option("sim-fault-after", "TICKS", &a.fault_after,
+             "fault drill: the sim device fails from this tick on (0 = never)", 0, 2147483647);
+}
+
+// The simulated hand works in device metres: environment figures are divided by the workspace scale.
+void apply_sim_args(const SimArgs& a, MasterConfig& c) {
+  c.sim.seed = static_cast<std::uint64_t>(a.seed);
+  c.sim.fault_at_tick = static_cast<std::uint64_t>(a.fault_after);
+  c.sim.script = a.script == "push" ? SimScript::Push : SimScript::Press;
+  c.sim.push_pattern = a.pattern == "alternate" ? PushPattern::Alternate : PushPattern::Forward;
+  c.sim.push_distance_m = a.push_distance / c.mapping.scale;
+  c.sim.push_offset_m = a.push_offset / c.mapping.scale;
+  c.sim.push_speed_m_s = 0.05 / c.mapping.scale;
+  c.sim.push_gap_m = 0.02 / c.mapping.scale;
+}
+
 // Options that would have no effect with the chosen device or script are refused (the user would believe they
 // took effect); the Falcon's firmware is checked at start, not only once a Falcon is found.
 void refuse_inapplicable(const CliParser& cli, const MasterConfig& c, const std::string& script) {
@@ -128,7 +164,6 @@ void refuse_inapplicable(const CliParser& cli, const MasterConfig& c, const std:
 
 std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv) {
   MasterConfig c;
-  int seed = 1;
   CliParser cli("mmt-master",
                 "Master domain of mmt: DDS -> Bullet local model -> god-object haptic proxy at 1 kHz -> device.");
   add_common_options(cli, c.common);
@@ -168,21 +203,8 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   cli.flag("push", &push, "let the operator push bodies in the local model from the start (default: once a slave "
                           "executes the operator's commands, i.e. an mmt/slave writer is matched)");
   cli.flag("no-push", &no_push, "never let the operator push bodies in the local model, even with a slave");
-  std::string script = "press";
-  cli.choice("sim-script", &script, {"press", "push"},
-             "simulated operator: press (touch the box's top and slide on it) or push (push the box along +x)");
-  double push_distance = 0.10;
-  cli.option("sim-push-distance", "M", &push_distance, "push script: how far to push the box, m (environment)",
-             0.005, 1.0);
-  double push_offset = 0.0;
-  cli.option("sim-push-offset", "M", &push_offset,
-             "push script: aim this far to the left of the face's middle (environment m, e.g. 0.03): the box yaws",
-             -0.2, 0.2);
-  std::string pattern = "forward";
-  cli.choice("sim-push-pattern", &pattern, {"forward", "alternate"},
-             "push script: forward (every push along +x, until the box is out of reach) or alternate (along +x "
-             "and -x in turn, the first half as far: the box shuttles about its start; the default box needs "
-             "--workspace-scale 4 for both faces to be in reach)");
+  SimArgs sim;
+  add_sim_options(cli, sim);
   bool evaluate = false, no_evaluate = false;
   cli.flag("evaluate", &evaluate,
            "measure the model error against mmt/ground_truth (the default; evaluation only: the truth goes to the "
@@ -194,17 +216,11 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   cli.flag("observe", &c.observe,
            "observe only: the local model, the view and the evaluation, no mmt/operator writer (moves nothing remote)");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
-  cli.option("seed", "N", &seed, "seed of the simulated operator", 0, 2147483647);
-  int fault_after = 0;
-  cli.option("sim-fault-after", "TICKS", &fault_after,
-             "fault drill: the sim device fails from this tick on (0 = never)", 0, 2147483647);
   view::add_view_options(cli, c.view);
   if (!cli.parse(argc, argv)) {
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
   }
-  c.sim.seed = static_cast<std::uint64_t>(seed);
-  c.sim.fault_at_tick = static_cast<std::uint64_t>(fault_after);
   c.physics.step_s = 1.0 / c.rate_hz;
   // Off until a slave exists (unless --push): without one nothing remote follows the operator's push, so a
   // pushed local box would only drift from the tracked one until the corrections pull it back.
@@ -215,12 +231,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   if (c.observe && push) throw ConfigError("--observe moves nothing: it takes no --push");
   if (c.observe) c.push = PushMode::kOff;  // an observer's hand moves nothing remote, so nothing local either
   c.physics.pushable = push;
-  c.sim.script = script == "push" ? SimScript::Push : SimScript::Press;
-  c.sim.push_pattern = pattern == "alternate" ? PushPattern::Alternate : PushPattern::Forward;
-  c.sim.push_distance_m = push_distance / c.mapping.scale;  // the simulated hand works in device metres
-  c.sim.push_offset_m = push_offset / c.mapping.scale;
-  c.sim.push_speed_m_s = 0.05 / c.mapping.scale;
-  c.sim.push_gap_m = 0.02 / c.mapping.scale;
+  apply_sim_args(sim, c);
   c.physics.contact_correction_speed_m_s = c.correction_force_rate_n_per_s / c.proxy.stiffness_n_per_m;
   c.sim.tick_s = 1.0 / c.rate_hz;
   c.hid.tick_s = 1.0 / c.rate_hz;
@@ -228,7 +239,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   c.falcon.tick_s = 1.0 / c.rate_hz;
   if (c.proxy.static_friction < c.proxy.dynamic_friction)
     throw ConfigError("--static-friction must be >= --dynamic-friction (stick/slip hysteresis)");
-  refuse_inapplicable(cli, c, script);
+  refuse_inapplicable(cli, c, sim.script);
   view::validate(c.view, c.common.duration_s > 0);
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
   dds::check_qos_elements(c.common.qos_file);  // what Fast DDS ignores or refuses without naming it

@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <deque>
+#include <map>
+#include <string>
 #include <mutex>
 
 #include "common/log.hpp"
@@ -24,14 +26,27 @@ std::deque<std::string>& recent() {
   return r;
 }
 
+// Fast DDS repeats some warnings many times a second (a re-announced endpoint: "Attempting to add existing
+// reader"): each distinct message is printed the 1st, 10th, 100th, ... time, with its count.
+bool worth_printing(const std::string& line, std::uint64_t& count) {
+  static std::map<std::string, std::uint64_t> seen;
+  if (seen.size() > 256) seen.clear();
+  count = ++seen[line];
+  std::uint64_t p = 1;
+  while (p < count) p *= 10;
+  return p == count;
+}
+
 class Consumer final : public flog::LogConsumer {
  public:
   void Consume(const flog::Log::Entry& e) override {
     const char* category = e.context.category != nullptr ? e.context.category : "?";
     const std::string line = std::string(category) + ": " + e.message;
-    if (quiet.load() == 0) {
-      if (e.kind == flog::Log::Kind::Error) log::error("Fast DDS %s", line.c_str());
-      else log::warn("Fast DDS %s", line.c_str());
+    std::uint64_t count = 0;
+    if (quiet.load() == 0 && worth_printing(line, count)) {
+      const std::string times = count > 1 ? " (" + std::to_string(count) + " times so far)" : "";
+      if (e.kind == flog::Log::Kind::Error) log::error("Fast DDS %s%s", line.c_str(), times.c_str());
+      else log::warn("Fast DDS %s%s", line.c_str(), times.c_str());
     }
     std::lock_guard lock(recent_mutex());
     recent().push_back(line);

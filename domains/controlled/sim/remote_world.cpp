@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/bullet/convert.hpp"
+#include "common/bullet/solver.hpp"
 #include "common/error.hpp"
 
 namespace mmt::controlled {
@@ -83,12 +84,7 @@ RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<Remo
   w.world = std::make_unique<btDiscreteDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
                                                       w.collision_config.get());
   w.world->setGravity(btVector3(0, 0, config.gravity));
-  // Coulomb friction that holds: Bullet's default velocity-level friction lets a box creep under a steady push
-  // below μ·m·g (measured 6 mm/s at 0.8 μ·m·g). Two friction directions with cached directions and a converged
-  // solver keep it stuck (RemoteWorld.BoxSticksBelowAndSlidesAboveCoulombFriction).
-  btContactSolverInfo& solver = w.world->getSolverInfo();
-  solver.m_numIterations = 50;
-  solver.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_ENABLE_FRICTION_DIRECTION_CACHING;
+  bullet::use_holding_friction(w.world->getSolverInfo());
 
   // Friction combines as the product (Bullet's rule): the floor is 1, so a box's friction is the box–floor μ;
   // the tool is frictionless (a polished sphere), so it pushes along the contact normal only.

@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "common/bullet/convert.hpp"
+#include "common/bullet/solver.hpp"
 #include "common/error.hpp"
 
 #pragma GCC diagnostic push
@@ -323,11 +324,7 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
   w.world = std::make_unique<ReservingWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
                                              w.collision_config.get());
   w.world->setGravity(btVector3(0, 0, static_cast<btScalar>(config.gravity)));
-  // Coulomb friction that holds, as in the remote world: two friction directions, cached, and a converged solver
-  // keep a body at rest under a steady push below μ·m·g (Bullet's default lets it creep).
-  btContactSolverInfo& solver = w.world->getSolverInfo();
-  solver.m_numIterations = 50;
-  solver.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_ENABLE_FRICTION_DIRECTION_CACHING;
+  bullet::use_holding_friction(w.world->getSolverInfo());  // as the remote world's
   // The floor is static and tracked bodies never deactivate, so only active objects need new AABBs.
   w.world->setForceUpdateAllAabbs(false);
   w.world->reserve(config.max_bodies);
@@ -838,7 +835,7 @@ double PhysicsWorld::bullet_substep_s() const {
 
 SweepHit PhysicsWorld::sweep_sphere(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                     std::span<const Surface> ignore) const {
-  MMT_THROW_UNLESS(radius > 0.0, "sweep_sphere: radius must be > 0");
+  MMT_DEMAND(radius > 0.0, "sweep_sphere: radius must be > 0 (ProxyConfig validates it)");
   SweepHit result;
   if ((to - from).squaredNorm() < 1e-24) return result;  // Bullet divides by the sweep length
   Impl& w = *impl_;
@@ -859,7 +856,7 @@ SweepHit PhysicsWorld::sweep_sphere(double radius, const Eigen::Vector3d& from, 
 
 int PhysicsWorld::sweep_sphere_all(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                    std::span<const Surface> ignore, std::span<SweepHit> out) const {
-  MMT_THROW_UNLESS(radius > 0.0, "sweep_sphere_all: radius must be > 0");
+  MMT_DEMAND(radius > 0.0, "sweep_sphere_all: radius must be > 0 (ProxyConfig validates it)");
   if (out.empty() || (to - from).squaredNorm() < 1e-24) return 0;
   Impl& w = *impl_;
   w.query_sphere->setUnscaledRadius(static_cast<btScalar>(radius));
@@ -869,7 +866,7 @@ int PhysicsWorld::sweep_sphere_all(double radius, const Eigen::Vector3d& from, c
 }
 
 Penetration PhysicsWorld::penetration(double radius, const Eigen::Vector3d& center) const {
-  MMT_THROW_UNLESS(radius > 0.0, "penetration: radius must be > 0");
+  MMT_DEMAND(radius > 0.0, "penetration: radius must be > 0 (ProxyConfig validates it)");
   Impl& w = *impl_;
   w.query_sphere->setUnscaledRadius(static_cast<btScalar>(radius));
   w.query_object->setWorldTransform(translation(center));

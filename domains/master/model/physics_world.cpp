@@ -254,6 +254,7 @@ struct PreparedBody::Impl {
   void dead_reckon(double dt, double max_extrapolation_s);
   void set_dynamic(bool on, double max_extrapolation_s);
   bool dynamic = true;  // its carrier's mode (set_dynamic)
+  double contact_band_m = 0.0;  // horizontal errors within this are left alone while touched (set per step)
   bool tipped_by(const Eigen::Vector3d& f, const Eigen::Vector3d& p, const Eigen::Vector3d& com, double g) const;
 };
 
@@ -301,6 +302,8 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
                    "PhysicsConfig.correction_time_constant_s must be > 0");
   MMT_THROW_UNLESS(config.contact_correction_speed_m_s > 0.0 && std::isfinite(config.contact_correction_speed_m_s),
                    "PhysicsConfig.contact_correction_speed_m_s must be > 0");
+  MMT_THROW_UNLESS(config.contact_deadband_m >= 0.0 && config.contact_deadband_m < 0.05,
+                   "PhysicsConfig.contact_deadband_m must be in [0, 0.05) m");
   MMT_THROW_UNLESS(config.stale_after_s > 0.0 && std::isfinite(config.stale_after_s),
                    "PhysicsConfig.stale_after_s must be > 0");
   MMT_THROW_UNLESS(config.max_extrapolation_s >= 0.0 && std::isfinite(config.max_extrapolation_s),
@@ -709,6 +712,11 @@ Eigen::Vector3d PreparedBody::Impl::correct(double fraction, bool on_floor, bool
     er.x() = deadband(er.x(), kTiltBandRad);
     er.y() = deadband(er.y(), kTiltBandRad);
   }
+  if (in_contact && contact_band_m > 0.0) {  // under the hand: the tracker's noise is not rendered
+    const double e = ep.head<2>().norm();
+    ep.head<2>() *= e > contact_band_m ? (e - contact_band_m) / e : 0.0;
+    er.z() = deadband(er.z(), contact_band_m / std::max(0.01, 0.5 * size.head<2>().minCoeff()));
+  }
   const Eigen::Vector3d arm = force_point - pose.position;
   const auto shift = [&](double f) -> Eigen::Vector3d { return f * ep + (so3_exp(f * er) * arm - arm); };
   if (in_contact) {
@@ -796,6 +804,7 @@ void PhysicsWorld::step_body(PreparedBody::Impl& b) {
     b.carrier->setFriction(static_cast<btScalar>(b.friction));
   }
   b.correction_shift_m = 0.0;
+  b.contact_band_m = config_.contact_deadband_m;
   if (b.has_target) {
     if (!b.dynamic) b.dead_reckon(dt, config_.max_extrapolation_s);
     b.target_age_s += dt;

@@ -54,6 +54,8 @@ struct PhysicsConfig {
   double gravity = -9.81;                    //!< along z, m/s²
   double correction_time_constant_s = 0.03;  //!< time constant of the blend toward a target, s (> 0)
   double contact_correction_speed_m_s = 0.1; //!< in contact: fastest correction motion of the touched point, m/s (> 0)
+  double contact_deadband_m = 0.001;         //!< in contact: horizontal errors within this are not corrected (the
+                                             //!< tracker's noise under the tool would be felt as k·noise), m (>= 0)
   double max_extrapolation_s = 0.2;          //!< dead-reckon a target with its velocity at most this long, s (>= 0)
   double stale_after_s = 0.5;                //!< a body with no pose for this long is stale, s (> 0)
   bool pushable = true;                      //!< the operator's reaction force acts on the bodies

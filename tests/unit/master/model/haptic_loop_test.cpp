@@ -289,7 +289,8 @@ TEST(HapticLoop, SensorStallKeepsASteadyForceAndRecoversSmoothly) {
   EXPECT_FALSE(rig.loop.slot_stale(0));
   EXPECT_GT(min_force, 0.8 * pressing) << "the force was released on recovery";
   EXPECT_LT(recovery_step, std::max(0.1, 0.1 * pressing)) << "the force kicked on recovery";
-  EXPECT_NEAR(rig.world.body_pose(0).position.x(), pose.position.x(), 1e-3);
+  // Still pressed: corrected up to the contact deadband (the tracker's noise under the hand is not rendered).
+  EXPECT_NEAR(rig.world.body_pose(0).position.x(), pose.position.x(), PhysicsConfig{}.contact_deadband_m + 1e-4);
 }
 
 // A device fault (read fails) mid-contact: the device is sent zero force and run() returns by itself.

@@ -19,6 +19,7 @@
 #include "common/signals.hpp"
 #include "common/summary.hpp"
 #include "common/thread.hpp"
+#include "domains/master/node/command_channel.hpp"
 #include "domains/master/node/view.hpp"
 #include "domains/master/node/network_input.hpp"
 #include "domains/master/node/transparency.hpp"
@@ -250,28 +251,15 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
 
 namespace {
 
-// mmt/operator's ownership strength on the wire: the station's --operator-strength, then its start time, earlier
-// higher, so that of two stations of equal strength the one that started first keeps command (DDS breaks a tie by
-// GUID, which would let an equal station that joins take over). 2^21 s of start times: 24 days before they wrap.
-std::uint32_t wire_strength(int strength, Nanos wall_start_ns) {
-  constexpr unsigned kTieBits = 21;
-  constexpr std::uint64_t kTies = std::uint64_t{1} << kTieBits;
-  const std::uint64_t started = static_cast<std::uint64_t>(wall_start_ns / kNanosPerSecond) % kTies;
-  return static_cast<std::uint32_t>((static_cast<std::uint64_t>(strength) << kTieBits) | (kTies - 1 - started));
-}
-
-// The telemetry thread's work, one step() per period: operator state out, model error against the truth
-// (--evaluate), mmt/status every second, the CSV logs and the view.
+// The telemetry thread's work, one step() per period: the operator's commands out (CommandChannel), the
+// transparency and push meters, model error against the truth (--evaluate), mmt/status every second, the CSV
+// logs and the view.
 class Telemetry {
  public:
   Telemetry(const MasterConfig& c, dds::Participant& participant, HapticLoop& loop, ModelMailbox& mailbox,
             const TruthBoard* truth, const NetworkCounters& counters, NetworkThread& network, MasterView* view)
       : c_(c), loop_(loop), mailbox_(mailbox), truth_(truth), counters_(counters), network_(network), view_(view),
-        operator_writer_(c.observe ? nullptr
-                                   : participant.make_writer<mmt::msg::OperatorState>(
-                                         dds::topic::kOperator, dds::profile::kOperatorWriter,
-                                         static_cast<int>(wire_strength(c.operator_strength, wall_now_ns())))),
-        operator_id_(operator_writer_ ? operator_writer_->id() : dds::EndpointId{}),
+        commands_(c, participant, loop),
         status_writer_(participant.make_writer<mmt::msg::NodeStatus>(dds::topic::kStatus,
                                                                       dds::profile::kStatusWriter)),
         haptic_log_(c.common.log_dir, "haptic",
@@ -289,14 +277,10 @@ class Telemetry {
       if (latest_) view_haptic_ = latest_;
       view_->offer(mailbox_, truth_, view_haptic_);
     }
-    publish_operator();
-    while (auto s = network_.input().slave_states().pop()) {
-      followed_ = s->following_writer;
-      if (!operator_writer_ || followed_ != operator_id_) continue;
-      transparency_.received(*s);  // pairs only our commands
-      measure_command_delay(s->command_seq);
-    }
-    update_command();
+    send_operator();
+    while (auto s = network_.input().slave_states().pop())
+      if (commands_.on_slave_state(*s)) transparency_.received(*s);  // pairs only our commands
+    commands_.update(network_.slave_present());
     if (truth_) measure_model_error();
   }
 
@@ -311,7 +295,7 @@ class Telemetry {
     s.health(!fault.empty() ? mmt::msg::HEALTH_FAULT : stale > 0 ? mmt::msg::HEALTH_DEGRADED : mmt::msg::HEALTH_OK);
     s.loop_rate_hz(c_.rate_hz);
     s.samples_in(counters_.poses_received.load());
-    s.samples_out(operator_published_);
+    s.samples_out(commands_.published());
     s.samples_rejected(counters_.poses_rejected.load() + counters_.poses_duplicate.load() +
                        counters_.poses_out_of_order.load() + counters_.poses_bad_stamp.load() +
                        counters_.objects_rejected.load());
@@ -327,14 +311,7 @@ class Telemetry {
     status_writer_->write(s);
   }
 
-  std::uint64_t operator_published() const { return operator_published_; }
-  //! The slave follows this station's commands (or there is no slave: a master alone commands its model).
-  bool in_command() const { return in_command_; }
-  std::uint64_t command_changes() const { return command_changes_; }
-  //! How long a slave followed this station's commands, s.
-  double commanded_s() const { return commanded_s_; }
-  double command_delay_s() const { return command_delay_s_; }
-  const dds::EndpointId& operator_id() const { return operator_id_; }
+  const CommandChannel& commands() const { return commands_; }
   const TransparencyMeter& transparency() const { return transparency_; }
   //! At the end of the run: the last push's real distance is measured against the truth now.
   void finish() { pushes_.finish(truth_); }
@@ -374,50 +351,9 @@ class Telemetry {
     }
   }
 
-  // Whether this station commands: a slave follows our writer, or none is there. An observer never does. Pushing
-  // in the local model is on only while a slave follows us (PushMode::kWithSlave; it stays as it was once the
-  // slave is gone): a standby's hand would otherwise push a local box that nothing remote moves.
-  void update_command() {
-    const bool slave = network_.slave_present();
-    const bool followed = operator_writer_ && slave && followed_ == operator_id_;
-    if (followed) commanded_s_ += 1.0 / c_.telemetry_rate_hz;
-    const bool now = operator_writer_ && (!slave || followed);
-    if (now != in_command_) {
-      in_command_ = now;
-      ++command_changes_;
-      loop_.set_in_command(now);
-      if (slave) log::info(now ? "the slave follows this station's commands" : "another station commands the slave");
-    }
-    const bool pushable = slave ? in_command_ : push_enabled_;  // a slave gone keeps the last say
-    if (c_.push == PushMode::kWithSlave && pushable != push_enabled_) {
-      loop_.request_pushable(pushable);
-      push_enabled_ = pushable;
-      if (pushable) log::info("a slave is executing the operator's commands: pushing in the local model is on");
-    }
-  }
-
-  // Half the round trip of a command (sent, then echoed by the slave state that executes it), smoothed: the
-  // model's lead over the remote world while the operator pushes (physics_world.hpp, set_command_delay).
-  void measure_command_delay(std::uint64_t seq) {
-    const Sent& k = sent_ns_[seq % sent_ns_.size()];
-    if (seq == 0 || k.seq != seq) return;
-    const double half_rtt = 0.5 * to_seconds(mono_now_ns() - k.ns);
-    command_delay_s_ = command_delay_s_ > 0.0 ? 0.95 * command_delay_s_ + 0.05 * half_rtt : half_rtt;
-    loop_.set_command_delay(command_delay_s_);
-  }
-
-  void publish_operator() {
+  void send_operator() {
     if (!latest_) return;
-    mmt::msg::OperatorState s;
-    s.seq(latest_->tick);
-    s.stamp_ns(latest_->stamp_ns);
-    s.device_position(dds::to_wire(Eigen::Vector3d(latest_->device.data())));
-    s.proxy_position(dds::to_wire(Eigen::Vector3d(latest_->proxy.data())));
-    s.force(dds::to_wire(Eigen::Vector3d(latest_->force.data())));
-    s.contact_object_id(latest_->contact_id);
-    s.buttons(latest_->buttons);
-    if (operator_writer_ && operator_writer_->write(s)) ++operator_published_;
-    sent_ns_[s.seq() % sent_ns_.size()] = {s.seq(), mono_now_ns()};
+    commands_.send(*latest_);
     touching_ = latest_->contact_id;
     const int push = pushes_.on_sample(latest_->stamp_ns, latest_->contact_id, mailbox_, truth_);
     transparency_.sent(latest_->tick, Eigen::Vector3d(latest_->force.data()), latest_->contact_id, push);
@@ -488,12 +424,7 @@ class Telemetry {
   const NetworkCounters& counters_;
   NetworkThread& network_;
   MasterView* view_;
-  std::unique_ptr<dds::Writer<mmt::msg::OperatorState>> operator_writer_;  // none with --observe
-  const dds::EndpointId operator_id_;
-  dds::EndpointId followed_{};  // the writer the slave said it follows, latest
-  bool in_command_ = true;
-  std::uint64_t command_changes_ = 0;
-  double commanded_s_ = 0.0;
+  CommandChannel commands_;
   std::unique_ptr<dds::Writer<mmt::msg::NodeStatus>> status_writer_;
   CsvLog haptic_log_, model_log_;
   TransparencyMeter transparency_;
@@ -503,13 +434,7 @@ class Telemetry {
   std::optional<TelemetrySample> view_haptic_;  // the newest tick, kept for the view across quiet periods
   Histogram model_error_um_, pose_age_us_, contact_error_mdeg_;
   int touching_ = -1;  // the contact of the latest operator sample
-  struct Sent {
-    std::uint64_t seq = 0;
-    Nanos ns = 0;
-  };
-  std::array<Sent, 4096> sent_ns_{};  // when each command went out (by seq), for the round trip
-  double command_delay_s_ = 0.0;
-  std::uint64_t model_error_stale_ = 0, operator_published_ = 0, status_seq_ = 0;
+  std::uint64_t model_error_stale_ = 0, status_seq_ = 0;
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> truth_seq_{};  // per slot: latest truth seen, and when
   std::array<Nanos, ModelMailbox::kMaxObjects> truth_seen_ns_{};
   std::array<Pose, ModelMailbox::kMaxObjects> rest_anchor_{};
@@ -517,7 +442,6 @@ class Telemetry {
   std::array<FinalError, ModelMailbox::kMaxObjects> final_{};
   std::array<std::optional<Pose>, ModelMailbox::kMaxObjects> first_model_{};
   std::array<Pose, ModelMailbox::kMaxObjects> last_model_{};
-  bool push_enabled_ = false;
 };
 
 // The first fault of any thread, in words (empty when none).
@@ -634,14 +558,14 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
                      {"max_extrapolation_s", c.physics.max_extrapolation_s},
                      {"stale_after_s", c.physics.stale_after_s},
                      {"pushable", loop.pushable()}};
-  j["operator_published"] = tel.operator_published();
+  j["operator_published"] = tel.commands().published();
   j["observe"] = c.observe;
-  j["operator_writer"] = dds::to_string(tel.operator_id());
+  j["operator_writer"] = dds::to_string(tel.commands().writer_id());
   j["operator_strength"] = c.observe ? nlohmann::json() : nlohmann::json(c.operator_strength);
-  j["in_command_at_end"] = tel.in_command();
-  j["command_changes"] = tel.command_changes();
-  j["commanded_slave_s"] = tel.commanded_s();
-  j["command_delay_s"] = tel.command_delay_s();
+  j["in_command_at_end"] = tel.commands().in_command();
+  j["command_changes"] = tel.commands().command_changes();
+  j["commanded_slave_s"] = tel.commands().commanded_s();
+  j["command_delay_s"] = tel.commands().command_delay_s();
   j["slave_received"] = counters.slave_received.load();
   j["slave_rejected"] = counters.slave_rejected.load();
   if (counters.slave_received > 0) {

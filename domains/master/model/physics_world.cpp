@@ -29,20 +29,6 @@
 namespace mmt::master {
 namespace {
 
-std::atomic<std::uint64_t> g_bullet_allocations{0};
-
-void* counting_alloc(std::size_t size) {
-  g_bullet_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size);
-}
-void counting_free(void* block) { std::free(block); }
-
-// Bullet's default allocator is malloc/free too, so blocks from before the switch are freed correctly.
-void install_counting_allocator() {
-  static std::once_flag once;
-  std::call_once(once, [] { btAlignedAllocSetCustom(counting_alloc, counting_free); });
-}
-
 using bullet::from_bt;
 using bullet::to_bt;
 btTransform translation(const Eigen::Vector3d& p) { return btTransform(btQuaternion::getIdentity(), to_bt(p)); }
@@ -315,7 +301,6 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
   MMT_THROW_UNLESS(config.floor_half_extent_m > 0.0 && std::isfinite(config.floor_half_extent_m),
                    "PhysicsConfig.floor_half_extent_m must be > 0");
   MMT_THROW_UNLESS(config.max_bodies >= 1, "PhysicsConfig.max_bodies must be >= 1");
-  install_counting_allocator();
 
   Impl& w = *impl_;
   w.blend = 1.0 - std::exp(-config.step_s / config.correction_time_constant_s);
@@ -898,8 +883,5 @@ void PhysicsWorld::apply_force(int contact_id, const Eigen::Vector3d& force_n, c
 Eigen::Vector3d PhysicsWorld::applied_force(int index) const { return impl_->body(index).force; }
 Eigen::Vector3d PhysicsWorld::applied_force_point(int index) const { return impl_->body(index).force_point; }
 
-std::uint64_t PhysicsWorld::bullet_allocation_count() {
-  return g_bullet_allocations.load(std::memory_order_relaxed);
-}
 
 }  // namespace mmt::master

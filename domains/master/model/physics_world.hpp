@@ -225,8 +225,6 @@ class PhysicsWorld {
   Eigen::Vector3d applied_force(int index) const;
   Eigen::Vector3d applied_force_point(int index) const;
 
-  //! Heap allocations made through Bullet's btAlignedAlloc since the first PhysicsWorld, all threads.
-  static std::uint64_t bullet_allocation_count();
 
  private:
   void step_body(PreparedBody::Impl& b);

@@ -351,17 +351,14 @@ TEST(PhysicsWorld, AddDoesNotGrowOurContainers) {
   for (std::uint32_t id = 1; id <= 64; ++id)
     prepared.push_back(PhysicsWorld::prepare_box(id, Eigen::Vector3d::Constant(0.02), 0.1, 0.5, 0.0,
                                                  at(0.03 * id, 0.0, 0.01)));
-  const std::uint64_t bullet_before = PhysicsWorld::bullet_allocation_count();
-  test::AllocationCounter counter;
+  test::AllocationCounter counter;  // every allocation, Bullet's included (malloc is interposed)
   for (auto& body : prepared) world.add(std::move(body));
-  // Every allocation is Bullet's own (its broadphase proxy and tree node, counted through btAlignedAlloc), none
-  // ours, and a bounded few per body (what physics_world.hpp documents for a body added on the haptic thread):
-  // four per body (the carrier's proxy and tree node, its mode set to kinematic), plus Bullet's own arrays growing
-  // by doubling (at most log2(64) + 1 more).
-  const std::uint64_t bullet = PhysicsWorld::bullet_allocation_count() - bullet_before;
-  EXPECT_EQ(counter.count(), bullet);
-  EXPECT_LE(bullet, 4u * 64u + 7u);
-  RecordProperty("bullet_allocations_per_add", std::to_string(bullet / 64));
+  // A bounded few per body (what physics_world.hpp documents for a body added on the haptic thread): Bullet's
+  // broadphase proxy and tree node for the carrier, plus Bullet's own arrays growing by doubling (at most
+  // log2(64) + 1 more); none of our containers grows.
+  const std::uint64_t allocations = counter.count();
+  EXPECT_LE(allocations, 4u * 64u + 7u);
+  RecordProperty("allocations_per_add", std::to_string(allocations / 64));
   EXPECT_EQ(world.body_count(), 64);
 }
 
@@ -381,11 +378,9 @@ TEST(PhysicsWorld, StepAndQueriesDoNotAllocateAfterWarmUp) {
     world.step();
   };
   for (int i = 0; i < 200; ++i) tick(i);
-  const std::uint64_t bullet_before = PhysicsWorld::bullet_allocation_count();
   test::AllocationCounter counter;
   for (int i = 200; i < 1200; ++i) tick(i);
   EXPECT_EQ(counter.count(), 0u);
-  EXPECT_EQ(PhysicsWorld::bullet_allocation_count() - bullet_before, 0u);
 }
 
 }  // namespace

@@ -28,7 +28,9 @@ struct TrackResult {
   Pose pose_in_sensor;   //!< object centre frame in the sensor frame
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  //!< of the object centre, sensor frame, m/s: the tracker's state
   Eigen::Vector3d spin = Eigen::Vector3d::Zero();      //!< angular velocity, sensor frame, rad/s
-  double quality = 0.0;  //!< fraction of the input points within 1 cm of the object's surface at the estimate
+  double quality = 0.0;  //!< the tracker: fraction of the input points within 1 cm of the surface at the estimate;
+                         //!< after the track set's LossMonitor, the quality published (that fit weighed by the
+                         //!< points' support, 0 once lost)
   int particles = 0;     //!< particles used in this update
 };
 

@@ -293,7 +293,7 @@ class Telemetry {
     s.uptime_s(to_seconds(mono_now_ns() - start));
     const int stale = loop_.stale_objects();
     s.health(!fault.empty() ? mmt::msg::HEALTH_FAULT : stale > 0 ? mmt::msg::HEALTH_DEGRADED : mmt::msg::HEALTH_OK);
-    s.loop_rate_hz(c_.rate_hz);
+    s.loop_rate_hz(measured_rate_hz());
     s.samples_in(counters_.poses_received.load());
     s.samples_out(commands_.published());
     s.samples_rejected(counters_.poses_rejected.load() + counters_.poses_duplicate.load() +
@@ -348,7 +348,16 @@ class Telemetry {
                         to_micros(t->gap_ns), t->device[0], t->device[1], t->device[2], t->proxy[0], t->proxy[1],
                         t->proxy[2], t->force[0], t->force[1], t->force[2], t->contact_id);
       latest_ = t;
+      newest_tick_ = {t->tick, t->stamp_ns};
     }
+  }
+
+  // The haptic loop's rate since the previous status, from the ticks' own stamps (0 before two samples).
+  double measured_rate_hz() {
+    const auto [tick, ns] = newest_tick_;
+    const auto [tick0, ns0] = rate_from_;
+    rate_from_ = newest_tick_;
+    return ns0 > 0 && ns > ns0 ? static_cast<double>(tick - tick0) / to_seconds(ns - ns0) : 0.0;
   }
 
   void send_operator() {
@@ -434,6 +443,7 @@ class Telemetry {
   std::optional<TelemetrySample> view_haptic_;  // the newest tick, kept for the view across quiet periods
   Histogram model_error_um_, pose_age_us_, contact_error_mdeg_;
   int touching_ = -1;  // the contact of the latest operator sample
+  std::pair<std::uint64_t, Nanos> newest_tick_{0, 0}, rate_from_{0, 0};  // (tick, stamp) for the measured rate
   std::uint64_t model_error_stale_ = 0, status_seq_ = 0;
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> truth_seq_{};  // per slot: latest truth seen, and when
   std::array<Nanos, ModelMailbox::kMaxObjects> truth_seen_ns_{};

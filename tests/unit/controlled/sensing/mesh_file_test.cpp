@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/unit/controlled/sensing/sensing_support.hpp"
+
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -17,14 +19,7 @@ namespace fs = std::filesystem;
 
 const fs::path kSeeds = fs::path(MMT_SOURCE_DIR) / "tests/fuzz/corpus/mesh_file";
 
-std::string refusal(const fs::path& p) {
-  try {
-    load_mesh(p);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string refusal(const fs::path& p) { return test_support::mesh_refusal(p); }
 
 std::string read(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -20,14 +20,7 @@ fs::path temp_obj(const std::string& name, TriangleMesh m, double scale = 1.0) {
   return p;
 }
 
-std::string refusal(const fs::path& p) {
-  try {
-    load_mesh(p);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string refusal(const fs::path& p) { return test_support::mesh_refusal(p); }
 
 TEST(Mesh, TheBoxMeshIsClosedOutwardAndMeasured) {
   const TriangleMesh box = box_mesh({0.2, 0.1, 0.05});

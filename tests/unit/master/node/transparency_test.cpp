@@ -1,5 +1,6 @@
 // TransparencyMeter: pairs each slave state with the command it executed (by seq, never by time), counts only
-// pairs in contact, and splits the error into contact onset, steady contact and release.
+// pairs in contact, and splits the error into contact onset, steady contact and release. PushMeter: cuts the run
+// into pushes with their local and remote distances (the estimation experiment's figures).
 #include "domains/master/node/transparency.hpp"
 
 #include <gtest/gtest.h>
@@ -55,6 +56,52 @@ TEST(TransparencyMeter, HoldingStatesAndUnsentSeqsAreNotPaired) {
   m.received(executed(7, 2.0, 1));
   EXPECT_EQ(m.pairs(), 1u);
   EXPECT_NEAR(m.rms_n(), 0.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace mmt::master
+
+namespace mmt::master {
+namespace {
+
+Pose at_x(double x) {
+  Pose p;
+  p.position = {x, 0.0, 0.03};
+  return p;
+}
+
+// PushMeter: a push is the operator touching one object, gaps under kGapS merged; its local distance is the
+// model's, its remote one the truth's from its start to the next push's start (or the run's end).
+TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
+  ModelMailbox mailbox;
+  ASSERT_TRUE(mailbox.add_object(7, PhysicsWorld::prepare_box(7, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0,
+                                                              at_x(0.0))).has_value());
+  TruthBoard truth;
+  PushMeter meter;
+  TransparencyMeter transparency;
+  constexpr Nanos kMs = 1'000'000;
+  const auto sample = [&](Nanos t_ms, int contact, double model_x, double truth_x) {
+    mailbox.model(0).store(PoseSample::from(at_x(model_x)));
+    truth.slot(0).store(PoseSample::from(at_x(truth_x)));
+    return meter.on_sample(t_ms * kMs, contact, mailbox, &truth);
+  };
+  EXPECT_EQ(sample(0, -1, 0.0, 0.0), -1);      // free motion: no push
+  EXPECT_EQ(sample(100, 7, 0.0, 0.0), 0);      // the first push starts
+  EXPECT_EQ(sample(300, -1, 0.04, 0.03), 0);   // a 0.2 s gap is still the same push
+  EXPECT_EQ(sample(400, 7, 0.05, 0.04), 0);
+  EXPECT_EQ(sample(1000, -1, 0.05, 0.05), -1); // 0.6 s without contact: it ended
+  EXPECT_EQ(sample(2000, 7, 0.05, 0.06), 1);   // the second push; the truth closes the first at 60 mm
+  EXPECT_EQ(sample(2500, 7, 0.08, 0.08), 1);
+  meter.finish(&truth);                         // the truth now closes the second: 80 - 60 = 20 mm
+  const nlohmann::json j = meter.summary(transparency);
+  ASSERT_EQ(j.size(), 2u) << j.dump(1);
+  EXPECT_NEAR(j[0]["local_push_mm"].get<double>(), 50.0, 1e-9);
+  EXPECT_NEAR(j[0]["remote_push_mm"].get<double>(), 60.0, 1e-9);
+  EXPECT_NEAR(j[0]["mismatch_mm"].get<double>(), 10.0, 1e-9);
+  EXPECT_NEAR(j[0]["duration_s"].get<double>(), 0.3, 1e-9);
+  EXPECT_NEAR(j[1]["start_s"].get<double>(), 1.9, 1e-9);
+  EXPECT_NEAR(j[1]["local_push_mm"].get<double>(), 30.0, 1e-9);
+  EXPECT_NEAR(j[1]["remote_push_mm"].get<double>(), 20.0, 1e-9);
 }
 
 }  // namespace

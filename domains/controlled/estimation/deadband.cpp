@@ -20,15 +20,18 @@ PerceptualDeadband::PerceptualDeadband(const DeadbandConfig& c, double friction,
 }
 
 bool PerceptualDeadband::offer(const ParameterEstimate& e) {
-  if (e.friction_confidence < config_.min_confidence || e.mass_confidence < config_.min_confidence) return false;
-  const bool felt = relative_change(e.friction, friction_, 0.05) > config_.fraction ||
-                    relative_change(e.mass_kg, mass_kg_, 1e-3) > config_.fraction;
+  const bool split = e.friction_confidence >= config_.min_confidence && e.mass_confidence >= config_.min_confidence;
+  if (!split && e.friction_force_confidence < config_.min_confidence) return false;
+  const double friction = split ? e.friction : e.friction_force_kg / mass_kg_;
+  const double mass = split ? e.mass_kg : mass_kg_;
+  const bool felt = relative_change(friction, friction_, 0.05) > config_.fraction ||
+                    relative_change(mass, mass_kg_, 1e-3) > config_.fraction;
   if (!felt) {
     ++suppressed_;
     return false;
   }
-  friction_ = e.friction;
-  mass_kg_ = e.mass_kg;
+  friction_ = friction;
+  mass_kg_ = mass;
   ++sent_;
   return true;
 }

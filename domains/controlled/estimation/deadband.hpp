@@ -1,8 +1,10 @@
 #pragma once
 // PerceptualDeadband (Hinterseer et al. 2008): a parameter update is worth the network and the operator's
-// attention only when it would be felt. An estimate goes out when it is confident enough (both confidences at
-// least min_confidence) and a parameter moved by more than `fraction` of the value last sent (the library's at
-// first); otherwise it is suppressed and counted. Pure computation.
+// attention only when it would be felt. An estimate goes out when it is confident enough and a parameter moved by
+// more than `fraction` of the value last sent (the library's at first); otherwise it is suppressed and counted.
+// Confident enough: both μ and m at least min_confidence; or, while their split is not yet known, the friction
+// force μ·m alone — then μ = μ·m / (the mass last sent) goes out with that mass unchanged, so the model renders
+// the right friction force at once and its inertia waits for the split. Pure computation.
 #include <cstdint>
 
 #include "domains/controlled/estimation/friction_mass.hpp"

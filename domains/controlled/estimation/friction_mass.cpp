@@ -76,6 +76,8 @@ ParameterEstimate FrictionMassEstimator::estimate() const {
   // A friction near 0 has no meaningful relative spread: judge it against the prior's scale instead.
   e.friction_confidence = confidence(e.friction_sigma, std::max(e.friction, 0.1));
   e.mass_confidence = confidence(e.mass_sigma_kg, m);
+  e.friction_force_kg = theta_.x();
+  e.friction_force_confidence = confidence(std::sqrt(std::abs(cov(0, 0))), std::max(theta_.x(), 0.1 * m));
   e.samples = samples_;
   return e;
 }

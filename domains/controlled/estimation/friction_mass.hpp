@@ -37,6 +37,10 @@ struct ParameterEstimate {
   double mass_sigma_kg = 0.0;
   double friction_confidence = 0.0;  //!< [0, 1], see the header
   double mass_confidence = 0.0;
+  //! μ·m, kg: the friction force over g, what a push mostly feels. Far better identified than its split into μ
+  //! and m (which rests on the small inertial term), so it has a confidence of its own.
+  double friction_force_kg = 0.0;
+  double friction_force_confidence = 0.0;
   std::uint64_t samples = 0;         //!< sliding samples taken
 };
 

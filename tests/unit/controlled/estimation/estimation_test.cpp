@@ -41,6 +41,8 @@ TEST(FrictionMassEstimator, LearnsFrictionAndMassFromNoisyPushesWithFrictionNois
   EXPECT_NEAR(got.mass_kg, 0.6, 0.09);
   EXPECT_GT(got.friction_confidence, DeadbandConfig{}.min_confidence);  // enough to be sent
   EXPECT_GT(got.mass_confidence, DeadbandConfig{}.min_confidence);
+  EXPECT_NEAR(got.friction_force_kg, got.friction * got.mass_kg, 1e-12);
+  EXPECT_GT(got.friction_force_confidence, got.mass_confidence);  // the product is the better known
   EXPECT_EQ(got.samples, 600u);
 }
 
@@ -90,6 +92,30 @@ TEST(PerceptualDeadband, SendsOnlyConfidentChangesAboveTheFraction) {
   EXPECT_TRUE(d.offer(e));
   EXPECT_EQ(d.sent(), 2u);
   EXPECT_THROW(PerceptualDeadband(DeadbandConfig{.fraction = 0.0}, 0.5, 0.3), std::exception);
+}
+
+// The friction force μ·m is known long before its split into μ and m: confident alone, it goes out as
+// μ = μ·m / (the mass last sent), that mass unchanged, so the felt friction force is right at once.
+TEST(PerceptualDeadband, AConfidentFrictionForceGoesOutBeforeItsSplit) {
+  PerceptualDeadband d(DeadbandConfig{}, 0.5, 0.3);
+  ParameterEstimate e;
+  e.friction = 1.06;  // a wrong split of the right product
+  e.mass_kg = 0.45;
+  e.friction_confidence = e.mass_confidence = 0.1;
+  e.friction_force_kg = 0.48;
+  e.friction_force_confidence = 0.2;
+  EXPECT_FALSE(d.offer(e));  // nothing confident yet
+  e.friction_force_confidence = 0.8;
+  ASSERT_TRUE(d.offer(e));
+  EXPECT_DOUBLE_EQ(d.sent_mass_kg(), 0.3);
+  EXPECT_DOUBLE_EQ(d.sent_friction(), 0.48 / 0.3);
+  EXPECT_FALSE(d.offer(e));  // the same product again: nothing felt
+  e.friction = 0.8;  // the split is known now: both go out
+  e.mass_kg = 0.6;
+  e.friction_confidence = e.mass_confidence = 0.9;
+  ASSERT_TRUE(d.offer(e));
+  EXPECT_DOUBLE_EQ(d.sent_friction(), 0.8);
+  EXPECT_DOUBLE_EQ(d.sent_mass_kg(), 0.6);
 }
 
 // The observer learns only while the tool slides the box and the tracker sees it move.

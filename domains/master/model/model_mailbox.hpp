@@ -80,6 +80,8 @@ class ModelMailbox {
   const DrawnShape& drawn(int slot) const { return drawn_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& target(int slot) { return target_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& model(int slot) { return model_[static_cast<std::size_t>(slot)]; }
+  const SeqLock<PoseSample>& target(int slot) const { return target_[static_cast<std::size_t>(slot)]; }
+  const SeqLock<PoseSample>& model(int slot) const { return model_[static_cast<std::size_t>(slot)]; }
   SeqLock<BodyParameters>& parameters(int slot) { return parameters_[static_cast<std::size_t>(slot)]; }
 
  private:

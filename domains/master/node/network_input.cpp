@@ -25,6 +25,20 @@ void draw_part(DrawnShape& drawn, const std::vector<Eigen::Vector3d>& points) {
   drawn.size[k] = {b.sizes().x(), b.sizes().y(), b.sizes().z()};
 }
 
+// The body a descriptor dds::check() accepted describes (a box, a hull, or a compound of convex parts), and what
+// the view draws of it. Throws ConfigError where the physics refuses the shape.
+std::unique_ptr<PreparedBody> prepare_body(const mmt::msg::ObjectDescriptor& d, DrawnShape& drawn) {
+  const Pose initial = dds::from_wire(d.initial_pose());
+  const std::vector<std::vector<Eigen::Vector3d>> parts = dds::parts_from_wire(d);
+  if (parts.empty())
+    return PhysicsWorld::prepare_box(d.object_id(), dds::from_wire(d.box_size()), d.mass(), d.friction(),
+                                     d.restitution(), initial);
+  for (const auto& part : parts) draw_part(drawn, part);
+  if (parts.size() == 1)
+    return PhysicsWorld::prepare_hull(d.object_id(), parts[0], d.mass(), d.friction(), d.restitution(), initial);
+  return PhysicsWorld::prepare_compound(d.object_id(), parts, d.mass(), d.friction(), d.restitution(), initial);
+}
+
 }  // namespace
 
 void NetworkInput::on_scene(const mmt::msg::SceneInfo& scene) {
@@ -48,32 +62,11 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   std::unique_ptr<PreparedBody> body;
   DrawnShape drawn;
   try {  // the checks above mirror prepare_box's and prepare_hull's; this is the backstop, off the haptic thread
-    if (d.shape() == mmt::msg::SHAPE_CONVEX_HULL || d.shape() == mmt::msg::SHAPE_COMPOUND) {
-      // A hull is one part of all the points; a compound's sizes split them (check() made them add up).
-      std::vector<std::vector<Eigen::Vector3d>> parts;
-      std::size_t next = 0;
-      for (std::size_t n : d.shape() == mmt::msg::SHAPE_COMPOUND
-                               ? std::vector<std::size_t>(d.part_sizes().begin(), d.part_sizes().end())
-                               : std::vector<std::size_t>{d.hull_points().size()}) {
-        auto& part = parts.emplace_back();
-        for (std::size_t k = 0; k < n; ++k) part.push_back(dds::from_wire(d.hull_points()[next++]));
-        draw_part(drawn, part);
-      }
-      const Pose initial = dds::from_wire(d.initial_pose());
-      body = parts.size() == 1
-                 ? PhysicsWorld::prepare_hull(d.object_id(), parts[0], d.mass(), d.friction(), d.restitution(), initial)
-                 : PhysicsWorld::prepare_compound(d.object_id(), parts, d.mass(), d.friction(), d.restitution(),
-                                                  initial);
-    } else {
-      body = PhysicsWorld::prepare_box(d.object_id(), size, d.mass(), d.friction(), d.restitution(),
-                                       dds::from_wire(d.initial_pose()));
-    }
+    body = prepare_body(d, drawn);
   } catch (const ConfigError& e) {
     return reject_object(d, e.what());
   }
-  const Symmetry symmetry = d.symmetry() == mmt::msg::SYMMETRY_NONE    ? Symmetry::None
-                            : d.symmetry() == mmt::msg::SYMMETRY_AXIAL ? Symmetry::Axial
-                                                                       : Symmetry::Box;
+  const Symmetry symmetry = dds::from_wire(d.symmetry());
   const auto slot =
       mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()}, symmetry, drawn);
   if (!slot) return reject_object(d, "the model is full");

@@ -1,5 +1,5 @@
 #pragma once
-// The master's handling of received samples, without DDS: NetworkThread (master_node.cpp) takes samples from
+// The master's handling of received samples, without DDS: NetworkThread (network_thread.hpp) takes samples from
 // its readers and hands each one here; the fuzz target and the unit tests feed decoded samples the same way.
 // Every sample passes dds::check first; a rejected one is counted and goes no further: not into the model, not
 // into a PoseGate (so a flood of invalid samples cannot push the real stream out). Discovery builds bodies off

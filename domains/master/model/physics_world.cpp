@@ -217,6 +217,7 @@ struct PreparedBody::Impl {
   Pose previous_pose;  // before the latest step(), for carried()
   bool has_target = false;
   double target_age_s = 0.0;  // since the latest set_target()'s capture
+  double lookback_s = 0.0;    // how far back the latest target was compared with the model (its loop delay)
   Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();   // the tracked ones, for the tracked mode
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
   Eigen::Vector3d error_position = Eigen::Vector3d::Zero();    // what corrections still have to remove
@@ -301,6 +302,8 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
   MMT_THROW_UNLESS(config.floor_half_extent_m > 0.0 && std::isfinite(config.floor_half_extent_m),
                    "PhysicsConfig.floor_half_extent_m must be > 0");
   MMT_THROW_UNLESS(config.max_bodies >= 1, "PhysicsConfig.max_bodies must be >= 1");
+  MMT_THROW_UNLESS(config.dynamic_correction_per_lookback >= 0.0 && std::isfinite(config.dynamic_correction_per_lookback),
+                   "PhysicsConfig.dynamic_correction_per_lookback must be >= 0");
 
   Impl& w = *impl_;
   w.blend = 1.0 - std::exp(-config.step_s / config.correction_time_constant_s);
@@ -607,6 +610,7 @@ bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
   b.angular_velocity = angular_velocity;
   b.has_target = true;
   b.target_age_s = age;
+  b.lookback_s = lookback;
   return true;
 }
 
@@ -775,6 +779,14 @@ void PreparedBody::Impl::set_dynamic(bool on, double max_extrapolation_s) {
   carrier->activate(true);
 }
 
+// The fraction of the remaining error one step removes: the configured blend, slower on a dynamic body with a
+// long lookback (PhysicsConfig::dynamic_correction_per_lookback).
+double PhysicsWorld::blend_of(const PreparedBody::Impl& b) const {
+  const double tau = config_.dynamic_correction_per_lookback * b.lookback_s;
+  if (!b.dynamic || tau <= config_.correction_time_constant_s) return impl_->blend;
+  return 1.0 - std::exp(-config_.step_s / tau);
+}
+
 void PhysicsWorld::step_body(PreparedBody::Impl& b) {
   const double dt = config_.step_s;
   b.previous_pose = b.pose;
@@ -793,7 +805,7 @@ void PhysicsWorld::step_body(PreparedBody::Impl& b) {
   if (b.has_target) {
     if (!b.dynamic) b.dead_reckon(dt, config_.max_extrapolation_s);
     b.target_age_s += dt;
-    const Eigen::Vector3d moved = b.correct(impl_->blend, b.dynamic, touched, config_.contact_correction_speed_m_s * dt);
+    const Eigen::Vector3d moved = b.correct(blend_of(b), b.dynamic, touched, config_.contact_correction_speed_m_s * dt);
     b.correction_shift_m = moved.norm();
     b.correction_work_j -= b.force.dot(moved);  // the surface moved by `moved` against the operator's force
   }

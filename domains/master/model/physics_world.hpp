@@ -15,7 +15,8 @@
 //      the capture), as nothing local explains the motion of a body nobody here pushes;
 //   2. correction: a delayed pose is compared with the model as it was at its capture (a 1 s history of poses,
 //      less the corrections applied since), so the model's own motion carries it to the present; a first-order
-//      blend removes that error (time constant correction_time_constant_s). On a dynamic body the floor holds
+//      blend removes that error (time constant correction_time_constant_s; on a dynamic body at least
+//      dynamic_correction_per_lookback × the lookback, since there it closes a loop over the delay). On a dynamic body the floor holds
 //      height and tilt (errors within 2 mm and 2° are left to it), and while touched the blend is slowed so that
 //      the touched point moves at most contact_correction_speed_m_s: with proxy stiffness k the rendered force
 //      changes by at most k·speed·step_s per tick, however large the correction. Their work on the operator is
@@ -53,6 +54,12 @@ struct PhysicsConfig {
   double collision_margin_m = 0.0005;        //!< convex margin of every shape, m (Bullet's default is 0.04)
   double gravity = -9.81;                    //!< along z, m/s²
   double correction_time_constant_s = 0.03;  //!< time constant of the blend toward a target, s (> 0)
+  //! On a dynamic body the blend's time constant is at least this many times the pose's lookback (its age plus
+  //! the commands' delay), dimensionless (>= 0; 0: off). The history predicts only the model's own motion, not
+  //! how its dynamics answer a correction (the proxy's spring pushes back), so there the correction is a loop
+  //! closed over the delay, and a fast one surges with the operator's push (at 100 ms each way and
+  //! 0.03 s the force error was 0.69 N RMS; 0.32 N with 1.2 × lookback).
+  double dynamic_correction_per_lookback = 1.2;
   double contact_correction_speed_m_s = 0.1; //!< in contact: fastest correction motion of the touched point, m/s (> 0)
   double contact_deadband_m = 0.001;         //!< in contact: horizontal errors within this are not corrected (the
                                              //!< tracker's noise under the tool would be felt as k·noise), m (>= 0)
@@ -228,6 +235,7 @@ class PhysicsWorld {
 
  private:
   void step_body(PreparedBody::Impl& b);
+  double blend_of(const PreparedBody::Impl& b) const;
   static std::unique_ptr<PreparedBody> prepare_body(std::uint32_t object_id, const Eigen::Vector3d& size_m,
                                                     const std::vector<std::vector<Eigen::Vector3d>>& hulls,
                                                     double mass_kg, double friction, double restitution,

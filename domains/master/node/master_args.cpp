@@ -117,6 +117,9 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
              "device axes in the environment: roll, pitch, yaw in degrees (default 0,0,0)");
   cli.option("correction-time-constant", "S", &c.physics.correction_time_constant_s,
              "time constant of the blend toward a tracked pose", 0.001, 10.0);
+  cli.option("correction-lookback-factor", "F", &c.physics.dynamic_correction_per_lookback,
+             "on a body the operator pushes, the blend's time constant is at least F times the pose's lookback "
+             "(age + command delay): a faster correction closes a loop over the delay (0 = off)", 0.0, 10.0);
   cli.option("correction-force-rate", "N/S", &c.correction_force_rate_n_per_s,
              "in contact, corrections change the force at most this fast", 0.1, 10000.0);
   cli.option("max-extrapolation", "S", &c.physics.max_extrapolation_s,

@@ -520,6 +520,33 @@ TEST(PhysicsWorldDynamics, ADelayedPoseCorrectsTheErrorAtItsCaptureNotTheMotionS
   EXPECT_GT(after.position.x(), now.position.x() - 1e-4);               // not pulled back to the old pose
 }
 
+// On a body the operator pushes, a correction is a loop closed over the delay (the history cannot predict how the
+// body's dynamics answer it): its blend is slowed to dynamic_correction_per_lookback × the pose's lookback. A
+// tracked (untouched) body has no such loop and corrects at the configured rate whatever the pose's age.
+TEST(PhysicsWorldDynamics, APushedBodyCorrectsADelayedPoseOverItsLookbackAnUntouchedOneAtOnce) {
+  const auto removed = [](double factor, bool push) {
+    PhysicsConfig config;
+    config.dynamic_correction_per_lookback = factor;
+    PhysicsWorld world(config);
+    world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.3, 0.5, 0.0, pose_at(0, 0, 0.05)));
+    for (int i = 0; i < 100; ++i) {
+      const Pose p = world.body_pose(0);
+      if (push) world.apply_force(1, Eigen::Vector3d(3.0, 0, 0), p.position + Eigen::Vector3d(-0.05, 0, 0));
+      world.step();
+    }
+    const Pose now = world.body_pose(0);
+    Pose seen = now;  // 2 mm beside the model, 0.25 s old (the model barely moved sideways since)
+    seen.position.y() += 0.002;
+    EXPECT_TRUE(world.set_target(0, seen, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.25));
+    for (int i = 0; i < 20; ++i) world.step();  // still dynamic after the push: 0.25 + 0.1 s
+    return (world.body_pose(0).position.y() - now.position.y()) / 0.002;
+  };
+  const double fast = 1.0 - std::exp(-0.020 / 0.03), slow = 1.0 - std::exp(-0.020 / (1.2 * 0.25));
+  EXPECT_NEAR(removed(0.0, true), fast, 0.05);
+  EXPECT_NEAR(removed(1.2, true), slow, 0.03);
+  EXPECT_NEAR(removed(1.2, false), fast, 0.05);
+}
+
 TEST(PhysicsWorldPolicy, CarriedFollowsTheBodysLastStep) {
   PhysicsWorld world;
   world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.3, 0.5, 0.0, pose_at(0, 0, 0.05)));

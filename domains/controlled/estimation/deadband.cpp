@@ -32,6 +32,7 @@ bool PerceptualDeadband::offer(const ParameterEstimate& e) {
   }
   friction_ = friction;
   mass_kg_ = mass;
+  sent_split_ = split;
   ++sent_;
   return true;
 }

@@ -29,11 +29,14 @@ class PerceptualDeadband {
   double sent_mass_kg() const { return mass_kg_; }
   std::uint64_t sent() const { return sent_; }
   std::uint64_t suppressed() const { return suppressed_; }
+  //! The latest update sent carried the split (both μ and m confident), not only the friction force.
+  bool sent_split() const { return sent_split_; }
 
  private:
   DeadbandConfig config_;
   double friction_, mass_kg_;
   std::uint64_t sent_ = 0, suppressed_ = 0;
+  bool sent_split_ = false;
 };
 
 }  // namespace mmt::controlled

@@ -157,6 +157,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.synthetic.scenario = parse_scenario(scenario);
   c.slave_config.log_dir = c.common.log_dir;
   c.slave_config.estimation = !no_estimation;
+  c.slave_config.confident_at = c.deadband.min_confidence;
   const bool teleop = c.synthetic.scenario == Scenario::Teleop;
   c.slave = slave == "sim" || (slave == "auto" && teleop && c.source == "synthetic");
   if (c.slave && !(teleop && c.source == "synthetic"))

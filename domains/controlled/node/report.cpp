@@ -125,6 +125,7 @@ nlohmann::json estimation_json(const TrackedScene& st, const Slave& slave) {
                     {"updates_sent", n.deadband->sent()},
                     {"updates_suppressed", n.deadband->suppressed()},
                     {"model_revision", n.model_revision},
+                    {"split_revision", n.split_revision},
                     {"converged_after_s", e.converged_after_s >= 0.0 ? nlohmann::json(e.converged_after_s)
                                                                       : nlohmann::json(nullptr)}});
   }

@@ -65,6 +65,7 @@ void publish_model_updates(TrackedScene& st, const Slave& slave, Writers& out) {
     n.offered_samples = e->parameters.samples;
     if (!n.deadband->offer(e->parameters)) continue;
     ++n.model_revision;
+    if (n.deadband->sent_split() && n.split_revision == 0) n.split_revision = n.model_revision;
     out.objects->write(descriptor(t, n, st.sensor_in_env));
     log::info("object %u: learned friction %.3f (confidence %.2f), mass %.3f kg (%.2f); model revision %u sent",
               t.id, e->parameters.friction, e->parameters.friction_confidence, e->parameters.mass_kg,

@@ -86,6 +86,7 @@ struct NodeTrack {
   // Learned parameters (a box of the remote world, with estimation): what was sent, and how often.
   std::optional<PerceptualDeadband> deadband;
   std::uint32_t model_revision = 0;
+  std::uint32_t split_revision = 0;  // the first revision that carried the learned split of μ and m (0: none yet)
   std::uint64_t offered_samples = 0;  // the estimate's sample count at the last offer
 };
 

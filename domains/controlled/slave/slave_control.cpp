@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include "common/error.hpp"
-#include "domains/controlled/estimation/deadband.hpp"
 
 namespace mmt::controlled {
 namespace {
@@ -114,7 +113,7 @@ void SlaveControl::estimate_tick(Nanos now_ns, double dt) {
     PushObserver& o = observers_[i];
     if (!o.update(tool.contact_force, tool.velocity, controller_.reference_velocity(), touching, age, dt)) continue;
     SlaveEstimate e{o.estimator().estimate(), o.sliding_s(), converged_s_[i]};
-    const double enough = DeadbandConfig{}.min_confidence;
+    const double enough = config_.confident_at;
     if (e.converged_after_s < 0.0 && e.parameters.friction_confidence >= enough && e.parameters.mass_confidence >= enough)
       e.converged_after_s = converged_s_[i] = to_seconds(now_ns - start_ns_);
     estimates_[i].store(e);

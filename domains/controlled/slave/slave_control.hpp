@@ -40,6 +40,8 @@ struct SlaveConfig {
   int publish_every = 2;           //!< mmt/slave every this many ticks (500 Hz)
   std::string log_dir;             //!< --log DIR: slave.csv, one row per published state; estimation.csv
   bool estimation = true;          //!< --no-estimation: learn nothing
+  double confident_at = 0.3;       //!< an estimate is converged once both its confidences reach this (the node
+                                   //!< sets the deadband's min_confidence, so "converged" means "may be sent")
   PushObserverConfig observer;
   //! Per object of the plant, in its order: the prior the estimator starts from (the object library's values).
   std::vector<FrictionMassConfig> priors;

@@ -48,6 +48,7 @@ bool HapticLoop::tick(Nanos now_ns) {
   }
   world_.set_command_delay(command_delay_s_.load(std::memory_order_relaxed));
   apply_corrections(now_ns);
+  apply_faces(now_ns);
   apply_parameters();
   if (const int push = push_request_.exchange(-1, std::memory_order_relaxed); push >= 0) {
     world_.set_pushable(push == 1);
@@ -153,6 +154,28 @@ void HapticLoop::apply_corrections(Nanos now_ns) {
     }
     if (world_.set_target(body, t.pose(), t.velocity(), t.spin(), age_s)) ++stats_.corrections_applied;
     else ++stats_.corrections_refused;
+  }
+}
+
+// Where the slave met a face: its offset from where the model had it then (PhysicsWorld::set_face).
+void HapticLoop::apply_faces(Nanos now_ns) {
+  for (int s = 0; s < slots_; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    const int body = body_of_slot_[i];
+    auto& f = mailbox_.face(s);
+    const std::uint64_t version = f.version();
+    if (body < 0 || version == applied_faces_[i]) continue;
+    FaceSample value;
+    const auto read = f.try_load(value, kSeqLockAttempts);
+    if (read == SeqLock<FaceSample>::Read::kBusy) {
+      ++stats_.seqlock_gave_up;
+      continue;
+    }
+    applied_faces_[i] = version;
+    const Eigen::Vector3d n(value.normal[0], value.normal[1], value.normal[2]);
+    if (read == SeqLock<FaceSample>::Read::kValue &&
+        world_.set_face(body, n, value.offset_m, to_seconds(now_ns - value.model_ns)))
+      ++stats_.faces_applied;
   }
 }
 

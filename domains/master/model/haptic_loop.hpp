@@ -62,6 +62,7 @@ struct HapticStats {
   std::uint64_t seqlock_gave_up = 0;      //!< pose reads given up after kSeqLockAttempts (retried next tick)
   std::uint64_t low_quality_held = 0;     //!< poses below kMinQuality: the body was held, not corrected
   std::uint64_t model_updates_applied = 0;  //!< learned mass/friction updates handed to the model (ramped in)
+  std::uint64_t faces_applied = 0;          //!< faces the slave met, handed to the model (PhysicsWorld::set_face)
   std::uint64_t stale_events = 0;      //!< times a body went stale (its poses stopped arriving)
   std::uint64_t slip_ticks = 0;        //!< contact ticks with the proxy sliding (dynamic friction)
   double max_force_n = 0.0;
@@ -127,10 +128,12 @@ class HapticLoop {
   std::array<int, ModelMailbox::kMaxObjects> body_of_slot_{};
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_version_{};
   std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_parameters_{};
+  std::array<std::uint64_t, ModelMailbox::kMaxObjects> applied_faces_{};
   std::array<bool, ModelMailbox::kMaxObjects> stale_{};
   std::atomic<int> stale_count_{0};
   void apply_corrections(Nanos now_ns);
   void apply_parameters();
+  void apply_faces(Nanos now_ns);
   void show_target(int body);
   void fail(std::string reason, bool device);
   std::atomic<int> push_request_{-1};  // -1 none, else 0/1

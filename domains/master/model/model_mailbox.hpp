@@ -1,8 +1,9 @@
 #pragma once
 // The hand-off between the master's network thread (DDS) and its haptic thread, lock-free both ways:
 //  - new bodies: the network thread builds a Bullet body off the real-time path and queues it (SpscRing);
-//  - per object slot, three SeqLocks: the latest tracked pose (network → haptic), the local model's pose
-//    (haptic → telemetry) and learned mass and friction (network → haptic). Ground truth never enters this mailbox: the telemetry thread keeps it (--evaluate).
+//  - per object slot, four SeqLocks: the latest tracked pose (network → haptic), the local model's pose
+//    (haptic → telemetry), learned mass and friction (network → haptic) and where the slave met its face
+//    (telemetry → haptic). Ground truth never enters this mailbox: the telemetry thread keeps it (--evaluate).
 // Slots are handed out in discovery order by the network thread, which alone owns the object-id → slot map.
 #include <array>
 #include <atomic>
@@ -33,6 +34,15 @@ struct PoseSample {
   Pose pose() const;
   Eigen::Vector3d velocity() const { return {linear_velocity[0], linear_velocity[1], linear_velocity[2]}; }
   Eigen::Vector3d spin() const { return {angular_velocity[0], angular_velocity[1], angular_velocity[2]}; }
+};
+
+//! Where the slave met a body's face (telemetry → haptic): `offset_m` along the outward `normal` (environment
+//! frame) from where the model had that face at `model_ns` (the stamp of the haptic tick whose command the slave
+//! executed). The slave's touch places a face to a fraction of a millimetre, far better than the tracker.
+struct FaceSample {
+  std::array<double, 3> normal{};
+  double offset_m = 0.0;
+  Nanos model_ns = 0;
 };
 
 //! Learned mass and friction of a body (network → haptic), and the descriptor revision that carried them.
@@ -83,6 +93,7 @@ class ModelMailbox {
   const SeqLock<PoseSample>& target(int slot) const { return target_[static_cast<std::size_t>(slot)]; }
   const SeqLock<PoseSample>& model(int slot) const { return model_[static_cast<std::size_t>(slot)]; }
   SeqLock<BodyParameters>& parameters(int slot) { return parameters_[static_cast<std::size_t>(slot)]; }
+  SeqLock<FaceSample>& face(int slot) { return face_[static_cast<std::size_t>(slot)]; }
 
  private:
   std::array<std::uint32_t, kMaxObjects> ids_{};
@@ -94,6 +105,7 @@ class ModelMailbox {
   std::array<SeqLock<PoseSample>, kMaxObjects> target_;
   std::array<SeqLock<PoseSample>, kMaxObjects> model_;
   std::array<SeqLock<BodyParameters>, kMaxObjects> parameters_;
+  std::array<SeqLock<FaceSample>, kMaxObjects> face_;
 };
 
 }  // namespace mmt::master

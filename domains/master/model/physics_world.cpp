@@ -211,13 +211,15 @@ struct PreparedBody::Impl {
   std::unique_ptr<btConvexShape> carrier_shape;
   std::vector<std::unique_ptr<btCollisionObject>> parts;
   std::unique_ptr<btRigidBody> carrier;
-  bool hull = false;  // hull shapes were shrunk by kHullMargin (Bullet adds the margin back outside them)
+  bool hull = false;  // hull shapes were shrunk by kHullMarginM (Bullet adds the margin back outside them)
   // Tracking state.
   Pose pose;           // of the object frame
   Pose previous_pose;  // before the latest step(), for carried()
   bool has_target = false;
   double target_age_s = 0.0;  // since the latest set_target()'s capture
   double lookback_s = 0.0;    // how far back the latest target was compared with the model (its loop delay)
+  Eigen::Vector3d face_normal = Eigen::Vector3d::UnitX();  // the latest face the slave met (set_face)
+  double face_age_s = 1e9;                                  // since then
   Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();   // the tracked ones, for the tracked mode
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
   Eigen::Vector3d error_position = Eigen::Vector3d::Zero();    // what corrections still have to remove
@@ -242,6 +244,7 @@ struct PreparedBody::Impl {
   void set_dynamic(bool on, double max_extrapolation_s);
   bool dynamic = true;  // its carrier's mode (set_dynamic)
   double contact_band_m = 0.0;  // horizontal errors within this are left alone while touched (set per step)
+  bool face_fresh = false;      // a face the slave met decides the error along its normal (set per step)
   bool tipped_by(const Eigen::Vector3d& f, const Eigen::Vector3d& p, const Eigen::Vector3d& com, double g) const;
 };
 
@@ -302,6 +305,8 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
   MMT_THROW_UNLESS(config.floor_half_extent_m > 0.0 && std::isfinite(config.floor_half_extent_m),
                    "PhysicsConfig.floor_half_extent_m must be > 0");
   MMT_THROW_UNLESS(config.max_bodies >= 1, "PhysicsConfig.max_bodies must be >= 1");
+  MMT_THROW_UNLESS(config.face_fresh_s >= 0.0 && std::isfinite(config.face_fresh_s),
+                   "PhysicsConfig.face_fresh_s must be >= 0");
   MMT_THROW_UNLESS(config.dynamic_correction_per_lookback >= 0.0 && std::isfinite(config.dynamic_correction_per_lookback),
                    "PhysicsConfig.dynamic_correction_per_lookback must be >= 0");
 
@@ -369,18 +374,17 @@ void check_hull(const std::vector<Eigen::Vector3d>& points, Eigen::AlignedBox3d&
 
 // Bullet puts a hull's collision margin outside its points: the hull is shrunk by it first (each face moved in
 // along its normal), so that the surface the proxy meets is the points' hull, as a box's is its edges.
-const double kHullMargin = PhysicsConfig{}.collision_margin_m;
 
 std::unique_ptr<btConvexHullShape> hull_shape(const std::vector<Eigen::Vector3d>& points) {
   btConvexHullComputer shrunk;
   // Clamped to half the distance from the centre to the nearest face: a thin part keeps a volume.
   if (shrunk.compute(points.front().data(), static_cast<int>(sizeof(Eigen::Vector3d)), static_cast<int>(points.size()),
-                     kHullMargin, 0.5) < 0.0 || shrunk.vertices.size() < 4)
+                     kHullMarginM, 0.5) < 0.0 || shrunk.vertices.size() < 4)
     throw ConfigError("prepare_hull: the hull points enclose too little volume to model");
   auto shape = std::make_unique<btConvexHullShape>();
   for (int i = 0; i < shrunk.vertices.size(); ++i) shape->addPoint(shrunk.vertices[i], false);
   shape->recalcLocalAabb();
-  shape->setMargin(static_cast<btScalar>(kHullMargin));
+  shape->setMargin(static_cast<btScalar>(kHullMarginM));
   return shape;
 }
 
@@ -553,7 +557,7 @@ const char* PhysicsWorld::refusal(const PreparedBody* body) const noexcept {
   if (find(body->object_id()) >= 0) return "PhysicsWorld::add: duplicate object_id";
   if (!(body->impl_->size.minCoeff() > 2.0 * config_.collision_margin_m))
     return "PhysicsWorld::add: box edges must exceed twice the collision margin";
-  if (body->impl_->hull && config_.collision_margin_m != kHullMargin)
+  if (body->impl_->hull && config_.collision_margin_m != kHullMarginM)
     return "PhysicsWorld::add: hulls are prepared for the default collision margin (PhysicsConfig)";
   return nullptr;
 }
@@ -596,6 +600,7 @@ bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
     return false;
   const double age = std::max(0.0, age_s);
   const Eigen::Quaterniond q = target.orientation.normalized();
+  const Eigen::Vector3d before = b.error_position;
   // A body the operator moves leads the remote one by the commands' delay: compare with the model that far back.
   const double lookback = age + (b.dynamic ? command_delay_s_ : 0.0);
   if (const HistoryEntry* then = b.at_age(lookback, config_.step_s)) {
@@ -606,11 +611,31 @@ bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
     b.error_position = target.position + linear_velocity * ahead - b.pose.position;
     b.error_rotation = so3_log(rotation_increment(angular_velocity, ahead) * q * b.pose.orientation.conjugate());
   }
+  if (b.face_age_s <= config_.face_fresh_s) {  // along the face's normal the slave's touch knows better
+    const Eigen::Vector3d& n = b.face_normal;
+    b.error_position += n * (n.dot(before) - n.dot(b.error_position));
+  }
   b.linear_velocity = linear_velocity;
   b.angular_velocity = angular_velocity;
   b.has_target = true;
   b.target_age_s = age;
   b.lookback_s = lookback;
+  return true;
+}
+
+// The face's offset is measured against the model as it was `age_s` ago: corrections since then already moved it.
+bool PhysicsWorld::set_face(int index, const Eigen::Vector3d& normal, double offset_m, double age_s) {
+  PreparedBody::Impl& b = impl_->body(index);
+  if (!b.has_target) return false;  // a face alone does not place a body the tracker has not
+  if (!(finite(normal) && std::abs(normal.norm() - 1.0) < 1e-3 && std::isfinite(offset_m) && std::isfinite(age_s)))
+    return false;
+  const HistoryEntry* then = b.at_age(std::max(0.0, age_s), config_.step_s);
+  if (!then) return false;
+  const Eigen::Vector3d n = normal.normalized();
+  const double e = offset_m - n.dot(b.corrected_position - then->corrected_position);
+  b.error_position += n * (e - n.dot(b.error_position));
+  b.face_normal = n;
+  b.face_age_s = 0.0;
   return true;
 }
 
@@ -702,8 +727,12 @@ Eigen::Vector3d PreparedBody::Impl::correct(double fraction, bool on_floor, bool
     er.y() = deadband(er.y(), kTiltBandRad);
   }
   if (in_contact && contact_band_m > 0.0) {  // under the hand: the tracker's noise is not rendered
+    // ... but a face the slave just met is no noise: its normal component is kept whole.
+    const Eigen::Vector3d along = face_fresh ? Eigen::Vector3d(face_normal * face_normal.dot(ep)) : Eigen::Vector3d::Zero();
+    ep -= along;
     const double e = ep.head<2>().norm();
     ep.head<2>() *= e > contact_band_m ? (e - contact_band_m) / e : 0.0;
+    ep += along;
     er.z() = deadband(er.z(), contact_band_m / std::max(0.01, 0.5 * size.head<2>().minCoeff()));
   }
   const Eigen::Vector3d arm = force_point - pose.position;
@@ -802,6 +831,8 @@ void PhysicsWorld::step_body(PreparedBody::Impl& b) {
   }
   b.correction_shift_m = 0.0;
   b.contact_band_m = config_.contact_deadband_m;
+  b.face_fresh = b.face_age_s <= config_.face_fresh_s;
+  b.face_age_s += dt;
   if (b.has_target) {
     if (!b.dynamic) b.dead_reckon(dt, config_.max_extrapolation_s);
     b.target_age_s += dt;

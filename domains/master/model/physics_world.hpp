@@ -48,10 +48,13 @@ namespace mmt::master {
 
 inline constexpr int kNoContact = -1;
 inline constexpr int kFloorContact = 0;
+//! The convex margin hulls are prepared for (prepare_hull shrinks their points by it; add() refuses a hull in a
+//! world with another margin), m.
+inline constexpr double kHullMarginM = 0.0005;
 
 struct PhysicsConfig {
   double step_s = 0.001;                     //!< fixed Bullet step = the haptic period, s (> 0)
-  double collision_margin_m = 0.0005;        //!< convex margin of every shape, m (Bullet's default is 0.04)
+  double collision_margin_m = kHullMarginM;  //!< convex margin of every shape, m (Bullet's default is 0.04)
   double gravity = -9.81;                    //!< along z, m/s²
   double correction_time_constant_s = 0.03;  //!< time constant of the blend toward a target, s (> 0)
   //! On a dynamic body the blend's time constant is at least this many times the pose's lookback (its age plus
@@ -61,6 +64,7 @@ struct PhysicsConfig {
   //! 0.03 s the force error was 0.69 N RMS; 0.32 N with 1.2 × lookback).
   double dynamic_correction_per_lookback = 1.2;
   double contact_correction_speed_m_s = 0.1; //!< in contact: fastest correction motion of the touched point, m/s (> 0)
+  double face_fresh_s = 0.1;                 //!< a face the slave met decides the error along its normal this long, s
   double contact_deadband_m = 0.001;         //!< in contact: horizontal errors within this are not corrected (the
                                              //!< tracker's noise under the tool would be felt as k·noise), m (>= 0)
   double max_extrapolation_s = 0.2;          //!< dead-reckon a target with its velocity at most this long, s (>= 0)
@@ -166,6 +170,12 @@ class PhysicsWorld {
   //! velocity or age is refused (returns false, nothing changes).
   bool set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
                   const Eigen::Vector3d& angular_velocity, double age_s = 0.0);
+  //! Where the slave met the body's face: `offset_m` along the outward unit `normal` (world) from where the model
+  //! had that face `age_s` ago (s, >= 0, within the history). For face_fresh_s from now it decides the error
+  //! along that normal (a tracked pose then corrects only across it, and the contact deadband leaves it alone):
+  //! the touch places the face far better than the tracker's noise. A non-finite or out-of-history sample, or a
+  //! normal that is not a unit vector, is refused (false).
+  bool set_face(int index, const Eigen::Vector3d& normal, double offset_m, double age_s);
   //! How far the latest step()'s correction moved the point where the proxy touches body `index` (0 when it was
   //! not touched): times the proxy stiffness, the part of this tick's force change that corrections caused.
   double correction_shift_m(int index) const;

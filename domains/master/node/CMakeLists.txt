@@ -1,7 +1,7 @@
 # mmt::master — the master node around the real-time core: DDS input (NetworkInput) and output, the telemetry
 # thread (commands to the slave, status, logs, model error, transparency), the view, the command line.
 add_library(mmt_master STATIC
-  command_channel.cpp master_args.cpp master_node.cpp master_summary.cpp model_error.cpp network_input.cpp
+  command_channel.cpp face_observer.cpp master_args.cpp master_node.cpp master_summary.cpp model_error.cpp network_input.cpp
   network_thread.cpp status_publisher.cpp telemetry.cpp transparency.cpp view.cpp)
 add_library(mmt::master ALIAS mmt_master)
 target_include_directories(mmt_master PUBLIC ${PROJECT_SOURCE_DIR})

@@ -141,6 +141,10 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
              "runs weaker; an equal or weaker station joining takes nothing over)", 0, 1000);
   cli.flag("observe", &c.observe,
            "observe only: the local model, the view and the evaluation, no mmt/operator writer (moves nothing remote)");
+  bool no_faces = false;
+  cli.flag("no-slave-faces", &no_faces,
+           "do not let the faces the slave meets correct the local model (by default they decide the error along "
+           "the touched face's normal: the touch places it far better than the tracker)");
   cli.option("rt-priority", "P", &c.rt_priority, "SCHED_FIFO priority of the haptic thread (0 = off)", 0, 99);
   view::add_view_options(cli, c.view);
   if (!cli.parse(argc, argv)) {
@@ -153,6 +157,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   if (push && no_push) throw ConfigError("--push and --no-push exclude each other");
   if (evaluate && no_evaluate) throw ConfigError("--evaluate and --no-evaluate exclude each other");
   c.evaluate = !no_evaluate;
+  c.slave_faces = !no_faces;
   c.push = push ? PushMode::kOn : no_push ? PushMode::kOff : PushMode::kWithSlave;
   if (c.observe && push) throw ConfigError("--observe moves nothing: it takes no --push");
   if (c.observe) c.push = PushMode::kOff;  // an observer's hand moves nothing remote, so nothing local either

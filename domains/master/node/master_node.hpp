@@ -28,6 +28,8 @@ struct MasterConfig {
   int operator_strength = 10;      //!< --operator-strength: mmt/operator's ownership strength (the strongest live
                                    //!< station commands the slave)
   bool observe = false;            //!< --observe: no mmt/operator writer, the device moves nothing remote
+  bool slave_faces = true;         //!< where the slave met a face corrects the model along its normal
+                                   //!< (--no-slave-faces: the tracker alone places it)
   double telemetry_rate_hz = 250;  //!< OperatorState (the slave's commands) and model-error sampling rate
   double correction_force_rate_n_per_s = 40.0;  //!< in contact a correction changes the force at most this fast
                                                 //!< (0.04 N per 1 ms tick, below the ~7 % force JND of 1 N)

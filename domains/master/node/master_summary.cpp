@@ -102,6 +102,7 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
   j["model_updates_received"] = counters.model_updates_received.load();
   j["model_updates_rejected"] = counters.model_updates_rejected.load();
   j["model_updates_applied"] = hs.model_updates_applied;
+  j["faces_applied"] = hs.faces_applied;
   j["haptic"] = haptic_json(c, loop, world);
   if (const ModelErrorMeter* m = tel.model_error()) add_model_error(j, *m);
   j["max_force_n"] = hs.max_force_n;

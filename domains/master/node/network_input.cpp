@@ -151,6 +151,7 @@ void NetworkInput::on_slave(const mmt::msg::SlaveState& s) {
   out.holding = s.holding();
   out.contact_force = {s.contact_force().x(), s.contact_force().y(), s.contact_force().z()};
   out.contact_id = s.contact_object_id();
+  out.tool_position = {s.tool_position().x(), s.tool_position().y(), s.tool_position().z()};
   out.following_writer = s.following_writer();
   slave_states_.push(out);  // full: the telemetry thread fell behind; those pairs are simply not measured
 }

@@ -47,6 +47,7 @@ struct SlaveSample {
   std::uint64_t command_seq = 0;
   bool holding = true;
   std::array<double, 3> contact_force{};  //!< the environment's force on the tool, N
+  std::array<double, 3> tool_position{};  //!< the tool's centre, environment frame, m
   std::int32_t contact_id = -1;
   std::array<std::uint8_t, 16> following_writer{};  //!< GUID of the operator writer it executes (0: none)
 };

@@ -24,6 +24,7 @@ Telemetry::Telemetry(const MasterConfig& c, dds::Participant& participant, Hapti
                   "tick,stamp_ns,gap_us,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,"
                   "force_z,contact_id"),
       transparency_(c.common.log_dir),
+      use_faces_(c.slave_faces),
       model_error_(truth ? std::make_unique<ModelErrorMeter>(c.common.log_dir, max_truth_age_s(c)) : nullptr) {}
 
 void Telemetry::step() {
@@ -34,7 +35,10 @@ void Telemetry::step() {
   }
   send_operator();
   while (auto s = network_.input().slave_states().pop())
-    if (commands_.on_slave_state(*s)) transparency_.received(*s);  // pairs only our commands
+    if (commands_.on_slave_state(*s)) {  // only our commands: pairs for transparency, faces for the model
+      transparency_.received(*s);
+      if (use_faces_) place_face(*s);
+    }
   commands_.update(network_.slave_present());
   if (model_error_) model_error_->measure(mailbox_, *truth_, touching_, wall_now_ns());
 }
@@ -45,6 +49,12 @@ void Telemetry::publish_status(Nanos start, const std::string& fault) {
                    .stale_objects = loop_.stale_objects(),
                    .samples_out = commands_.published()},
                   counters_, network_.pose_health());
+}
+
+void Telemetry::place_face(const SlaveSample& s) {
+  const auto face = faces_.on_slave_state(s);
+  if (!face) return;
+  if (const auto slot = mailbox_.slot_of(face->object_id)) mailbox_.face(*slot).store(face->sample);
 }
 
 void Telemetry::drain_haptic() {
@@ -62,6 +72,7 @@ void Telemetry::drain_haptic() {
 void Telemetry::send_operator() {
   if (!latest_) return;
   commands_.send(*latest_);
+  faces_.sent(*latest_);
   touching_ = latest_->contact_id;
   const int push = pushes_.on_sample(latest_->stamp_ns, latest_->contact_id, mailbox_, truth_);
   transparency_.sent(latest_->tick, Eigen::Vector3d(latest_->force.data()), latest_->contact_id, push);

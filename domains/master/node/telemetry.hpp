@@ -1,7 +1,7 @@
 #pragma once
 // Telemetry: the master's telemetry thread, one step() per period (250 Hz), each job in its own home: the
 // haptic loop's samples drained (and logged to haptic.csv), the view fed, the operator's commands sent and the
-// slave's states read (CommandChannel), force transparency and pushes (TransparencyMeter, PushMeter), the model
+// slave's states read (CommandChannel), where the slave met a face handed to the model (FaceObserver), force transparency and pushes (TransparencyMeter, PushMeter), the model
 // against the truth with --evaluate (ModelErrorMeter), mmt/status (StatusPublisher). The clock is read here,
 // once per step, and handed on: the meters never read it.
 #include <memory>
@@ -12,6 +12,7 @@
 #include "common/dds/participant.hpp"
 #include "domains/master/model/haptic_loop.hpp"
 #include "domains/master/node/command_channel.hpp"
+#include "domains/master/node/face_observer.hpp"
 #include "domains/master/node/master_node.hpp"
 #include "domains/master/node/model_error.hpp"
 #include "domains/master/node/network_thread.hpp"
@@ -42,6 +43,7 @@ class Telemetry {
  private:
   void drain_haptic();
   void send_operator();
+  void place_face(const SlaveSample& s);
 
   HapticLoop& loop_;
   ModelMailbox& mailbox_;
@@ -54,6 +56,8 @@ class Telemetry {
   CsvLog haptic_log_;
   TransparencyMeter transparency_;
   PushMeter pushes_;
+  FaceObserver faces_;
+  bool use_faces_;
   std::unique_ptr<ModelErrorMeter> model_error_;  // --evaluate only
   std::optional<TelemetrySample> latest_;
   std::optional<TelemetrySample> view_haptic_;  // the newest tick, kept for the view across quiet periods

@@ -92,6 +92,7 @@ int PushMeter::on_sample(Nanos now_ns, int contact_id, ModelMailbox& mailbox, co
     if (contact_id == static_cast<int>(p.object_id)) {
       p.last_contact_ns = now_ns;
       if (const auto m = xy(mailbox.model(p.slot))) p.model_end = *m;
+      if (const auto q = mailbox.parameters(p.slot).load()) p.revision = q->revision;
     } else if (to_seconds(now_ns - p.last_contact_ns) > kGapS) {
       active_ = false;
     }
@@ -104,7 +105,7 @@ int PushMeter::on_sample(Nanos now_ns, int contact_id, ModelMailbox& mailbox, co
   const auto model = slot >= 0 ? xy(mailbox.model(slot)) : std::nullopt;
   if (!model) return -1;
   Push& p = pushes_[static_cast<std::size_t>(count_)];
-  p = Push{static_cast<std::uint32_t>(contact_id), slot, now_ns, now_ns, *model, *model, {}, false, -1.0};
+  p = Push{static_cast<std::uint32_t>(contact_id), slot, now_ns, now_ns, *model, *model, {}, false, -1.0, 0};
   if (truth)
     if (const auto t = xy(truth->slot(slot))) {
       p.truth_start = *t;
@@ -142,7 +143,8 @@ nlohmann::json PushMeter::summary(const TransparencyMeter& transparency) const {
                         {"duration_s", to_seconds(p.last_contact_ns - p.start_ns)},
                         {"local_push_mm", local_mm},
                         {"force_error_rms_n", transparency.push_rms_n(i)},
-                        {"pairs", transparency.push_pairs(i)}};
+                        {"pairs", transparency.push_pairs(i)},
+                        {"model_revision", p.revision}};
     if (p.remote_m >= 0.0) {
       o["remote_push_mm"] = p.remote_m * 1e3;
       o["mismatch_mm"] = std::abs(local_mm - p.remote_m * 1e3);

@@ -71,7 +71,8 @@ class PushMeter {
   //! At the end of the run: closes the last push (its real distance is measured against the truth now).
   void finish(const TruthBoard* truth);
   //! [{object_id, start_s, duration_s, local_push_mm, remote_push_mm (with truth), mismatch_mm,
-  //!   force_error_rms_n, pairs}], times from the first push.
+  //!   force_error_rms_n, pairs, model_revision (0: the library's parameters; >= 1: a learned update had
+  //!   arrived by the push's end)}], times from the first push.
   nlohmann::json summary(const TransparencyMeter& transparency) const;
 
  private:
@@ -82,6 +83,7 @@ class PushMeter {
     std::array<double, 2> model_start{}, model_end{}, truth_start{};
     bool has_truth = false;
     double remote_m = -1.0;  // set when the next push starts (the object rests between pushes)
+    std::uint32_t revision = 0;  // the learned model revision the object had (received) while touched, latest
   };
   std::array<Push, TransparencyMeter::kMaxPushes> pushes_{};
   int count_ = 0;

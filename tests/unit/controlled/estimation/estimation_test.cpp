@@ -109,6 +109,7 @@ TEST(PerceptualDeadband, AConfidentFrictionForceGoesOutBeforeItsSplit) {
   ASSERT_TRUE(d.offer(e));
   EXPECT_DOUBLE_EQ(d.sent_mass_kg(), 0.3);
   EXPECT_DOUBLE_EQ(d.sent_friction(), 0.48 / 0.3);
+  EXPECT_FALSE(d.sent_split());
   EXPECT_FALSE(d.offer(e));  // the same product again: nothing felt
   e.friction = 0.8;  // the split is known now: both go out
   e.mass_kg = 0.6;
@@ -116,6 +117,7 @@ TEST(PerceptualDeadband, AConfidentFrictionForceGoesOutBeforeItsSplit) {
   ASSERT_TRUE(d.offer(e));
   EXPECT_DOUBLE_EQ(d.sent_friction(), 0.8);
   EXPECT_DOUBLE_EQ(d.sent_mass_kg(), 0.6);
+  EXPECT_TRUE(d.sent_split());
 }
 
 // The observer learns only while the tool slides the box and the tracker sees it move.

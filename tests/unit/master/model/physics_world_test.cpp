@@ -418,6 +418,51 @@ TEST(PhysicsWorldPolicy, TouchedBodyCorrectsNoFasterThanTheContactSpeed) {
   EXPECT_NEAR(world.body_pose(0).position.z(), 0.05, 1e-4);
 }
 
+// Where the slave met a face places it along its normal: within the contact deadband, where a tracked pose (the
+// tracker's noise) is left alone under the hand, the touch is not; and a pose that arrives while the face is
+// fresh corrects only across its normal.
+TEST(PhysicsWorldPolicy, AFaceTheSlaveMetCorrectsAlongItsNormalWhereAPoseWouldNot) {
+  const auto x_after = [](bool face, bool pose_after) {
+    PhysicsConfig c;
+    c.pushable = false;
+    PhysicsWorld world(c);
+    world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0, pose_at(0, 0, 0.03)));
+    EXPECT_TRUE(world.set_target(0, pose_at(face ? 0.0 : -0.0006, 0.0, 0.03), Eigen::Vector3d::Zero(),
+                                 Eigen::Vector3d::Zero()));
+    const Eigen::Vector3d touch(-0.1, 0.0, 0.03);  // the -x face; its outward normal is -x
+    // The slave meets that face 0.6 mm further out (toward the tool) than the model had it, and says so every
+    // 4 ms about the model as it was 20 ms before (its offset shrinks as the model is corrected).
+    std::vector<double> x(600, 0.0);
+    for (int i = 0; i < 500; ++i) {
+      x[static_cast<std::size_t>(i)] = world.body_pose(0).position.x();
+      if (face && i % 4 == 0 && i > 20) {
+        EXPECT_TRUE(world.set_face(0, Eigen::Vector3d(-1, 0, 0), 0.0006 + x[static_cast<std::size_t>(i - 20)], 0.02));
+      }
+      if (pose_after && i == 40) {
+        EXPECT_TRUE(world.set_target(0, pose_at(0.0, 0.0, 0.03), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()));
+      }
+      world.apply_force(1, Eigen::Vector3d(1.0, 0, 0), touch);
+      world.step();
+    }
+    return world.body_pose(0).position.x();
+  };
+  EXPECT_NEAR(x_after(false, false), 0.0, 1e-9);      // a 0.6 mm pose error is the tracker's noise: kept out
+  EXPECT_NEAR(x_after(true, false), -0.0006, 2e-5);   // the face is not
+  EXPECT_NEAR(x_after(true, true), -0.0006, 2e-5);    // and a pose right after it does not undo it
+}
+
+TEST(PhysicsWorldPolicy, AFaceIsRefusedWithoutATargetOrWithABadNormalOrAge) {
+  PhysicsWorld world;
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0, pose_at(0, 0, 0.03)));
+  for (int i = 0; i < 10; ++i) world.step();
+  EXPECT_FALSE(world.set_face(0, Eigen::Vector3d(-1, 0, 0), 0.001, 0.0));  // the tracker has not placed it yet
+  ASSERT_TRUE(world.set_target(0, pose_at(0, 0, 0.03), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(world.set_face(0, Eigen::Vector3d(-2, 0, 0), 0.001, 0.0));
+  EXPECT_FALSE(world.set_face(0, Eigen::Vector3d(-1, 0, 0), std::nan(""), 0.0));
+  EXPECT_FALSE(world.set_face(0, Eigen::Vector3d(-1, 0, 0), 0.001, 5.0));  // older than the history
+  EXPECT_TRUE(world.set_face(0, Eigen::Vector3d(-1, 0, 0), 0.001, 0.005));
+}
+
 TEST(PhysicsWorldPolicy, DelayedPoseIsExtrapolatedToThePresent) {
   PhysicsWorld world;
   world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.1, 0.1, 0.1), 0.3, 0.5, 0.0, pose_at(0, 0, 0.05)));

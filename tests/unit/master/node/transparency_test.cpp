@@ -91,6 +91,7 @@ TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
   EXPECT_EQ(sample(400, 7, 0.05, 0.04), 0);
   EXPECT_EQ(sample(1000, -1, 0.05, 0.05), -1); // 0.6 s without contact: it ended
   EXPECT_EQ(sample(2000, 7, 0.05, 0.06), 1);   // the second push; the truth closes the first at 60 mm
+  mailbox.parameters(0).store({0.6, 0.8, 1});  // a learned update arrives during it
   EXPECT_EQ(sample(2500, 7, 0.08, 0.08), 1);
   meter.finish(&truth);                         // the truth now closes the second: 80 - 60 = 20 mm
   const nlohmann::json j = meter.summary(transparency);
@@ -102,6 +103,8 @@ TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
   EXPECT_NEAR(j[1]["start_s"].get<double>(), 1.9, 1e-9);
   EXPECT_NEAR(j[1]["local_push_mm"].get<double>(), 30.0, 1e-9);
   EXPECT_NEAR(j[1]["remote_push_mm"].get<double>(), 20.0, 1e-9);
+  EXPECT_EQ(j[0]["model_revision"].get<int>(), 0);  // felt with the library's parameters
+  EXPECT_EQ(j[1]["model_revision"].get<int>(), 1);  // the learned ones had arrived
 }
 
 }  // namespace

@@ -24,6 +24,7 @@ mmt_unit_test(controlled_slave_tests
           slave/slave_control_test.cpp slave/slave_test.cpp
   LIBS mmt::slave)
 
-mmt_unit_test(controlled_node_tests SOURCES node/controlled_args_test.cpp LIBS mmt::controlled)
+mmt_unit_test(controlled_node_tests SOURCES node/acquisition_test.cpp node/controlled_args_test.cpp node/tracking_step_test.cpp
+  LIBS mmt::controlled)
 
 mmt_unit_test(controlled_estimation_tests SOURCES estimation/estimation_test.cpp LIBS mmt::estimation)

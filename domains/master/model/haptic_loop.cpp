@@ -157,46 +157,42 @@ void HapticLoop::apply_corrections(Nanos now_ns) {
   }
 }
 
-// Where the slave met a face: its offset from where the model had it then (PhysicsWorld::set_face).
-void HapticLoop::apply_faces(Nanos now_ns) {
+// Each slot's newest value of one kind (`lock(slot)`) not yet applied goes to `apply(body, value)`; a read that
+// would wait for a writer preempted mid-store is tried again next tick.
+template <typename T, typename Lock, typename Apply>
+void HapticLoop::apply_new(Lock lock, std::array<std::uint64_t, ModelMailbox::kMaxObjects>& applied, Apply apply) {
   for (int s = 0; s < slots_; ++s) {
     const auto i = static_cast<std::size_t>(s);
     const int body = body_of_slot_[i];
-    auto& f = mailbox_.face(s);
-    const std::uint64_t version = f.version();
-    if (body < 0 || version == applied_faces_[i]) continue;
-    FaceSample value;
-    const auto read = f.try_load(value, kSeqLockAttempts);
-    if (read == SeqLock<FaceSample>::Read::kBusy) {
+    SeqLock<T>& slot = lock(s);
+    const std::uint64_t version = slot.version();
+    if (body < 0 || version == applied[i]) continue;
+    T value;
+    const auto read = slot.try_load(value, kSeqLockAttempts);
+    if (read == SeqLock<T>::Read::kBusy) {
       ++stats_.seqlock_gave_up;
       continue;
     }
-    applied_faces_[i] = version;
-    const Eigen::Vector3d n(value.normal[0], value.normal[1], value.normal[2]);
-    if (read == SeqLock<FaceSample>::Read::kValue &&
-        world_.set_face(body, n, value.offset_m, to_seconds(now_ns - value.model_ns)))
-      ++stats_.faces_applied;
+    applied[i] = version;
+    if (read == SeqLock<T>::Read::kValue) apply(body, value);
   }
+}
+
+// Where the slave met a face: its offset from where the model had it then (PhysicsWorld::set_face).
+void HapticLoop::apply_faces(Nanos now_ns) {
+  apply_new<FaceSample>([this](int s) -> SeqLock<FaceSample>& { return mailbox_.face(s); }, applied_faces_,
+                        [&](int body, const FaceSample& f) {
+                          const Eigen::Vector3d n(f.normal[0], f.normal[1], f.normal[2]);
+                          if (world_.set_face(body, n, f.offset_m, to_seconds(now_ns - f.model_ns))) ++stats_.faces_applied;
+                        });
 }
 
 // Learned mass and friction: the world ramps them in (no force step while the operator pushes).
 void HapticLoop::apply_parameters() {
-  for (int s = 0; s < slots_; ++s) {
-    const auto i = static_cast<std::size_t>(s);
-    const int body = body_of_slot_[i];
-    auto& p = mailbox_.parameters(s);
-    const std::uint64_t version = p.version();
-    if (body < 0 || version == applied_parameters_[i]) continue;
-    BodyParameters value;
-    const auto read = p.try_load(value, kSeqLockAttempts);
-    if (read == SeqLock<BodyParameters>::Read::kBusy) {
-      ++stats_.seqlock_gave_up;
-      continue;
-    }
-    applied_parameters_[i] = version;
-    if (read == SeqLock<BodyParameters>::Read::kValue && world_.set_parameters(body, value.mass_kg, value.friction))
-      ++stats_.model_updates_applied;
-  }
+  apply_new<BodyParameters>([this](int s) -> SeqLock<BodyParameters>& { return mailbox_.parameters(s); },
+                            applied_parameters_, [&](int body, const BodyParameters& p) {
+                              if (world_.set_parameters(body, p.mass_kg, p.friction)) ++stats_.model_updates_applied;
+                            });
 }
 
 void HapticLoop::run(double rate_hz, int rt_priority, const std::atomic<bool>& stop) {

@@ -134,6 +134,8 @@ class HapticLoop {
   void apply_corrections(Nanos now_ns);
   void apply_parameters();
   void apply_faces(Nanos now_ns);
+  template <typename T, typename Lock, typename Apply>
+  void apply_new(Lock lock, std::array<std::uint64_t, ModelMailbox::kMaxObjects>& applied, Apply apply);
   void show_target(int body);
   void fail(std::string reason, bool device);
   std::atomic<int> push_request_{-1};  // -1 none, else 0/1

@@ -22,6 +22,7 @@
 #include "common/dds/qos_check.hpp"
 #include "common/error.hpp"
 #include "tests/support/expect_error.hpp"
+#include "tests/support/wait_for.hpp"
 
 namespace mmt::dds {
 namespace {
@@ -193,14 +194,7 @@ bool carries_data(const unsigned char* b, std::size_t n, const std::array<unsign
   return false;
 }
 
-bool wait_for(const std::function<bool()>& condition, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
-}
+using test::wait_for;
 
 // Fast DDS would resend the reader's first announcement (sequence number 1 of the SEDP subscriptions writer)
 // forever, and the emulator drops it every time: only a fresh announcement can make the writer match.

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "domains/controlled/node/startup.hpp"
+#include "tests/support/wait_for.hpp"
 
 namespace mmt::controlled::node {
 namespace {
@@ -16,15 +17,7 @@ namespace {
 constexpr int kDomain = 97;  // away from the executables' default domain and the other tests'
 const std::string kQos = std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml";
 
-template <typename F>
-bool wait_for(F done, std::chrono::milliseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
-}
+using test::wait_for;
 
 TEST(TrackingStep, EveryFramePublishesThePoseInTheEnvironmentFrameAndTheTruthApart) {
   ControlledConfig c;

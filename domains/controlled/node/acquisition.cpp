@@ -50,6 +50,7 @@ void Acquisition::process(Frame& frame) {
   p.seq = frame.seq;
   p.capture_ns = frame.capture_ns;
   p.truth_in_sensor = frame.truth_in_sensor;
+  p.more_truth_in_sensor = frame.more_truth_in_sensor;
   if (slave_) p.tool = slave_->reading();
   p.frame = frame.cloud;
   p.object = std::make_shared<Cloud>();

@@ -13,6 +13,8 @@
 namespace mmt::controlled {
 namespace {
 
+constexpr std::size_t kMaxTeleopObjects = 5;  // the five-object scene the haptic loop is sized and measured for
+
 // The teleoperation options: the slave and the remote world's own physics.
 void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave, bool& no_estimation) {
   cli.choice("slave", &slave, {"sim", "none"},
@@ -56,6 +58,29 @@ std::vector<ObjectEntry> object_entries(const ControlledConfig& c, const std::st
   std::vector<ObjectEntry> entries;
   const std::filesystem::path library = c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file;
   for (const std::string& spec : split_object_list(c.object)) entries.push_back(resolve_object(spec, library, symmetry));
+  return entries;
+}
+
+// teleop-clutter's objects: the library's default box (the pushed one), a smaller box ahead of it, the can and the
+// L bracket (the built-in meshes), all of the first's material.
+std::vector<ObjectEntry> clutter_entries(const ControlledConfig& c, const std::string& symmetry) {
+  std::vector<ObjectEntry> entries = object_entries(c, symmetry);  // the default --object: the library box
+  const ObjectEntry first = entries.front();
+  const auto like_first = [&](const std::string& name, const Eigen::Vector3d& size,
+                              std::shared_ptr<const TriangleMesh> mesh, Symmetry sym) {
+    ObjectEntry e = first;
+    e.name = name;
+    e.dimensions_m = size;
+    e.geometry = std::move(mesh);
+    e.symmetry = sym;
+    e.mesh.clear();
+    return e;
+  };
+  const auto can = std::make_shared<const TriangleMesh>(can_mesh());
+  const auto bracket = std::make_shared<const TriangleMesh>(bracket_mesh());
+  entries.push_back(like_first("box:0.12x0.08x0.05", {0.12, 0.08, 0.05}, nullptr, Symmetry::Box));
+  entries.push_back(like_first("can", can->bounds().sizes(), can, Symmetry::Axial));
+  entries.push_back(like_first("bracket", bracket->bounds().sizes(), bracket, Symmetry::None));
   return entries;
 }
 
@@ -107,9 +132,11 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
              "depth source: synthetic (default, built-in Kinect v1 scene), pcd:DIR, openni[:URI|FILE.oni], freenect");
   cli.choice("scenario", &scenario,
              {"static", "translate", "rotate", "combined", "fast", "faster", "occlusion", "two-objects", "five-objects", "teleop",
-              "hidden"},
-             "synthetic scenario (default static); teleop: the box rests in a simulated remote world until the "
-             "slave pushes it; hidden: translate with a panel hiding the box completely from 2 to 3 s");
+              "teleop-clutter", "hidden"},
+             "synthetic scenario (default static); teleop: the --object list (up to five: boxes or meshes) rests in a "
+             "simulated remote world, the first a few cm before the second, until the slave pushes them; "
+             "teleop-clutter: teleop with two boxes, a can and an L bracket; hidden: translate with a panel hiding the "
+             "box completely from 2 to 3 s");
   std::string slave = "auto";
   bool no_estimation = false;
   add_teleop_options(cli, c, slave, no_estimation);
@@ -141,7 +168,11 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
     std::fputs(cli.help().c_str(), stdout);
     return std::nullopt;
   }
-  const std::vector<ObjectEntry> entries = object_entries(c, symmetry);
+  const bool clutter = scenario == "teleop-clutter";
+  if (clutter && cli.given("object"))
+    throw ConfigError("--scenario teleop-clutter sets its own objects; use --scenario teleop --object A,B,... instead");
+  if (clutter) scenario = "teleop";
+  const std::vector<ObjectEntry> entries = clutter ? clutter_entries(c, symmetry) : object_entries(c, symmetry);
   c.object_entry = entries.front();
   c.more_objects.assign(entries.begin() + 1, entries.end());
   c.box_size_m = c.object_entry.dimensions_m;
@@ -163,9 +194,9 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
     throw ConfigError("--slave sim: the simulated slave acts on the remote world of --scenario teleop "
                       "(synthetic source); use --slave none otherwise");
   refuse_inapplicable(cli, c, no_estimation);
-  if (teleop && c.object_entry.geometry)  // rendered as a box, it would be tracked against the wrong shape
-    throw ConfigError("--scenario teleop: the remote world simulates boxes, not '" + c.object_entry.name +
-                      "' (a mesh); use box:LxWxH or a library box");
+  if (teleop && c.more_objects.size() + 1 > kMaxTeleopObjects)
+    throw ConfigError("--scenario teleop: at most " + std::to_string(kMaxTeleopObjects) + " objects in --object (" +
+                      std::to_string(c.more_objects.size() + 1) + " given)");
   if (teleop) {  // the box rests square to the x axis in front of the master's workspace, to be pushed along +x
     c.synthetic.box_start_m = Eigen::Vector3d(0.0, 0.0, 0.0);
     c.synthetic.box_start_yaw_deg = 0.0;

@@ -36,7 +36,7 @@ std::string flush_recording(Recorder& recorder) {
 nlohmann::json run_controlled(const ControlledConfig& c) {
   // The source first: a missing device or recording is a configuration error, reported before DDS starts.
   std::unique_ptr<RemoteWorld> world = make_remote_world(c);
-  std::unique_ptr<FrameSource> source = make_source(c, live_view(world.get(), c.slave));
+  std::unique_ptr<FrameSource> source = make_source(c, live_view(c, world.get(), c.slave));
   dds::Participant participant(c.common.qos_file, c.common.domain,
                                {.netem = c.common.netem,
                                 .interface_address = c.common.interface_address,
@@ -44,7 +44,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   Writers out(participant);
   std::unique_ptr<Slave> slave = c.slave ? std::make_unique<Slave>(slave_config(c), *world, participant) : nullptr;
   std::vector<Pose> world_start;
-  for (int i = 0; world && i < world->box_count(); ++i) world_start.push_back(world->box_pose(i));
+  for (int i = 0; world && i < world->object_count(); ++i) world_start.push_back(world->object_pose(i));
   const Intrinsics in = source->intrinsics();
   Preprocessor pre(PreprocessConfig{c.tracker.leaf_m, c.roi, c.floor});
   std::unique_ptr<Recorder> recorder;

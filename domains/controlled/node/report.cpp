@@ -133,10 +133,10 @@ nlohmann::json estimation_json(const TrackedScene& st, const Slave& slave) {
 
 nlohmann::json world_json(const RemoteWorld& world, const std::vector<Pose>& start) {
   nlohmann::json objects = nlohmann::json::array();
-  for (int i = 0; i < world.box_count(); ++i) {
-    const Pose end = world.box_pose(i);
+  for (int i = 0; i < world.object_count(); ++i) {
+    const Pose end = world.object_pose(i);
     const Pose& s0 = start[static_cast<std::size_t>(i)];
-    objects.push_back({{"id", kObjectId + static_cast<std::uint32_t>(i)},
+    objects.push_back({{"id", world.object_id(i)},
                        {"displacement_m", (end.position - s0.position).norm()},
                        {"displacement_x_m", end.position.x() - s0.position.x()},
                        {"rotation_deg", Eigen::AngleAxisd(end.orientation * s0.orientation.conjugate()).angle() * 180.0 / M_PI},

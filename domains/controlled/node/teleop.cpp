@@ -2,46 +2,113 @@
 // the live view the synthetic source renders, and the learned parameters re-announced on mmt/objects.
 #include "domains/controlled/node/teleop.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "common/log.hpp"
 #include "domains/controlled/node/wire.hpp"
+#include "domains/controlled/sim/mesh_raycaster.hpp"
 #include "domains/controlled/sim/synthetic_scene.hpp"
 
 namespace mmt::controlled::node {
 
+namespace {
+
+constexpr double kPushedGapM = 0.04;  // between the first object and the second, along the push (+x)
+// Where the objects after the second stand (floor x, y in m, yaw in deg): beside the push's line, apart from one
+// another, in the camera's view and within the master's default reach (±0.15 m), so the push script can be aimed
+// at any of them (--sim-target) from −x. The fourth is turned half round: an L bracket there shows −x its inner
+// corner (its open side), which a push along +x meets.
+constexpr double kBesideSlots[3][3] = {{-0.08, 0.13, 0.0}, {0.08, 0.15, 180.0}, {0.0, -0.17, 0.0}};
+
+// The object's frame resting on the floor at (x, y) turned by yaw about the floor normal.
+Pose resting(const ObjectEntry& e, double x, double y, double yaw_deg) {
+  Pose p;
+  const double rest = e.geometry ? -e.geometry->bounds().min().z() : 0.5 * e.dimensions_m.z();
+  p.position = {x, y, rest};
+  p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+  return p;
+}
+
+// The object's extent along x from its frame: (back, front), m.
+std::pair<double, double> x_extent(const ObjectEntry& e) {
+  if (!e.geometry) return {-0.5 * e.dimensions_m.x(), 0.5 * e.dimensions_m.x()};
+  const Eigen::AlignedBox3d b = e.geometry->bounds();
+  return {b.min().x(), b.max().x()};
+}
+
+}  // namespace
+
+std::vector<ObjectEntry> teleop_objects(const ControlledConfig& c) {
+  std::vector<ObjectEntry> all{c.object_entry};
+  all.insert(all.end(), c.more_objects.begin(), c.more_objects.end());
+  return all;
+}
+
+std::vector<Pose> teleop_layout(const std::vector<ObjectEntry>& objects) {
+  std::vector<Pose> poses;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    if (k == 0) {
+      poses.push_back(resting(objects[0], 0.0, 0.0, 0.0));
+    } else if (k == 1) {  // its back kPushedGapM ahead of the first's front
+      const double x = x_extent(objects[0]).second + kPushedGapM - x_extent(objects[1]).first;
+      poses.push_back(resting(objects[1], x, 0.0, 0.0));
+    } else {
+      const auto& slot = kBesideSlots[std::min<std::size_t>(k - 2, 2)];
+      poses.push_back(resting(objects[k], slot[0], slot[1], slot[2]));
+    }
+  }
+  return poses;
+}
+
 std::unique_ptr<RemoteWorld> make_remote_world(const ControlledConfig& c) {
   if (c.synthetic.scenario != Scenario::Teleop || c.source != "synthetic") return nullptr;
-  RemoteBox box;
-  box.id = kObjectId;
-  box.size_m = c.box_size_m;
-  box.mass_kg = c.object_entry.mass_kg * c.world_mass_scale;
-  box.friction = c.world_friction >= 0.0 ? c.world_friction : c.object_entry.friction;
-  box.pose = SyntheticScene(c.synthetic).box_in_world(0.0);
+  const std::vector<ObjectEntry> entries = teleop_objects(c);
+  const std::vector<Pose> poses = teleop_layout(entries);
+  std::vector<RemoteObject> objects;
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const ObjectEntry& e = entries[k];
+    RemoteObject o;
+    o.id = kObjectId + static_cast<std::uint32_t>(k);
+    o.size_m = e.dimensions_m;
+    // A mesh as the master models it (the same decomposition, sensing/convex_parts.hpp).
+    if (e.geometry) o.parts = convex_parts(*e.geometry, kMaxHullPoints, kMaxParts).parts;
+    o.mass_kg = e.mass_kg * c.world_mass_scale;
+    o.friction = c.world_friction >= 0.0 ? c.world_friction : e.friction;
+    o.pose = poses[k];
+    objects.push_back(std::move(o));
+  }
   RemoteWorldConfig wc;
   wc.tool_radius_m = c.tool_radius_m;
   wc.tool_mass_kg = c.slave_config.impedance.tool_mass_kg;
   wc.step_s = 1.0 / c.slave_config.rate_hz;
-  return std::make_unique<RemoteWorld>(wc, std::vector<RemoteBox>{box});
+  return std::make_unique<RemoteWorld>(wc, objects);
 }
 
 SlaveConfig slave_config(const ControlledConfig& c) {
   SlaveConfig sc = c.slave_config;
   sc.priors.clear();
-  FrictionMassConfig prior;
-  prior.prior_friction = c.object_entry.friction;
-  prior.prior_mass_kg = c.object_entry.mass_kg;
-  sc.priors.push_back(prior);
+  for (const ObjectEntry& e : teleop_objects(c)) {  // the library's values of each object of the world
+    FrictionMassConfig prior;
+    prior.prior_friction = e.friction;
+    prior.prior_mass_kg = e.mass_kg;
+    sc.priors.push_back(prior);
+  }
   return sc;
 }
 
-SyntheticSource::LiveWorld live_view(const RemoteWorld* world, bool with_tool) {
+SyntheticSource::LiveWorld live_view(const ControlledConfig& c, const RemoteWorld* world, bool with_tool) {
   if (!world) return {};
-  return [world, with_tool] {
+  // Each object's shape, made once: a box's edges, or the mesh's ray caster.
+  std::vector<SyntheticScene::LiveObject> shapes;
+  for (const ObjectEntry& e : teleop_objects(c))
+    shapes.push_back({Pose{}, e.dimensions_m, e.geometry ? std::make_shared<MeshRaycaster>(*e.geometry) : nullptr});
+  return [world, with_tool, shapes] {
     const WorldSnapshot s = world->snapshot();
     SyntheticScene::LiveWorld live;
-    for (int i = 0; i < s.boxes; ++i) {
-      const auto& e = s.box_size[static_cast<std::size_t>(i)];
-      live.boxes.emplace_back(s.box(i), Eigen::Vector3d(e[0], e[1], e[2]));
-    }
+    live.objects = shapes;
+    for (int i = 0; i < s.objects && i < static_cast<int>(shapes.size()); ++i)
+      live.objects[static_cast<std::size_t>(i)].pose = s.object(i);
     if (with_tool) live.tool = s.tool_position();
     live.tool_radius_m = s.tool_radius_m;
     return live;
@@ -49,7 +116,7 @@ SyntheticSource::LiveWorld live_view(const RemoteWorld* world, bool with_tool) {
 }
 
 void arm_deadbands(TrackedScene& st, const RemoteWorld& world, const DeadbandConfig& config) {
-  for (int k = 0; k < world.box_count() && k < static_cast<int>(st.tracks.size()); ++k) {
+  for (int k = 0; k < world.object_count() && k < static_cast<int>(st.tracks.size()); ++k) {
     const ObjectEntry& e = st.set->tracks()[static_cast<std::size_t>(k)].entry;
     st.tracks[static_cast<std::size_t>(k)].deadband.emplace(config, e.friction, e.mass_kg);
   }

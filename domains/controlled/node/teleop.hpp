@@ -3,6 +3,7 @@
 // the slave's configuration, what the synthetic Kinect sees of that world, and the learned parameters the slave's
 // estimation sends on to the master (through a perceptual deadband).
 #include <memory>
+#include <vector>
 
 #include "domains/controlled/estimation/deadband.hpp"
 #include "domains/controlled/node/controlled_node.hpp"
@@ -11,15 +12,23 @@
 
 namespace mmt::controlled::node {
 
-//! The remote world of --scenario teleop: the scene's box as a dynamic body with the world's own parameters
-//! (nothing otherwise).
+//! The objects of --scenario teleop, in --object order (the first is pushed).
+std::vector<ObjectEntry> teleop_objects(const ControlledConfig& c);
+
+//! Where they rest at start (environment frame): the first at the origin square to x, to be pushed along +x; the
+//! second on the push's line a few centimetres ahead of it, so the push drives the first into the second; the
+//! others behind the push's line, apart.
+std::vector<Pose> teleop_layout(const std::vector<ObjectEntry>& objects);
+
+//! The remote world of --scenario teleop: each object (a box, a mesh's hull or convex parts) as a dynamic body
+//! with the world's own parameters (nothing otherwise).
 std::unique_ptr<RemoteWorld> make_remote_world(const ControlledConfig& c);
 
-//! The slave's configuration with the estimator's priors: the library's values of the world's box.
+//! The slave's configuration with the estimator's priors: the library's values of each object of the world.
 SlaveConfig slave_config(const ControlledConfig& c);
 
-//! What the synthetic Kinect sees of the remote world now: its boxes, and the tool when a slave holds one.
-SyntheticSource::LiveWorld live_view(const RemoteWorld* world, bool with_tool);
+//! What the synthetic Kinect sees of the remote world now: its objects, and the tool when a slave holds one.
+SyntheticSource::LiveWorld live_view(const ControlledConfig& c, const RemoteWorld* world, bool with_tool);
 
 //! Estimation: the remote world's boxes are the first tracks, in order; each gets its deadband, starting from what
 //! the master models now (the library's values).

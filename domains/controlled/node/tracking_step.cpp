@@ -59,7 +59,8 @@ TrackResult TrackingStep::track_one(std::size_t k, const Prepared& item, const C
   // last 0.2 s of tracked positions).
   if (slave_ && !lost && horizontal_speed(n, pose_env.position, item.capture_ns) > kMovingSpeedMPerS)
     slave_->observe_motion(static_cast<int>(k), item.capture_ns);
-  const std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : n.static_truth_in_sensor;
+  std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : n.static_truth_in_sensor;
+  if (k > 0 && k - 1 < item.more_truth_in_sensor.size()) truth = item.more_truth_in_sensor[k - 1];  // a live world
   if (truth) evaluate(t, n, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);
   return tr;
 }

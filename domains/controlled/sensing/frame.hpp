@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/geometry.hpp"
 #include "common/time.hpp"
@@ -35,6 +36,8 @@ struct Frame {
   Nanos capture_ns = 0;                  //!< system-clock capture stamp
   Cloud::Ptr cloud;                      //!< organized width x height, sensor frame
   std::optional<Pose> truth_in_sensor;   //!< object pose (box centre frame) in the sensor frame, when known
+  //! A live world's other objects' truth (teleop), in the world's order after the first; evaluation only.
+  std::vector<Pose> more_truth_in_sensor;
 };
 
 }  // namespace mmt::controlled

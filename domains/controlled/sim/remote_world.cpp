@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "common/bullet/convert.hpp"
+#include "common/bullet/hull.hpp"
+#include "common/bullet/mass_properties.hpp"
 #include "common/bullet/solver.hpp"
 #include "common/error.hpp"
 
@@ -18,15 +20,17 @@ using bullet::from_bt;
 using bullet::to_bt;
 
 struct Body {
+  std::vector<std::unique_ptr<btCollisionShape>> children;  // a compound's parts (before `shape`, which holds them)
   std::unique_ptr<btCollisionShape> shape;
   std::unique_ptr<btDefaultMotionState> motion;
   std::unique_ptr<btRigidBody> body;
+  Pose principal;  // the body's frame (centre of mass, principal axes) in the object's frame
 };
 
 }  // namespace
 
-Pose WorldSnapshot::box(int i) const {
-  const auto& b = box_pose[static_cast<std::size_t>(i)];
+Pose WorldSnapshot::object(int i) const {
+  const auto& b = object_pose[static_cast<std::size_t>(i)];
   Pose p;
   p.position = {b[0], b[1], b[2]};
   p.orientation = Eigen::Quaterniond(b[3], b[4], b[5], b[6]).normalized();
@@ -40,34 +44,62 @@ struct RemoteWorld::Impl {
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
   std::unique_ptr<btDiscreteDynamicsWorld> world;
   Body floor, tool;
-  std::vector<Body> boxes;
-  std::vector<Eigen::Vector3d> sizes;
+  std::vector<Body> objects;
 
   ~Impl() {
     if (!world) return;
-    for (auto& b : boxes) world->removeRigidBody(b.body.get());
+    for (auto& b : objects) world->removeRigidBody(b.body.get());
     if (tool.body) world->removeRigidBody(tool.body.get());
     if (floor.body) world->removeRigidBody(floor.body.get());
   }
 
-  Body make(std::unique_ptr<btCollisionShape> shape, double mass, const Pose& pose, double friction, int id) {
-    Body b;
-    b.shape = std::move(shape);
-    btVector3 inertia(0, 0, 0);
-    if (mass > 0) b.shape->calculateLocalInertia(mass, inertia);
-    b.motion = std::make_unique<btDefaultMotionState>(to_bt(pose));
-    btRigidBody::btRigidBodyConstructionInfo info(mass, b.motion.get(), b.shape.get(), inertia);
+  // A body of `shape` whose frame is `principal` in the object's frame (inertia per kg along its axes).
+  void make(Body& b, double mass, const Eigen::Vector3d& inertia_per_kg, const Pose& pose, double friction, int id) {
+    b.motion = std::make_unique<btDefaultMotionState>(to_bt(pose * b.principal));
+    btRigidBody::btRigidBodyConstructionInfo info(mass, b.motion.get(), b.shape.get(), to_bt(mass * inertia_per_kg));
     info.m_friction = friction;
     info.m_restitution = 0.0;
     b.body = std::make_unique<btRigidBody>(info);
     b.body->setUserIndex(id);
-    b.body->setActivationState(DISABLE_DEACTIVATION);  // a box at rest must still feel the first touch
+    b.body->setActivationState(DISABLE_DEACTIVATION);  // an object at rest must still feel the first touch
     world->addRigidBody(b.body.get());
+  }
+
+  // The object's shape in its principal frame: a box, a hull, or a compound of hulls.
+  Body object_body(const RemoteObject& o, double margin_m, Eigen::Vector3d& inertia_per_kg) const {
+    Body b;
+    const bullet::MassProperties mp =
+        o.parts.empty() ? bullet::box_mass_properties(o.size_m) : bullet::hull_mass_properties(o.parts);
+    b.principal = mp.principal;
+    inertia_per_kg = mp.inertia_per_kg;
+    if (o.parts.empty()) {
+      b.shape = std::make_unique<btBoxShape>(to_bt(0.5 * o.size_m));
+      b.shape->setMargin(margin_m);
+      return b;
+    }
+    std::vector<std::unique_ptr<btCollisionShape>> hulls;
+    for (const auto& part : o.parts) {
+      std::vector<Eigen::Vector3d> q = part;
+      for (auto& p : q) p = mp.principal.orientation.conjugate() * (p - mp.principal.position);
+      std::unique_ptr<btConvexHullShape> hull = bullet::shrunk_hull_shape(q, margin_m);
+      MMT_THROW_UNLESS(hull != nullptr, "RemoteWorld: a convex part encloses too little volume to simulate");
+      hulls.push_back(std::move(hull));
+    }
+    if (hulls.size() == 1) {
+      b.shape = std::move(hulls.front());
+      return b;
+    }
+    auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(hulls.size()));
+    btTransform identity;
+    identity.setIdentity();
+    for (auto& h : hulls) compound->addChildShape(identity, h.get());
+    b.children = std::move(hulls);
+    b.shape = std::move(compound);
     return b;
   }
 };
 
-RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<RemoteBox>& boxes)
+RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<RemoteObject>& objects)
     : config_(config), impl_(std::make_unique<Impl>()) {
   MMT_THROW_UNLESS(config.step_s > 0.0 && std::isfinite(config.step_s), "RemoteWorldConfig.step_s must be > 0");
   MMT_THROW_UNLESS(config.tool_radius_m > 0.0 && config.tool_mass_kg > 0.0,
@@ -75,7 +107,7 @@ RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<Remo
   MMT_THROW_UNLESS(config.contact_stiffness_n_per_m > 0.0 && config.contact_damping_n_s_per_m >= 0.0 &&
                        config.force_sensor_hz > 0.0,
                    "RemoteWorldConfig: contact stiffness and sensor bandwidth must be > 0");
-  MMT_THROW_UNLESS(static_cast<int>(boxes.size()) <= WorldSnapshot::kMaxBoxes, "RemoteWorld: at most 8 boxes");
+  MMT_THROW_UNLESS(static_cast<int>(objects.size()) <= WorldSnapshot::kMaxObjects, "RemoteWorld: at most 8 objects");
   Impl& w = *impl_;
   w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
@@ -86,106 +118,128 @@ RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<Remo
   w.world->setGravity(btVector3(0, 0, config.gravity));
   bullet::use_holding_friction(w.world->getSolverInfo());
 
-  // Friction combines as the product (Bullet's rule): the floor is 1, so a box's friction is the box–floor μ;
-  // the tool is frictionless (a polished sphere), so it pushes along the contact normal only.
+  // Friction combines as the product (Bullet's rule): the floor is 1, so an object's friction is the object–floor
+  // μ (and between two objects the product of theirs); the tool is frictionless (a polished sphere: its penalty
+  // contact pushes along the contact normal only).
   Pose floor_pose;
   floor_pose.position = {0, 0, -0.05};
-  auto floor_shape = std::make_unique<btBoxShape>(btVector3(5.0, 5.0, 0.05));
-  floor_shape->setMargin(config.margin_m);
-  w.floor = w.make(std::move(floor_shape), 0.0, floor_pose, 1.0, kFloorId);
+  w.floor.shape = std::make_unique<btBoxShape>(btVector3(5.0, 5.0, 0.05));
+  w.floor.shape->setMargin(config.margin_m);
+  w.make(w.floor, 0.0, Eigen::Vector3d::Zero(), floor_pose, 1.0, kFloorId);
 
-  for (const RemoteBox& b : boxes) {
-    MMT_THROW_UNLESS(b.id >= 1 && b.mass_kg > 0.0 && b.friction >= 0.0 && b.size_m.minCoeff() > 4 * config.margin_m,
-                     "RemoteWorld: a box needs id >= 1, mass > 0, friction >= 0 and edges above 4 margins");
-    auto shape = std::make_unique<btBoxShape>(to_bt(0.5 * b.size_m));
-    shape->setMargin(config.margin_m);
-    w.boxes.push_back(w.make(std::move(shape), b.mass_kg, b.pose, b.friction, static_cast<int>(b.id)));
-    w.sizes.push_back(b.size_m);
+  for (const RemoteObject& o : objects) {
+    MMT_THROW_UNLESS(o.id >= 1 && o.mass_kg > 0.0 && o.friction >= 0.0 && o.size_m.minCoeff() > 4 * config.margin_m,
+                     "RemoteWorld: an object needs id >= 1, mass > 0, friction >= 0 and edges above 4 margins");
+    for (const auto& part : o.parts)
+      MMT_THROW_UNLESS(part.size() >= 4, "RemoteWorld: a convex part needs at least 4 points");
+    Eigen::Vector3d inertia_per_kg;
+    Body& b = w.objects.emplace_back(w.object_body(o, config.margin_m, inertia_per_kg));
+    w.make(b, o.mass_kg, inertia_per_kg, o.pose, o.friction, static_cast<int>(o.id));
   }
   Pose tool_pose;
   tool_pose.position = config.tool_start_m;
-  auto sphere = std::make_unique<btSphereShape>(config.tool_radius_m);
-  w.tool = w.make(std::move(sphere), config.tool_mass_kg, tool_pose, 0.0, kToolId);
+  w.tool.shape = std::make_unique<btSphereShape>(config.tool_radius_m);
+  w.make(w.tool, config.tool_mass_kg, Eigen::Vector3d::Constant(0.4 * config.tool_radius_m * config.tool_radius_m),
+         tool_pose, 0.0, kToolId);
   w.tool.body->setGravity(btVector3(0, 0, 0));
-  w.tool.body->setContactStiffnessAndDamping(config.contact_stiffness_n_per_m, config.contact_damping_n_s_per_m);
   w.tool.body->setAngularFactor(0.0);
-  w.tool.body->setCcdMotionThreshold(static_cast<btScalar>(config.tool_radius_m));
-  w.tool.body->setCcdSweptSphereRadius(static_cast<btScalar>(0.8 * config.tool_radius_m));
+  // Its contacts are found by Bullet but left to tool_contacts(): the solver neither pushes it nor is pushed by it.
+  w.tool.body->setCollisionFlags(w.tool.body->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
   tool_.position = config.tool_start_m;
   publish_snapshot();
 }
 
 RemoteWorld::~RemoteWorld() = default;
 
-int RemoteWorld::box_count() const { return static_cast<int>(impl_->boxes.size()); }
+int RemoteWorld::object_count() const { return static_cast<int>(impl_->objects.size()); }
 
-std::uint32_t RemoteWorld::box_id(int i) const {
-  return static_cast<std::uint32_t>(impl_->boxes.at(static_cast<std::size_t>(i)).body->getUserIndex());
+std::uint32_t RemoteWorld::object_id(int i) const {
+  return static_cast<std::uint32_t>(impl_->objects.at(static_cast<std::size_t>(i)).body->getUserIndex());
 }
 
-Pose RemoteWorld::box_pose(int i) const {
+Pose RemoteWorld::object_pose(int i) const {
+  const Body& b = impl_->objects.at(static_cast<std::size_t>(i));
   btTransform t;
-  impl_->boxes.at(static_cast<std::size_t>(i)).motion->getWorldTransform(t);
-  return from_bt(t);
+  b.motion->getWorldTransform(t);
+  return from_bt(t) * b.principal.inverse();
 }
 
 void RemoteWorld::step(const Eigen::Vector3d& actuation_n) {
   Impl& w = *impl_;
   btRigidBody& tool = *w.tool.body;
   tool.clearForces();
+  tool_contacts();
   if (actuation_n.allFinite()) tool.applyCentralForce(to_bt(actuation_n));
+  tool.applyCentralForce(to_bt(contact_force_));
   w.world->stepSimulation(config_.step_s, 1, config_.step_s);
   ++steps_;
-  measure_contacts();
+  measure_tool();
   publish_snapshot();
 }
 
-// The environment's force on the tool: the normal impulses of the step's contact points over the step.
-void RemoteWorld::measure_contacts() {
+// The tool's penalty contacts as the bodies are now: Bullet's manifolds of the latest collision detection,
+// refreshed to the current transforms; per manifold (a part, the floor) its deepest point pushes the tool out
+// along the normal with k·depth − c·(approach speed), at least zero, and the other body back at that point.
+void RemoteWorld::tool_contacts() {
   Impl& w = *impl_;
   const btRigidBody* tool = w.tool.body.get();
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();
-  int contact = -1;
+  contact_force_.setZero();
+  contact_id_ = -1;
   double strongest = 0.0;
+  const Eigen::Vector3d tool_v = from_bt(tool->getLinearVelocity());
   const int manifolds = w.dispatcher->getNumManifolds();
   for (int m = 0; m < manifolds; ++m) {
-    const btPersistentManifold* pm = w.dispatcher->getManifoldByIndexInternal(m);
+    btPersistentManifold* pm = w.dispatcher->getManifoldByIndexInternal(m);
     const bool tool_is_a = pm->getBody0() == tool;
     if (!tool_is_a && pm->getBody1() != tool) continue;
-    const btCollisionObject* other = tool_is_a ? pm->getBody1() : pm->getBody0();
-    Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    for (int k = 0; k < pm->getNumContacts(); ++k) {
-      const btManifoldPoint& p = pm->getContactPoint(k);
-      // normalWorldOnB points from B toward A; the solver pushes A along it.
-      const Eigen::Vector3d n = from_bt(p.m_normalWorldOnB) * (tool_is_a ? 1.0 : -1.0);
-      f += n * (p.getAppliedImpulse() / config_.step_s);
-    }
-    force += f;
-    if (f.norm() > strongest) {
-      strongest = f.norm();
-      contact = other->getUserIndex();
+    pm->refreshContactPoints(pm->getBody0()->getWorldTransform(), pm->getBody1()->getWorldTransform());
+    int deepest = -1;
+    double depth = 0.0;
+    for (int k = 0; k < pm->getNumContacts(); ++k)
+      if (-pm->getContactPoint(k).getDistance() > depth) {
+        depth = -pm->getContactPoint(k).getDistance();
+        deepest = k;
+      }
+    if (deepest < 0) continue;
+    const btManifoldPoint& p = pm->getContactPoint(deepest);
+    // normalWorldOnB points from B toward A.
+    const Eigen::Vector3d n = from_bt(p.m_normalWorldOnB) * (tool_is_a ? 1.0 : -1.0);
+    const Eigen::Vector3d at = from_bt(tool_is_a ? p.getPositionWorldOnB() : p.getPositionWorldOnA());
+    btRigidBody* other = btRigidBody::upcast(const_cast<btCollisionObject*>(tool_is_a ? pm->getBody1() : pm->getBody0()));
+    const Eigen::Vector3d rel = at - from_bt(other->getCenterOfMassPosition());
+    const Eigen::Vector3d other_v = from_bt(other->getVelocityInLocalPoint(to_bt(rel)));
+    const double approach = -(tool_v - other_v).dot(n);
+    const double f = config_.contact_stiffness_n_per_m * depth + config_.contact_damping_n_s_per_m * approach;
+    if (!(f > 0.0)) continue;
+    contact_force_ += f * n;
+    if (other->getInvMass() > 0.0) other->applyForce(to_bt(-f * n), to_bt(rel));
+    if (f > strongest) {
+      strongest = f;
+      contact_id_ = other->getUserIndex();
     }
   }
+}
+
+// The tool's kinematics after the step and its wrist sensor: the contact force it was pushed with, through the
+// sensor's own bandwidth (a first-order low-pass at force_sensor_hz).
+void RemoteWorld::measure_tool() {
+  Impl& w = *impl_;
   btTransform t;
   w.tool.motion->getWorldTransform(t);
   tool_.position = from_bt(t.getOrigin());
-  tool_.velocity = from_bt(tool->getLinearVelocity());
-  // The sensor's own bandwidth: a first-order low-pass at force_sensor_hz.
+  tool_.velocity = from_bt(w.tool.body->getLinearVelocity());
   const double a = 1.0 - std::exp(-2.0 * M_PI * config_.force_sensor_hz * config_.step_s);
-  tool_.contact_force += a * (force - tool_.contact_force);
-  tool_.contact_id = strongest > 0.0 ? contact : -1;
+  tool_.contact_force += a * (contact_force_ - tool_.contact_force);
+  tool_.contact_id = contact_id_;
 }
 
 void RemoteWorld::publish_snapshot() {
   WorldSnapshot s;
-  s.boxes = box_count();
-  for (int i = 0; i < s.boxes; ++i) {
-    const Pose p = box_pose(i);
-    const auto k = static_cast<std::size_t>(i);
-    s.box_pose[k] = {p.position.x(), p.position.y(), p.position.z(), p.orientation.w(), p.orientation.x(),
-                     p.orientation.y(), p.orientation.z()};
-    const Eigen::Vector3d& e = impl_->sizes[k];
-    s.box_size[k] = {e.x(), e.y(), e.z()};
+  s.objects = object_count();
+  for (int i = 0; i < s.objects; ++i) {
+    const Pose p = object_pose(i);
+    s.object_pose[static_cast<std::size_t>(i)] = {p.position.x(), p.position.y(), p.position.z(), p.orientation.w(),
+                                                  p.orientation.x(), p.orientation.y(), p.orientation.z()};
   }
   s.tool = {tool_.position.x(), tool_.position.y(), tool_.position.z()};
   s.tool_radius_m = config_.tool_radius_m;

@@ -253,7 +253,7 @@ Frame SyntheticScene::render(std::uint64_t index) const {
 
 Frame SyntheticScene::render_world(std::uint64_t index, const LiveWorld& world) const {
   std::vector<SceneBox> boxes;
-  for (const auto& [pose, size] : world.boxes) boxes.push_back({pose, size});
+  for (const LiveObject& o : world.objects) boxes.push_back({o.pose, o.size_m, o.mesh.get()});
   std::vector<SceneSphere> spheres;
   if (world.tool) {
     spheres.push_back({*world.tool, world.tool_radius_m});
@@ -265,7 +265,13 @@ Frame SyntheticScene::render_world(std::uint64_t index, const LiveWorld& world) 
     }
   }
   Frame frame = render_shapes(index, boxes, spheres);
-  if (!world.boxes.empty()) frame.truth_in_sensor = sensor_in_world_.inverse() * world.boxes.front().first;
+  for (std::size_t k = 0; k < world.objects.size(); ++k) {
+    const Pose truth = sensor_in_world_.inverse() * world.objects[k].pose;
+    if (k == 0)
+      frame.truth_in_sensor = truth;
+    else
+      frame.more_truth_in_sensor.push_back(truth);
+  }
   return frame;
 }
 

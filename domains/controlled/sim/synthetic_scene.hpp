@@ -91,10 +91,16 @@ class SyntheticScene {
 
   //! Renders frame `index` (time index / fps): organized cloud plus the true box pose in the sensor frame.
   Frame render(std::uint64_t index) const;
-  //! Renders frame `index` of a live world (world frame): its boxes (the first is the truth) and the tool, a
-  //! sphere of `tool_radius_m` at `tool` on a vertical rod of `rod_width_m` up to `rod_top_m`.
+  //! Renders frame `index` of a live world (world frame): its objects (the first is the frame's truth, the others
+  //! its more_truth, in order) and the tool, a sphere of `tool_radius_m` at `tool` on a vertical rod of
+  //! `rod_width_m` up to `rod_top_m`; they occlude one another.
+  struct LiveObject {
+    Pose pose;                                   //!< of the object's frame
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  //!< a box's full edges (unused for a mesh)
+    std::shared_ptr<const MeshRaycaster> mesh;   //!< set: the object is this mesh (its own frame)
+  };
   struct LiveWorld {
-    std::vector<std::pair<Pose, Eigen::Vector3d>> boxes;  //!< pose and full edges
+    std::vector<LiveObject> objects;
     std::optional<Eigen::Vector3d> tool;
     double tool_radius_m = 0.005;
     double rod_width_m = 0.008;

@@ -10,6 +10,8 @@
 #include <mutex>
 
 #include "common/bullet/convert.hpp"
+#include "common/bullet/hull.hpp"
+#include "common/bullet/mass_properties.hpp"
 #include "common/bullet/solver.hpp"
 #include "common/error.hpp"
 
@@ -364,78 +366,15 @@ void check_hull(const std::vector<Eigen::Vector3d>& points, Eigen::AlignedBox3d&
   bounds.extend(own);
 }
 
-// Bullet puts a hull's collision margin outside its points: the hull is shrunk by it first (each face moved in
-// along its normal), so that the surface the proxy meets is the points' hull, as a box's is its edges.
+// Hulls are shrunk by the margin (common/bullet/hull.hpp): the surface the proxy meets is the points' hull.
 const double kHullMargin = PhysicsConfig{}.collision_margin_m;
 
 std::unique_ptr<btConvexHullShape> hull_shape(const std::vector<Eigen::Vector3d>& points) {
-  btConvexHullComputer shrunk;
-  // Clamped to half the distance from the centre to the nearest face: a thin part keeps a volume.
-  if (shrunk.compute(points.front().data(), static_cast<int>(sizeof(Eigen::Vector3d)), static_cast<int>(points.size()),
-                     kHullMargin, 0.5) < 0.0 || shrunk.vertices.size() < 4)
-    throw ConfigError("prepare_hull: the hull points enclose too little volume to model");
-  auto shape = std::make_unique<btConvexHullShape>();
-  for (int i = 0; i < shrunk.vertices.size(); ++i) shape->addPoint(shrunk.vertices[i], false);
-  shape->recalcLocalAabb();
-  shape->setMargin(static_cast<btScalar>(kHullMargin));
+  std::unique_ptr<btConvexHullShape> shape = bullet::shrunk_hull_shape(points, kHullMargin);
+  if (!shape) throw ConfigError("prepare_hull: the hull points enclose too little volume to model");
   return shape;
 }
 
-// Where the mass is: the principal frame (centre of mass, principal axes) in the object frame, and the principal
-// moments of inertia per kilogram, for a uniform density.
-struct MassProperties {
-  Pose principal;
-  Eigen::Vector3d inertia_per_kg = Eigen::Vector3d::Ones();
-};
-
-MassProperties box_mass_properties(const Eigen::Vector3d& size) {
-  const Eigen::Vector3d s2 = size.cwiseProduct(size);
-  return {Pose{}, Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()) / 12.0};
-}
-
-// Volume and second moment ∫ x xᵀ dV of each part's convex hull (its faces fanned into tetrahedra from an inner
-// point), summed: a compound is the union of its parts.
-MassProperties hull_mass_properties(const std::vector<std::vector<Eigen::Vector3d>>& hulls) {
-  double volume = 0.0;
-  Eigen::Vector3d first = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
-  for (const auto& points : hulls) {
-    btConvexHullComputer hull;
-    hull.compute(points.front().data(), static_cast<int>(sizeof(Eigen::Vector3d)), static_cast<int>(points.size()),
-                 0.0, 0.0);
-    Eigen::Vector3d inner = Eigen::Vector3d::Zero();
-    for (int i = 0; i < hull.vertices.size(); ++i) inner += from_bt(hull.vertices[i]);
-    inner /= std::max(1, hull.vertices.size());
-    for (int f = 0; f < hull.faces.size(); ++f) {
-      const btConvexHullComputer::Edge* e0 = &hull.edges[hull.faces[f]];
-      const Eigen::Vector3d a = from_bt(hull.vertices[e0->getSourceVertex()]);
-      for (const btConvexHullComputer::Edge* e = e0->getNextEdgeOfFace(); e->getTargetVertex() != e0->getSourceVertex();
-           e = e->getNextEdgeOfFace()) {
-        const Eigen::Vector3d b = from_bt(hull.vertices[e->getSourceVertex()]);
-        const Eigen::Vector3d c = from_bt(hull.vertices[e->getTargetVertex()]);
-        const double v = std::abs((a - inner).dot((b - inner).cross(c - inner))) / 6.0;
-        const Eigen::Vector3d sum = inner + a + b + c;
-        Eigen::Matrix3d outer = sum * sum.transpose();
-        outer += inner * inner.transpose() + a * a.transpose() + b * b.transpose() + c * c.transpose();
-        volume += v;
-        first += v * sum / 4.0;
-        second += v / 20.0 * outer;
-      }
-    }
-  }
-  MassProperties mp;
-  if (!(volume > 0.0)) return mp;  // prepare_* refused flat hulls already; keep the identity frame
-  const Eigen::Vector3d com = first / volume;
-  const Eigen::Matrix3d central = second / volume - com * com.transpose();  // per unit mass, about the com
-  const Eigen::Matrix3d inertia = central.trace() * Eigen::Matrix3d::Identity() - central;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia);
-  Eigen::Matrix3d axes = eig.eigenvectors();
-  if (axes.determinant() < 0.0) axes.col(2) = -axes.col(2);
-  mp.principal.position = com;
-  mp.principal.orientation = Eigen::Quaterniond(axes).normalized();
-  mp.inertia_per_kg = eig.eigenvalues().cwiseMax(1e-12);
-  return mp;
-}
 }  // namespace
 
 Pose PreparedBody::Impl::carrier_pose() const { return pose * principal; }
@@ -509,7 +448,8 @@ std::unique_ptr<PreparedBody> PhysicsWorld::prepare_body(std::uint32_t object_id
   impl->pose.orientation = initial.orientation.normalized();
   impl->previous_pose = impl->pose;
   impl->hull = !hulls.empty();
-  const MassProperties mp = hulls.empty() ? box_mass_properties(size_m) : hull_mass_properties(hulls);
+  const bullet::MassProperties mp =
+      hulls.empty() ? bullet::box_mass_properties(size_m) : bullet::hull_mass_properties(hulls);
   impl->principal = mp.principal;
   impl->inertia_per_kg = mp.inertia_per_kg;
   // The carrier: the shape in the principal frame (a box is its own), mass and inertia, the body's friction.

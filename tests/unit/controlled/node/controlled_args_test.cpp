@@ -29,9 +29,9 @@ TEST(ControlledArgs, ObjectListNamesEveryTrackedObject) {
   EXPECT_THROW(parse_controlled_args(3, unknown), ConfigError);
 }
 
-// The remote world of --scenario teleop simulates boxes: a mesh object there would be rendered as its box and
-// tracked against its mesh, so it is refused at start, naming the object and the fix.
-TEST(ControlledArgs, TeleopWithAMeshObjectIsRefused) {
+// The remote world of --scenario teleop holds what the tracker tracks: a mesh object is accepted there (it is
+// simulated as its hull or convex parts); more than five objects are refused, naming the count.
+TEST(ControlledArgs, TeleopTakesMeshObjectsAndAtMostFive) {
   const std::filesystem::path obj = std::filesystem::temp_directory_path() / "mmt_args_test_box.obj";
   {
     std::ofstream f(obj);
@@ -41,14 +41,35 @@ TEST(ControlledArgs, TeleopWithAMeshObjectIsRefused) {
   }
   const std::string spec = "mesh:" + obj.string();
   const char* teleop[] = {"mmt-controlled", "--scenario", "teleop", "--object", spec.c_str()};
+  const auto c = parse_controlled_args(5, teleop);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_TRUE(c->object_entry.geometry != nullptr);
+  const std::string six = spec + "," + spec + "," + spec + "," + spec + "," + spec + "," + spec;
+  const char* many[] = {"mmt-controlled", "--scenario", "teleop", "--object", six.c_str()};
   try {
-    parse_controlled_args(5, teleop);
-    FAIL() << "accepted";
+    parse_controlled_args(5, many);
+    FAIL() << "accepted six objects";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("simulates boxes, not 'mmt_args_test_box'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at most 5 objects in --object (6 given)"), std::string::npos) << e.what();
   }
-  const char* tracked[] = {"mmt-controlled", "--scenario", "translate", "--object", spec.c_str()};
-  EXPECT_TRUE(parse_controlled_args(5, tracked).has_value());  // elsewhere a mesh is fine
+}
+
+// --scenario teleop-clutter is teleop with its own four objects: the library box first, a smaller box, the can and
+// the L bracket (built-in meshes); an --object list beside it is refused.
+TEST(ControlledArgs, TeleopClutterNamesItsFourObjects) {
+  const char* clutter[] = {"mmt-controlled", "--scenario", "teleop-clutter"};
+  const auto c = parse_controlled_args(3, clutter);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->synthetic.scenario, Scenario::Teleop);
+  EXPECT_TRUE(c->slave);
+  ASSERT_EQ(c->more_objects.size(), 3u);
+  EXPECT_EQ(c->object_entry.geometry, nullptr);
+  EXPECT_EQ(c->more_objects[0].geometry, nullptr);
+  EXPECT_EQ(c->more_objects[1].name, "can");
+  EXPECT_NE(c->more_objects[1].geometry, nullptr);
+  EXPECT_EQ(c->more_objects[2].name, "bracket");
+  const char* both[] = {"mmt-controlled", "--scenario", "teleop-clutter", "--object", "box:0.2x0.1x0.05"};
+  EXPECT_THROW(parse_controlled_args(5, both), ConfigError);
 }
 
 std::string refusal(std::vector<const char*> args) {

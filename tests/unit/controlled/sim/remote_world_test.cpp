@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "domains/controlled/sensing/convex_parts.hpp"
+#include "domains/controlled/sensing/mesh.hpp"
 #include "domains/controlled/slave/impedance.hpp"
 
 namespace mmt::controlled {
@@ -9,8 +11,8 @@ namespace {
 
 constexpr double kG = 9.81;
 
-RemoteBox box_at_origin(double mass = 0.3, double friction = 0.5) {
-  RemoteBox b;
+RemoteObject box_at_origin(double mass = 0.3, double friction = 0.5) {
+  RemoteObject b;
   b.size_m = {0.21, 0.09, 0.06};
   b.mass_kg = mass;
   b.friction = friction;
@@ -30,16 +32,16 @@ PushResult push_with(double force_n, double mass = 0.3, double friction = 0.5) {
   c.tool_start_m = {-0.105 - c.tool_radius_m - 0.0005, 0.0, 0.03};
   RemoteWorld w(c, {box_at_origin(mass, friction)});
   for (int i = 0; i < 200; ++i) w.step(Eigen::Vector3d::Zero());  // settle
-  const double x0 = w.box_pose(0).position.x();
+  const double x0 = w.object_pose(0).position.x();
   for (int i = 0; i < 1000; ++i) w.step(Eigen::Vector3d(force_n, 0.0, 0.0));
-  return {w.box_pose(0).position.x() - x0, w.tool().contact_force, w.tool().contact_id};
+  return {w.object_pose(0).position.x() - x0, w.tool().contact_force, w.tool().contact_id};
 }
 
 TEST(RemoteWorld, ABoxRestsOnTheFloorUntouched) {
   RemoteWorld w(RemoteWorldConfig{}, {box_at_origin()});
   for (int i = 0; i < 2000; ++i) w.step(Eigen::Vector3d::Zero());
-  EXPECT_NEAR(w.box_pose(0).position.x(), 0.0, 1e-4);
-  EXPECT_NEAR(w.box_pose(0).position.z(), 0.03, 1e-3);
+  EXPECT_NEAR(w.object_pose(0).position.x(), 0.0, 1e-4);
+  EXPECT_NEAR(w.object_pose(0).position.z(), 0.03, 1e-3);
   EXPECT_EQ(w.tool().contact_id, -1);
 }
 
@@ -93,10 +95,108 @@ TEST(RemoteWorld, SnapshotCopiesTheBoxesAndTheTool) {
   RemoteWorld w(RemoteWorldConfig{}, {box_at_origin()});
   w.step(Eigen::Vector3d::Zero());
   const WorldSnapshot s = w.snapshot();
-  ASSERT_EQ(s.boxes, 1);
-  EXPECT_NEAR(s.box(0).position.z(), 0.03, 1e-3);
+  ASSERT_EQ(s.objects, 1);
+  EXPECT_NEAR(s.object(0).position.z(), 0.03, 1e-3);
   EXPECT_NEAR((s.tool_position() - w.tool().position).norm(), 0.0, 1e-12);
 }
 
+// The slave's controller drives the tool along `dir` (unit) at 5 cm/s for `distance_m` (its reference 3 mm ahead
+// of the command, as a pushing hand is), then holds 0.5 s. Returns the largest contact force met before the
+// tool had gone `free_m`.
+double push_along(RemoteWorld& w, const Eigen::Vector3d& dir, double distance_m, double free_m = 0.0) {
+  ImpedanceController ctrl(ImpedanceConfig{});
+  ctrl.reset(w.tool().position);
+  Eigen::Vector3d cmd = w.tool().position;
+  const int steps = static_cast<int>(distance_m / (0.05 * 0.001));
+  double early_n = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    cmd += dir * (0.05 * 0.001);
+    w.step(ctrl.update(cmd + 0.003 * dir, w.tool().position, w.tool().velocity, 0.001));
+    if (i * 0.05 * 0.001 < free_m) early_n = std::max(early_n, w.tool().contact_force.norm());
+  }
+  for (int i = 0; i < 500; ++i) w.step(ctrl.update(cmd, w.tool().position, w.tool().velocity, 0.001));
+  return early_n;
+}
+void push_along_x(RemoteWorld& w, double distance_m) { push_along(w, Eigen::Vector3d::UnitX(), distance_m); }
+
+double yaw_deg(const Pose& p) { return so3_log(p.orientation).z() * 180.0 / M_PI; }
+
+// The tool's compliant contact acts at the contact point: a push 3 cm beside the face's middle turns the box
+// (clockwise seen from above: the torque of +x force at +y), one through the middle does not.
+TEST(RemoteWorld, AnOffCentrePushYawsTheBoxAndACentredOneDoesNot) {
+  for (const double offset : {0.0, 0.03}) {
+    RemoteWorldConfig c;
+    c.tool_start_m = {-0.105 - c.tool_radius_m - 0.01, offset, 0.03};
+    RemoteWorld w(c, {box_at_origin()});
+    push_along_x(w, 0.12);
+    const Pose end = w.object_pose(0);
+    EXPECT_GT(end.position.x(), 0.05) << "offset " << offset;
+    if (offset == 0.0)
+      EXPECT_LT(std::abs(yaw_deg(end)), 1.0);
+    else
+      EXPECT_LT(yaw_deg(end), -5.0);
+  }
+}
+
+// Pushed into a second box resting 3 cm ahead, the first box drives it on its own contact: both move, the second
+// less (it started later), and they end apart by no less than touching.
+TEST(RemoteWorld, TheFirstBoxPushedIntoTheSecondMovesIt) {
+  RemoteWorldConfig c;
+  c.tool_start_m = {-0.105 - c.tool_radius_m - 0.01, 0.0, 0.03};
+  RemoteObject second = box_at_origin();
+  second.id = 2;
+  second.size_m = {0.12, 0.08, 0.05};
+  second.pose.position = {0.105 + 0.03 + 0.06, 0.0, 0.025};
+  RemoteWorld w(c, {box_at_origin(), second});
+  push_along_x(w, 0.12);
+  const double first_dx = w.object_pose(0).position.x();
+  const double second_dx = w.object_pose(1).position.x() - second.pose.position.x();
+  EXPECT_GT(first_dx, 0.07);
+  EXPECT_GT(second_dx, 0.04);
+  EXPECT_LT(second_dx, first_dx);
+  EXPECT_GT(w.object_pose(1).position.x() - w.object_pose(0).position.x(), 0.105 + 0.06 - 0.002);
+  EXPECT_EQ(w.object_count(), 2);
+  EXPECT_EQ(w.object_id(1), 2u);
+}
+
+// A mesh object as the master models it: its hull (the can, standing: it slides) or its convex parts (the L
+// bracket). Each rests where it was put, then moves when pushed.
+RemoteObject mesh_object(const TriangleMesh& mesh) {
+  RemoteObject o;
+  o.size_m = mesh.bounds().sizes();
+  o.parts = convex_parts(mesh, 1024, 16).parts;
+  o.pose.position = {0.0, 0.0, -mesh.bounds().min().z()};
+  return o;
+}
+
+TEST(RemoteWorld, AStandingCanRestsAndSlidesWhenPushed) {
+  const RemoteObject can = mesh_object(can_mesh());
+  ASSERT_EQ(can.parts.size(), 1u);  // one hull
+  RemoteWorldConfig c;
+  c.tool_start_m = {-0.033 - c.tool_radius_m - 0.01, 0.0, 0.03};
+  RemoteWorld w(c, {can});
+  for (int i = 0; i < 500; ++i) w.step(Eigen::Vector3d::Zero());
+  EXPECT_LT((w.object_pose(0).position - can.pose.position).norm(), 5e-4);
+  push_along_x(w, 0.10);
+  EXPECT_GT(w.object_pose(0).position.x(), 0.05);
+  EXPECT_LT(std::abs(w.object_pose(0).position.y()), 0.01);
+}
+
+// The L's inner corner is where the bracket is, not where its hull would bridge it: the tool starts inside the
+// hull but outside the bracket, meets nothing until the short arm's inner wall (x = −35 mm), then pushes it.
+TEST(RemoteWorld, TheBracketIsPushedAtItsInnerCornerNotAtItsHull) {
+  const RemoteObject bracket = mesh_object(bracket_mesh());
+  ASSERT_GE(bracket.parts.size(), 2u);
+  RemoteWorldConfig c;
+  c.tool_start_m = {0.0, 0.0, 0.0};  // inside the L (x > −35 mm, y > −10 mm), in the hull; the wall 35 mm away
+  c.tool_start_m.z() = 0.02;
+  RemoteWorld w(c, {bracket});
+  for (int i = 0; i < 500; ++i) w.step(Eigen::Vector3d::Zero());
+  EXPECT_LT((w.object_pose(0).position - bracket.pose.position).norm(), 5e-4);
+  EXPECT_EQ(w.tool().contact_id, -1);
+  const double early_n = push_along(w, -Eigen::Vector3d::UnitX(), 0.10, 0.025);
+  EXPECT_LT(early_n, 0.01);  // nothing met inside the L
+  EXPECT_LT(w.object_pose(0).position.x(), -0.03);
+}
 }  // namespace
 }  // namespace mmt::controlled

@@ -60,7 +60,12 @@ bool HapticLoop::tick(Nanos now_ns) {
     device_.write(Eigen::Vector3d::Zero());
     return false;
   }
-  if (slots_ > 0 && body_of_slot_[0] >= 0) show_target(body_of_slot_[0]);
+  int aim = 0;  // the aimed-at object's slot, or the first
+  if (const std::uint32_t id = aim_id_.load(std::memory_order_relaxed); id != 0)
+    for (int k = 0; k < slots_; ++k)
+      if (mailbox_.object_id(k) == id) aim = k;
+  if (slots_ > 0 && body_of_slot_[static_cast<std::size_t>(aim)] >= 0)
+    show_target(body_of_slot_[static_cast<std::size_t>(aim)]);
   device_.show_in_command(in_command_.load(std::memory_order_relaxed));
 
   const Eigen::Vector3d device_env = mapping_.to_environment(state_.position);
@@ -117,7 +122,7 @@ bool HapticLoop::tick(Nanos now_ns) {
   return true;
 }
 
-// Where the operator looks: the first body's centre and its axis-aligned half extents (device frame).
+// Where the operator looks: the aimed-at body's centre and its axis-aligned half extents (device frame).
 void HapticLoop::show_target(int body) {
   const Pose pose = world_.body_pose(body);
   const Eigen::Vector3d half = 0.5 * world_.body_size(body);

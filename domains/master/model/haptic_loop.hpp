@@ -110,6 +110,9 @@ class HapticLoop {
   void set_in_command(bool in_command) { in_command_.store(in_command, std::memory_order_relaxed); }
   //! The commands' one-way delay to the slave, s (any thread: the telemetry thread measures it from mmt/slave).
   void set_command_delay(double delay_s) { command_delay_s_.store(delay_s, std::memory_order_relaxed); }
+  //! The object the device is shown as its target (HapticDevice::show_target: the simulated operator pushes it),
+  //! by object id; 0 (the default) is the first slot's (any thread).
+  void aim_at(std::uint32_t object_id) { aim_id_.store(object_id, std::memory_order_relaxed); }
   //! Bodies currently stale (any thread).
   int stale_objects() const { return stale_count_.load(std::memory_order_relaxed); }
   //! Whether the body in this mailbox slot is stale (the haptic thread, or after run()).
@@ -134,6 +137,7 @@ class HapticLoop {
   void show_target(int body);
   void fail(std::string reason, bool device);
   std::atomic<int> push_request_{-1};  // -1 none, else 0/1
+  std::atomic<std::uint32_t> aim_id_{0};  // aim_at()
   std::atomic<bool> failed_{false};
   bool device_fault_ = false;  // written before failed_ (release), read after it (acquire)
   std::string fault_reason_;

@@ -748,6 +748,35 @@ void PhysicsWorld::step_body(PreparedBody::Impl& b) {
   }
 }
 
+// A body that a dynamic body touches is pushed by it as the operator pushes that one: it counts as touched as
+// recently as its pusher (the lesser time since a touch), so it turns dynamic and moves on its own contacts, as in
+// the remote world, and turns kinematic again as its pusher does (two bodies resting against each other do not
+// keep each other dynamic: neither's time since a touch is reset). The dispatcher's manifolds of this step, no
+// allocation.
+void PhysicsWorld::pass_touches_on() {
+  Impl& w = *impl_;
+  const auto carrier_of = [&w](const btCollisionObject* o) -> PreparedBody::Impl* {
+    for (auto& body : w.bodies)
+      if (body->impl_->carrier.get() == o) return body->impl_.get();
+    return nullptr;
+  };
+  const int manifolds = w.dispatcher->getNumManifolds();
+  for (int m = 0; m < manifolds; ++m) {
+    const btPersistentManifold* pm = w.dispatcher->getManifoldByIndexInternal(m);
+    bool touching = false;
+    for (int k = 0; k < pm->getNumContacts() && !touching; ++k)
+      touching = pm->getContactPoint(k).getDistance() <= config_.collision_margin_m;
+    if (!touching) continue;
+    PreparedBody::Impl* a = carrier_of(pm->getBody0());
+    PreparedBody::Impl* b = carrier_of(pm->getBody1());
+    if (a == nullptr || b == nullptr) continue;  // the floor, or a query object
+    if (a->dynamic) b->untouched_s = std::min(b->untouched_s, a->untouched_s);
+    if (b->dynamic) a->untouched_s = std::min(a->untouched_s, b->untouched_s);
+  }
+}
+
+bool PhysicsWorld::body_dynamic(int index) const { return impl_->body(index).dynamic; }
+
 int PhysicsWorld::step() {
   Impl& w = *impl_;
   for (auto& body : w.bodies) step_body(*body->impl_);
@@ -757,6 +786,7 @@ int PhysicsWorld::step() {
     body->impl_->follow_carrier();
     body->impl_->record();
   }
+  pass_touches_on();
   const int dropped = std::max(0, substeps - 1);
   dropped_substeps_ += static_cast<std::uint64_t>(dropped);
   ++steps_;

@@ -186,11 +186,14 @@ class PhysicsWorld {
   double target_age_s(int index) const;
   //! It had targets, and none for longer than stale_after_s.
   bool stale(int index) const;
+  //! Whether the solver moves it now (touched by the proxy, or by a body it moves, recently; see step()).
+  bool body_dynamic(int index) const;
   //! Where a point fixed to the body with this contact id (world, m) was carried by the latest step(); the
   //! floor, kNoContact and unknown ids leave it in place.
   Eigen::Vector3d carried(int contact_id, const Eigen::Vector3d& point) const;
 
-  //! One fixed step: dead reckoning, correction and pushing (see above), then stepSimulation(step_s, 1, step_s).
+  //! One fixed step: dead reckoning, correction and pushing (see above), then stepSimulation(step_s, 1, step_s);
+  //! a body a dynamic body touches counts as touched as recently as that one (it is pushed on, as remotely).
   //! Returns the substeps Bullet dropped this call (its unclamped count above maxSubSteps = 1).
   int step();
   std::uint64_t steps() const { return steps_; }
@@ -228,6 +231,7 @@ class PhysicsWorld {
 
  private:
   void step_body(PreparedBody::Impl& b);
+  void pass_touches_on();
   static std::unique_ptr<PreparedBody> prepare_body(std::uint32_t object_id, const Eigen::Vector3d& size_m,
                                                     const std::vector<std::vector<Eigen::Vector3d>>& hulls,
                                                     double mass_kg, double friction, double restitution,

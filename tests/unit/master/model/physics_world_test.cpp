@@ -476,6 +476,34 @@ TEST(PhysicsWorldDynamics, APushBeyondFrictionAcceleratesTheMassAndFrictionStops
   EXPECT_NEAR(world.body_pose(0).position.z(), 0.05, 1e-3);
 }
 
+// Pushed into a second body (untouched, so kinematic until then), the first drives it on its own contact, as in
+// the remote world: the second turns dynamic and moves, and both end apart by no less than touching; released,
+// both turn kinematic again (resting against each other does not keep them dynamic).
+TEST(PhysicsWorldDynamics, ABodyPushedIntoAnotherMovesIt) {
+  PhysicsConfig c;
+  c.floor_friction = 1.0;
+  PhysicsWorld world(c);
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0, pose_at(0, 0, 0.03)));
+  world.add(PhysicsWorld::prepare_box(2, Eigen::Vector3d(0.12, 0.08, 0.05), 0.3, 0.5, 0.0, pose_at(0.2, 0, 0.025)));
+  for (int i = 0; i < 200; ++i) world.step();
+  const double x1 = world.body_pose(1).position.x();
+  for (int i = 0; i < 3000; ++i) {  // a hand's spring (500 N/m) to a point moving at 5 cm/s for 3 s: 15 cm
+    const Pose p = world.body_pose(0);
+    const Eigen::Vector3d face = p.position + Eigen::Vector3d(-0.1, 0, 0);
+    const double f = std::max(0.0, 500.0 * (-0.1 + 0.05 * i * 1e-3 + 0.003 - face.x()));
+    world.apply_force(1, Eigen::Vector3d(f, 0, 0), face);
+    world.step();
+  }
+  const double pushed = world.body_pose(1).position.x() - x1;
+  EXPECT_GT(world.body_pose(0).position.x(), 0.12);
+  EXPECT_NEAR(pushed, 0.15 - 0.04, 0.015);  // the push less the gap between them
+  EXPECT_GT(world.body_pose(1).position.x() - world.body_pose(0).position.x(), 0.16 - 0.002);
+  for (int i = 0; i < 3000; ++i) world.step();  // released 3 s
+  EXPECT_LT(std::abs(world.body_pose(1).position.x() - x1 - pushed), 0.005);
+  EXPECT_FALSE(world.body_dynamic(0));
+  EXPECT_FALSE(world.body_dynamic(1));
+}
+
 // A push off the centre line yaws the body; a push high on a tall one tips it — as in the remote world.
 TEST(PhysicsWorldDynamics, AnOffCentrePushYawsTheBodyAndAHighPushTipsATallOne) {
   PhysicsWorld world;

@@ -83,6 +83,7 @@ struct NodeTrack {
   std::array<Nanos, 7> recent_ns{};
   std::size_t recent_count = 0;
   std::uint64_t published = 0;
+  bool sliding = false;  // the tracker sees it slide (the latest frame)
   ContactFusion contact;  // the slave's touches correct the published pose along the contact normal
   // Learned parameters (a box of the remote world, with estimation): what was sent, and how often.
   std::optional<PerceptualDeadband> deadband;

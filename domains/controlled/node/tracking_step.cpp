@@ -20,10 +20,18 @@ TrackResult TrackingStep::run(const Prepared& item, std::optional<double>& error
     points_outside_tool(*item.object, tool, kToolMarginM, without_tool_);
     all = &without_tool_;
   }
+  std::size_t sliding = 0, slides = 0;
   for (std::size_t k = 0; k < st_.tracks.size(); ++k) {
     const TrackResult tr = track_one(k, item, *all, k == 0 ? &error_mm : nullptr);
     if (k == 0) first = tr;
+    if (st_.tracks[k].sliding) {
+      sliding = k;
+      ++slides;
+    }
   }
+  // The slave's estimator learns only while the tracker sees one object slide: one that pushes another shares
+  // the tool's force with it, and would be learned as their sum.
+  if (slave_ && slides == 1) slave_->observe_motion(static_cast<int>(sliding), item.capture_ns);
   return first;
 }
 
@@ -55,10 +63,9 @@ TrackResult TrackingStep::track_one(std::size_t k, const Prepared& item, const C
              pose_env.position.x(), pose_env.position.y(), pose_env.position.z(), pose_env.orientation.w(),
              pose_env.orientation.x(), pose_env.orientation.y(), pose_env.orientation.z(), v.x(), v.y(), v.z(),
              tr.quality, tr.particles, step.points->size(), to_millis(mono_now_ns() - t0), lost ? 1 : 0);
-  // The slave's estimator learns only while the tracker sees the box slide (its horizontal speed over the
-  // last 0.2 s of tracked positions).
-  if (slave_ && !lost && horizontal_speed(n, pose_env.position, item.capture_ns) > kMovingSpeedMPerS)
-    slave_->observe_motion(static_cast<int>(k), item.capture_ns);
+  // Whether the tracker sees it slide (its horizontal speed over the last 0.2 s of tracked positions): the
+  // slave's estimator learns from it (run()).
+  n.sliding = !lost && horizontal_speed(n, pose_env.position, item.capture_ns) > kMovingSpeedMPerS;
   std::optional<Pose> truth = k == 0 ? item.truth_in_sensor : n.static_truth_in_sensor;
   if (k > 0 && k - 1 < item.more_truth_in_sensor.size()) truth = item.more_truth_in_sensor[k - 1];  // a live world
   if (truth) evaluate(t, n, item, pose_env, *truth, lost ? nullptr : error_mm, !lost);

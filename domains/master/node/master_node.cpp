@@ -1,12 +1,14 @@
 #include "domains/master/node/master_node.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <thread>
+#include <vector>
 
 #include "common/csv_log.hpp"
 #include "common/dds/convert.hpp"
@@ -108,7 +110,7 @@ Eigen::Vector3d parse_triple(std::string_view option, std::string_view text) {
 
 // The simulated operator's options, in the units the user gives them (environment metres).
 struct SimArgs {
-  std::string script = "press", pattern = "forward";
+  std::string script = "press", pattern = "forward", target;
   double push_distance = 0.10, push_offset = 0.0;
   int seed = 1, fault_after = 0;
 };
@@ -125,6 +127,9 @@ void add_sim_options(CliParser& cli, SimArgs& a) {
              "push script: forward (every push along +x, until the box is out of reach) or alternate (along +x "
              "and -x in turn, the first half as far: the box shuttles about its start; the default box needs "
              "--workspace-scale 4 for both faces to be in reach)");
+  cli.option("sim-target", "NAME|INDEX", &a.target,
+             "push script: the object to push, by its name in mmt/objects (e.g. can) or its place in the "
+             "controlled side's --object list (0 = the first, the default)");
   cli.option("seed", "N", &a.seed, "seed of the simulated operator", 0, 2147483647);
   cli.option("sim-fault-after", "TICKS", &a.fault_after,
              "fault drill: the sim device fails from this tick on (0 = never)", 0, 2147483647);
@@ -140,6 +145,11 @@ void apply_sim_args(const SimArgs& a, MasterConfig& c) {
   c.sim.push_offset_m = a.push_offset / c.mapping.scale;
   c.sim.push_speed_m_s = 0.05 / c.mapping.scale;
   c.sim.push_gap_m = 0.02 / c.mapping.scale;
+  c.sim_target = a.target;
+  if (!a.target.empty() && a.target.find_first_not_of("0123456789") == std::string::npos &&
+      (a.target.size() > 3 || std::stoul(a.target) >= static_cast<unsigned long>(ModelMailbox::kMaxObjects)))
+    throw ConfigError("--sim-target " + a.target + ": an index must be below " +
+                      std::to_string(ModelMailbox::kMaxObjects) + " (its place in the --object list), or give a name");
 }
 
 // Options that would have no effect with the chosen device or script are refused (the user would believe they
@@ -148,7 +158,7 @@ void refuse_inapplicable(const CliParser& cli, const MasterConfig& c, const std:
   cli.only_with("falcon-firmware", c.device == "falcon", "--device falcon");
   cli.only_with("hid-mode", c.device == "hid", "--device hid (the SpaceMouse)");
   for (const char* o : {"sim-script", "sim-fault-after"}) cli.only_with(o, c.device == "sim", "--device sim");
-  for (const char* o : {"sim-push-pattern", "sim-push-distance", "sim-push-offset"})
+  for (const char* o : {"sim-push-pattern", "sim-push-distance", "sim-push-offset", "sim-target"})
     cli.only_with(o, c.device == "sim" && script == "push", "--sim-script push");
   if (c.device != "falcon" || c.falcon.firmware_file.empty()) return;
   std::error_code ec;
@@ -461,13 +471,22 @@ std::string first_fault(const HapticLoop& loop, const NetworkThread& network, co
   return telemetry;
 }
 
-// Evaluation only: the local model against the truth once the remote box rested (`model_objects`, the worst).
+// Evaluation only: the local model against the truth once the remote box rested (`model_objects`, in object id
+// order — the controlled side's --object order —, and the worst), with the force error while touching each.
 void add_final_model_error(nlohmann::json& j, const ModelMailbox& mailbox, const Telemetry& tel) {
   nlohmann::json per = nlohmann::json::array();
   double worst_mm = -1.0, worst_deg = -1.0;
-  for (int slot = 0; slot < mailbox.object_count(); ++slot) {
+  std::vector<int> slots(static_cast<std::size_t>(mailbox.object_count()));
+  for (std::size_t k = 0; k < slots.size(); ++k) slots[k] = static_cast<int>(k);
+  std::sort(slots.begin(), slots.end(), [&](int a, int b) { return mailbox.object_id(a) < mailbox.object_id(b); });
+  for (const int slot : slots) {
     const Telemetry::FinalError& f = tel.final_error(slot);
-    nlohmann::json o = {{"id", mailbox.object_id(slot)}, {"model_displacement_m", tel.model_displacement_m(slot)}};
+    const std::uint32_t id = mailbox.object_id(slot);
+    nlohmann::json o = {{"id", id}, {"model_displacement_m", tel.model_displacement_m(slot)}};
+    if (tel.transparency().object_pairs(id) > 0) {
+      o["force_error_rms_n"] = tel.transparency().object_rms_n(id);
+      o["force_pairs"] = tel.transparency().object_pairs(id);
+    }
     if (f.valid) {
       o["model_error_final_mm"] = f.mm;
       o["model_error_final_deg"] = f.deg;
@@ -597,6 +616,16 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
   return j;
 }
 
+// --sim-target: an index is the object id (ids follow the --object list from 1); a name is looked for in mmt/objects.
+void aim_sim_target(const std::string& target, HapticLoop& loop, NetworkInput& input) {
+  if (target.empty()) return;
+  if (target.find_first_not_of("0123456789") == std::string::npos && target.size() < 4) {
+    loop.aim_at(static_cast<std::uint32_t>(std::stoul(target)) + 1);
+    return;
+  }
+  input.aim_at_name(target, [&loop](std::uint32_t id) { loop.aim_at(id); });
+}
+
 }  // namespace
 
 nlohmann::json run_master(const MasterConfig& c) {
@@ -618,6 +647,7 @@ nlohmann::json run_master(const MasterConfig& c) {
   if (c.view.enabled()) view = std::make_unique<MasterView>(c.view, c.proxy.radius_m);
   Telemetry tel(c, participant, loop, mailbox, truth.get(), counters, network, view.get());
   if (c.push == PushMode::kOff) loop.request_pushable(false);
+  aim_sim_target(c.sim_target, loop, network.input());
 
   std::atomic<bool> stop{false};
   const Nanos start = mono_now_ns();

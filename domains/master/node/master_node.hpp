@@ -34,6 +34,8 @@ struct MasterConfig {
   ProxyConfig proxy{.static_friction = 0.3, .dynamic_friction = 0.2};
   PhysicsConfig physics;
   SimOperatorConfig sim;
+  std::string sim_target;          //!< --sim-target: the object the push script aims at, by name or --object index
+                                   //!< (empty: the first)
   SpaceMouseConfig hid;
   FalconConfig falcon;
   WorkspaceMapping mapping;

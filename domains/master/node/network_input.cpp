@@ -79,6 +79,7 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   if (!slot) return reject_object(d, "the model is full");
   revision_[static_cast<std::size_t>(*slot)] = d.model_revision();  // a late joiner starts with the latest
   shape_[static_cast<std::size_t>(*slot)] = static_cast<int>(d.shape());
+  if (aim_found_ && d.name() == aim_name_) aim_found_(d.object_id());
   const std::string source = d.initial_pose_source().to_string();
   (source == "truth" ? counters_.truth_start : counters_.detected_start) = true;
   const std::string shape = d.shape() == mmt::msg::SHAPE_CONVEX_HULL ? "convex hull in"

@@ -8,6 +8,8 @@
 // One thread calls the on_*() methods; the counters may be read from any thread.
 #include <atomic>
 #include <array>
+#include <functional>
+#include <string>
 #include <cstdint>
 
 #include "common/lockfree.hpp"
@@ -57,6 +59,12 @@ class NetworkInput {
   NetworkInput(ModelMailbox& mailbox, TruthBoard* truth, NetworkCounters& counters)
       : mailbox_(mailbox), truth_board_(truth), counters_(counters) {}
 
+  //! `found` is called (on the network thread) with the object id of each object named `name` once it is
+  //! modelled (--sim-target NAME).
+  void aim_at_name(std::string name, std::function<void(std::uint32_t)> found) {
+    aim_name_ = std::move(name);
+    aim_found_ = std::move(found);
+  }
   void on_scene(const mmt::msg::SceneInfo& scene);
   void on_object(const mmt::msg::ObjectDescriptor& d);
   void on_pose(const mmt::msg::ObjectPose& s, bool truth);
@@ -75,6 +83,8 @@ class NetworkInput {
   SpscRing<SlaveSample, 1024> slave_states_;
   std::array<std::uint32_t, ModelMailbox::kMaxObjects> revision_{};  // the latest model revision per slot
   std::array<int, ModelMailbox::kMaxObjects> shape_{};  // the shape each slot was modelled with
+  std::string aim_name_;
+  std::function<void(std::uint32_t)> aim_found_;
 };
 
 }  // namespace mmt::master

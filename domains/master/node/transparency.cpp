@@ -44,6 +44,11 @@ void TransparencyMeter::received(const SlaveSample& s) {
   ++pairs_;
   phase_sum_sq_[phase_] += e * e;
   ++phase_pairs_[phase_];
+  const int touched = k.contact >= 1 ? k.contact : s.contact_id;
+  if (touched >= 1 && touched <= static_cast<int>(kMaxObjectId)) {
+    object_sum_sq_[static_cast<std::size_t>(touched)] += e * e;
+    ++object_pairs_[static_cast<std::size_t>(touched)];
+  }
   if (k.push >= 0) {
     push_sum_sq_[static_cast<std::size_t>(k.push)] += e * e;
     ++push_pairs_[static_cast<std::size_t>(k.push)];
@@ -52,6 +57,13 @@ void TransparencyMeter::received(const SlaveSample& s) {
     log_.row("%llu,%.4f,%.4f,%.4f,%d,%.4f,%.4f,%.4f,%d,%.4f", static_cast<unsigned long long>(s.command_seq),
              felt.x(), felt.y(), felt.z(), k.contact, met.x(), met.y(), met.z(), s.contact_id, e);
 }
+
+double TransparencyMeter::object_rms_n(std::uint32_t id) const {
+  if (id > kMaxObjectId || object_pairs_[id] == 0) return 0.0;
+  return std::sqrt(object_sum_sq_[id] / static_cast<double>(object_pairs_[id]));
+}
+
+std::uint64_t TransparencyMeter::object_pairs(std::uint32_t id) const { return id > kMaxObjectId ? 0 : object_pairs_[id]; }
 
 double TransparencyMeter::rms_n() const { return pairs_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(pairs_)) : 0.0; }
 

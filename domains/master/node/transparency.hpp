@@ -40,6 +40,11 @@ class TransparencyMeter {
   //! Force error RMS of the pairs whose command went out during push `push` (0 without pairs), and their count.
   double push_rms_n(int push) const;
   std::uint64_t push_pairs(int push) const;
+  //! Force error RMS of the pairs that touched object `object_id` (the felt contact's object, else the slave's),
+  //! 0 without pairs, and their count; ids above kMaxObjectId are not counted per object.
+  static constexpr std::uint32_t kMaxObjectId = ModelMailbox::kMaxObjects;
+  double object_rms_n(std::uint32_t object_id) const;
+  std::uint64_t object_pairs(std::uint32_t object_id) const;
 
  private:
   static constexpr std::size_t kRemembered = 4096;  // 16 s of commands at 250 Hz: far beyond any round trip
@@ -52,6 +57,8 @@ class TransparencyMeter {
   std::array<double, kMaxPushes> push_sum_sq_{};
   std::array<std::uint64_t, kMaxPushes> push_pairs_{};
   std::array<Sent, kRemembered> sent_{};
+  std::array<double, kMaxObjectId + 1> object_sum_sq_{};  // by object id
+  std::array<std::uint64_t, kMaxObjectId + 1> object_pairs_{};
   enum Phase { kOnset, kSteady, kRelease, kPhases };
   Phase phase_ = kOnset;  // of the current contact episode
   std::array<double, kPhases> phase_sum_sq_{};

@@ -21,6 +21,19 @@ constexpr double kPushedGapM = 0.04;  // between the first object and the second
 // corner (its open side), which a push along +x meets.
 constexpr double kBesideSlots[3][3] = {{-0.08, 0.13, 0.0}, {0.08, 0.15, 180.0}, {0.0, -0.17, 0.0}};
 
+// Where the master's operator rests before a push script starts (the default workspace's centre, environment
+// frame: above the origin), and how far the first object keeps from it: the slave's tool goes there first, and
+// would strike an object it is inside.
+constexpr double kRestHeightM = 0.075;
+constexpr double kRestClearanceM = 0.02;
+constexpr double kToolParkHeightM = 0.25;  // above every object the scene holds
+
+// The height of the object's top when it rests on the floor, m.
+double top(const ObjectEntry& e) {
+  if (!e.geometry) return e.dimensions_m.z();
+  return e.geometry->bounds().max().z() - e.geometry->bounds().min().z();
+}
+
 // The object's frame resting on the floor at (x, y) turned by yaw about the floor normal.
 Pose resting(const ObjectEntry& e, double x, double y, double yaw_deg) {
   Pose p;
@@ -48,10 +61,12 @@ std::vector<ObjectEntry> teleop_objects(const ControlledConfig& c) {
 std::vector<Pose> teleop_layout(const std::vector<ObjectEntry>& objects) {
   std::vector<Pose> poses;
   for (std::size_t k = 0; k < objects.size(); ++k) {
-    if (k == 0) {
-      poses.push_back(resting(objects[0], 0.0, 0.0, 0.0));
+    if (k == 0) {  // at the origin; one taller than the operator's rest point stands in front of it (−x)
+      const double x = top(objects[0]) < kRestHeightM - kRestClearanceM ? 0.0
+                                                                        : -x_extent(objects[0]).second - kRestClearanceM;
+      poses.push_back(resting(objects[0], x, 0.0, 0.0));
     } else if (k == 1) {  // its back kPushedGapM ahead of the first's front
-      const double x = x_extent(objects[0]).second + kPushedGapM - x_extent(objects[1]).first;
+      const double x = poses[0].position.x() + x_extent(objects[0]).second + kPushedGapM - x_extent(objects[1]).first;
       poses.push_back(resting(objects[1], x, 0.0, 0.0));
     } else {
       const auto& slot = kBesideSlots[std::min<std::size_t>(k - 2, 2)];
@@ -82,6 +97,9 @@ std::unique_ptr<RemoteWorld> make_remote_world(const ControlledConfig& c) {
   wc.tool_radius_m = c.tool_radius_m;
   wc.tool_mass_kg = c.slave_config.impedance.tool_mass_kg;
   wc.step_s = 1.0 / c.slave_config.rate_hz;
+  // Parked above the operator's rest point, which the slave goes to first: straight down, past nothing (a path
+  // from the side would cross a tall first object).
+  wc.tool_start_m = {0.0, 0.0, kToolParkHeightM};
   return std::make_unique<RemoteWorld>(wc, objects);
 }
 

@@ -87,8 +87,9 @@ SimOperatorDevice::SimOperatorDevice(const SimOperatorConfig& config, const Devi
   if (c.script == SimScript::Push) {
     MMT_THROW_UNLESS(c.push_speed_variation >= 0.0 && c.push_speed_variation <= 0.9 && c.push_speed_hz > 0.0,
                      "SimOperatorConfig: push speed variation must be in [0, 0.9] and its rate > 0");
-    MMT_THROW_UNLESS(c.push_distance_m > 0.0 && c.push_speed_m_s > 0.0 && c.push_gap_m > 0.0 && c.rest_s >= 0.0,
-                     "SimOperatorConfig: push distance, speed and gap must be > 0, rest >= 0");
+    MMT_THROW_UNLESS(c.push_distance_m > 0.0 && c.push_speed_m_s > 0.0 && c.push_gap_m > 0.0 && c.rest_s >= 0.0 &&
+                         c.push_height_m > 0.0,
+                     "SimOperatorConfig: push distance, speed, gap and height must be > 0, rest >= 0");
     phase_ = SimPhase::Reach;
   }
 }
@@ -229,7 +230,10 @@ Eigen::Vector3d SimOperatorDevice::direction_of(std::uint64_t push) const {
 Eigen::Vector3d SimOperatorDevice::face() const {
   const Eigen::Vector3d d = direction_of(pushes_);
   const Eigen::Vector3d left(-d.y(), d.x(), 0.0);
-  return target_ - half_extent_.cwiseProduct(d.cwiseAbs()).norm() * d + config_.push_offset_m * left;
+  Eigen::Vector3d f = target_ - half_extent_.cwiseProduct(d.cwiseAbs()).norm() * d + config_.push_offset_m * left;
+  // At its middle, or lower on a tall body (a standing can pushed at half its height tips over at μ 0.5).
+  f.z() = target_.z() - half_extent_.z() + std::min(half_extent_.z(), config_.push_height_m);
+  return f;
 }
 
 // Above the point push_gap before the face, at the height the press script approaches from.
@@ -253,6 +257,12 @@ void SimOperatorDevice::run_push_script(double dt) {
       const Eigen::Vector3d goal = reach_point();
       if ((goal.array() < spec_.workspace_min.array()).any() || (goal.array() > spec_.workspace_max.array()).any()) {
         enter(SimPhase::Done);  // the box is out of reach now
+        break;
+      }
+      // Up first, then across: a hand lifts clear before it moves over what stands in between (from the rest
+      // point, a straight line would cut through the top of an object taller than the box).
+      if (set_point_.z() < goal.z()) {
+        move_toward(set_point_, Eigen::Vector3d(set_point_.x(), set_point_.y(), goal.z()), step);
         break;
       }
       if (move_toward(set_point_, goal, step) && (hand_x_ - goal).norm() < kArrive_m) enter(SimPhase::Descend);

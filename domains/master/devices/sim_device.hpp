@@ -30,10 +30,11 @@ enum class SimPhase { Approach, Press, Hold, Slide, Lift, Reach, Descend, Push, 
 //! press: the script above (touch the top, slide on it); push: push the box in teleoperation, along +x
 //! (PushPattern::Forward) or along +y and −y in turn (Alternate: the first push goes half as far, then the box
 //! shuttles ±push_distance/2 about its start, so any number of pushes fits the workspace) —
-//!   Reach    above a point `push_gap_m` before the middle of the face the push starts from, `push_offset_m`
+//!   Reach    (up first, then across) above a point `push_gap_m` before the middle of the face the push starts
+//!            from, `push_offset_m`
 //!            to the left of the push's direction (the box's centre
 //!            and extent from show_target and show_extent)
-//!   Descend  to the face's mid height
+//!   Descend  to the face's mid height (at most push_height_m above the body's bottom)
 //!   Push     along the direction at push_speed (surging by ±push_speed_variation at push_speed_hz, as a hand
 //!            does) until the box (as the local model shows it) moved push_distance
 //!   Release  back by push_gap, Retreat up to the reach height, Rest for rest_s, then the next push; Done when the
@@ -69,6 +70,8 @@ struct SimOperatorConfig {
   PushPattern push_pattern = PushPattern::Forward;
   double push_speed_variation = 0.5;      //!< push: relative amplitude of the hand's surges, [0, 0.9]
   double push_speed_hz = 2.0;             //!< push: their rate, Hz (> 0)
+  double push_height_m = 0.03 / 3.0;      //!< push: aim at most this high above the body's bottom (its middle
+                                          //!< if lower), device m (> 0)
   double push_offset_m = 0.0;             //!< push: aim this far beside the face's middle (left of the push
                                           //!< direction, device m): the pushed body turns
 };

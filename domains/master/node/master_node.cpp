@@ -145,6 +145,7 @@ void apply_sim_args(const SimArgs& a, MasterConfig& c) {
   c.sim.push_offset_m = a.push_offset / c.mapping.scale;
   c.sim.push_speed_m_s = 0.05 / c.mapping.scale;
   c.sim.push_gap_m = 0.02 / c.mapping.scale;
+  c.sim.push_height_m = 0.03 / c.mapping.scale;
   c.sim_target = a.target;
   if (!a.target.empty() && a.target.find_first_not_of("0123456789") == std::string::npos &&
       (a.target.size() > 3 || std::stoul(a.target) >= static_cast<unsigned long>(ModelMailbox::kMaxObjects)))

@@ -25,7 +25,8 @@ constexpr double kBesideSlots[3][3] = {{-0.08, 0.13, 0.0}, {0.08, 0.15, 180.0}, 
 // frame: above the origin), and how far the first object keeps from it: the slave's tool goes there first, and
 // would strike an object it is inside.
 constexpr double kRestHeightM = 0.075;
-constexpr double kRestClearanceM = 0.02;
+constexpr double kRestClearanceM = 0.02;  // in front of it
+constexpr double kRestAboveM = 0.01;      // below it: the tool's radius and some
 constexpr double kToolParkHeightM = 0.25;  // above every object the scene holds
 
 // The height of the object's top when it rests on the floor, m.
@@ -62,7 +63,7 @@ std::vector<Pose> teleop_layout(const std::vector<ObjectEntry>& objects) {
   std::vector<Pose> poses;
   for (std::size_t k = 0; k < objects.size(); ++k) {
     if (k == 0) {  // at the origin; one taller than the operator's rest point stands in front of it (−x)
-      const double x = top(objects[0]) < kRestHeightM - kRestClearanceM ? 0.0
+      const double x = top(objects[0]) < kRestHeightM - kRestAboveM ? 0.0
                                                                         : -x_extent(objects[0]).second - kRestClearanceM;
       poses.push_back(resting(objects[0], x, 0.0, 0.0));
     } else if (k == 1) {  // its back kPushedGapM ahead of the first's front

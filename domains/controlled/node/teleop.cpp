@@ -19,7 +19,7 @@ constexpr double kPushedGapM = 0.04;  // between the first object and the second
 // another, in the camera's view and within the master's default reach (±0.15 m), so the push script can be aimed
 // at any of them (--sim-target) from −x. The fourth is turned half round: an L bracket there shows −x its inner
 // corner (its open side), which a push along +x meets.
-constexpr double kBesideSlots[3][3] = {{-0.08, 0.13, 0.0}, {0.08, 0.15, 180.0}, {0.0, -0.17, 0.0}};
+constexpr double kBesideSlots[3][3] = {{-0.08, 0.12, 0.0}, {0.08, 0.13, 180.0}, {0.0, -0.17, 0.0}};
 
 // Where the master's operator rests before a push script starts (the default workspace's centre, environment
 // frame: above the origin), and how far the first object keeps from it: the slave's tool goes there first, and

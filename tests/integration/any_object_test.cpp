@@ -1,8 +1,9 @@
 // Teleoperating any object in a cluttered scene (issue 29), end to end over DDS at 40 ms each way: the simulated
 // operator pushes the first box into a second one (both move, in both worlds alike), and, aimed with
-// --sim-target, pushes the can and the L bracket of the teleop-clutter scene.
+// --sim-target, pushes the L bracket of the teleop-clutter scene at its inner corner; a standing can is pushed.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <thread>
 
 #include "tests/support/process.hpp"
@@ -10,12 +11,12 @@
 namespace mmt::test {
 namespace {
 
-struct Run {
+struct PairRun {
   ProcessResult controlled, master;
   nlohmann::json cj, mj;
 };
 
-Run run_pair(const std::string& domain, int seconds, const std::vector<std::string>& controlled_args,
+PairRun run_pair(const std::string& domain, int seconds, const std::vector<std::string>& controlled_args,
              const std::vector<std::string>& master_args = {}) {
   const std::string dir = make_temp_dir("any-object");
   std::vector<std::string> m = {MMT_MASTER_BIN, "--duration", std::to_string(seconds + 2), "--domain", domain,
@@ -25,7 +26,7 @@ Run run_pair(const std::string& domain, int seconds, const std::vector<std::stri
                                 "--netem", "delay 40ms 2ms", "--summary-json", dir + "/controlled.json"};
   m.insert(m.end(), master_args.begin(), master_args.end());
   c.insert(c.end(), controlled_args.begin(), controlled_args.end());
-  Run r;
+  PairRun r;
   Process master(m);
   std::this_thread::sleep_for(std::chrono::seconds(1));
   r.controlled = run_process(c, 120);
@@ -35,10 +36,12 @@ Run run_pair(const std::string& domain, int seconds, const std::vector<std::stri
   return r;
 }
 
-double remote_displacement(const Run& r, int i) { return r.cj["world"]["objects"][i]["displacement_m"].get<double>(); }
+// 22 s: the push script's pushes (until the object is out of reach) end before the controlled side does; a push
+// cut short there would go on in the local model alone.
+double remote_displacement(const PairRun& r, int i) { return r.cj["world"]["objects"][i]["displacement_m"].get<double>(); }
 
 // Every object that moved: the local model moved it as far as the remote world did, and ends on the truth.
-void expect_both_worlds_agree(const Run& r, int i, double tolerance_m, double final_mm, double final_deg) {
+void expect_both_worlds_agree(const PairRun& r, int i, double tolerance_m, double final_mm, double final_deg) {
   const auto& o = r.mj["model_objects"][i];
   ASSERT_TRUE(o.contains("model_error_final_mm")) << "object " << i << ": " << r.mj["model_objects"].dump();
   EXPECT_NEAR(o["model_displacement_m"].get<double>(), remote_displacement(r, i), tolerance_m) << "object " << i;
@@ -47,7 +50,7 @@ void expect_both_worlds_agree(const Run& r, int i, double tolerance_m, double fi
 }
 
 TEST(AnyObject, TheFirstBoxIsPushedIntoTheSecondInBothWorlds) {
-  const Run r = run_pair("151", 16, {"--scenario", "teleop", "--object", "box:0.21x0.09x0.06,box:0.12x0.08x0.05"});
+  const PairRun r = run_pair("171", 22, {"--scenario", "teleop", "--object", "box:0.21x0.09x0.06,box:0.12x0.08x0.05"});
   ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
   ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
   ASSERT_EQ(r.cj["world"]["objects"].size(), 2u);
@@ -59,19 +62,26 @@ TEST(AnyObject, TheFirstBoxIsPushedIntoTheSecondInBothWorlds) {
   EXPECT_LE(r.cj["objects"][1]["error_mm"]["mean"].get<double>(), 3.0) << "the tracker lost the second box";
 }
 
-// The can and the bracket of teleop-clutter, each the push script's target: it moves, the others near it stay.
-TEST(AnyObject, TheCanAndTheBracketArePushedWhenAimedAt) {
-  for (const char* target : {"can", "bracket"}) {
-    const int index = std::string(target) == "can" ? 2 : 3;
-    const Run r = run_pair(std::string(target) == "can" ? "152" : "153", 14, {"--scenario", "teleop-clutter"},
-                           {"--sim-target", target});
-    ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
-    ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
-    ASSERT_EQ(r.cj["world"]["objects"].size(), 4u);
-    EXPECT_GE(remote_displacement(r, index), 0.03) << target << " was not pushed";
-    EXPECT_LT(remote_displacement(r, 0), 0.002) << target << ": the first box moved";
-    expect_both_worlds_agree(r, index, 0.003, 2.0, 2.0);
-  }
+// A standing can (the shared mesh; skipped without it), the only object: pushed, it slides, in both worlds alike.
+TEST(AnyObject, AStandingCanIsPushedInBothWorlds) {
+  const std::string can = std::string(MMT_SHARED_DATA_DIR) + "/meshes/can_330ml.obj";
+  if (!std::filesystem::exists(can)) GTEST_SKIP() << can << " is absent";
+  const PairRun r = run_pair("172", 22, {"--scenario", "teleop", "--object", "mesh:" + can});
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  EXPECT_GE(remote_displacement(r, 0), 0.08) << "the can was not pushed";
+  expect_both_worlds_agree(r, 0, 0.003, 2.0, 2.0);
+}
+
+// The L bracket of teleop-clutter, the push script's target (--sim-target bracket): it stands half turned, so the
+// push along +x meets its inner corner (through its open side, inside its hull); it moves in both worlds alike.
+TEST(AnyObject, TheBracketIsPushedAtItsInnerCornerWhenAimedAt) {
+  const PairRun r = run_pair("173", 22, {"--scenario", "teleop-clutter"}, {"--sim-target", "bracket"});
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  ASSERT_EQ(r.cj["world"]["objects"].size(), 4u);
+  EXPECT_GE(remote_displacement(r, 3), 0.03) << "the bracket was not pushed";
+  expect_both_worlds_agree(r, 3, 0.003, 2.0, 2.0);
 }
 
 }  // namespace

@@ -18,9 +18,11 @@ stale=$(python3 -c "print(1.0 + $DELAY / 1000.0)")
 scenes=("two-boxes|--scenario teleop --object box:0.21x0.09x0.06,box:0.12x0.08x0.05|")
 [ -f "$MESHES/can_330ml.obj" ] && scenes+=("can|--scenario teleop --object mesh:$MESHES/can_330ml.obj|")
 scenes+=("clutter|--scenario teleop-clutter|" "clutter->can|--scenario teleop-clutter|--sim-target can"
-         "clutter->bracket|--scenario teleop-clutter|--sim-target bracket")
-echo "| scene | object | remote push (mm) | local push (mm) | remote yaw (°) | model error after (mm / °) | force error rms while touched (N) |"
-echo "|---|---|---|---|---|---|---|"
+         "clutter->bracket|--scenario teleop-clutter|--sim-target bracket"
+         "off-centre|--scenario teleop|--sim-push-offset 0.03")
+[ -f "$MESHES/can_330ml.obj" ] && scenes+=("five|--scenario teleop --object box:0.21x0.09x0.06,box:0.12x0.08x0.05,mesh:$MESHES/can_330ml.obj,mesh:$MESHES/l_bracket.obj,box:0.10x0.07x0.04|")
+echo "| scene | object | remote push (mm) | local push (mm) | remote yaw (°) | model error after (mm / °) | force error rms while touched (N) | scene: force error rms (N), haptic tick p99 (µs) |"
+echo "|---|---|---|---|---|---|---|---|"
 for scene in "${scenes[@]}"; do
   IFS='|' read -r name cargs margs <<<"$scene"
   dir="$OUT/${name//[^a-z0-9-]/_}"
@@ -43,6 +45,8 @@ def load(n):
 c, m = load('controlled.json'), load('master.json')
 names = [o.get('name', str(o.get('id'))) for o in c.get('objects', [])]
 nan = float('nan')
+fe_all = m.get('transparency', {}).get('force_error_n', {}).get('rms', nan)
+tick = m.get('haptic', {}).get('compute_us', {}).get('p99', nan)
 for i, w in enumerate(c.get('world', {}).get('objects', [])):
     mo = m.get('model_objects', [])
     o = mo[i] if i < len(mo) else {}
@@ -50,7 +54,7 @@ for i, w in enumerate(c.get('world', {}).get('objects', [])):
     print(f"| {scene} | {names[i] if i < len(names) else i} | {w['displacement_m'] * 1e3:.1f} | "
           f"{o.get('model_displacement_m', nan) * 1e3:.1f} | {w.get('yaw_deg', nan):.1f} | "
           f"{o.get('model_error_final_mm', nan):.2f} / {o.get('model_error_final_deg', nan):.2f} | "
-          f"{'—' if fe is None else f'{fe:.2f}'} |")
+          f"{'—' if fe is None else f'{fe:.2f}'} | {f'{fe_all:.2f}, {tick:.0f}' if i == 0 else ''} |")
 PY
   domain=$((domain + 1))
 done

@@ -21,7 +21,7 @@ Eigen::Vector3d parse_triple(std::string_view option, std::string_view text) {
 
 // The simulated operator's options, in the units the user gives them (environment metres).
 struct SimArgs {
-  std::string script = "press", pattern = "forward";
+  std::string script = "press", pattern = "forward", target;
   double push_distance = 0.10, push_offset = 0.0;
   int seed = 1, fault_after = 0;
 };
@@ -38,6 +38,9 @@ void add_sim_options(CliParser& cli, SimArgs& a) {
              "push script: forward (every push along +x, until the box is out of reach) or alternate (along +x "
              "and -x in turn, the first half as far: the box shuttles about its start; the default box needs "
              "--workspace-scale 4 for both faces to be in reach)");
+  cli.option("sim-target", "NAME|INDEX", &a.target,
+             "push script: the object to push, by its name in mmt/objects (e.g. can) or its place in the "
+             "controlled side's --object list (0 = the first, the default)");
   cli.option("seed", "N", &a.seed, "seed of the simulated operator", 0, 2147483647);
   cli.option("sim-fault-after", "TICKS", &a.fault_after,
              "fault drill: the sim device fails from this tick on (0 = never)", 0, 2147483647);
@@ -53,6 +56,12 @@ void apply_sim_args(const SimArgs& a, MasterConfig& c) {
   c.sim.push_offset_m = a.push_offset / c.mapping.scale;
   c.sim.push_speed_m_s = 0.05 / c.mapping.scale;
   c.sim.push_gap_m = 0.02 / c.mapping.scale;
+  c.sim.push_height_m = 0.03 / c.mapping.scale;
+  c.sim_target = a.target;
+  if (!a.target.empty() && a.target.find_first_not_of("0123456789") == std::string::npos &&
+      (a.target.size() > 3 || std::stoul(a.target) >= static_cast<unsigned long>(ModelMailbox::kMaxObjects)))
+    throw ConfigError("--sim-target " + a.target + ": an index must be below " +
+                      std::to_string(ModelMailbox::kMaxObjects) + " (its place in the --object list), or give a name");
 }
 
 // Options that would have no effect with the chosen device or script are refused (the user would believe they
@@ -61,7 +70,7 @@ void refuse_inapplicable(const CliParser& cli, const MasterConfig& c, const std:
   cli.only_with("falcon-firmware", c.device == "falcon", "--device falcon");
   cli.only_with("hid-mode", c.device == "hid", "--device hid (the SpaceMouse)");
   for (const char* o : {"sim-script", "sim-fault-after"}) cli.only_with(o, c.device == "sim", "--device sim");
-  for (const char* o : {"sim-push-pattern", "sim-push-distance", "sim-push-offset"})
+  for (const char* o : {"sim-push-pattern", "sim-push-distance", "sim-push-offset", "sim-target"})
     cli.only_with(o, c.device == "sim" && script == "push", "--sim-script push");
   if (c.device != "falcon" || c.falcon.firmware_file.empty()) return;
   std::error_code ec;

@@ -22,6 +22,16 @@ std::unique_ptr<HapticDevice> make_device(const MasterConfig& c) {
   throw ConfigError("unknown device '" + c.device + "'; use sim, hid or falcon");
 }
 
+// --sim-target: an index is the object id (ids follow the --object list from 1); a name is looked for in mmt/objects.
+void aim_sim_target(const std::string& target, HapticLoop& loop, NetworkInput& input) {
+  if (target.empty()) return;
+  if (target.find_first_not_of("0123456789") == std::string::npos && target.size() < 4) {
+    loop.aim_at(static_cast<std::uint32_t>(std::stoul(target)) + 1);
+    return;
+  }
+  input.aim_at_name(target, [&loop](std::uint32_t id) { loop.aim_at(id); });
+}
+
 // The first fault of any thread, in words (empty when none).
 std::string first_fault(const HapticLoop& loop, const NetworkThread& network, const std::string& telemetry) {
   if (loop.failed()) return loop.fault_reason();
@@ -50,6 +60,7 @@ nlohmann::json run_master(const MasterConfig& c) {
   if (c.view.enabled()) view = std::make_unique<MasterView>(c.view, c.proxy.radius_m);
   Telemetry tel(c, participant, loop, mailbox, truth.get(), counters, network, view.get());
   if (c.push == PushMode::kOff) loop.request_pushable(false);
+  aim_sim_target(c.sim_target, loop, network.input());
 
   std::atomic<bool> stop{false};
   const Nanos start = mono_now_ns();

@@ -1,18 +1,31 @@
 #include "domains/master/node/master_summary.hpp"
 
+#include <algorithm>
+#include <vector>
+
 #include "common/netem/netem_transport.hpp"
 #include "common/summary.hpp"
 
 namespace mmt::master {
 namespace {
 
-// Evaluation only: the local model against the truth once the remote box rested (`model_objects`, the worst).
-void add_final_model_error(nlohmann::json& j, const ModelMailbox& mailbox, const ModelErrorMeter& m) {
+// Evaluation only: the local model against the truth once the remote box rested (`model_objects`, in object id
+// order — the controlled side's --object order —, and the worst), with the force error while touching each.
+void add_final_model_error(nlohmann::json& j, const ModelMailbox& mailbox, const ModelErrorMeter& m,
+                           const TransparencyMeter& transparency) {
   nlohmann::json per = nlohmann::json::array();
   double worst_mm = -1.0, worst_deg = -1.0;
-  for (int slot = 0; slot < mailbox.object_count(); ++slot) {
+  std::vector<int> slots(static_cast<std::size_t>(mailbox.object_count()));
+  for (std::size_t k = 0; k < slots.size(); ++k) slots[k] = static_cast<int>(k);
+  std::sort(slots.begin(), slots.end(), [&](int a, int b) { return mailbox.object_id(a) < mailbox.object_id(b); });
+  for (const int slot : slots) {
     const ModelErrorMeter::FinalError& f = m.final_error(slot);
-    nlohmann::json o = {{"id", mailbox.object_id(slot)}, {"model_displacement_m", m.model_displacement_m(slot)}};
+    const std::uint32_t id = mailbox.object_id(slot);
+    nlohmann::json o = {{"id", id}, {"model_displacement_m", m.model_displacement_m(slot)}};
+    if (transparency.object_pairs(id) > 0) {
+      o["force_error_rms_n"] = transparency.object_rms_n(id);
+      o["force_pairs"] = transparency.object_pairs(id);
+    }
     if (f.valid) {
       o["model_error_final_mm"] = f.mm;
       o["model_error_final_deg"] = f.deg;
@@ -139,7 +152,7 @@ nlohmann::json summary_json(const MasterConfig& c, const HapticLoop& loop, const
     j["transparency"] = t;
     j["pushes"] = tel.pushes_json();
   }
-  if (const ModelErrorMeter* m = tel.model_error()) add_final_model_error(j, mailbox, *m);
+  if (const ModelErrorMeter* m = tel.model_error()) add_final_model_error(j, mailbox, *m, tel.transparency());
   const dds::EndpointHealth ph = network.pose_health();
   j["poses_deadline_missed"] = ph.deadline_missed;
   j["poses_liveliness_lost"] = ph.liveliness_lost;

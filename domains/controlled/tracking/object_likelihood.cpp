@@ -17,9 +17,8 @@ ObjectLikelihood::ObjectLikelihood(const ObjectLikelihoodConfig& c) : config_(c)
   w_ = static_cast<float>(c.coherence_weight);
   d_max_ = static_cast<float>(c.max_distance_m);
   log_c_max_ = -std::log1p(w_ * d_max_ * d_max_);
-  all_.reserve(4 * c.max_scene_points);
   for (auto* v : {&xs_, &ys_, &zs_, &mask_}) v->reserve(c.max_scene_points + kBlock);
-  sub_.reserve(c.max_scene_points);
+  for (auto* v : {&axs_, &ays_, &azs_, &amask_}) v->reserve(4 * c.max_scene_points + kBlock);
 
   mesh_ = c.mesh.get();
   if (mesh_) {
@@ -52,9 +51,21 @@ void ObjectLikelihood::set_frame(const Cloud& points, const Cloud* organized, co
   xs_.clear();
   ys_.clear();
   zs_.clear();
-  all_.clear();
+  for (auto* v : {&axs_, &ays_, &azs_, &amask_}) v->clear();
   for (const auto& p : points.points)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) all_.emplace_back(p.x, p.y, p.z);
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
+      axs_.push_back(p.x);
+      ays_.push_back(p.y);
+      azs_.push_back(p.z);
+      amask_.push_back(1.0f);
+    }
+  all_count_ = axs_.size();
+  while (axs_.size() % kBlock != 0) {  // as the subsample: whole blocks, the padding weighs nothing
+    axs_.push_back(0.0f);
+    ays_.push_back(0.0f);
+    azs_.push_back(0.0f);
+    amask_.push_back(0.0f);
+  }
   const std::size_t n = points.size();
   const std::size_t stride = std::max<std::size_t>(1, (n + config_.max_scene_points - 1) / config_.max_scene_points);
   for (std::size_t i = 0; i < n; i += stride) {
@@ -64,8 +75,6 @@ void ObjectLikelihood::set_frame(const Cloud& points, const Cloud* organized, co
     ys_.push_back(p.y);
     zs_.push_back(p.z);
   }
-  sub_.clear();
-  for (std::size_t i = 0; i < xs_.size(); ++i) sub_.emplace_back(xs_[i], ys_[i], zs_[i]);
   count_ = xs_.size();
   mask_.assign(count_, 1.0f);
   while (xs_.size() % kBlock != 0) {  // whole blocks for the vectorised loop; the padding weighs nothing
@@ -248,56 +257,98 @@ double ObjectLikelihood::local_fit(const Pose& pose, double tol, double near_m, 
   return near >= min_near && near > 0 ? static_cast<double>(in) / static_cast<double>(near) : 0.0;
 }
 
-double ObjectLikelihood::signed_distance(const Eigen::Vector3d& pb, const Eigen::Vector3d& h,
-                                        Eigen::Vector3d& gradient) const {
-  if (mesh_) {
-    Eigen::Vector3f gf;
-    const double s = mesh_->field.signed_distance(pb.cast<float>(), gf);
-    const Eigen::Vector3d g = gf.cast<double>();
-    gradient = g.norm() > 0.1 ? Eigen::Vector3d(g.normalized()) : Eigen::Vector3d::Zero();  // none beyond the band
-    return s;
+void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float* ys, const float* zs,
+                                                   const float* mask, std::size_t n, const Pose& pose, float cutoff,
+                                                   Eigen::Matrix<double, 6, 6>& jtj,
+                                                   Eigen::Matrix<double, 6, 1>& jtr) const {
+  const Eigen::Matrix3f r = pose.orientation.toRotationMatrix().cast<float>();
+  const Eigen::Vector3f t = pose.position.cast<float>();
+  const float r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0), r11 = r(1, 1), r12 = r(1, 2);
+  const float r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2), tx = t.x(), ty = t.y(), tz = t.z();
+  const float hx = half_.x(), hy = half_.y(), hz = half_.z(), w = w_;
+  // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per block in float, then in double.
+  double acc[27] = {};
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], s[kBlock], gx[kBlock], gy[kBlock], gz[kBlock];
+    for (std::size_t k = 0; k < kBlock; ++k) {  // into the object frame: p_box = Rᵀ(p − t)
+      const float dx = xs[b + k] - tx, dy = ys[b + k] - ty, dz = zs[b + k] - tz;
+      bx[k] = r00 * dx + r10 * dy + r20 * dz;
+      by[k] = r01 * dx + r11 * dy + r21 * dz;
+      bz[k] = r02 * dx + r12 * dy + r22 * dz;
+    }
+    if (mesh_) {
+      for (std::size_t k = 0; k < kBlock; ++k) {
+        Eigen::Vector3f g;
+        s[k] = mesh_->field.signed_distance(Eigen::Vector3f(bx[k], by[k], bz[k]), g);
+        const float norm = g.norm();
+        const float inv = norm > 0.1f ? 1.0f / norm : 0.0f;  // no gradient beyond the band: such a point does not pull
+        gx[k] = g.x() * inv, gy[k] = g.y() * inv, gz[k] = g.z() * inv;
+      }
+    } else {
+      for (std::size_t k = 0; k < kBlock; ++k) {  // the box's signed distance and unit gradient, branch-free
+        const float sx = bx[k] < 0.0f ? -1.0f : 1.0f, sy = by[k] < 0.0f ? -1.0f : 1.0f, sz = bz[k] < 0.0f ? -1.0f : 1.0f;
+        const float qx = std::abs(bx[k]) - hx, qy = std::abs(by[k]) - hy, qz = std::abs(bz[k]) - hz;
+        const float ox = 0.5f * (qx + std::abs(qx)), oy = 0.5f * (qy + std::abs(qy)), oz = 0.5f * (qz + std::abs(qz));
+        const float out2 = ox * ox + oy * oy + oz * oz;
+        const bool outside = out2 > 0.0f;
+        const float out = std::sqrt(out2);
+        const float inv = 1.0f / (outside ? out : 1.0f);
+        // Inside: the nearest face is the axis of the largest q (ties to x, then y, as Eigen's maxCoeff).
+        const bool ax = qx >= qy && qx >= qz, ay = !ax && qy >= qz, az = !ax && !ay;
+        const float inside = ax ? qx : (ay ? qy : qz);
+        s[k] = outside ? out : inside;
+        gx[k] = outside ? ox * sx * inv : (ax ? sx : 0.0f);
+        gy[k] = outside ? oy * sy * inv : (ay ? sy : 0.0f);
+        gz[k] = outside ? oz * sz * inv : (az ? sz : 0.0f);
+      }
+    }
+    alignas(64) float j[6][kBlock], wk[kBlock];
+    for (std::size_t k = 0; k < kBlock; ++k) {
+      // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame:
+      // J = (−R g, −p × R g).
+      const float px = xs[b + k], py = ys[b + k], pz = zs[b + k];
+      const float ux = r00 * gx[k] + r01 * gy[k] + r02 * gz[k];
+      const float uy = r10 * gx[k] + r11 * gy[k] + r12 * gz[k];
+      const float uz = r20 * gx[k] + r21 * gy[k] + r22 * gz[k];
+      j[0][k] = -ux, j[1][k] = -uy, j[2][k] = -uz;
+      j[3][k] = -(py * uz - pz * uy), j[4][k] = -(pz * ux - px * uz), j[5][k] = -(px * uy - py * ux);
+      const bool pulls = std::abs(s[k]) <= cutoff && (gx[k] != 0.0f || gy[k] != 0.0f || gz[k] != 0.0f);
+      wk[k] = pulls ? mask[b + k] / (1.0f + w * s[k] * s[k]) : 0.0f;  // outliers and padding do not pull
+    }
+    int e = 0;
+    for (int row = 0; row < 6; ++row) {
+      for (int col = row; col < 6; ++col, ++e) {
+        float sum = 0.0f;
+        for (std::size_t k = 0; k < kBlock; ++k) sum += wk[k] * j[row][k] * j[col][k];
+        acc[e] += sum;
+      }
+      float sum = 0.0f;
+      for (std::size_t k = 0; k < kBlock; ++k) sum += wk[k] * j[row][k] * s[k];
+      acc[21 + row] += sum;
+    }
   }
-  const Eigen::Vector3d q = pb.cwiseAbs() - h;
-  const Eigen::Vector3d sign = pb.cwiseSign();
-  const Eigen::Vector3d out = q.cwiseMax(0.0);
-  if (out.squaredNorm() > 0.0) {
-    gradient = out.cwiseProduct(sign) / out.norm();
-    return out.norm();
+  int e = 0;
+  for (int row = 0; row < 6; ++row) {
+    for (int col = row; col < 6; ++col, ++e) jtj(row, col) = jtj(col, row) = acc[e];
+    jtr(row) = acc[21 + row];
   }
-  int axis;
-  const double s = q.maxCoeff(&axis);  // negative inside
-  gradient = Eigen::Vector3d::Zero();
-  gradient[axis] = sign[axis] != 0.0 ? sign[axis] : 1.0;
-  return s;
 }
 
 Pose ObjectLikelihood::refine(const Pose& start, int iterations, double reach_m, RefinePoints which) const {
-  const std::vector<Eigen::Vector3d>& points = which == RefinePoints::All ? all_ : sub_;
+  const bool all = which == RefinePoints::All;
+  const float* xs = all ? axs_.data() : xs_.data();
+  const float* ys = all ? ays_.data() : ys_.data();
+  const float* zs = all ? azs_.data() : zs_.data();
+  const float* mask = all ? amask_.data() : mask_.data();
+  const std::size_t n = all ? axs_.size() : xs_.size(), count = all ? all_count_ : count_;
   Pose pose = start;
-  const Eigen::Vector3d h = half_.cast<double>();
   const double first = std::max(reach_m, config_.max_distance_m);
-  for (int it = 0; it < iterations && points.size() >= 6; ++it) {
+  for (int it = 0; it < iterations && count >= 6; ++it) {
     const double u = iterations > 1 ? static_cast<double>(it) / (iterations - 1) : 1.0;
     const double cutoff = first + u * (config_.max_distance_m - first);
-    const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
-    const Eigen::Matrix3d rt = r.transpose();
-    Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
-    for (const Eigen::Vector3d& ps : points) {
-      const Eigen::Vector3d pb = rt * (ps - pose.position);
-      Eigen::Vector3d g;
-      const double s = signed_distance(pb, h, g);
-      if (std::abs(s) > cutoff || g.squaredNorm() == 0.0) continue;  // outliers do not pull
-      const double weight = 1.0 / (1.0 + config_.coherence_weight * s * s);
-      // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame.
-      Eigen::Matrix<double, 1, 6> j;
-      const Eigen::Vector3d gs = r * g;  // gradient in the sensor frame
-      j.head<3>() = -gs.transpose();
-      j.tail<3>() = ps.cross(gs).transpose() * -1.0;
-      jtj.selfadjointView<Eigen::Upper>().rankUpdate(j.transpose(), weight);
-      jtr += weight * j.transpose() * s;
-    }
-    jtj.triangularView<Eigen::StrictlyLower>() = jtj.transpose();
+    Eigen::Matrix<double, 6, 6> jtj;
+    Eigen::Matrix<double, 6, 1> jtr;
+    accumulate_normal_equations(xs, ys, zs, mask, n, pose, static_cast<float>(cutoff), jtj, jtr);
     const double lambda = 1e-3 * (jtj.trace() / 6.0 + 1e-9);
     jtj.diagonal().array() += lambda;
     const Eigen::Matrix<double, 6, 1> xi = -jtj.ldlt().solve(jtr);

@@ -10,6 +10,7 @@
 //    depth image; where the sensor saw *behind* them (free space where the box should be) they cost as much as a
 //    scene point at max_distance. Occluded points (something in front) and missing data cost nothing.
 // Scene points are held in structure-of-arrays float buffers, reserved once; log_likelihood() never allocates.
+#include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
 #include <vector>
@@ -95,8 +96,12 @@ class ObjectLikelihood {
   double box_data_term(const Eigen::Isometry3f& t) const;
   double mesh_data_term(const Eigen::Isometry3f& t) const;
   double visibility_term(const Eigen::Isometry3f& t) const;
-  //! Signed distance of a point in the object frame to the surface, and its unit gradient (zero beyond a mesh's band).
-  double signed_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& half, Eigen::Vector3d& gradient) const;
+  //! One Gauss–Newton step's normal equations (upper triangle of JᵀWJ, and JᵀWr) over `n` points (a multiple of
+  //! kBlock, padding masked out) at `pose`, points farther than `cutoff` left out. Float, in blocks the compiler
+  //! vectorises: a box's signed distance and gradient in closed form, a mesh's read from its field.
+  void accumulate_normal_equations(const float* xs, const float* ys, const float* zs, const float* mask,
+                                   std::size_t n, const Pose& pose, float cutoff,
+                                   Eigen::Matrix<double, 6, 6>& jtj, Eigen::Matrix<double, 6, 1>& jtr) const;
 
   ObjectLikelihoodConfig config_;
   const MeshShape* mesh_ = nullptr;  // config_.mesh.get()
@@ -106,7 +111,8 @@ class ObjectLikelihood {
   std::vector<float> xs_, ys_, zs_;  // the (subsampled) points the particles are weighed on, padded to kBlock
   std::vector<float> mask_;          // 1 for a point, 0 for padding
   std::size_t count_ = 0;            // points before padding
-  std::vector<Eigen::Vector3d> all_, sub_;  // every point, and the subsample, for refine()
+  std::size_t all_count_ = 0;        // every point, before padding
+  std::vector<float> axs_, ays_, azs_, amask_;  // every point, for refine(), padded to kBlock as the subsample
   // Negative evidence: model samples (box frame) with outward normals, and a depth image.
   std::vector<Eigen::Vector3f> model_points_, model_normals_;
   // The organized frame of the latest set_frame() (not owned: it outlives the frame's updates).

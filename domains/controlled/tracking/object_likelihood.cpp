@@ -209,7 +209,11 @@ double ObjectLikelihood::mesh_data_term(const Eigen::Isometry3f& t) const {
 }
 
 double ObjectLikelihood::visibility_term(const Eigen::Isometry3f& t) const {
-  if (!have_depth_) return 0.0;
+  return static_cast<double>(log_c_max_) * free_space_misses(t);
+}
+
+int ObjectLikelihood::free_space_misses(const Eigen::Isometry3f& t) const {
+  if (!have_depth_) return 0;
   const auto& in = intrinsics_;
   const auto tol = static_cast<float>(config_.visibility_tolerance_m);
   const Eigen::Matrix3f r = t.linear();
@@ -227,7 +231,7 @@ double ObjectLikelihood::visibility_term(const Eigen::Isometry3f& t) const {
     const float measured = organized_[static_cast<std::size_t>(v) * static_cast<std::size_t>(image_w_) + static_cast<std::size_t>(u)].z;
     misses += std::isfinite(measured) && measured > p.z() + tol;
   }
-  return static_cast<double>(log_c_max_) * misses;
+  return misses;
 }
 
 double ObjectLikelihood::log_likelihood(const Eigen::Isometry3f& t) const {

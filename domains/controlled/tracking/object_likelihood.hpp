@@ -84,6 +84,10 @@ class ObjectLikelihood {
   enum class RefinePoints { All, Subsample };
   Pose refine(const Pose& start, int iterations, double reach_m = 0.0, RefinePoints which = RefinePoints::All) const;
 
+  //! Negative evidence alone: how many of the model's samples facing the camera at `box_in_sensor` have free
+  //! space measured behind them (0 without a depth image).
+  int free_space_misses(const Eigen::Isometry3f& box_in_sensor) const;
+
   std::size_t scene_points() const { return count_; }
   const ObjectLikelihoodConfig& config() const { return config_; }
 

@@ -339,17 +339,31 @@ TrackResult ParticleFilterTracker::update(const TrackerInput& input) {
     fit = likelihood_.local_fit(proposal_, 0.01, 0.03, 20);
   }
   const auto t1 = Clock::now();
-  sample(dt, particle_budget(fit));
-  const auto t2 = Clock::now();
-  weigh();
-  const auto t3 = Clock::now();
-
-  bool gated = false;
-  if (kalman) {
-    gate(dt);
-    gated = std::any_of(gated_.begin(), gated_.begin() + n_, [](std::uint8_t g) { return g != 0; });
-  }  // everything outside the gate: the object really jumped; fall back to all particles
-  Pose mean = weighted_mean(predicted_, gated);
+  const int budget = particle_budget(fit);
+  // The early out also asks the negative evidence: a proposal that fits the points it sees but leaves model
+  // surface in front of measured free space (a small box's unseen side drifting) is weighed against particles.
+  const bool early_out = config_.early_out && budget == config_.min_particles && budget < config_.max_particles &&
+                         likelihood_.free_space_misses(proposal_.isometry().cast<float>()) == 0;
+  Pose mean = proposal_;
+  auto t2 = t1, t3 = t1;
+  if (early_out) {  // the proposal is the belief: one particle, which the next frame's draws descend from
+    pos_[0] = proposal_.position;
+    rot_[0] = proposal_.orientation;
+    weights_[0] = 1.0;
+    gated_[0] = 1;
+    n_ = 1;
+  } else {
+    sample(dt, budget);
+    t2 = Clock::now();
+    weigh();
+    t3 = Clock::now();
+    bool gated = false;
+    if (kalman) {
+      gate(dt);
+      gated = std::any_of(gated_.begin(), gated_.begin() + n_, [](std::uint8_t g) { return g != 0; });
+    }  // everything outside the gate: the object really jumped; fall back to all particles
+    mean = weighted_mean(predicted_, gated);
+  }
   if (config_.refine_iterations > 0) mean = likelihood_.refine(mean, config_.refine_iterations);
 
   const Pose previous = estimate_;

@@ -68,6 +68,10 @@ struct ParticleFilterConfig {
   double proposal_sigma_rotation_rad = 0.015;
   bool adaptive_particles = true;           //!< kalman: min_particles while the proposal fits, else max_particles
   double confident_fit = 0.75;              //!< the proposal fits: of the points within 3 cm of it, this share within 1 cm
+  //! kalman, adaptive: while the proposal fits, it is the measurement itself (refined as the particles' mean would
+  //! be) and no particle is drawn or weighed — they would only average back onto it; the next frame that does not
+  //! fit draws max_particles around it. false: min_particles are weighed about it as before.
+  bool early_out = true;
   ObjectLikelihoodConfig likelihood;
   Symmetry symmetry = Symmetry::Box;       //!< axial: no particle is spent on the unobservable spin about z
   std::uint64_t seed = 1;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "common/error.hpp"
 #include "domains/controlled/eval/metrics.hpp"
@@ -190,9 +191,12 @@ TEST(ParticleFilter, UpdateDoesNotAllocateAfterWarmUp) {
   SyntheticSource source(sc);
   std::vector<Frame> frames;
   for (int i = 0; i < 8; ++i) frames.push_back(*source.next());
-  for (FilterKind kind : {FilterKind::Kld, FilterKind::Kalman}) {
+  // The Kalman variant twice: skipping the particles while its proposal fits (the default), and weighing them.
+  for (const auto& [kind, early_out] : {std::pair{FilterKind::Kld, true}, std::pair{FilterKind::Kalman, true},
+                                        std::pair{FilterKind::Kalman, false}}) {
   ParticleFilterConfig c = small_config(kind);
   c.threads = 2;
+  c.early_out = early_out;
   ParticleFilterTracker pf(c);
   pf.reset(*frames[0].truth_in_sensor);
   VoxelGrid grid(0.01);
@@ -211,7 +215,7 @@ TEST(ParticleFilter, UpdateDoesNotAllocateAfterWarmUp) {
   test::AllocationCounter allocations;
   for (std::size_t i = 4; i < frames.size(); ++i)
     pf.update(TrackerInput{objects[i], frames[i].cloud.get(), &sc.intrinsics, static_cast<Nanos>(i) * 33'333'333});
-  EXPECT_EQ(allocations.count(), 0u) << filter_kind_name(kind);
+  EXPECT_EQ(allocations.count(), 0u) << filter_kind_name(kind) << (early_out ? " early out" : "");
   }
 }
 
@@ -268,9 +272,6 @@ TEST(ParticleFilter, TheProposalIsWhatKeepsUpWithTheFasterBox) {
 TEST(ParticleFilter, KalmanSpendsParticlesOnlyWhenTheProposalDoesNotFit) {
   SyntheticConfig sc;
   SyntheticSource source(sc);
-  ParticleFilterConfig c = small_config(FilterKind::Kalman);
-  c.max_particles = 1000;
-  ParticleFilterTracker pf(c);
   std::vector<Frame> frames;
   for (int i = 0; i < 4; ++i) frames.push_back(*source.next());
   VoxelGrid grid(0.01);
@@ -279,18 +280,26 @@ TEST(ParticleFilter, KalmanSpendsParticlesOnlyWhenTheProposalDoesNotFit) {
   grid.filter(*frames[0].cloud, down);
   ASSERT_TRUE(floor.learn(down));
   std::vector<std::uint8_t> keep;
-  const auto count = [&](std::size_t i) {
-    floor.mark_above(*frames[i].cloud, keep);
-    grid.filter(*frames[i].cloud, keep, obj);
-    return pf.update(TrackerInput{obj, frames[i].cloud.get(), &sc.intrinsics, static_cast<Nanos>(i) * 33'333'333})
-        .particles;
-  };
-  Pose off = *frames[0].truth_in_sensor;
-  off.position.z() += 0.15;
-  pf.reset(off);
-  EXPECT_EQ(count(0), 1000);
-  pf.reset(*frames[0].truth_in_sensor);
-  for (std::size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(count(i), c.min_particles) << i;
+  // While the proposal fits, the early out weighs no particle (the proposal is the one hypothesis, 1), without it
+  // the minimum are weighed; a start 15 cm off does not fit and gets the maximum either way.
+  for (const bool early_out : {true, false}) {
+    ParticleFilterConfig c = small_config(FilterKind::Kalman);
+    c.max_particles = 1000;
+    c.early_out = early_out;
+    ParticleFilterTracker pf(c);
+    const auto count = [&](std::size_t i) {
+      floor.mark_above(*frames[i].cloud, keep);
+      grid.filter(*frames[i].cloud, keep, obj);
+      return pf.update(TrackerInput{obj, frames[i].cloud.get(), &sc.intrinsics, static_cast<Nanos>(i) * 33'333'333})
+          .particles;
+    };
+    Pose off = *frames[0].truth_in_sensor;
+    off.position.z() += 0.15;
+    pf.reset(off);
+    EXPECT_EQ(count(0), 1000) << early_out;
+    pf.reset(*frames[0].truth_in_sensor);
+    for (std::size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(count(i), early_out ? 1 : c.min_particles) << i;
+  }
 }
 
 TEST(ParticleFilter, RejectsBadConfiguration) {

@@ -270,8 +270,9 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   const float r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0), r11 = r(1, 1), r12 = r(1, 2);
   const float r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2), tx = t.x(), ty = t.y(), tz = t.z();
   const float hx = half_.x(), hy = half_.y(), hz = half_.z(), w = w_;
-  // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per block in float, then in double.
-  double acc[27] = {};
+  // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per lane of a block in float (vector adds,
+  // no horizontal sum per block), the lanes at the end in double.
+  alignas(64) float acc[27][kBlock] = {};
   for (std::size_t b = 0; b < n; b += kBlock) {
     alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], s[kBlock], gx[kBlock], gy[kBlock], gz[kBlock];
     for (std::size_t k = 0; k < kBlock; ++k) {  // into the object frame: p_box = Rᵀ(p − t)
@@ -319,22 +320,27 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
       const bool pulls = std::abs(s[k]) <= cutoff && (gx[k] != 0.0f || gy[k] != 0.0f || gz[k] != 0.0f);
       wk[k] = pulls ? mask[b + k] / (1.0f + w * s[k] * s[k]) : 0.0f;  // outliers and padding do not pull
     }
+    for (std::size_t k = 0; k < kBlock; ++k) {  // JᵀWJ as (√w·J)ᵀ(√w·J), JᵀWr as (√w·J)ᵀ(√w·r)
+      const float sw = std::sqrt(wk[k]);
+      for (int row = 0; row < 6; ++row) j[row][k] *= sw;
+      s[k] *= sw;
+    }
     int e = 0;
     for (int row = 0; row < 6; ++row) {
-      for (int col = row; col < 6; ++col, ++e) {
-        float sum = 0.0f;
-        for (std::size_t k = 0; k < kBlock; ++k) sum += wk[k] * j[row][k] * j[col][k];
-        acc[e] += sum;
-      }
-      float sum = 0.0f;
-      for (std::size_t k = 0; k < kBlock; ++k) sum += wk[k] * j[row][k] * s[k];
-      acc[21 + row] += sum;
+      for (int col = row; col < 6; ++col, ++e)
+        for (std::size_t k = 0; k < kBlock; ++k) acc[e][k] += j[row][k] * j[col][k];
+      for (std::size_t k = 0; k < kBlock; ++k) acc[21 + row][k] += j[row][k] * s[k];
     }
+  }
+  double total[27];
+  for (int e = 0; e < 27; ++e) {
+    total[e] = 0.0;
+    for (std::size_t k = 0; k < kBlock; ++k) total[e] += static_cast<double>(acc[e][k]);
   }
   int e = 0;
   for (int row = 0; row < 6; ++row) {
-    for (int col = row; col < 6; ++col, ++e) jtj(row, col) = jtj(col, row) = acc[e];
-    jtr(row) = acc[21 + row];
+    for (int col = row; col < 6; ++col, ++e) jtj(row, col) = jtj(col, row) = total[e];
+    jtr(row) = total[21 + row];
   }
 }
 

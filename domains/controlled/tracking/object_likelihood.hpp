@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/geometry.hpp"
+#include "common/vector_clones.hpp"
 #include "domains/controlled/sensing/frame.hpp"
 #include "domains/controlled/sensing/mesh.hpp"
 #include "domains/controlled/tracking/distance_field.hpp"
@@ -97,13 +98,13 @@ class ObjectLikelihood {
   }
   // log_likelihood's terms: the data term of the box's closed form or of the mesh's field, and the negative
   // evidence of model surface seen in front of the measured depth.
-  double box_data_term(const Eigen::Isometry3f& t) const;
-  double mesh_data_term(const Eigen::Isometry3f& t) const;
+  MMT_VECTOR_CLONES double box_data_term(const Eigen::Isometry3f& t) const;
+  MMT_VECTOR_CLONES double mesh_data_term(const Eigen::Isometry3f& t) const;
   double visibility_term(const Eigen::Isometry3f& t) const;
   //! One Gauss–Newton step's normal equations (upper triangle of JᵀWJ, and JᵀWr) over `n` points (a multiple of
   //! kBlock, padding masked out) at `pose`, points farther than `cutoff` left out. Float, in blocks the compiler
   //! vectorises: a box's signed distance and gradient in closed form, a mesh's read from its field.
-  void accumulate_normal_equations(const float* xs, const float* ys, const float* zs, const float* mask,
+  MMT_VECTOR_CLONES void accumulate_normal_equations(const float* xs, const float* ys, const float* zs, const float* mask,
                                    std::size_t n, const Pose& pose, float cutoff,
                                    Eigen::Matrix<double, 6, 6>& jtj, Eigen::Matrix<double, 6, 1>& jtr) const;
 

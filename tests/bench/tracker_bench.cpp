@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -40,8 +41,9 @@ struct Options {
 struct Sequence {
   Intrinsics intrinsics;
   std::vector<Frame> frames;
-  std::vector<Cloud> objects;
+  std::vector<Cloud> objects;  //!< each frame preprocessed whole
   mmt::Histogram preprocess;
+  std::optional<Preprocessor> pre;  //!< with its floor learned: our tracker preprocesses its own window per frame
 };
 
 Sequence render(const Options& o, const SyntheticConfig& base) {
@@ -56,7 +58,7 @@ Sequence render(const Options& o, const SyntheticConfig& base) {
   }
   PreprocessConfig pc;
   pc.leaf_m = 0.010;
-  Preprocessor pre(pc);
+  Preprocessor& pre = q.pre.emplace(pc);
   if (!pre.learn(*q.frames[0].cloud)) throw mmt::RuntimeError("no floor in the first frame");
   q.objects.resize(q.frames.size());
   for (std::size_t i = 0; i < q.frames.size(); ++i) {
@@ -71,13 +73,21 @@ struct Row {
   std::string filter;
   int threads = 1;
   mmt::Histogram predict, resample, weigh, refine, track, particles;
+  mmt::Histogram window_preprocess, frame;  // ours: its window's preprocessing, and that plus tracking
   double error_mm = 0;
 };
 
+// The window mmt-track-eval preprocesses (TrackSet::window): the box at its latest estimate, 5 cm around it,
+// swept by its velocity over a frame.
+constexpr double kWindowMarginM = 0.05;
+
 double mean_ms(const mmt::Histogram& h) { return h.mean() * 1e-6; }
 
+// pcl-kld gets every frame preprocessed whole (the thesis's pipeline); ours, with `pre`, preprocesses the window
+// of its own latest estimate before each update, as mmt-track-eval does.
 Row run(const std::string& filter, int threads, const Options& o, const std::vector<Frame>& frames,
-        const std::vector<Cloud>& objects, const Intrinsics& intrinsics, TrackerSettings s = {}) {
+        const std::vector<Cloud>& objects, const Intrinsics& intrinsics, TrackerSettings s = {},
+        Preprocessor* pre = nullptr) {
   s.filter = filter;
   s.particles = o.particles;
   s.threads = threads;
@@ -88,11 +98,32 @@ Row run(const std::string& filter, int threads, const Options& o, const std::vec
   row.filter = filter;
   row.threads = threads;
   double error = 0;
+  const Eigen::Vector3d h = 0.5 * s.box_size_m;
+  const Eigen::AlignedBox3d bounds = s.mesh ? s.mesh->mesh->bounds() : Eigen::AlignedBox3d(-h, h);
+  mmt::Pose last = *frames[0].truth_in_sensor;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Cloud windowed;
+  windowed.reserve(objects[0].size() * 2);
+  const auto ns = [](Clock::duration d) { return std::chrono::duration_cast<std::chrono::nanoseconds>(d).count(); };
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const auto t0 = Clock::now();
-    const TrackResult r =
-        tracker->update(TrackerInput{objects[i], frames[i].cloud.get(), &intrinsics, frames[i].capture_ns});
-    row.track.record(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
+    const Cloud* points = &objects[i];
+    if (pre) {
+      StageTimes st;
+      pre->process(*frames[i].cloud, object_window(intrinsics, last, bounds, velocity, 1.0 / intrinsics.fps, kWindowMarginM),
+                   windowed, st);
+      points = &windowed;
+    }
+    const auto t1 = Clock::now();
+    const TrackResult r = tracker->update(TrackerInput{*points, frames[i].cloud.get(), &intrinsics, frames[i].capture_ns});
+    const auto t2 = Clock::now();
+    last = r.pose_in_sensor;
+    velocity = r.velocity;
+    row.track.record(ns(t2 - t1));
+    if (pre) {
+      row.window_preprocess.record(ns(t1 - t0));
+      row.frame.record(ns(t2 - t0));
+    }
     row.particles.record(r.particles);
     error += (r.pose_in_sensor.position - frames[i].truth_in_sensor->position).norm();
     if (ours) {
@@ -163,18 +194,30 @@ int bench(const Options& o) {
   const mmt::Histogram& preprocess = q.preprocess;
   sc.intrinsics = q.intrinsics;
   std::vector<Row> rows;
+  Preprocessor pre = *q.pre;
   for (const char* filter : {"kalman", "pcl-kld"})
-    for (int threads : {1, 2}) rows.push_back(run(filter, threads, o, frames, objects, sc.intrinsics));
+    for (int threads : {1, 2})
+      rows.push_back(run(filter, threads, o, frames, objects, sc.intrinsics, {},
+                         std::string(filter) == "kalman" ? &pre : nullptr));
 
   std::printf("tracking, synthetic %s, %d frames, %d particles at most, ms per object-frame (mean)\n",
               o.scenario.c_str(), o.frames, o.particles);
-  std::printf("preprocess (640x480, 10 mm leaf): mean %.3f ms, p99 %.3f ms\n", mean_ms(preprocess),
-              static_cast<double>(preprocess.quantile(0.99)) * 1e-6);
+  std::printf("preprocess (640x480, 10 mm leaf): whole frame mean %.3f ms, p99 %.3f ms; the tracked box's window "
+              "(%.0f mm around it) mean %.3f ms, p99 %.3f ms\n",
+              mean_ms(preprocess), static_cast<double>(preprocess.quantile(0.99)) * 1e-6, kWindowMarginM * 1e3,
+              mean_ms(rows[0].window_preprocess), static_cast<double>(rows[0].window_preprocess.quantile(0.99)) * 1e-6);
+  std::printf("one thread, a whole frame (window preprocessing + tracking): mean %.3f ms, p99 %.3f ms\n",
+              mean_ms(rows[0].frame), static_cast<double>(rows[0].frame.quantile(0.99)) * 1e-6);
   std::printf("%-8s %7s %8s %9s %8s %8s %8s %8s %10s %9s %12s\n", "filter", "threads", "predict", "resample",
               "weigh", "refine", "track", "p99", "particles", "error mm", "pcl/ours");
   nlohmann::json j = {{"scenario", o.scenario}, {"frames", o.frames}, {"max_particles", o.particles},
                       {"preprocess_ms", {{"mean", mean_ms(preprocess)},
                                          {"p99", static_cast<double>(preprocess.quantile(0.99)) * 1e-6}}},
+                      {"window_preprocess_ms", {{"mean", mean_ms(rows[0].window_preprocess)},
+                                                {"p99", static_cast<double>(rows[0].window_preprocess.quantile(0.99)) * 1e-6},
+                                                {"margin_mm", kWindowMarginM * 1e3}}},
+                      {"frame_ms", {{"mean", mean_ms(rows[0].frame)},
+                                    {"p99", static_cast<double>(rows[0].frame.quantile(0.99)) * 1e-6}}},
                       {"runs", nlohmann::json::array()}};
   for (const Row& r : rows) {
     const Row& ours = rows[r.threads == 1 ? 0 : 1];

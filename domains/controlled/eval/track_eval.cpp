@@ -112,7 +112,9 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
                                                : static_cast<Nanos>(static_cast<double>(frame->seq) / in.fps * 1e9);
     if (i == 0) tracks.emplace(start_track(*frame, source.description(), pre, config, in, run));
     const Nanos t0 = mono_now_ns();
-    pre.process(*frame->cloud, object, stages);
+    const PixelWindow window =
+        config.window_margin_m > 0.0 && i > 0 ? tracks->window(in, 1.0 / in.fps, config.window_margin_m) : PixelWindow{};
+    pre.process(*frame->cloud, window, object, stages);
     const Nanos t1 = mono_now_ns();
     // As in mmt-controlled: a lost object holds its last pose and is re-detected.
     const TrackStep step = tracks->step(0, object, frame->cloud.get(), in, stamp, frame->seq);
@@ -155,6 +157,7 @@ nlohmann::json EvalRun::to_json(const EvalConfig& c) const {
                  {"filter", c.tracker.filter},
                  {"particles", c.tracker.particles},
                  {"leaf_mm", c.tracker.leaf_m * 1e3},
+                 {"window_mm", c.window_margin_m * 1e3},
                  {"covariance_mm", c.tracker.covariance_m * 1e3},
                  {"refine", c.tracker.refine_iterations},
                  {"seed", c.tracker.seed},

@@ -25,6 +25,9 @@ struct EvalConfig {
   bool init_detect = false;   //!< start from detection (§3.4) instead of the first frame's truth
   bool accept_size_mismatch = false;  //!< track the closest cluster even when its size is not the object's
   int frames = 0;             //!< frames to run (0 = until the source ends)
+  //! Preprocess only the tracked object's image window (TrackSet::window), grown by this, m; 0: the whole frame.
+  //! The whole frame anyway on the first frame and while the object is lost.
+  double window_margin_m = 0.05;
   std::string source_name;    //!< for the report
   std::string object_name = "box";  //!< --object as given, for the report
 };

@@ -34,6 +34,7 @@ struct Options {
   int seed = 1;
   double leaf_mm = 10.0, covariance_mm = 15.0;
   double peak_speed = 0.0;  // m/s; 0 = the scenario's own
+  double window_mm = 50.0;  // preprocessing window around the tracked object; 0 = the whole frame
   mc::TrackerSettings tracker;
   std::string object = "box:0.21x0.09x0.06";
   std::string symmetry;                          // empty: box for a box; for a mesh, the library's or found from its shape
@@ -86,6 +87,7 @@ mc::EvalRun run_one(const Options& o, const mc::TrackerSettings& t, const std::s
   c.tracker = t;
   c.frames = default_frames(o);
   c.init_detect = o.init == "detect";
+  c.window_margin_m = o.window_mm * 1e-3;
   c.accept_size_mismatch = o.accept_size_mismatch;
   c.source_name = source->description();
   c.object_name = o.object;
@@ -259,6 +261,7 @@ void write_sweep_json(const Options& o, const std::vector<SweepRow>& rows) {
     mc::EvalConfig c;
     c.tracker = with_value(o.tracker, key, r.value);
     c.init_detect = o.init == "detect";
+    c.window_margin_m = o.window_mm * 1e-3;
     c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
     c.object_name = o.object;
     nlohmann::json j = r.run.to_json(c);
@@ -354,6 +357,8 @@ std::optional<Options> parse_options(int n, char** v) {
              "sampling sigma of the position per axis, mm (formerly --covariance)", 0.1, 200.0);
   cli.option("peak-speed", "M/S", &o.peak_speed,
              "fast|faster: the move's peak speed (its duration follows; default the scenario's 0.94|1.47)", 0.0, 5.0);
+  cli.option("window-mm", "MM", &o.window_mm,
+             "preprocess only the tracked object's image window, grown by MM (0 = the whole frame)", 0.0, 1000.0);
   cli.option("refine", "N", &o.tracker.refine_iterations, "Gauss-Newton steps on our filters' estimate", 0, 100);
   cli.option("tracker-threads", "N", &o.tracker.threads, "threads of the tracker (formerly --threads)", 1, 64);
   cli.alias("leaf", "leaf-mm");  // the old spellings, kept for scripts: a note on stderr names the new one
@@ -448,6 +453,7 @@ int main(int argc, char** argv) {
     mc::EvalConfig c;
     c.tracker = o.tracker;
     c.init_detect = o.init == "detect";
+    c.window_margin_m = o.window_mm * 1e-3;
     c.source_name = o.sequence.empty() ? "synthetic:" + o.scenario : "pcd:" + o.sequence;
     c.object_name = o.object;
     const nlohmann::json j = run.to_json(c);

@@ -30,6 +30,14 @@ struct Intrinsics {
   double fps = 30.0;     //!< Hz
 };
 
+//! A rectangle of an organized image: columns [u0, u1), rows [v0, v1), px. Empty (the default): no window, the
+//! whole image.
+struct PixelWindow {
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+  bool empty() const { return u1 <= u0 || v1 <= v0; }
+  int area() const { return empty() ? 0 : (u1 - u0) * (v1 - v0); }
+};
+
 struct Frame {
   std::uint64_t seq = 0;                 //!< frame number from 0, as the source numbers them
   Nanos capture_ns = 0;                  //!< system-clock capture stamp

@@ -63,6 +63,16 @@ void VoxelGrid::add(const pcl::PointXYZ& p) {
   const auto iz = static_cast<std::int64_t>(std::floor(p.z * inv_leaf_)) + (1 << 20);
   const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 42) | (static_cast<std::uint64_t>(iy) << 21) |
                             static_cast<std::uint64_t>(iz);
+  // Points come in scan order, so most fall in the leaf of the point before (a 10 mm leaf spans ~5 pixels of a
+  // row at 1 m): that leaf is tried first, without hashing or probing the table.
+  if (!used_.empty() && cells_[last_].key == key) {
+    Cell& c = cells_[last_];
+    c.sx += p.x;
+    c.sy += p.y;
+    c.sz += p.z;
+    ++c.n;
+    return;
+  }
   if (2 * (used_.size() + 1) > cells_.size()) grow();
   const std::size_t mask = cells_.size() - 1;
   std::size_t i = hash_key(key) & mask;
@@ -72,6 +82,7 @@ void VoxelGrid::add(const pcl::PointXYZ& p) {
     c = Cell{key, 0, 0, 0, 0};
     used_.push_back(static_cast<std::uint32_t>(i));
   }
+  last_ = i;
   c.sx += p.x;
   c.sy += p.y;
   c.sz += p.z;
@@ -95,6 +106,19 @@ void VoxelGrid::filter(const Cloud& in, Cloud& out) {
   clear();
   for (const auto& p : in.points)
     if (finite(p)) add(p);
+  emit(out);
+}
+
+void VoxelGrid::filter(const Cloud& in, const PixelWindow& w, const std::vector<std::uint8_t>& keep, Cloud& out) {
+  MMT_DEMAND(keep.size() == static_cast<std::size_t>(w.area()), "one keep flag per window pixel");
+  clear();
+  const auto width = static_cast<std::size_t>(w.u1 - w.u0);
+  for (int v = w.v0; v < w.v1; ++v) {
+    const pcl::PointXYZ* row = in.points.data() + static_cast<std::size_t>(v) * in.width + static_cast<std::size_t>(w.u0);
+    const std::uint8_t* flags = keep.data() + static_cast<std::size_t>(v - w.v0) * width;
+    for (std::size_t u = 0; u < width; ++u)
+      if (flags[u]) add(row[u]);
+  }
   emit(out);
 }
 
@@ -195,8 +219,12 @@ bool FloorRemoval::learn(const Cloud& first) {
 }
 
 std::size_t FloorRemoval::mark_above(const Cloud& cloud, std::vector<std::uint8_t>& keep) const {
-  MMT_DEMAND(floor_.has_value(), "learn() the floor before removing it");
   keep.resize(cloud.size());
+  return mark_above(cloud.points.data(), cloud.size(), keep.data());
+}
+
+std::size_t FloorRemoval::mark_above(const pcl::PointXYZ* pts, std::size_t n, std::uint8_t* out) const {
+  MMT_DEMAND(floor_.has_value(), "learn() the floor before removing it");
   const float nx = static_cast<float>(floor_->normal.x()), ny = static_cast<float>(floor_->normal.y()),
               nz = static_cast<float>(floor_->normal.z());
   const auto d = static_cast<float>(floor_->d);
@@ -207,9 +235,6 @@ std::size_t FloorRemoval::mark_above(const Cloud& cloud, std::vector<std::uint8_
   const auto q = static_cast<float>(config_.quantization_per_m / std::sqrt(12.0));  // σ of a uniform step
   // Above the cut: h > max(cut, k·σ(z)·|n·p|/|p|). Squared (both sides are ≥ 0 once h > 0), so there is no sqrt
   // and no branch, and the loop vectorises; NaN points compare false and are dropped without a test of their own.
-  const pcl::PointXYZ* pts = cloud.points.data();
-  std::uint8_t* out = keep.data();
-  const std::size_t n = cloud.size();
   std::size_t kept = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const float x = pts[i].x, y = pts[i].y, z = pts[i].z;
@@ -253,31 +278,52 @@ bool Preprocessor::learn(const Cloud& first_frame) {
   return floor_.learn(down);
 }
 
+void Preprocessor::crop(const pcl::PointXYZ* pts, std::size_t n, std::uint8_t* flags) const {
+  // Bounds in locals: the byte stores may alias anything, and the compiler would reload them every point.
+  const float x0 = config_.roi.min.x(), x1 = config_.roi.max.x(), y0 = config_.roi.min.y(),
+              y1 = config_.roi.max.y(), z0 = config_.roi.min.z(), z1 = config_.roi.max.z();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float x = pts[i].x, y = pts[i].y, z = pts[i].z;
+    flags[i] = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1) & (z >= z0) & (z <= z1);
+  }
+}
+
 void Preprocessor::process(const Cloud& frame, Cloud& out, StageTimes& times) {
+  process(frame, PixelWindow{}, out, times);
+}
+
+void Preprocessor::process(const Cloud& frame, PixelWindow w, Cloud& out, StageTimes& times) {
   using Clock = std::chrono::steady_clock;
   const auto ns = [](Clock::duration d) { return std::chrono::duration_cast<std::chrono::nanoseconds>(d).count(); };
+  w.u0 = std::max(w.u0, 0);
+  w.v0 = std::max(w.v0, 0);
+  w.u1 = std::min(w.u1, static_cast<int>(frame.width));
+  w.v1 = std::min(w.v1, static_cast<int>(frame.height));
+  const bool windowed = frame.height > 1 && !w.empty();
+  // Row by row within the window, else the whole cloud as one row; flags are per pixel processed.
+  const std::size_t rows = windowed ? static_cast<std::size_t>(w.v1 - w.v0) : 1;
+  const std::size_t width = windowed ? static_cast<std::size_t>(w.u1 - w.u0) : frame.size();
+  const auto row_start = [&](std::size_t r) {
+    return windowed ? frame.points.data() + (static_cast<std::size_t>(w.v0) + r) * frame.width + static_cast<std::size_t>(w.u0)
+                    : frame.points.data();
+  };
   const auto t0 = Clock::now();
   // The crop flags points rather than copying them, so the later stages see the cloud's own layout.
-  const bool crop = (config_.roi.min.array().isFinite() || config_.roi.max.array().isFinite()).any();
-  if (crop) {
-    in_roi_.resize(frame.size());
-    // Bounds in locals: the byte stores may alias anything, and the compiler would reload them every point.
-    const float x0 = config_.roi.min.x(), x1 = config_.roi.max.x(), y0 = config_.roi.min.y(),
-                y1 = config_.roi.max.y(), z0 = config_.roi.min.z(), z1 = config_.roi.max.z();
-    const pcl::PointXYZ* pts = frame.points.data();
-    std::uint8_t* flags = in_roi_.data();
-    const std::size_t n = frame.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const float x = pts[i].x, y = pts[i].y, z = pts[i].z;
-      flags[i] = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1) & (z >= z0) & (z <= z1);
-    }
+  const bool crop_roi = (config_.roi.min.array().isFinite() || config_.roi.max.array().isFinite()).any();
+  if (crop_roi) {
+    in_roi_.resize(rows * width);
+    for (std::size_t r = 0; r < rows; ++r) crop(row_start(r), width, in_roi_.data() + r * width);
   }
   const auto t1 = Clock::now();
-  floor_.mark_above(frame, keep_);
-  if (crop)
-    for (std::size_t i = 0; i < frame.size(); ++i) keep_[i] &= in_roi_[i];
+  keep_.resize(rows * width);
+  for (std::size_t r = 0; r < rows; ++r) floor_.mark_above(row_start(r), width, keep_.data() + r * width);
+  if (crop_roi)
+    for (std::size_t i = 0; i < keep_.size(); ++i) keep_[i] &= in_roi_[i];
   const auto t2 = Clock::now();
-  grid_.filter(frame, keep_, out);
+  if (windowed)
+    grid_.filter(frame, w, keep_, out);
+  else
+    grid_.filter(frame, keep_, out);
   const auto t3 = Clock::now();
   times.roi_ns = ns(t1 - t0);
   times.floor_ns = ns(t2 - t1);

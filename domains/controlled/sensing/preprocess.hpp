@@ -26,6 +26,9 @@ class VoxelGrid {
   void filter(const Cloud& in, Cloud& out);
   //! Downsamples the points of `in` selected by `keep` (one flag per point).
   void filter(const Cloud& in, const std::vector<std::uint8_t>& keep, Cloud& out);
+  //! Downsamples the points of the organized `in` inside `window` selected by `keep` (one flag per window pixel,
+  //! row by row).
+  void filter(const Cloud& in, const PixelWindow& window, const std::vector<std::uint8_t>& keep, Cloud& out);
   double leaf_m() const { return leaf_; }
 
  private:
@@ -43,6 +46,7 @@ class VoxelGrid {
   float inv_leaf_;
   std::vector<Cell> cells_;
   std::vector<std::uint32_t> used_;  // slots in insertion order, for deterministic output
+  std::size_t last_ = 0;             // the slot of the latest point's leaf (valid while used_ is not empty)
 };
 
 struct PlaneFitConfig {
@@ -87,6 +91,8 @@ class FloorRemoval {
   double cut_height_m() const { return cut_height_; }
   //! Flags the points of `cloud` that lie above the (range-aware) cut and are finite; returns how many.
   std::size_t mark_above(const Cloud& cloud, std::vector<std::uint8_t>& keep) const;
+  //! The same for `n` points from `points`, one flag each into `keep`.
+  std::size_t mark_above(const pcl::PointXYZ* points, std::size_t n, std::uint8_t* keep) const;
 
  private:
   FloorRemovalConfig config_;
@@ -126,6 +132,10 @@ class Preprocessor {
   bool learn(const Cloud& first_frame);
   //! The object points of `frame` (floor removed, downsampled) into `out`; the time of each stage into `times`.
   void process(const Cloud& frame, Cloud& out, StageTimes& times);
+  //! The same within `window` of the organized `frame` only (where the tracked objects can be: a tenth of the
+  //! image for one box, so a tenth of the cost); the whole frame when the window is empty or `frame` is not
+  //! organized. The window is clipped to the image.
+  void process(const Cloud& frame, PixelWindow window, Cloud& out, StageTimes& times);
   const FloorRemoval& floor() const { return floor_; }
   const PreprocessConfig& config() const { return config_; }
 
@@ -133,6 +143,8 @@ class Preprocessor {
   PreprocessConfig config_;
   VoxelGrid grid_;
   FloorRemoval floor_;
+  void crop(const pcl::PointXYZ* points, std::size_t n, std::uint8_t* flags) const;
+
   std::vector<std::uint8_t> in_roi_, keep_;
   Cloud cropped_;  // first frame only
 };

@@ -138,8 +138,23 @@ TrackStep TrackSet::step(std::size_t k, const Cloud& all, const Cloud* organized
     }
   }
   s.lost = t.loss.lost();
+  t.velocity = s.lost ? Eigen::Vector3d::Zero() : s.result.velocity;
   regions_[k].sensor_in_object = s.result.pose_in_sensor.inverse();
   return s;
+}
+
+PixelWindow TrackSet::window(const Intrinsics& intrinsics, double dt_s, double margin_m) const {
+  PixelWindow w;
+  for (std::size_t k = 0; k < tracks_.size(); ++k) {
+    const Track& t = tracks_[k];
+    if (t.loss.lost()) return PixelWindow{};
+    const Eigen::Vector3d h = 0.5 * t.entry.dimensions_m;
+    const Eigen::AlignedBox3d bounds = t.shape ? t.shape->mesh->bounds() : Eigen::AlignedBox3d(-h, h);
+    const PixelWindow o = object_window(intrinsics, t.held_in_sensor, bounds, t.velocity, dt_s, margin_m);
+    if (o.empty()) return PixelWindow{};
+    w = k == 0 ? o : window_union(w, o);
+  }
+  return w;
 }
 
 }  // namespace mmt::controlled

@@ -52,6 +52,7 @@ struct Track {
   const char* init = "detection";           //!< how the first pose was found: "detection" or "truth"
   LossMonitor loss;                         //!< says when it is lost
   Pose held_in_sensor;                      //!< the last pose tracked with support
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  //!< the tracker's latest, m/s (zero while lost)
   Cloud input;                              //!< its share of the frame (capacity reused)
   //! What its rotation error leaves out: a box's half-turns, a mesh's own symmetry.
   Symmetry symmetry() const { return entry.geometry ? entry.symmetry : Symmetry::Box; }
@@ -94,6 +95,10 @@ class TrackSet {
   std::size_t size() const { return tracks_.size(); }
   //! Where each object is (its latest pose and its edges): the others' points are left out of its input.
   const std::vector<BoxRegion>& regions() const { return regions_; }
+  //! The image window the next frame's preprocessing needs (object_window of every track, `margin_m` around each,
+  //! swept by its velocity over `dt_s`, united); empty — the whole image — while any object is lost (re-detection
+  //! looks everywhere) or before the first track.
+  PixelWindow window(const Intrinsics& intrinsics, double dt_s, double margin_m) const;
 
  private:
   std::shared_ptr<const MeshShape> shape_of(const std::shared_ptr<const TriangleMesh>& mesh);

@@ -1,5 +1,6 @@
 #include "domains/controlled/tracking/tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mmt::controlled {
@@ -41,6 +42,30 @@ void points_outside_tool(const Cloud& all, const ToolRegion& tool, double margin
     const bool on_rod = along > 0.0 && (d - along * tool.up).norm() <= rod;
     if (!on_sphere && !on_rod) out.push_back(p);
   }
+}
+
+PixelWindow object_window(const Intrinsics& in, const Pose& pose, const Eigen::AlignedBox3d& bounds,
+                          const Eigen::Vector3d& velocity, double dt_s, double margin_m) {
+  const Eigen::Vector3d lo = bounds.min().array() - margin_m, hi = bounds.max().array() + margin_m;
+  double u0 = 1e30, v0 = 1e30, u1 = -1e30, v1 = -1e30;
+  for (int c = 0; c < 16; ++c) {  // 8 corners, then the same moved by velocity·dt
+    const Eigen::Vector3d corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+    const Eigen::Vector3d p = pose * corner + ((c & 8) ? Eigen::Vector3d(velocity * dt_s) : Eigen::Vector3d::Zero());
+    if (p.z() < 0.1) return PixelWindow{};
+    const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  // Pixel (u, v) covers [u − ½, u + ½): whole pixels around the projection, clipped to the image.
+  const auto clip = [](double x, int size) { return static_cast<int>(std::clamp(x, 0.0, static_cast<double>(size))); };
+  PixelWindow w{clip(std::floor(u0), in.width), clip(std::floor(v0), in.height), clip(std::ceil(u1) + 1, in.width),
+                clip(std::ceil(v1) + 1, in.height)};
+  if (w.empty()) w = PixelWindow{0, 0, 1, 1};  // off the image: nothing of it can be seen, but it is a window
+  return w;
+}
+
+PixelWindow window_union(const PixelWindow& a, const PixelWindow& b) {
+  if (a.empty() || b.empty()) return PixelWindow{};
+  return {std::min(a.u0, b.u0), std::min(a.v0, b.v0), std::max(a.u1, b.u1), std::max(a.v1, b.v1)};
 }
 
 Cloud::Ptr sample_box_surface(const Eigen::Vector3d& size_m, double spacing_m) {

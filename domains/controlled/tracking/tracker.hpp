@@ -71,6 +71,15 @@ struct ToolRegion {
 //! pose is the robot's own knowledge of its end effector, so its points never reach a tracker.
 void points_outside_tool(const Cloud& all, const ToolRegion& tool, double margin_m, Cloud& out);
 
+//! Where an object can be seen in the next frame: the image rectangle of its bounding box (`bounds`, its own
+//! frame) at `pose_in_sensor`, grown by `margin_m` on every side and swept by `velocity` (m/s, sensor frame) over
+//! `dt_s` — the projection of the hull of the box and of its moved copy, so it holds the object wherever it goes
+//! on that path. Empty (the whole image) when that hull comes within 10 cm of the camera plane.
+PixelWindow object_window(const Intrinsics& intrinsics, const Pose& pose_in_sensor, const Eigen::AlignedBox3d& bounds,
+                          const Eigen::Vector3d& velocity, double dt_s, double margin_m);
+//! The smallest window holding both; an empty window is the whole image, so the union with one is too.
+PixelWindow window_union(const PixelWindow& a, const PixelWindow& b);
+
 //! Points on all six faces of a box (full edges `size_m`), centred on the box frame, spaced about `spacing_m`.
 Cloud::Ptr sample_box_surface(const Eigen::Vector3d& size_m, double spacing_m);
 

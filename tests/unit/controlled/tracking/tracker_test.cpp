@@ -109,6 +109,37 @@ TEST(BoxModel, PointsOutsideOthersKeepsEachBoxItsOwnPoints) {
 
 
 
+// The preprocessing window of a tracked box (object_window) holds every point of the box that the whole frame's
+// preprocessing finds, and a tenth of the image at most; a box moving at 1.5 m/s is swept into it.
+TEST(BoxModel, TheObjectsWindowKeepsEveryPointOfTheBox) {
+  SyntheticConfig sc;
+  sc.scenario = Scenario::Fast;
+  const SyntheticScene scene(sc);
+  Preprocessor pre(PreprocessConfig{0.01, Roi{}, FloorRemovalConfig{}});
+  const Frame first = scene.render(0);
+  ASSERT_TRUE(pre.learn(*first.cloud));
+  const Eigen::Vector3d h = 0.5 * sc.box_size_m;
+  const auto near_box = [&](const Cloud& c, const Pose& pose) {
+    return std::lround(box_surface_fit(c, sc.box_size_m, pose, 0.02) * static_cast<double>(c.size()));
+  };
+  for (std::uint64_t i : {1u, 20u, 38u}) {  // 38: mid-move, at speed
+    const Frame previous = scene.render(i - 1), frame = scene.render(i);
+    const Eigen::Vector3d v = (frame.truth_in_sensor->position - previous.truth_in_sensor->position) * sc.intrinsics.fps;
+    const PixelWindow w = object_window(sc.intrinsics, *previous.truth_in_sensor, Eigen::AlignedBox3d(-h, h), v,
+                                        1.0 / sc.intrinsics.fps, 0.05);
+    ASSERT_FALSE(w.empty());
+    EXPECT_LT(w.area(), sc.intrinsics.width * sc.intrinsics.height / 10) << i;
+    Cloud whole, windowed;
+    StageTimes t;
+    pre.process(*frame.cloud, whole, t);
+    pre.process(*frame.cloud, w, windowed, t);
+    EXPECT_GT(near_box(whole, *frame.truth_in_sensor), 100) << i;
+    EXPECT_EQ(near_box(windowed, *frame.truth_in_sensor), near_box(whole, *frame.truth_in_sensor)) << i;
+    EXPECT_LE(windowed.size(), whole.size()) << i;
+  }
+  EXPECT_TRUE(window_union(PixelWindow{0, 0, 10, 10}, PixelWindow{}).empty());  // with the whole image, the whole image
+}
+
 TEST(PclKldTracker, FollowsTheTranslatingBox) {
   SyntheticConfig sc;
   sc.scenario = Scenario::Translate;

@@ -1,6 +1,7 @@
 #include "domains/controlled/tracking/tracker.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace mmt::controlled {
@@ -20,12 +21,47 @@ double box_surface_fit(const Cloud& points, const Eigen::Vector3d& size_m, const
 void points_outside_others(const Cloud& all, std::span<const BoxRegion> regions, std::size_t self, double margin_m,
                            Cloud& out) {
   out.clear();
+  // Each other box as floats once (a few points of every frame's thousands fall near it): a bounding-sphere test
+  // turns most points away before the box test. Up to kMax boxes on the stack, so nothing is allocated; any
+  // beyond are tested as they are.
+  struct Other {
+    float r[9], t[3], h[3], c[3], radius2;
+  };
+  constexpr std::size_t kMax = 64;
+  std::array<Other, kMax> others;
+  std::size_t n = 0, rest = regions.size();  // regions from `rest` on: the plain test
+  for (std::size_t k = 0; k < regions.size(); ++k) {
+    if (k == self) continue;
+    if (n == kMax) {
+      rest = k;
+      break;
+    }
+    Other& o = others[n++];
+    const Eigen::Matrix3d r = regions[k].sensor_in_object.orientation.toRotationMatrix();
+    for (int i = 0; i < 9; ++i) o.r[i] = static_cast<float>(r(i / 3, i % 3));
+    const Eigen::Vector3d h = regions[k].size_m * 0.5 + Eigen::Vector3d::Constant(margin_m);
+    const Eigen::Vector3d c = regions[k].sensor_in_object.inverse().position;
+    for (int i = 0; i < 3; ++i) {
+      o.t[i] = static_cast<float>(regions[k].sensor_in_object.position[i]);
+      o.h[i] = static_cast<float>(h[i]);
+      o.c[i] = static_cast<float>(c[i]);
+    }
+    o.radius2 = static_cast<float>(h.squaredNorm()) * 1.0001f;
+  }
   for (const auto& p : all) {
-    const Eigen::Vector3d x(p.x, p.y, p.z);
     bool inside_other = false;
-    for (std::size_t k = 0; k < regions.size() && !inside_other; ++k) {
+    for (std::size_t k = 0; k < n && !inside_other; ++k) {
+      const Other& o = others[k];
+      const float dx = p.x - o.c[0], dy = p.y - o.c[1], dz = p.z - o.c[2];
+      if (dx * dx + dy * dy + dz * dz > o.radius2) continue;  // outside its box's bounding sphere
+      const float lx = o.r[0] * p.x + o.r[1] * p.y + o.r[2] * p.z + o.t[0];
+      const float ly = o.r[3] * p.x + o.r[4] * p.y + o.r[5] * p.z + o.t[1];
+      const float lz = o.r[6] * p.x + o.r[7] * p.y + o.r[8] * p.z + o.t[2];
+      inside_other = std::abs(lx) <= o.h[0] && std::abs(ly) <= o.h[1] && std::abs(lz) <= o.h[2];
+    }
+    for (std::size_t k = rest; k < regions.size() && !inside_other; ++k) {
       if (k == self) continue;
-      const Eigen::Vector3d local = regions[k].sensor_in_object * x;
+      const Eigen::Vector3d local = regions[k].sensor_in_object * Eigen::Vector3d(p.x, p.y, p.z);
       inside_other = (local.array().abs() <= regions[k].size_m.array() * 0.5 + margin_m).all();
     }
     if (!inside_other) out.push_back(p);

@@ -5,7 +5,11 @@
 // --mesh-vs-box LIST (issue 17): each mesh (can, bracket — built in code — or mesh:FILE) against the box primitive
 // of its bounding box in the same pose, both rendered and tracked alike; rounds alternate the two, and the
 // median ratio is printed (the machine is shared: a ratio within one run, not an absolute time).
-// Usage: mmt-bench-tracker [--scenario NAME] [--frames N] [--particles N] [--mesh-vs-box LIST] [--json FILE]
+// Our tracker preprocesses its own image window each frame (issue 30), timed apart, and the whole frame's cost
+// (window + tracking) is printed. --error-budget: where the mean error comes from (bias against scatter, with the
+// sensor's noise, quantisation and holes taken away in turn, and the floor cut lowered).
+// Usage: mmt-bench-tracker [--scenario NAME] [--frames N] [--particles N] [--mesh-vs-box LIST] [--error-budget]
+//                          [--json FILE]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -35,6 +39,7 @@ struct Options {
   std::string json;
   std::string mesh_vs_box;
   int rounds = 3;
+  bool error_budget = false;
 };
 
 // A scenario's frames rendered and preprocessed as mmt-controlled does.
@@ -185,8 +190,84 @@ int mesh_vs_box(const Options& o) {
   return 0;
 }
 
+// --error-budget: where the mean error comes from. The scenario is rendered again with one error source taken away
+// at a time (the sensor's noise, then its depth quantisation, then edge holes and dropouts), and the floor cut is
+// lowered; each row tracks from the truth and splits the error, in the box's own frame, into its bias (the mean
+// offset over the frames) and the scatter about it (RMS); a bias that stays once the noise is gone is the model's.
+int error_budget(const Options& o) {
+  struct Case {
+    const char* name;
+    double noise_scale;
+    bool quantize;
+    bool holes;
+    double cut_margin_m;
+  };
+  const Case cases[] = {{"as rendered", 1.0, true, true, 0.004},
+                        {"no depth noise", 0.0, true, true, 0.004},
+                        {"no noise, no quantisation", 0.0, false, true, 0.004},
+                        {"no noise, quantisation, holes, dropouts", 0.0, false, false, 0.004},
+                        {"as rendered, floor cut 4 mm lower", 1.0, true, true, 0.0}};
+  std::printf("error budget, synthetic %s, %d frames, kalman, one thread, from the truth; box frame: x along 21 cm, "
+              "z up\n", o.scenario.c_str(), o.frames);
+  std::printf("%-42s %9s %9s %26s %22s %9s\n", "case", "mean mm", "mean deg", "bias x/y/z mm", "scatter x/y/z mm",
+              "bias deg");
+  for (const Case& c : cases) {
+    SyntheticConfig sc;
+    sc.noise_scale = c.noise_scale;
+    sc.quantize_disparity = c.quantize;
+    if (!c.holes) sc.edge_hole_jump_m = 0.0, sc.dropout_probability = 0.0;
+    sc.scenario = parse_scenario(o.scenario);
+    const SyntheticScene scene(sc);
+    PreprocessConfig pc;
+    pc.leaf_m = 0.010;
+    pc.floor.cut_margin_m = c.cut_margin_m;
+    Preprocessor pre(pc);
+    TrackerSettings s;
+    s.particles = o.particles;
+    s.threads = 1;
+    const auto tracker = make_tracker(s);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero(), rot_sum = Eigen::Vector3d::Zero();
+    double mean_mm = 0, mean_deg = 0;
+    Cloud object;
+    for (int i = 0; i < o.frames; ++i) {
+      const Frame f = scene.render(static_cast<std::uint64_t>(i));
+      if (i == 0) {
+        if (!pre.learn(*f.cloud)) throw mmt::RuntimeError("no floor in the first frame");
+        tracker->reset(*f.truth_in_sensor);
+      }
+      StageTimes t;
+      pre.process(*f.cloud, object, t);
+      const auto stamp = static_cast<mmt::Nanos>(i) * 1'000'000'000 / static_cast<mmt::Nanos>(sc.intrinsics.fps);
+      const TrackResult r = tracker->update(TrackerInput{object, f.cloud.get(), &sc.intrinsics, stamp});
+      const mmt::Pose& truth = *f.truth_in_sensor;
+      const Eigen::Vector3d e = truth.orientation.conjugate() * (r.pose_in_sensor.position - truth.position);
+      // The rotation error about the box's own axes; a box's half-turns are no error.
+      Eigen::Vector3d best = Eigen::Vector3d::Constant(10.0);
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Quaterniond flip = k == 0 ? Eigen::Quaterniond::Identity()
+                                               : Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::Unit(k - 1)));
+        const Eigen::Vector3d d = mmt::so3_log(truth.orientation.conjugate() * r.pose_in_sensor.orientation * flip);
+        if (d.norm() < best.norm()) best = d;
+      }
+      sum += e;
+      sum2 += e.cwiseProduct(e);
+      rot_sum += best;
+      mean_mm += e.norm();
+      mean_deg += best.norm() * 180.0 / M_PI;
+    }
+    const double n = o.frames;
+    const Eigen::Vector3d bias = sum / n, scatter = (sum2 / n - bias.cwiseProduct(bias)).cwiseMax(0.0).cwiseSqrt();
+    const Eigen::Vector3d rot_bias = rot_sum / n * 180.0 / M_PI;
+    std::printf("%-42s %9.2f %9.2f %8.2f/%8.2f/%8.2f %6.2f/%6.2f/%6.2f %5.2f/%5.2f/%5.2f\n", c.name,
+                mean_mm / n * 1e3, mean_deg / n, 1e3 * bias.x(), 1e3 * bias.y(), 1e3 * bias.z(), 1e3 * scatter.x(),
+                1e3 * scatter.y(), 1e3 * scatter.z(), rot_bias.x(), rot_bias.y(), rot_bias.z());
+  }
+  return 0;
+}
+
 int bench(const Options& o) {
   if (!o.mesh_vs_box.empty()) return mesh_vs_box(o);
+  if (o.error_budget) return error_budget(o);
   SyntheticConfig sc;
   const Sequence q = render(o, sc);
   const std::vector<Frame>& frames = q.frames;
@@ -263,6 +344,8 @@ int main(int argc, char** argv) {
                "instead: each mesh (can, bracket, or mesh:FILE) against its bounding box as a primitive, same pose");
     cli.option("rounds", "N", &o.rounds, "--mesh-vs-box: alternating rounds (the ratio is their median)", 1, 100);
     cli.option("json", "FILE", &o.json, "write the figures as JSON");
+    cli.flag("error-budget", &o.error_budget,
+             "instead: the error's bias and scatter with the sensor's noise, quantisation and holes taken away in turn");
     if (!cli.parse(n, args)) {
       std::printf("%s", cli.help().c_str());
       return 0;

@@ -143,8 +143,11 @@ RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<Remo
          tool_pose, 0.0, kToolId);
   w.tool.body->setGravity(btVector3(0, 0, 0));
   w.tool.body->setAngularFactor(0.0);
-  // Its contacts are found by Bullet but left to tool_contacts(): the solver neither pushes it nor is pushed by it.
-  w.tool.body->setCollisionFlags(w.tool.body->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+  // Its contact is compliant (Bullet's soft contact, solved with the rest): see RemoteWorldConfig.
+  w.tool.body->setContactStiffnessAndDamping(static_cast<btScalar>(config.contact_stiffness_n_per_m),
+                                             static_cast<btScalar>(config.contact_damping_n_s_per_m));
+  w.tool.body->setCcdMotionThreshold(static_cast<btScalar>(config.tool_radius_m));
+  w.tool.body->setCcdSweptSphereRadius(static_cast<btScalar>(0.8 * config.tool_radius_m));
   tool_.position = config.tool_start_m;
   publish_snapshot();
 }
@@ -168,54 +171,38 @@ void RemoteWorld::step(const Eigen::Vector3d& actuation_n) {
   Impl& w = *impl_;
   btRigidBody& tool = *w.tool.body;
   tool.clearForces();
-  tool_contacts();
   if (actuation_n.allFinite()) tool.applyCentralForce(to_bt(actuation_n));
-  tool.applyCentralForce(to_bt(contact_force_));
   w.world->stepSimulation(config_.step_s, 1, config_.step_s);
+  tool_contacts();
   ++steps_;
   measure_tool();
   publish_snapshot();
 }
 
-// The tool's penalty contacts as the bodies are now: Bullet's manifolds of the latest collision detection,
-// refreshed to the current transforms; per manifold (a part, the floor) its deepest point pushes the tool out
-// along the normal with k·depth − c·(approach speed), at least zero, and the other body back at that point.
+// The environment's force on the tool: the normal impulses of the step's contact points over the step, and what
+// the strongest of them touched.
 void RemoteWorld::tool_contacts() {
   Impl& w = *impl_;
   const btRigidBody* tool = w.tool.body.get();
   contact_force_.setZero();
   contact_id_ = -1;
   double strongest = 0.0;
-  const Eigen::Vector3d tool_v = from_bt(tool->getLinearVelocity());
   const int manifolds = w.dispatcher->getNumManifolds();
   for (int m = 0; m < manifolds; ++m) {
-    btPersistentManifold* pm = w.dispatcher->getManifoldByIndexInternal(m);
+    const btPersistentManifold* pm = w.dispatcher->getManifoldByIndexInternal(m);
     const bool tool_is_a = pm->getBody0() == tool;
     if (!tool_is_a && pm->getBody1() != tool) continue;
-    pm->refreshContactPoints(pm->getBody0()->getWorldTransform(), pm->getBody1()->getWorldTransform());
-    int deepest = -1;
-    double depth = 0.0;
-    for (int k = 0; k < pm->getNumContacts(); ++k)
-      if (-pm->getContactPoint(k).getDistance() > depth) {
-        depth = -pm->getContactPoint(k).getDistance();
-        deepest = k;
-      }
-    if (deepest < 0) continue;
-    const btManifoldPoint& p = pm->getContactPoint(deepest);
-    // normalWorldOnB points from B toward A.
-    const Eigen::Vector3d n = from_bt(p.m_normalWorldOnB) * (tool_is_a ? 1.0 : -1.0);
-    const Eigen::Vector3d at = from_bt(tool_is_a ? p.getPositionWorldOnB() : p.getPositionWorldOnA());
-    btRigidBody* other = btRigidBody::upcast(const_cast<btCollisionObject*>(tool_is_a ? pm->getBody1() : pm->getBody0()));
-    const Eigen::Vector3d rel = at - from_bt(other->getCenterOfMassPosition());
-    const Eigen::Vector3d other_v = from_bt(other->getVelocityInLocalPoint(to_bt(rel)));
-    const double approach = -(tool_v - other_v).dot(n);
-    const double f = config_.contact_stiffness_n_per_m * depth + config_.contact_damping_n_s_per_m * approach;
-    if (!(f > 0.0)) continue;
-    contact_force_ += f * n;
-    if (other->getInvMass() > 0.0) other->applyForce(to_bt(-f * n), to_bt(rel));
-    if (f > strongest) {
-      strongest = f;
-      contact_id_ = other->getUserIndex();
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (int k = 0; k < pm->getNumContacts(); ++k) {
+      const btManifoldPoint& p = pm->getContactPoint(k);
+      // normalWorldOnB points from B toward A; the solver pushes A along it.
+      const Eigen::Vector3d n = from_bt(p.m_normalWorldOnB) * (tool_is_a ? 1.0 : -1.0);
+      f += n * (p.getAppliedImpulse() / config_.step_s);
+    }
+    contact_force_ += f;
+    if (f.norm() > strongest) {
+      strongest = f.norm();
+      contact_id_ = (tool_is_a ? pm->getBody1() : pm->getBody0())->getUserIndex();
     }
   }
 }

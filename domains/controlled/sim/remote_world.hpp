@@ -35,7 +35,9 @@ struct RemoteWorldConfig {
   Eigen::Vector3d tool_start_m{-0.2, 0.0, 0.12};  //!< where the tool is parked at start, m
   double margin_m = 0.0005;       //!< collision margin of every shape, m
   //! The tool's contact is compliant (a real end effector and its force sensor are): stiffness and damping of
-  //! the penalty contact, N/m and N·s/m (its force clamped at zero: the contact never pulls).
+  //! the contact (Bullet's soft contact, solved with the others), N/m and N·s/m. A penalty spring-damper applied
+  //! explicitly yawed an off-centre push but chattered under stick-slip at μ 0.8 (1.6 N of force error after
+  //! learning) and let a standing can roll away: not used.
   //! Rigid contact makes a 0.5 kg tool chatter (impulses of 1 to 5 N alternating each step under a steady
   //! 1.5 N push).
   double contact_stiffness_n_per_m = 20000.0;
@@ -96,7 +98,7 @@ class RemoteWorld final : public Plant {
   RemoteWorldConfig config_;
   std::unique_ptr<Impl> impl_;
   ToolState tool_;
-  Eigen::Vector3d contact_force_ = Eigen::Vector3d::Zero();  // the penalty contacts' force on the tool this step
+  Eigen::Vector3d contact_force_ = Eigen::Vector3d::Zero();  // the contacts' force on the tool this step
   int contact_id_ = -1;                                       // what the strongest of them touched
   std::uint64_t steps_ = 0;
   SeqLock<WorldSnapshot> snapshot_;

@@ -140,7 +140,11 @@ void PushMeter::finish(const TruthBoard* truth) {
   for (int i = 0; i < count_; ++i) {
     Push& p = pushes_[static_cast<std::size_t>(i)];
     if (p.remote_m >= 0.0 || !p.has_truth) continue;
-    if (const auto t = xy(truth->slot(p.slot))) p.remote_m = distance(p.truth_start, *t);
+    // The remote side stopped (its truth with it) while the operator still pushed the model: that push's remote
+    // distance is unknown, not the part of it seen before the end.
+    const auto sample = truth->slot(p.slot).load();
+    if (!sample || sample->capture_ns < p.last_contact_ns - from_seconds(kTruthGoneS)) continue;
+    p.remote_m = distance(p.truth_start, {sample->position[0], sample->position[1]});
   }
 }
 

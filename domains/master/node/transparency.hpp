@@ -72,6 +72,9 @@ class TransparencyMeter {
 class PushMeter {
  public:
   static constexpr double kGapS = 0.3;  //!< contact gaps shorter than this belong to one push
+  //! At the end, a push still touched this long after the latest truth's capture went on after the remote side
+  //! stopped: its remote distance is not known (no remote_push_mm, no mismatch_mm).
+  static constexpr double kTruthGoneS = 0.5;
   //! One operator sample (telemetry thread): the felt contact now; the model and (when given) the truth are read
   //! for the touched object. Returns the push in progress (its index), or -1.
   int on_sample(Nanos now_ns, int contact_id, ModelMailbox& mailbox, const TruthBoard* truth);

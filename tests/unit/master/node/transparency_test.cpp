@@ -82,7 +82,7 @@ TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
   constexpr Nanos kMs = 1'000'000;
   const auto sample = [&](Nanos t_ms, int contact, double model_x, double truth_x) {
     mailbox.model(0).store(PoseSample::from(at_x(model_x)));
-    truth.slot(0).store(PoseSample::from(at_x(truth_x)));
+    truth.slot(0).store(PoseSample::from(at_x(truth_x), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), t_ms * kMs));
     return meter.on_sample(t_ms * kMs, contact, mailbox, &truth);
   };
   EXPECT_EQ(sample(0, -1, 0.0, 0.0), -1);      // free motion: no push
@@ -105,6 +105,29 @@ TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
   EXPECT_NEAR(j[1]["remote_push_mm"].get<double>(), 20.0, 1e-9);
   EXPECT_EQ(j[0]["model_revision"].get<int>(), 0);  // felt with the library's parameters
   EXPECT_EQ(j[1]["model_revision"].get<int>(), 1);  // the learned ones had arrived
+}
+
+// A push still going on after the remote side stopped (its truth with it) has no remote distance: the model went
+// on while nothing remote could follow.
+TEST(PushMeter, APushThatOutlivedTheRemoteSideHasNoRemoteDistance) {
+  ModelMailbox mailbox;
+  ASSERT_TRUE(mailbox.add_object(7, PhysicsWorld::prepare_box(7, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0,
+                                                              at_x(0.0))).has_value());
+  TruthBoard truth;
+  PushMeter meter;
+  TransparencyMeter transparency;
+  constexpr Nanos kMs = 1'000'000;
+  truth.slot(0).store(PoseSample::from(at_x(0.0), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 100 * kMs));
+  mailbox.model(0).store(PoseSample::from(at_x(0.0)));
+  meter.on_sample(100 * kMs, 7, mailbox, &truth);
+  mailbox.model(0).store(PoseSample::from(at_x(0.04)));
+  meter.on_sample(2000 * kMs, 7, mailbox, &truth);  // the last truth was captured 1.9 s before
+  meter.finish(&truth);
+  const nlohmann::json j = meter.summary(transparency);
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_NEAR(j[0]["local_push_mm"].get<double>(), 40.0, 1e-9);
+  EXPECT_FALSE(j[0].contains("remote_push_mm")) << j.dump();
+  EXPECT_FALSE(j[0].contains("mismatch_mm"));
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ TrackResult TrackingStep::track_one(std::size_t k, const Prepared& item, const C
   const Nanos t0 = mono_now_ns();
   // Touched by the slave's tool (its own force sensor, the contact fusion's threshold): it may move any moment.
   const bool touched = item.tool && item.tool->contact_id == static_cast<int>(t.id) &&
-                       item.tool->contact_force.norm() > ContactFusionConfig{}.min_force_n;
+                       n.contact.trusts(item.tool->contact_force);
   const TrackStep step = st_.set->step(k, all, item.frame.get(), in_, item.capture_ns, item.seq, touched);
   if (step.updated) n.track_ns.record(step.update_ns);
   const TrackResult& tr = step.result;

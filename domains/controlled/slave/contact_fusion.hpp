@@ -31,6 +31,8 @@ class ContactFusion {
                          std::uint32_t id, const Pose& tracked, const Eigen::Vector3d& size_m, double radius_m,
                          Nanos stamp_ns);
   const Eigen::Vector3d& offset() const { return offset_; }
+  //! A touch this fusion trusts: the tool's sensed force above min_force_n.
+  bool trusts(const Eigen::Vector3d& force_n) const { return force_n.norm() > config_.min_force_n; }
   std::uint64_t contact_frames() const { return contact_frames_; }
 
  private:

@@ -3,6 +3,7 @@
 // Two threads (thesis §4.4): acquisition + preprocessing at the source rate, tracking on the latest frame (a frame
 // the tracker is too slow for is dropped and counted). Publishes mmt/scene and mmt/objects once (reliable,
 // transient-local), then an ObjectPose per tracked frame and the truth on mmt/ground_truth when the source knows it.
+#include "domains/controlled/sensing/library_box.hpp"
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -30,7 +31,7 @@ struct ControlledConfig {
   CommonOptions common;
   std::string source = "synthetic";
   std::string object = "box:0.21x0.09x0.06";   //!< what to track
-  Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< parsed from `object`
+  Eigen::Vector3d box_size_m = library_box_size_m();  //!< parsed from `object`
   std::uint64_t frames = 0;                      //!< stop after N frames (0 = no limit)
   ObjectEntry object_entry;                      //!< the library entry (or the box:LxWxH stand-in) tracked
   std::vector<ObjectEntry> more_objects;         //!< `--object A,B,...`: further objects, detected in frame 1

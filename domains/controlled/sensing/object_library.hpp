@@ -5,6 +5,7 @@
 // primitive, or a PCD/PLY/OBJ mesh (path relative to the YAML file) sampled into a model cloud in the box frame
 // (centre, x along the longest edge, z along the shortest). Every entry is validated on load; a bad one is a
 // ConfigError naming the file, the entry and the field.
+#include "domains/controlled/sensing/library_box.hpp"
 #include <Eigen/Core>
 #include <filesystem>
 #include <memory>
@@ -18,7 +19,7 @@ namespace mmt::controlled {
 
 struct ObjectEntry {
   std::string name;
-  Eigen::Vector3d dimensions_m{0.21, 0.09, 0.06};  //!< full edges, sorted longest (x) to shortest (z)
+  Eigen::Vector3d dimensions_m = library_box_size_m();  //!< full edges, sorted longest (x) to shortest (z)
   double mass_kg = 0.3;
   double friction = 0.5;       //!< Coulomb coefficient
   double restitution = 0.1;    //!< [0, 1]

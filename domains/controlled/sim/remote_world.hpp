@@ -15,6 +15,7 @@
 // Environment frame, SI units. Fixed step; step() never sleeps or reads a clock.
 // Threads: one thread (the slave's) calls step() and tool(); snapshot() may be called from any thread (a SeqLock
 // copy of the latest object and tool poses, which the synthetic Kinect renders).
+#include "domains/controlled/sensing/library_box.hpp"
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -50,7 +51,7 @@ struct RemoteWorldConfig {
 //! tracks it; the body's centre of mass and principal axes are found from its shape.
 struct RemoteObject {
   std::uint32_t id = 1;                               //!< object id (>= 1)
-  Eigen::Vector3d size_m{0.21, 0.09, 0.06};           //!< a box's full edges (a mesh: its bounding box), m
+  Eigen::Vector3d size_m = library_box_size_m();           //!< a box's full edges (a mesh: its bounding box), m
   //! Convex parts (object frame, >= 4 points each, not flat): one is a hull, several a compound. Empty: the box.
   std::vector<std::vector<Eigen::Vector3d>> parts;
   double mass_kg = 0.3;                               //!< kg (> 0)

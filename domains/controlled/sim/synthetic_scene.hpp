@@ -9,6 +9,7 @@
 // scene with a given config is always the same. render() does not read clocks; the caller stamps frames.
 // World frame: floor z = 0, z up; the camera looks along +y, pitched down, its optical axis meeting the floor at
 // the origin, so the environment frame estimated from the floor coincides with this world frame.
+#include "domains/controlled/sensing/library_box.hpp"
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
@@ -32,7 +33,7 @@ struct SyntheticConfig {
   Intrinsics intrinsics;                                    //!< Kinect v1
   double camera_height_m = 0.70;                            //!< above the floor
   double camera_pitch_deg = 40.0;                           //!< optical axis below the horizon
-  Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};             //!< full edges: x longest, z shortest (height)
+  Eigen::Vector3d box_size_m = library_box_size_m();             //!< full edges: x longest, z shortest (height)
   //! The moving object as a mesh instead of the box (its own frame, resting on the floor on its lowest point;
   //! box_size_m is then its bounding box). Ray cast exactly against its triangles.
   std::shared_ptr<const TriangleMesh> object_mesh;

@@ -10,6 +10,7 @@
 //    depth image; where the sensor saw *behind* them (free space where the box should be) they cost as much as a
 //    scene point at max_distance. Occluded points (something in front) and missing data cost nothing.
 // Scene points are held in structure-of-arrays float buffers, reserved once; log_likelihood() never allocates.
+#include "domains/controlled/sensing/library_box.hpp"
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
@@ -42,7 +43,7 @@ struct MeshShape {
 };
 
 struct ObjectLikelihoodConfig {
-  Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< full edges
+  Eigen::Vector3d box_size_m = library_box_size_m();  //!< full edges
   double coherence_weight = 1.0 / (0.006 * 0.006); //!< w of Eq. 3.3, m⁻² (1/σ² with σ ≈ the sensor noise at 1 m)
   double max_distance_m = 0.02;                  //!< distances beyond this count as this
   double visibility_tolerance_m = 0.015;         //!< measured depth this far behind the model surface = free space

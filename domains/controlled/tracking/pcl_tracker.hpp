@@ -5,6 +5,7 @@
 // bound uses Φ(z) instead of the quantile, and its likelihood is in effect an inlier count. The thesis's 20 mm
 // leaf leaves too few model points for it (17 mm worst error on translate), and 10 mm costs 45-60 ms a frame on 2
 // cores, so the default leaf here is 15 mm: 30 Hz at ~4 mm mean error (README, "Tracking baseline").
+#include "domains/controlled/sensing/library_box.hpp"
 #include <memory>
 
 #include "domains/controlled/sensing/mesh.hpp"
@@ -13,7 +14,7 @@
 namespace mmt::controlled {
 
 struct PclKldConfig {
-  Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< the tracked box, full edges
+  Eigen::Vector3d box_size_m = library_box_size_m();  //!< the tracked box, full edges
   std::shared_ptr<const TriangleMesh> mesh;      //!< or a mesh object: its surface is the model cloud
   double leaf_m = 0.015;                         //!< model (and expected scene) downsampling leaf
   int max_particles = 500;                       //!< KLD upper bound

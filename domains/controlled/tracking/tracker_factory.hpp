@@ -1,6 +1,7 @@
 #pragma once
 // One place that turns user-facing tracker settings (shared by mmt-controlled and mmt-track-eval) into a tracker:
 // the project's particle filters (basic|kld|wa|kld-wa|kalman) or PCL's baseline (pcl-kld).
+#include "domains/controlled/sensing/library_box.hpp"
 #include <memory>
 #include <string>
 
@@ -11,7 +12,7 @@ namespace mmt::controlled {
 
 struct TrackerSettings {
   std::string filter = "kalman";                 //!< basic|kld|wa|kld-wa|kalman|pcl-kld
-  Eigen::Vector3d box_size_m{0.21, 0.09, 0.06};  //!< full edges
+  Eigen::Vector3d box_size_m = library_box_size_m();  //!< full edges
   double leaf_m = 0.010;                         //!< voxel leaf of the scene (and of PCL's model cloud)
   int particles = 2000;                          //!< particle count (the maximum for the KLD variants)
   double covariance_m = 0.015;                   //!< sampling σ of the position per axis (thesis §5.1: 15 mm)

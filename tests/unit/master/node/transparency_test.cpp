@@ -70,13 +70,22 @@ Pose at_x(double x) {
   return p;
 }
 
+// One box (object 7) in the model, and its truth board.
+struct OneBox {
+  ModelMailbox mailbox;
+  TruthBoard truth;
+  OneBox() {
+    EXPECT_TRUE(mailbox.add_object(7, PhysicsWorld::prepare_box(7, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0,
+                                                                at_x(0.0))).has_value());
+  }
+};
+
 // PushMeter: a push is the operator touching one object, gaps under kGapS merged; its local distance is the
 // model's, its remote one the truth's from its start to the next push's start (or the run's end).
 TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
-  ModelMailbox mailbox;
-  ASSERT_TRUE(mailbox.add_object(7, PhysicsWorld::prepare_box(7, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0,
-                                                              at_x(0.0))).has_value());
-  TruthBoard truth;
+  OneBox box;
+  ModelMailbox& mailbox = box.mailbox;
+  TruthBoard& truth = box.truth;
   PushMeter meter;
   TransparencyMeter transparency;
   constexpr Nanos kMs = 1'000'000;
@@ -110,10 +119,9 @@ TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
 // A push still going on after the remote side stopped (its truth with it) has no remote distance: the model went
 // on while nothing remote could follow.
 TEST(PushMeter, APushThatOutlivedTheRemoteSideHasNoRemoteDistance) {
-  ModelMailbox mailbox;
-  ASSERT_TRUE(mailbox.add_object(7, PhysicsWorld::prepare_box(7, Eigen::Vector3d(0.2, 0.1, 0.06), 0.3, 0.5, 0.0,
-                                                              at_x(0.0))).has_value());
-  TruthBoard truth;
+  OneBox box;
+  ModelMailbox& mailbox = box.mailbox;
+  TruthBoard& truth = box.truth;
   PushMeter meter;
   TransparencyMeter transparency;
   constexpr Nanos kMs = 1'000'000;

@@ -118,6 +118,29 @@ void set_still_objects(ControlledConfig& c) {
 
 }  // namespace
 
+namespace {
+
+// The tracker and the floor fit follow the parsed object, units and seed.
+void set_tracker(ControlledConfig& c, int seed, double leaf_mm, double covariance_mm) {
+  c.floor.ransac.seed = static_cast<std::uint64_t>(seed);
+  c.tracker.box_size_m = c.box_size_m;
+  c.tracker.leaf_m = leaf_mm * 1e-3;
+  c.tracker.covariance_m = covariance_mm * 1e-3;
+  c.tracker.seed = static_cast<std::uint64_t>(seed);
+}
+
+// What the run will read and write is checked before it starts: the QoS file, the summary, the interface, the library.
+void check_outputs(ControlledConfig& c) {
+  c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
+  dds::check_qos_elements(c.common.qos_file);  // what Fast DDS ignores or refuses without naming it
+  check_writable_file("--summary-json", c.common.summary_json);
+  check_interface_address(c.common);
+  // A library given with --objects is read now, even when no entry of it is named: a bad file is an error.
+  if (!c.objects_file.empty()) (void)ObjectLibrary::load(c.objects_file);
+}
+
+}  // namespace
+
 std::optional<ControlledConfig> parse_controlled_args(int argc, const char* const* argv) {
   ControlledConfig c;
   std::string scenario = "static";
@@ -206,18 +229,8 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   c.synthetic.box_size_m = c.box_size_m;
   c.synthetic.object_mesh = c.object_entry.geometry;
   set_still_objects(c);
-
-  c.floor.ransac.seed = static_cast<std::uint64_t>(seed);
-  c.tracker.box_size_m = c.box_size_m;
-  c.tracker.leaf_m = leaf_mm * 1e-3;
-  c.tracker.covariance_m = covariance_mm * 1e-3;
-  c.tracker.seed = static_cast<std::uint64_t>(seed);
-  c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
-  dds::check_qos_elements(c.common.qos_file);  // what Fast DDS ignores or refuses without naming it
-  check_writable_file("--summary-json", c.common.summary_json);
-  check_interface_address(c.common);
-  // A library given with --objects is read now, even when no entry of it is named: a bad file is an error.
-  if (!c.objects_file.empty()) (void)ObjectLibrary::load(c.objects_file);
+  set_tracker(c, seed, leaf_mm, covariance_mm);
+  check_outputs(c);
   return c;
 }
 

@@ -41,7 +41,7 @@ struct RemoteWorld::Impl {
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
-  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<bullet::ConeFrictionSolver> solver;
   std::unique_ptr<btDiscreteDynamicsWorld> world;
   Body floor, tool;
   std::vector<Body> objects;
@@ -112,7 +112,7 @@ RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<Remo
   w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();
-  w.solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+  w.solver = std::make_unique<bullet::ConeFrictionSolver>();
   w.world = std::make_unique<btDiscreteDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
                                                       w.collision_config.get());
   w.world->setGravity(btVector3(0, 0, config.gravity));

@@ -78,7 +78,7 @@ class ReservingWorld final : public btDiscreteDynamicsWorld {
 // Reserves the solver's pools so that contacts beyond the most seen so far (a body tipping onto an edge, a second
 // body touching) do not grow them on the haptic thread: room for kContacts contact points, two friction
 // directions each.
-class ReservingSolver final : public btSequentialImpulseConstraintSolver {
+class ReservingSolver final : public bullet::ConeFrictionSolver {
  public:
   void reserve(int bodies) {
     constexpr int kContacts = 1024;

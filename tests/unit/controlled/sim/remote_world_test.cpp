@@ -123,10 +123,8 @@ double yaw_deg(const Pose& p) { return so3_log(p.orientation).z() * 180.0 / M_PI
 
 // The tool's compliant contact acts at the contact point: a push 3 cm beside the face's middle turns the box
 // (clockwise seen from above: the torque of +x force at +y), one through the middle does not.
-// Disabled (issue 28, left open): with Bullet's soft contact for the tool the remote box does not yaw under an
-// off-centre push (0.3° where this wants 5°); the explicit penalty contact that did chattered under stick-slip and
-// was taken out (README "Any object in a cluttered scene"). Kept so that the next contact model is held to it.
-TEST(RemoteWorld, DISABLED_AnOffCentrePushYawsTheBoxAndACentredOneDoesNot) {
+// (Bullet's own pyramid friction held this box straight: 0.3°; bullet::ConeFrictionSolver turns it, 11°.)
+TEST(RemoteWorld, AnOffCentrePushYawsTheBoxAndACentredOneDoesNot) {
   for (const double offset : {0.0, 0.03}) {
     RemoteWorldConfig c;
     c.tool_start_m = {-0.105 - c.tool_radius_m - 0.01, offset, 0.03};
@@ -172,9 +170,7 @@ RemoteObject mesh_object(const TriangleMesh& mesh) {
   return o;
 }
 
-// Disabled (issue 29, left open): with the soft tool contact a centred push deflects the can 34 mm sideways over
-// the push (this wants 10 mm); the end-to-end AnyObject.AStandingCanIsPushedInBothWorlds passes.
-TEST(RemoteWorld, DISABLED_AStandingCanRestsAndSlidesWhenPushed) {
+TEST(RemoteWorld, AStandingCanRestsAndSlidesWhenPushed) {
   const RemoteObject can = mesh_object(can_mesh());
   ASSERT_EQ(can.parts.size(), 1u);  // one hull
   RemoteWorldConfig c;

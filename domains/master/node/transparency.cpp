@@ -104,6 +104,7 @@ int PushMeter::on_sample(Nanos now_ns, int contact_id, ModelMailbox& mailbox, co
     if (contact_id == static_cast<int>(p.object_id)) {
       p.last_contact_ns = now_ns;
       if (const auto m = xy(mailbox.model(p.slot))) p.model_end = *m;
+      if (truth) note_truth(p, now_ns, truth->slot(p.slot));
       if (const auto q = mailbox.parameters(p.slot).load()) p.revision = q->revision;
     } else if (to_seconds(now_ns - p.last_contact_ns) > kGapS) {
       active_ = false;
@@ -117,11 +118,16 @@ int PushMeter::on_sample(Nanos now_ns, int contact_id, ModelMailbox& mailbox, co
   const auto model = slot >= 0 ? xy(mailbox.model(slot)) : std::nullopt;
   if (!model) return -1;
   Push& p = pushes_[static_cast<std::size_t>(count_)];
-  p = Push{static_cast<std::uint32_t>(contact_id), slot, now_ns, now_ns, *model, *model, {}, false, -1.0, 0};
+  p = Push{};
+  p.object_id = static_cast<std::uint32_t>(contact_id);
+  p.slot = slot;
+  p.start_ns = p.last_contact_ns = now_ns;
+  p.model_start = p.model_end = *model;
   if (truth)
     if (const auto t = xy(truth->slot(slot))) {
       p.truth_start = *t;
       p.has_truth = true;
+      note_truth(p, now_ns, truth->slot(slot));
     }
   // The object rested since its previous push: the truth now ends that push's real distance.
   for (int i = count_ - 1; i >= 0; --i) {
@@ -140,12 +146,27 @@ void PushMeter::finish(const TruthBoard* truth) {
   for (int i = 0; i < count_; ++i) {
     Push& p = pushes_[static_cast<std::size_t>(i)];
     if (p.remote_m >= 0.0 || !p.has_truth) continue;
-    // The remote side stopped (its truth with it) while the operator still pushed the model: that push's remote
-    // distance is unknown, not the part of it seen before the end.
     const auto sample = truth->slot(p.slot).load();
-    if (!sample || sample->capture_ns < p.last_contact_ns - from_seconds(kTruthGoneS)) continue;
-    p.remote_m = distance(p.truth_start, {sample->position[0], sample->position[1]});
+    if (!sample) continue;
+    if (sample->capture_ns >= p.last_contact_ns - from_seconds(kTruthGoneS)) {
+      p.remote_m = distance(p.truth_start, {sample->position[0], sample->position[1]});
+      continue;
+    }
+    // The remote side stopped (its truth with it) while the operator still pushed the model: both distances are
+    // taken up to the last truth seen during the push.
+    if (p.seen_last_ns <= p.start_ns) continue;
+    p.truncated = true;
+    p.remote_m = distance(p.truth_start, p.truth_last);
   }
+}
+
+void PushMeter::note_truth(Push& p, Nanos now_ns, const SeqLock<PoseSample>& slot) {
+  const std::optional<PoseSample> t = slot.load();
+  if (!t || t->capture_ns == p.truth_last_ns) return;
+  p.truth_last = {t->position[0], t->position[1]};
+  p.truth_last_ns = t->capture_ns;
+  p.seen_last_ns = now_ns;
+  p.model_at_truth_last = p.model_end;
 }
 
 nlohmann::json PushMeter::summary(const TransparencyMeter& transparency) const {
@@ -154,6 +175,7 @@ nlohmann::json PushMeter::summary(const TransparencyMeter& transparency) const {
   for (int i = 0; i < count_; ++i) {
     const Push& p = pushes_[static_cast<std::size_t>(i)];
     const double local_mm = distance(p.model_start, p.model_end) * 1e3;
+    const double compared_mm = distance(p.model_start, p.truncated ? p.model_at_truth_last : p.model_end) * 1e3;
     nlohmann::json o = {{"object_id", p.object_id},
                         {"start_s", to_seconds(p.start_ns - t0)},
                         {"duration_s", to_seconds(p.last_contact_ns - p.start_ns)},
@@ -163,7 +185,8 @@ nlohmann::json PushMeter::summary(const TransparencyMeter& transparency) const {
                         {"model_revision", p.revision}};
     if (p.remote_m >= 0.0) {
       o["remote_push_mm"] = p.remote_m * 1e3;
-      o["mismatch_mm"] = std::abs(local_mm - p.remote_m * 1e3);
+      o["mismatch_mm"] = std::abs(compared_mm - p.remote_m * 1e3);
+      if (p.truncated) o["observed_s"] = to_seconds(p.seen_last_ns - p.start_ns);
     }
     list.push_back(o);
   }

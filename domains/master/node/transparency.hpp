@@ -73,7 +73,9 @@ class PushMeter {
  public:
   static constexpr double kGapS = 0.3;  //!< contact gaps shorter than this belong to one push
   //! At the end, a push still touched this long after the latest truth's capture went on after the remote side
-  //! stopped: its remote distance is not known (no remote_push_mm, no mismatch_mm).
+  //! stopped: its remote distance is known only up to the last truth seen during it, and it is compared with the
+  //! model's distance up to the same moment (`observed_s` says how much of the push that covers); a push that saw
+  //! no truth at all has no remote_push_mm and no mismatch_mm.
   static constexpr double kTruthGoneS = 0.5;
   //! One operator sample (telemetry thread): the felt contact now; the model and (when given) the truth are read
   //! for the touched object. Returns the push in progress (its index), or -1.
@@ -82,7 +84,8 @@ class PushMeter {
   void finish(const TruthBoard* truth);
   //! [{object_id, start_s, duration_s, local_push_mm, remote_push_mm (with truth), mismatch_mm,
   //!   force_error_rms_n, pairs, model_revision (0: the library's parameters; >= 1: a learned update had
-  //!   arrived by the push's end)}], times from the first push.
+  //!   arrived by the push's end), observed_s (only for a push that outlived the remote side)}], times from the
+  //!   first push.
   nlohmann::json summary(const TransparencyMeter& transparency) const;
 
  private:
@@ -92,9 +95,14 @@ class PushMeter {
     Nanos start_ns = 0, last_contact_ns = 0;
     std::array<double, 2> model_start{}, model_end{}, truth_start{};
     bool has_truth = false;
+    // The latest truth seen while touching, and the model then: what a push that outlived the truth is judged by.
+    std::array<double, 2> truth_last{}, model_at_truth_last{};
+    Nanos truth_last_ns = 0, seen_last_ns = 0;
+    bool truncated = false;  // the remote side stopped during it
     double remote_m = -1.0;  // set when the next push starts (the object rests between pushes)
     std::uint32_t revision = 0;  // the learned model revision the object had (received) while touched, latest
   };
+  static void note_truth(Push& p, Nanos now_ns, const SeqLock<PoseSample>& slot);
   std::array<Push, TransparencyMeter::kMaxPushes> pushes_{};
   int count_ = 0;
   bool active_ = false;

@@ -116,8 +116,8 @@ TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
   EXPECT_EQ(j[1]["model_revision"].get<int>(), 1);  // the learned ones had arrived
 }
 
-// A push still going on after the remote side stopped (its truth with it) has no remote distance: the model went
-// on while nothing remote could follow.
+// A push still going on after the remote side stopped (its truth with it) and that saw no truth after its start
+// has no remote distance: the model went on while nothing remote could follow.
 TEST(PushMeter, APushThatOutlivedTheRemoteSideHasNoRemoteDistance) {
   OneBox box;
   ModelMailbox& mailbox = box.mailbox;
@@ -136,6 +136,34 @@ TEST(PushMeter, APushThatOutlivedTheRemoteSideHasNoRemoteDistance) {
   EXPECT_NEAR(j[0]["local_push_mm"].get<double>(), 40.0, 1e-9);
   EXPECT_FALSE(j[0].contains("remote_push_mm")) << j.dump();
   EXPECT_FALSE(j[0].contains("mismatch_mm"));
+}
+
+// One that saw the truth for a while is compared up to the last truth it saw: the remote distance then against
+// the model's then (not its distance at the end), and it says how much of the push that covers.
+TEST(PushMeter, APushThatOutlivedTheRemoteSideIsComparedUpToTheLastTruthItSaw) {
+  OneBox box;
+  PushMeter meter;
+  TransparencyMeter transparency;
+  constexpr Nanos kMs = 1'000'000;
+  const auto sample = [&](Nanos t_ms, double model_x) {
+    box.mailbox.model(0).store(PoseSample::from(at_x(model_x)));
+    meter.on_sample(t_ms * kMs, 7, box.mailbox, &box.truth);
+  };
+  const auto truth_at = [&](Nanos t_ms, double x) {
+    box.truth.slot(0).store(PoseSample::from(at_x(x), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), t_ms * kMs));
+  };
+  truth_at(100, 0.0);
+  sample(100, 0.0);
+  truth_at(1000, 0.02);  // the remote side's last pose
+  sample(1000, 0.025);
+  sample(3000, 0.04);  // the model pushed on; the truth is 2 s old
+  meter.finish(&box.truth);
+  const nlohmann::json j = meter.summary(transparency);
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_NEAR(j[0]["local_push_mm"].get<double>(), 40.0, 1e-9) << j.dump();
+  EXPECT_NEAR(j[0]["remote_push_mm"].get<double>(), 20.0, 1e-9);
+  EXPECT_NEAR(j[0]["mismatch_mm"].get<double>(), 5.0, 1e-9);  // 25 mm of the model then against 20
+  EXPECT_NEAR(j[0]["observed_s"].get<double>(), 0.9, 1e-9);
 }
 
 }  // namespace

@@ -116,6 +116,23 @@ TEST(Teleop, InvalidCommandsAreRefused) {
   EXPECT_LT(cj["world"]["objects"][0]["displacement_m"].get<double>(), 0.001);
 }
 
+// A push aimed 3 cm beside the face's middle turns the remote box (Coulomb's cone at the floor contacts, the tool's
+// force at its contact point), and the local model turns with it while the operator pushes: within 2° of the truth
+// at every instant of contact, not only after.
+TEST(Teleop, AnOffCentrePushYawsBothWorldsAlike) {
+  const TeleopRun r = run_teleop("148", 12, {"--netem", "delay 40ms 2ms"}, {}, {"--sim-push-offset", "0.03"});
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  const auto& remote = r.cj["world"]["objects"][0];
+  EXPECT_GE(remote["displacement_x_m"].get<double>(), 0.08) << remote.dump();
+  EXPECT_LT(remote["yaw_deg"].get<double>(), -5.0) << "the remote box did not turn: " << remote.dump();
+  ASSERT_TRUE(r.mj.contains("model_error_in_contact_deg")) << r.mj.dump(1);
+  const auto& in_contact = r.mj["model_error_in_contact_deg"];
+  EXPECT_GT(in_contact["count"].get<int>(), 500) << in_contact.dump();
+  EXPECT_LE(in_contact["max"].get<double>(), 2.0) << in_contact.dump();
+  EXPECT_LE(r.mj["model_error_final_deg"].get<double>(), 2.0);
+}
+
 // Estimation (issue: the model learns the remote world): the remote box has μ 0.8 and twice the library's mass;
 // the slave learns them from its pushes, the master applies them, and the pushes after that feel and go alike.
 TEST(Teleop, AMismatchedWorldIsLearnedAndThePushesThenMatch) {

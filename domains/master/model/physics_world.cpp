@@ -672,7 +672,8 @@ Eigen::Vector3d PreparedBody::Impl::correct(double fraction, bool on_floor, bool
     const double e = ep.head<2>().norm();
     ep.head<2>() *= e > contact_band_m ? (e - contact_band_m) / e : 0.0;
     ep += along;
-    er.z() = deadband(er.z(), contact_band_m / std::max(0.01, 0.5 * size.head<2>().minCoeff()));
+    // A turn moves the touched point by its lever: the band is the same millimetre there.
+    er.z() = deadband(er.z(), contact_band_m / std::max(0.01, (force_point - pose.position).head<2>().norm()));
   }
   const Eigen::Vector3d arm = force_point - pose.position;
   const auto shift = [&](double f) -> Eigen::Vector3d { return f * ep + (so3_exp(f * er) * arm - arm); };

@@ -29,6 +29,9 @@ void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave,
              "the slave's impedance stiffness (default 500, the master's rendering stiffness)", 1.0, 10000.0);
   cli.option("slave-command-filter", "HZ", &c.slave_config.impedance.command_filter_hz,
              "cut-off of the low-pass the slave's reference follows the commands through (0 = off)", 0.0, 500.0);
+  cli.option("slave-apparent-mass", "KG", &c.slave_config.impedance.apparent_mass_kg,
+             "the mass the slave's tool behaves as with its wrist force sensor fed back (at most the tool's 0.5 kg; "
+             "0 = no force feedback)", 0.0, 100.0);
   cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
              "hold still when no operator command arrived for S seconds", 0.001, 60.0);
   cli.option("slave-handover-speed", "M/S", &c.slave_config.handover_speed_m_s,
@@ -92,7 +95,8 @@ void refuse_inapplicable(const CliParser& cli, const ControlledConfig& c, bool n
   cli.only_with("scenario", synthetic, "--source synthetic (a scenario is a synthetic scene; " + c.source + " is not)");
   for (const char* o : {"world-friction", "world-mass-scale"})
     cli.only_with(o, world, "--scenario teleop (the simulated remote world)");
-  for (const char* o : {"slave-max-force", "slave-stiffness", "slave-command-filter", "slave-command-timeout",
+  for (const char* o : {"slave-max-force", "slave-stiffness", "slave-command-filter", "slave-apparent-mass",
+                        "slave-command-timeout",
                         "slave-handover-speed", "no-estimation"})
     cli.only_with(o, c.slave, "the simulated slave (--scenario teleop, or --slave sim)");
   cli.only_with("estimation-deadband", c.slave && !no_estimation,

@@ -60,7 +60,7 @@ void SlaveControl::tick(Nanos now_ns) {
   if (holding_) ++stats_.hold_ticks;
   const Eigen::Vector3d target = cmd ? cmd->position : hold_at_;
   const double dt = 1.0 / config_.rate_hz;
-  const Eigen::Vector3d f = controller_.update(target, tool.position, tool.velocity, dt);
+  const Eigen::Vector3d f = controller_.update(target, tool.position, tool.velocity, dt, tool.contact_force);
   stats_.max_actuation_n = std::max(stats_.max_actuation_n, f.norm());
   stats_.saturated_ticks += controller_.saturated() ? 1 : 0;
   plant_.step(f);

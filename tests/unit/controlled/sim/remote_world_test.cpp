@@ -79,7 +79,7 @@ TEST(RemoteWorld, ASteadyPushMeetsCoulombFriction) {
     int n = 0;
     for (int i = 0; i < 2000; ++i) {  // 10 cm at 5 cm/s
       cmd.x() += 0.05 * 0.001;
-      w.step(ctrl.update(cmd + Eigen::Vector3d(0.003, 0, 0), w.tool().position, w.tool().velocity, 0.001));
+      w.step(ctrl.update(cmd + Eigen::Vector3d(0.003, 0, 0), w.tool().position, w.tool().velocity, 0.001, w.tool().contact_force));
       if (i >= 1000) {
         sum += -w.tool().contact_force.x();
         ++n;
@@ -87,7 +87,7 @@ TEST(RemoteWorld, ASteadyPushMeetsCoulombFriction) {
     }
     EXPECT_NEAR(sum / n, 0.5 * 0.3 * kG, 0.15 * 0.5 * 0.3 * kG) << "push " << push;
     const Eigen::Vector3d back = w.tool().position - Eigen::Vector3d(0.01, 0, 0);  // release, rest 0.5 s
-    for (int i = 0; i < 500; ++i) w.step(ctrl.update(back, w.tool().position, w.tool().velocity, 0.001));
+    for (int i = 0; i < 500; ++i) w.step(ctrl.update(back, w.tool().position, w.tool().velocity, 0.001, w.tool().contact_force));
   }
 }
 
@@ -111,10 +111,10 @@ double push_along(RemoteWorld& w, const Eigen::Vector3d& dir, double distance_m,
   double early_n = 0.0;
   for (int i = 0; i < steps; ++i) {
     cmd += dir * (0.05 * 0.001);
-    w.step(ctrl.update(cmd + 0.003 * dir, w.tool().position, w.tool().velocity, 0.001));
+    w.step(ctrl.update(cmd + 0.003 * dir, w.tool().position, w.tool().velocity, 0.001, w.tool().contact_force));
     if (i * 0.05 * 0.001 < free_m) early_n = std::max(early_n, w.tool().contact_force.norm());
   }
-  for (int i = 0; i < 500; ++i) w.step(ctrl.update(cmd, w.tool().position, w.tool().velocity, 0.001));
+  for (int i = 0; i < 500; ++i) w.step(ctrl.update(cmd, w.tool().position, w.tool().velocity, 0.001, w.tool().contact_force));
   return early_n;
 }
 void push_along_x(RemoteWorld& w, double distance_m) { push_along(w, Eigen::Vector3d::UnitX(), distance_m); }
@@ -137,6 +137,55 @@ TEST(RemoteWorld, AnOffCentrePushYawsTheBoxAndACentredOneDoesNot) {
     else
       EXPECT_LT(yaw_deg(end), -5.0);
   }
+}
+
+// The slave's tool with its wrist sensor fed back (ImpedanceConfig::apparent_mass_kg) against Bullet's compliant
+// contact: resting on a box that friction holds (μ 3), the command goes 4 mm in at 5 cm/s. Returns how long after
+// the command stopped the sensed force first came within 5 % of its final value, the final force, and its
+// scatter over the last 0.5 s.
+struct Press {
+  double settle_s = -1.0, final_n = 0.0, scatter_n = 0.0, spring_n = 0.0;
+};
+Press press_held_box(double apparent_mass_kg) {
+  RemoteWorldConfig c;
+  c.tool_start_m = {-0.105 - c.tool_radius_m, 0.0, 0.03};
+  RemoteWorld w(c, {box_at_origin(0.3, 3.0)});
+  ImpedanceConfig ic;
+  ic.apparent_mass_kg = apparent_mass_kg;
+  ic.command_filter_hz = 0.0;
+  ImpedanceController ctrl(ic);
+  ctrl.reset(w.tool().position);
+  const Eigen::Vector3d start = w.tool().position;
+  std::vector<double> force;
+  for (int i = 0; i < 1500; ++i) {
+    const Eigen::Vector3d cmd = start + Eigen::Vector3d(std::min(0.004, 0.05 * 0.001 * i), 0, 0);
+    w.step(ctrl.update(cmd, w.tool().position, w.tool().velocity, 0.001, w.tool().contact_force));
+    force.push_back(-w.tool().contact_force.x());
+  }
+  Press p;
+  p.final_n = force.back();
+  p.spring_n = ic.stiffness_n_per_m * (start.x() + 0.004 - w.tool().position.x());
+  for (std::size_t i = 80; i < force.size() && p.settle_s < 0.0; ++i)
+    if (std::abs(force[i] - p.final_n) <= 0.05 * p.final_n) p.settle_s = (static_cast<double>(i) - 80) * 0.001;
+  double mean = 0.0, sq = 0.0;
+  for (std::size_t i = 1000; i < force.size(); ++i) mean += force[i] / 500.0;
+  for (std::size_t i = 1000; i < force.size(); ++i) sq += (force[i] - mean) * (force[i] - mean) / 500.0;
+  p.scatter_n = std::sqrt(sq);
+  return p;
+}
+
+// With its force fed back the 0.5 kg tool presses as its 0.05 kg apparent mass would: the same spring force at
+// rest (what the operator feels from the massless proxy), settled several times sooner, and steady (the loop
+// through the sensor's 200 Hz bandwidth is stable against the contact).
+TEST(RemoteWorld, AToolWithItsForceFedBackPressesAsItsApparentMass) {
+  const Press heavy = press_held_box(0.0), light = press_held_box(ImpedanceConfig{}.apparent_mass_kg);
+  EXPECT_NEAR(heavy.final_n, heavy.spring_n, 0.01);
+  EXPECT_NEAR(light.final_n, light.spring_n, 0.01);
+  EXPECT_NEAR(light.final_n, heavy.final_n, 0.02);
+  ASSERT_GE(heavy.settle_s, 0.0);
+  ASSERT_GE(light.settle_s, 0.0);
+  EXPECT_LT(light.settle_s, 0.5 * heavy.settle_s) << heavy.settle_s << " s against " << light.settle_s << " s";
+  EXPECT_LT(light.scatter_n, 0.001);
 }
 
 // Pushed into a second box resting 3 cm ahead, the first box drives it on its own contact: both move, the second

@@ -4,16 +4,19 @@
 
 #include <cmath>
 
+#include "common/error.hpp"
+
 namespace mmt::controlled {
 namespace {
 
 // Against a wall (the tool cannot move), the controller settles on K·(x_cmd − x): the force the operator feels
 // from a proxy resting on the same wall with the same stiffness.
 TEST(Impedance, RestingOnASurfacePushesWithTheMastersSpringForce) {
-  ImpedanceController c(ImpedanceConfig{.stiffness_n_per_m = 500.0});
+  ImpedanceController c(ImpedanceConfig{.stiffness_n_per_m = 500.0, .apparent_mass_kg = 0.0});
   c.reset(Eigen::Vector3d::Zero());
-  Eigen::Vector3d f;
-  for (int i = 0; i < 2000; ++i) f = c.update(Eigen::Vector3d(0.004, 0, 0), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.001);
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 2000; ++i)
+    f = c.update(Eigen::Vector3d(0.004, 0, 0), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.001);
   EXPECT_NEAR(f.x(), 500.0 * 0.004, 1e-9);
   EXPECT_FALSE(c.saturated());
 }
@@ -39,7 +42,7 @@ TEST(Impedance, TheReferenceFollowsAJumpAtTheSpeedLimit) {
 // reference ramps at the speed limit and stops at once, which a critically damped tool follows with a lag of
 // about v·2/ω (2.2 mm here) that it carries past the end: the overshoot stays below that lag.
 TEST(Impedance, AFreeToolSettlesOnTheCommand) {
-  ImpedanceController c(ImpedanceConfig{.stiffness_n_per_m = 500.0, .tool_mass_kg = 0.5});
+  ImpedanceController c(ImpedanceConfig{.stiffness_n_per_m = 500.0, .tool_mass_kg = 0.5, .apparent_mass_kg = 0.0});
   c.reset(Eigen::Vector3d::Zero());
   Eigen::Vector3d x = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
   double overshoot = 0.0;
@@ -52,6 +55,10 @@ TEST(Impedance, AFreeToolSettlesOnTheCommand) {
   EXPECT_NEAR(x.x(), 0.02, 1e-4);
   const double lag = 0.5 * 2.0 / std::sqrt(500.0 / 0.5);
   EXPECT_LT(overshoot, 1.2 * lag);
+}
+
+TEST(Impedance, AnApparentMassAboveTheToolsIsRefused) {
+  EXPECT_THROW(ImpedanceController(ImpedanceConfig{.tool_mass_kg = 0.5, .apparent_mass_kg = 0.6}), ConfigError);
 }
 
 }  // namespace

@@ -98,6 +98,51 @@ TEST(HapticLoop, TickDoesNotAllocateAfterWarmUp) {
   EXPECT_GT(rig.loop.stats().corrections_applied, 60u);
 }
 
+// A compound body in contact: the proxy pushes the L bracket (its two arms as convex parts, as the master models
+// it) along +x into a box 1 mm ahead of it, so each tick sweeps the compound's parts, the bracket is dynamic, and
+// Bullet's compound-versus-box and compound-versus-floor contacts are solved; past the warm-up (contact made, both
+// moving), no tick allocates.
+// Disabled (issue 29): one allocation, 2071 bytes, once per world — btDbvtBroadphase::setAabb →
+// btDbvt::collideTTpersistentStack → m_stkStack.resize(DOUBLE_STACKSIZE = 128) in Bullet's broadphase, the first
+// a body's box leaves the padded volume Bullet's broadphase keeps for it, or a resting body leaves Bullet's fixed
+// set (setAabb's "docollide"); here after the bracket moved some centimetres, farther than the box tests move one. The fix belongs in PhysicsWorld's
+// constructor (size both broadphase trees' m_stkStack before the haptic thread runs); enable this with it.
+TEST(HapticLoop, DISABLED_TickDoesNotAllocateWhileACompoundIsPushedIntoAnotherBody) {
+  ProxyConfig pc{.static_friction = 0.3, .dynamic_friction = 0.2};
+  PhysicsWorld world;
+  GodObjectProxy proxy(pc);
+  HeldDevice device;
+  ModelMailbox mailbox;
+  const Pose bracket_start = at(0.0, 0.0, 0.025);  // the parts' frame is their bounding box's centre, 50 mm tall
+  mailbox.add_object(1, PhysicsWorld::prepare_compound(1, fixtures::bracket_parts(), 0.3, 0.5, 0.0, bracket_start));
+  // The push's line: through the bracket's centre of mass (y = -14.8 mm, its long arm's side), so it goes straight.
+  const double line_y = -0.0148;
+  const Pose box_start = at(0.070 + 0.001 + 0.04, line_y, 0.025);  // 8 × 8 × 5 cm, 1 mm ahead of the bracket
+  mailbox.add_object(2, PhysicsWorld::prepare_box(2, Eigen::Vector3d(0.08, 0.08, 0.05), 0.3, 0.5, 0.0, box_start));
+  HapticLoop loop{world, proxy, device, mailbox, identity()};
+  Nanos now = kStart;
+  // The device starts just behind the bracket's back face (x = -0.07) at mid height and advances at 5 cm/s, a
+  // centimetre inside: the spring pushes with about 5 N, enough to slide both (μ 0.5, 0.6 kg in all: 2.9 N).
+  const double back = -0.070 - pc.radius_m;
+  auto script = [&](int i) {
+    device.position = Eigen::Vector3d(back + 0.010 + 0.05 * i * 1e-3, line_y, 0.025);
+    now += kPeriod;
+    ASSERT_TRUE(loop.tick(now));
+  };
+  for (int i = 0; i < 500; ++i) script(i);
+  ASSERT_GT(world.body_pose(1).position.x(), bracket_start.position.x() + 0.005) << "the bracket was not pushed";
+  const std::uint64_t contact_before = loop.stats().contact_ticks;
+  {
+    test::AllocationCounter allocations;
+    for (int i = 500; i < 2500; ++i) script(i);
+    EXPECT_EQ(allocations.count(), 0u);
+  }
+  EXPECT_EQ(loop.stats().contact_ticks - contact_before, 2000u) << "the proxy let go of the bracket";
+  EXPECT_EQ(world.find(1), 0);
+  EXPECT_GT(world.body_pose(world.find(2)).position.x(), box_start.position.x() + 0.05)
+      << "the bracket did not push the box";
+}
+
 // A fake monotonic clock: sleeping jumps to the deadline, the device's read() stands for the tick's work.
 class FakeClock final : public Clock {
  public:

@@ -45,12 +45,15 @@ double rotation_angle(const Pose& a, const Pose& b) {
   return 2.0 * std::acos(std::clamp(c, 0.0, 1.0));
 }
 
+namespace {
+// A box's proper symmetries: the identity and the half-turns about its three axes.
+const std::array<Eigen::Quaterniond, 4> kBoxSymmetries = {Eigen::Quaterniond::Identity(), Eigen::Quaterniond(0, 1, 0, 0),
+                                                          Eigen::Quaterniond(0, 0, 1, 0), Eigen::Quaterniond(0, 0, 0, 1)};
+}  // namespace
+
 double box_rotation_angle(const Pose& a, const Pose& b) {
-  static const std::array<Eigen::Quaterniond, 4> kSymmetries = {
-      Eigen::Quaterniond::Identity(), Eigen::Quaterniond(0, 1, 0, 0), Eigen::Quaterniond(0, 0, 1, 0),
-      Eigen::Quaterniond(0, 0, 0, 1)};
   double best = M_PI;
-  for (const auto& s : kSymmetries) {
+  for (const auto& s : kBoxSymmetries) {
     Pose bs = b;
     bs.orientation = b.orientation * s;
     best = std::min(best, rotation_angle(a, bs));
@@ -135,6 +138,32 @@ double symmetric_rotation_angle(const Pose& a, const Pose& b, Symmetry symmetry)
     }
   }
   return rotation_angle(a, b);
+}
+
+Pose closest_symmetric(const Pose& estimate, const Pose& reference, Symmetry symmetry) {
+  if (symmetry == Symmetry::None) return estimate;
+  if (symmetry == Symmetry::Axial) {
+    // Every orientation with the same axis (as a line) is the same pose: the closest to the reference is the
+    // reference turned by the least rotation that takes its axis onto the estimate's.
+    const Eigen::Vector3d zr = reference.orientation * Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d ze = estimate.orientation * Eigen::Vector3d::UnitZ();
+    if (ze.dot(zr) < 0) ze = -ze;
+    Pose out = estimate;
+    out.orientation = (Eigen::Quaterniond::FromTwoVectors(zr, ze) * reference.orientation).normalized();
+    return out;
+  }
+  Pose best = estimate;
+  double best_angle = 1e9;
+  for (const auto& s : kBoxSymmetries) {
+    Pose c = estimate;
+    c.orientation = estimate.orientation * s;
+    const double a = rotation_angle(c, reference);
+    if (a < best_angle) {
+      best_angle = a;
+      best = c;
+    }
+  }
+  return best;
 }
 
 }  // namespace mmt

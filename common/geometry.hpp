@@ -36,6 +36,11 @@ const char* symmetry_name(Symmetry s);
 //! The rotation from b to a with what `symmetry` hides left out, rad: for an axial object the angle between
 //! the axes as lines, for a box the least over its half-turns.
 double symmetric_rotation_angle(const Pose& a, const Pose& b, Symmetry symmetry);
+//! The pose among `estimate`'s symmetric equivalents closest to `reference` (its position is the estimate's): for
+//! a box the identity and the half-turns about x, y and z; for an axial object `reference` turned by the least
+//! rotation that takes its axis onto the estimate's as a line (the spin and the end-for-end flip are the
+//! reference's); for none, the estimate.
+Pose closest_symmetric(const Pose& estimate, const Pose& reference, Symmetry symmetry = Symmetry::Box);
 
 //! SO(3) exponential: the unit quaternion of rotation vector `v` (axis × angle, rad); first order below 1e-12.
 Eigen::Quaterniond so3_exp(const Eigen::Vector3d& v);

@@ -11,41 +11,6 @@ namespace mmt::controlled {
 namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-const std::array<Eigen::Quaterniond, 4>& symmetries() {
-  static const std::array<Eigen::Quaterniond, 4> s = {Eigen::Quaterniond::Identity(), Eigen::Quaterniond(0, 1, 0, 0),
-                                                      Eigen::Quaterniond(0, 0, 1, 0), Eigen::Quaterniond(0, 0, 0, 1)};
-  return s;
-}
-}  // namespace
-
-Pose closest_symmetric(const Pose& estimate, const Pose& truth, Symmetry symmetry) {
-  if (symmetry == Symmetry::None) return estimate;
-  if (symmetry == Symmetry::Axial) {
-    // Every orientation with the same axis (as a line) is the same pose: the closest to the truth is the truth
-    // turned by the least rotation that takes its axis onto the estimate's.
-    const Eigen::Vector3d zt = truth.orientation * Eigen::Vector3d::UnitZ();
-    Eigen::Vector3d ze = estimate.orientation * Eigen::Vector3d::UnitZ();
-    if (ze.dot(zt) < 0) ze = -ze;
-    Pose out = estimate;
-    out.orientation = (Eigen::Quaterniond::FromTwoVectors(zt, ze) * truth.orientation).normalized();
-    return out;
-  }
-  Pose best = estimate;
-  double best_angle = 1e9;
-  for (const auto& s : symmetries()) {
-    Pose c = estimate;
-    c.orientation = estimate.orientation * s;
-    const double a = rotation_angle(c, truth);
-    if (a < best_angle) {
-      best_angle = a;
-      best = c;
-    }
-  }
-  return best;
-}
-
-namespace {
-
 // Per-frame accuracy: RMS and mean errors (over the box's symmetries), success rate, ADD-S AUC.
 void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, const Eigen::Vector3d& box_size,
               Symmetry symmetry, TrackingMetrics& m) {

@@ -23,11 +23,6 @@ struct TrackingMetrics {
   nlohmann::json to_json() const;
 };
 
-//! The pose among `estimate`'s symmetric equivalents closest to `truth`: for a box the identity and the half-turns
-//! about x, y and z; for an axial object any spin about z and the end-for-end flip (the error left is the angle
-//! between the axes as lines); for none, the estimate.
-Pose closest_symmetric(const Pose& estimate, const Pose& truth, Symmetry symmetry = Symmetry::Box);
-
 //! Metrics of `estimates` against `truths` (same length, one per frame) for an object of bounding-box edges
 //! `box_size_m` (the ADD-S model) and `symmetry`.
 TrackingMetrics compute_metrics(const std::vector<Pose>& estimates, const std::vector<Pose>& truths,

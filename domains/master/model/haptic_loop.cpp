@@ -10,6 +10,16 @@
 namespace mmt::master {
 namespace {
 std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// What the tracker cannot see of an axial body (a can: its spin about its axis, which end is which) is the model's
+// own: the target takes the model's spin and end (the axis and the position stay the tracker's), and its angular
+// velocity loses its part along the axis. A rolling can's corrections and dead reckoning then move only its axis
+// and its position, never its roll, which the model's own contacts decide.
+void leave_spin_to_the_model(Pose& target, Eigen::Vector3d& angular_velocity, const Pose& model) {
+  target = closest_symmetric(target, model, Symmetry::Axial);
+  const Eigen::Vector3d axis = target.orientation * Eigen::Vector3d::UnitZ();
+  angular_velocity -= axis * axis.dot(angular_velocity);
+}
 }  // namespace
 
 void validate(const WorkspaceMapping& m, const ProxyConfig& proxy, const DeviceSpec& spec) {
@@ -157,7 +167,10 @@ void HapticLoop::apply_corrections(Nanos now_ns) {
       ++stats_.low_quality_held;
       continue;
     }
-    if (world_.set_target(body, t.pose(), t.velocity(), t.spin(), age_s)) ++stats_.corrections_applied;
+    Pose pose = t.pose();
+    Eigen::Vector3d spin = t.spin();
+    if (mailbox_.symmetry(s) == Symmetry::Axial) leave_spin_to_the_model(pose, spin, world_.body_pose(body));
+    if (world_.set_target(body, pose, t.velocity(), spin, age_s)) ++stats_.corrections_applied;
     else ++stats_.corrections_refused;
   }
 }

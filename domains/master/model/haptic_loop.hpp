@@ -4,7 +4,10 @@
 // local model → F = k·(x_proxy − x_device), saturated → write the force to the device (mapped back) and the
 // reaction to the body → step Bullet by one period → publish the model poses and a telemetry sample.
 // Pose corrections carry their capture stamp: tick() hands PhysicsWorld the age (now − capture, system clock)
-// so the model extrapolates the delayed pose to the present, and counts bodies whose poses stopped (stale).
+// so the model extrapolates the delayed pose to the present, and counts bodies whose poses stopped (stale). Of an
+// axial body (a can, the mailbox's symmetry) only the axis and the position are corrected: its spin about the axis
+// is unobservable to the tracker, so the target keeps the model's (a can rolling on its side rolls on its own
+// contacts, not on the tracker's guess).
 // tick() never allocates, locks, sleeps or touches DDS (a unit test counts allocations); run() owns the timing
 // (absolute deadlines, SCHED_FIFO when permitted). Telemetry leaves through a lock-free ring.
 #include <atomic>

@@ -143,6 +143,59 @@ TEST(HapticLoop, DISABLED_TickDoesNotAllocateWhileACompoundIsPushedIntoAnotherBo
       << "the bracket did not push the box";
 }
 
+// A can lying on its side (issue 29, item 3): its spin about its axis is unobservable to the tracker, so the
+// poses this test corrects it with have the right axis and position (the model's own, 50 ms late) but always the
+// spin it started with, as a tracker reports what it cannot see. Pushed along +x at a third of its height, the can
+// rolls on its own contacts: the corrections leave its spin to the model (HapticLoop, axial bodies), so its roll
+// is the distance over the radius and no correction moves the touched point.
+// Disabled (issue 29, item 3 not met): HapticLoop gives a pose the model's spin *now*, but PhysicsWorld compares
+// it with the model at the capture, so each correction adds the model's own roll over the lookback (50 ms here):
+// the can rolls 2.84 rad for 1.84 rad of distance and corrections step the force by 0.017 N. (Without the spin
+// handed to the model at all it does not roll: 0.00 rad, sliding 57 mm.) The fix belongs in
+// PhysicsWorld::set_target: drop the rotation error's part along an axial body's axis; enable this with it.
+TEST(HapticLoop, DISABLED_ACanOnItsSideRollsWhenPushedAndCorrectionsLeaveItsSpinAlone) {
+  constexpr double kR = 0.033, kH = 0.115;
+  std::vector<Eigen::Vector3d> hull;  // the 330 ml can as the master gets it: its hull, z along its axis
+  for (int k = 0; k < 48; ++k)
+    for (double z : {-0.5 * kH, 0.5 * kH}) hull.emplace_back(kR * std::cos(k * M_PI / 24), kR * std::sin(k * M_PI / 24), z);
+  Pose lying = at(0.0, 0.0, kR);
+  lying.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitX()));  // axis along -y
+  ProxyConfig pc{.static_friction = 0.3, .dynamic_friction = 0.2};
+  PhysicsWorld world;
+  GodObjectProxy proxy(pc);
+  HeldDevice device;
+  ModelMailbox mailbox;
+  mailbox.add_object(1, PhysicsWorld::prepare_hull(1, hull, 0.35, 0.5, 0.0, lying), {0.066, 0.066, kH}, Symmetry::Axial);
+  HapticLoop loop{world, proxy, device, mailbox, identity()};
+  Nanos now = kStart;
+  std::vector<Pose> history;  // the model, tick by tick: what a perfect tracker would see, 50 ticks later
+  std::uint64_t seq = 0;
+  double roll = 0.0;  // the turn about the can's axis, summed tick by tick (rolling along +x turns it about +y)
+  const double back = -kR - pc.radius_m;
+  for (int i = 0; i < 2500; ++i) {
+    // 1 s pushing at 5 cm/s, 5 mm inside the can's back at 11 mm height, then the hand stays where it is.
+    device.position = Eigen::Vector3d(back + 0.005 + 0.05 * std::min(i, 1000) * 1e-3, 0.0, 0.011);
+    if (i > 0 && i % 33 == 0 && history.size() > 50) {
+      Pose seen = history[history.size() - 50];
+      seen.orientation = closest_symmetric(seen, lying, Symmetry::Axial).orientation;  // the axis, the first spin
+      mailbox.target(0).store(PoseSample::from(seen, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                               now - 50 * kPeriod, ++seq));
+    }
+    now += kPeriod;
+    const Pose before = world.body_count() > 0 ? world.body_pose(0) : lying;
+    ASSERT_TRUE(loop.tick(now));
+    history.push_back(world.body_pose(0));
+    roll += so3_log(history.back().orientation * before.orientation.conjugate()).y();
+  }
+  const Pose end = world.body_pose(0);
+  const double moved = end.position.x() - lying.position.x();
+  EXPECT_GT(moved, 0.03) << "the can was not pushed";
+  EXPECT_NEAR(roll, moved / kR, 0.15 * moved / kR) << "it slid instead of rolling, or its corrections unrolled it";
+  EXPECT_LT(symmetric_rotation_angle(end, lying, Symmetry::Axial) * 180.0 / M_PI, 2.0) << "its axis turned";
+  EXPECT_GT(loop.stats().corrections_applied, 60u);
+  EXPECT_LT(loop.stats().max_correction_step_n, 0.01) << "corrections moved the touched point";
+}
+
 // A fake monotonic clock: sleeping jumps to the deadline, the device's read() stands for the tick's work.
 class FakeClock final : public Clock {
  public:

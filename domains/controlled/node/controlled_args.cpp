@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/dds/qos_check.hpp"
@@ -53,11 +54,23 @@ void add_tracker_options(CliParser& cli, ControlledConfig& c, double& leaf_mm, d
   cli.option("tracker-threads", "N", &c.tracker.threads, "threads of the tracker", 1, 64);
 }
 
-// --object: each spec a box:LxWxH, a mesh:FILE or an object-library name (meshes loaded and checked now).
+constexpr std::string_view kOnSide = "@side";  // --object SPEC@side: the remote world lays the mesh on its side
+
+// --object: each spec a box:LxWxH, a mesh:FILE or an object-library name (meshes loaded and checked now), with
+// @side after a mesh to lay it on its side.
 std::vector<ObjectEntry> object_entries(const ControlledConfig& c, const std::string& symmetry) {
   std::vector<ObjectEntry> entries;
   const std::filesystem::path library = c.objects_file.empty() ? MMT_OBJECT_LIBRARY_FILE : c.objects_file;
-  for (const std::string& spec : split_object_list(c.object)) entries.push_back(resolve_object(spec, library, symmetry));
+  for (std::string spec : split_object_list(c.object)) {
+    const bool on_side = spec.size() > kOnSide.size() && spec.ends_with(kOnSide);
+    if (on_side) spec.resize(spec.size() - kOnSide.size());
+    ObjectEntry e = resolve_object(spec, library, symmetry);
+    if (on_side && !e.geometry)
+      throw ConfigError("--object '" + spec + "@side': @side lays a mesh object on its side; a box rests on its "
+                        "shortest edge (give box:LxWxH the edges you want, or leave @side out)");
+    e.on_side = on_side;
+    entries.push_back(std::move(e));
+  }
   return entries;
 }
 
@@ -100,6 +113,11 @@ void refuse_inapplicable(const CliParser& cli, const ControlledConfig& c, bool n
   bool mesh = c.object_entry.geometry != nullptr;
   for (const ObjectEntry& e : c.more_objects) mesh = mesh || e.geometry != nullptr;
   cli.only_with("symmetry", mesh, "a mesh object (mesh:FILE or a library mesh; a box is tracked as a box)");
+  bool on_side = c.object_entry.on_side;
+  for (const ObjectEntry& e : c.more_objects) on_side = on_side || e.on_side;
+  if (on_side && !world)
+    throw ConfigError("--object ...@side applies only with --scenario teleop (its remote world lays the object on "
+                      "its side); leave @side out");
   cli.only_with("fast", c.source.rfind("pcd:", 0) == 0, "--source pcd:DIR (a recording)");
 }
 
@@ -166,7 +184,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
   cli.option("object", "SPEC", &c.object,
              "object(s) to track: an object-library NAME, box:LxWxH in metres or mesh:FILE (.obj or .ply, metres, "
              "closed), several separated by commas (the first as --init says, the others detected; default "
-             "box:0.21x0.09x0.06)");
+             "box:0.21x0.09x0.06); --scenario teleop: a mesh followed by @side lies on its side (a can rolls)");
   std::string symmetry = "auto";
   cli.choice("symmetry", &symmetry, {"auto", "none", "box", "axial"},
              "what of a mesh object's pose cannot be seen: auto (what its shape hides, found at start), none, box, or "

@@ -29,25 +29,38 @@ constexpr double kRestClearanceM = 0.02;  // in front of it
 constexpr double kRestAboveM = 0.01;      // below it: the tool's radius and some
 constexpr double kToolParkHeightM = 0.25;  // above every object the scene holds
 
-// The height of the object's top when it rests on the floor, m.
-double top(const ObjectEntry& e) {
-  if (!e.geometry) return e.dimensions_m.z();
-  return e.geometry->bounds().max().z() - e.geometry->bounds().min().z();
+// How the object rests before its yaw: upright, or on its side (its z axis turned onto −y: a can lying along y
+// rolls under a push along x).
+Eigen::Quaterniond rest_orientation(const ObjectEntry& e) {
+  if (!e.on_side) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitX()));
 }
+
+// The object's bounds in its frame turned as it rests (its own frame's origin stays the origin), m.
+Eigen::AlignedBox3d resting_bounds(const ObjectEntry& e) {
+  const Eigen::Vector3d h = 0.5 * e.dimensions_m;
+  if (!e.geometry) return {-h, h};
+  const Eigen::Quaterniond r = rest_orientation(e);
+  Eigen::AlignedBox3d b;
+  for (const Eigen::Vector3d& v : e.geometry->vertices) b.extend(r * v);
+  return b;
+}
+
+// The height of the object's top when it rests on the floor, m.
+double top(const ObjectEntry& e) { return resting_bounds(e).sizes().z(); }
 
 // The object's frame resting on the floor at (x, y) turned by yaw about the floor normal.
 Pose resting(const ObjectEntry& e, double x, double y, double yaw_deg) {
   Pose p;
-  const double rest = e.geometry ? -e.geometry->bounds().min().z() : 0.5 * e.dimensions_m.z();
-  p.position = {x, y, rest};
-  p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+  p.position = {x, y, -resting_bounds(e).min().z()};
+  p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ())) *
+                  rest_orientation(e);
   return p;
 }
 
-// The object's extent along x from its frame: (back, front), m.
+// The object's extent along x from its frame as it rests: (back, front), m.
 std::pair<double, double> x_extent(const ObjectEntry& e) {
-  if (!e.geometry) return {-0.5 * e.dimensions_m.x(), 0.5 * e.dimensions_m.x()};
-  const Eigen::AlignedBox3d b = e.geometry->bounds();
+  const Eigen::AlignedBox3d b = resting_bounds(e);
   return {b.min().x(), b.max().x()};
 }
 

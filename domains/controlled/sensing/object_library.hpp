@@ -31,6 +31,9 @@ struct ObjectEntry {
   Symmetry symmetry = Symmetry::Box;  //!< a mesh's: --symmetry's, or the library entry's `symmetry`
   bool symmetry_auto = false;         //!< a mesh's symmetry is what its shape hides (found when it is tracked)
   std::string library_symmetry = "auto";  //!< the library entry's `symmetry` (auto|none|box|axial)
+  //! `--object SPEC@side` (a mesh, --scenario teleop): the remote world lays it on its side, its z axis along the
+  //! floor's y (a can then rolls under a push along x). Not the library's: where the object rests in the scene.
+  bool on_side = false;
 };
 
 class ObjectLibrary {

@@ -1,8 +1,9 @@
 #pragma once
 // Detection of a mesh object: the box detection (sensing/detection.hpp) finds the cluster resting on the floor and
-// its oriented box; the mesh is then stood upright on the floor there (its z along the floor normal, its
-// bounding-box centre on the cluster's), tried at eight turns about the normal, each refined by Gauss–Newton on
-// the frame's points, and the one the likelihood prefers is kept. A box's own detection needs none of this.
+// its oriented box; the mesh is then rested on the floor there (its bounding-box centre on the cluster's) with the
+// axis standing up whose extent is the cluster's height — its z (upright) or, for a mesh lying on its side (a can
+// rolling on the floor), its x or y —, tried at eight turns about the normal, each refined by Gauss–Newton on the
+// frame's points, and the one the likelihood prefers is kept. A box's own detection needs none of this.
 #include "domains/controlled/sensing/detection.hpp"
 #include "domains/controlled/tracking/object_likelihood.hpp"
 

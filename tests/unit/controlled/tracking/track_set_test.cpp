@@ -299,5 +299,29 @@ TEST(TrackSet, DetectionPlacesAMeshByItsFitWithItsEdgesInAnyOrder) {
   }
 }
 
+// A can lying on its side (its axis along the floor, as --object ...@side lays it in the teleop scene): the fit
+// rests the mesh on the axis whose extent is the cluster's height, so the can is found lying, not stood up.
+TEST(TrackSet, DetectionPlacesACanLyingOnItsSide) {
+  const ObjectEntry can = mesh_entry("can", can_mesh(), Symmetry::Axial);
+  SyntheticConfig sc;
+  sc.object_mesh = can.geometry;
+  sc.box_size_m = can.dimensions_m;
+  SyntheticScene::LiveWorld world;
+  const Pose lying{Eigen::Vector3d(0.0, 0.0, 0.033),
+                   Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitX()))};
+  world.objects = {{lying, can.dimensions_m, std::make_shared<MeshRaycaster>(*can.geometry)}};
+  SyntheticSource source(sc, [&] { return world; });
+  const Frame frame = *source.next();
+  Preprocessor pre(PreprocessConfig{0.01, Roi{}, FloorRemovalConfig{}});
+  ASSERT_TRUE(pre.learn(*frame.cloud));
+  const DetectionScene scene{pre.floor().floor(), pre.floor().cut_height_m(), frame.cloud.get(), &source.intrinsics()};
+  const std::optional<ObjectDetection> d =
+      detect_object(*frame.cloud, scene, DetectionConfig{}, can.dimensions_m, MeshShape::build(*can.geometry));
+  ASSERT_TRUE(d.has_value());
+  EXPECT_TRUE(d->detection.size_matches);
+  EXPECT_LT(translation_distance(d->pose, *frame.truth_in_sensor) * 1e3, 2.0);
+  EXPECT_LT(symmetric_rotation_angle(d->pose, *frame.truth_in_sensor, Symmetry::Axial) / kDeg, 2.0);
+}
+
 }  // namespace
 }  // namespace mmt::controlled

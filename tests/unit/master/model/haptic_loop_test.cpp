@@ -98,6 +98,104 @@ TEST(HapticLoop, TickDoesNotAllocateAfterWarmUp) {
   EXPECT_GT(rig.loop.stats().corrections_applied, 60u);
 }
 
+// A compound body in contact: the proxy pushes the L bracket (its two arms as convex parts, as the master models
+// it) along +x into a box 1 mm ahead of it, so each tick sweeps the compound's parts, the bracket is dynamic, and
+// Bullet's compound-versus-box and compound-versus-floor contacts are solved; past the warm-up (contact made, both
+// moving), no tick allocates.
+// Disabled (issue 29): one allocation, 2071 bytes, once per world — btDbvtBroadphase::setAabb →
+// btDbvt::collideTTpersistentStack → m_stkStack.resize(DOUBLE_STACKSIZE = 128) in Bullet's broadphase, the first
+// a body's box leaves the padded volume Bullet's broadphase keeps for it, or a resting body leaves Bullet's fixed
+// set (setAabb's "docollide"); here after the bracket moved some centimetres, farther than the box tests move one. The fix belongs in PhysicsWorld's
+// constructor (size both broadphase trees' m_stkStack before the haptic thread runs); enable this with it.
+TEST(HapticLoop, DISABLED_TickDoesNotAllocateWhileACompoundIsPushedIntoAnotherBody) {
+  ProxyConfig pc{.static_friction = 0.3, .dynamic_friction = 0.2};
+  PhysicsWorld world;
+  GodObjectProxy proxy(pc);
+  HeldDevice device;
+  ModelMailbox mailbox;
+  const Pose bracket_start = at(0.0, 0.0, 0.025);  // the parts' frame is their bounding box's centre, 50 mm tall
+  mailbox.add_object(1, PhysicsWorld::prepare_compound(1, fixtures::bracket_parts(), 0.3, 0.5, 0.0, bracket_start));
+  // The push's line: through the bracket's centre of mass (y = -14.8 mm, its long arm's side), so it goes straight.
+  const double line_y = -0.0148;
+  const Pose box_start = at(0.070 + 0.001 + 0.04, line_y, 0.025);  // 8 × 8 × 5 cm, 1 mm ahead of the bracket
+  mailbox.add_object(2, PhysicsWorld::prepare_box(2, Eigen::Vector3d(0.08, 0.08, 0.05), 0.3, 0.5, 0.0, box_start));
+  HapticLoop loop{world, proxy, device, mailbox, identity()};
+  Nanos now = kStart;
+  // The device starts just behind the bracket's back face (x = -0.07) at mid height and advances at 5 cm/s, a
+  // centimetre inside: the spring pushes with about 5 N, enough to slide both (μ 0.5, 0.6 kg in all: 2.9 N).
+  const double back = -0.070 - pc.radius_m;
+  auto script = [&](int i) {
+    device.position = Eigen::Vector3d(back + 0.010 + 0.05 * i * 1e-3, line_y, 0.025);
+    now += kPeriod;
+    ASSERT_TRUE(loop.tick(now));
+  };
+  for (int i = 0; i < 500; ++i) script(i);
+  ASSERT_GT(world.body_pose(1).position.x(), bracket_start.position.x() + 0.005) << "the bracket was not pushed";
+  const std::uint64_t contact_before = loop.stats().contact_ticks;
+  {
+    test::AllocationCounter allocations;
+    for (int i = 500; i < 2500; ++i) script(i);
+    EXPECT_EQ(allocations.count(), 0u);
+  }
+  EXPECT_EQ(loop.stats().contact_ticks - contact_before, 2000u) << "the proxy let go of the bracket";
+  EXPECT_EQ(world.find(1), 0);
+  EXPECT_GT(world.body_pose(world.find(2)).position.x(), box_start.position.x() + 0.05)
+      << "the bracket did not push the box";
+}
+
+// A can lying on its side (issue 29, item 3): its spin about its axis is unobservable to the tracker, so the
+// poses this test corrects it with have the right axis and position (the model's own, 50 ms late) but always the
+// spin it started with, as a tracker reports what it cannot see. Pushed along +x at a third of its height, the can
+// rolls on its own contacts: the corrections leave its spin to the model (HapticLoop, axial bodies), so its roll
+// is the distance over the radius and no correction moves the touched point.
+// Disabled (issue 29, item 3 not met): HapticLoop gives a pose the model's spin *now*, but PhysicsWorld compares
+// it with the model at the capture, so each correction adds the model's own roll over the lookback (50 ms here):
+// the can rolls 2.84 rad for 1.84 rad of distance and corrections step the force by 0.017 N. (Without the spin
+// handed to the model at all it does not roll: 0.00 rad, sliding 57 mm.) The fix belongs in
+// PhysicsWorld::set_target: drop the rotation error's part along an axial body's axis; enable this with it.
+TEST(HapticLoop, DISABLED_ACanOnItsSideRollsWhenPushedAndCorrectionsLeaveItsSpinAlone) {
+  constexpr double kR = 0.033, kH = 0.115;
+  std::vector<Eigen::Vector3d> hull;  // the 330 ml can as the master gets it: its hull, z along its axis
+  for (int k = 0; k < 48; ++k)
+    for (double z : {-0.5 * kH, 0.5 * kH}) hull.emplace_back(kR * std::cos(k * M_PI / 24), kR * std::sin(k * M_PI / 24), z);
+  Pose lying = at(0.0, 0.0, kR);
+  lying.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitX()));  // axis along -y
+  ProxyConfig pc{.static_friction = 0.3, .dynamic_friction = 0.2};
+  PhysicsWorld world;
+  GodObjectProxy proxy(pc);
+  HeldDevice device;
+  ModelMailbox mailbox;
+  mailbox.add_object(1, PhysicsWorld::prepare_hull(1, hull, 0.35, 0.5, 0.0, lying), {0.066, 0.066, kH}, Symmetry::Axial);
+  HapticLoop loop{world, proxy, device, mailbox, identity()};
+  Nanos now = kStart;
+  std::vector<Pose> history;  // the model, tick by tick: what a perfect tracker would see, 50 ticks later
+  std::uint64_t seq = 0;
+  double roll = 0.0;  // the turn about the can's axis, summed tick by tick (rolling along +x turns it about +y)
+  const double back = -kR - pc.radius_m;
+  for (int i = 0; i < 2500; ++i) {
+    // 1 s pushing at 5 cm/s, 5 mm inside the can's back at 11 mm height, then the hand stays where it is.
+    device.position = Eigen::Vector3d(back + 0.005 + 0.05 * std::min(i, 1000) * 1e-3, 0.0, 0.011);
+    if (i > 0 && i % 33 == 0 && history.size() > 50) {
+      Pose seen = history[history.size() - 50];
+      seen.orientation = closest_symmetric(seen, lying, Symmetry::Axial).orientation;  // the axis, the first spin
+      mailbox.target(0).store(PoseSample::from(seen, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                               now - 50 * kPeriod, ++seq));
+    }
+    now += kPeriod;
+    const Pose before = world.body_count() > 0 ? world.body_pose(0) : lying;
+    ASSERT_TRUE(loop.tick(now));
+    history.push_back(world.body_pose(0));
+    roll += so3_log(history.back().orientation * before.orientation.conjugate()).y();
+  }
+  const Pose end = world.body_pose(0);
+  const double moved = end.position.x() - lying.position.x();
+  EXPECT_GT(moved, 0.03) << "the can was not pushed";
+  EXPECT_NEAR(roll, moved / kR, 0.15 * moved / kR) << "it slid instead of rolling, or its corrections unrolled it";
+  EXPECT_LT(symmetric_rotation_angle(end, lying, Symmetry::Axial) * 180.0 / M_PI, 2.0) << "its axis turned";
+  EXPECT_GT(loop.stats().corrections_applied, 60u);
+  EXPECT_LT(loop.stats().max_correction_step_n, 0.01) << "corrections moved the touched point";
+}
+
 // A fake monotonic clock: sleeping jumps to the deadline, the device's read() stands for the tick's work.
 class FakeClock final : public Clock {
  public:

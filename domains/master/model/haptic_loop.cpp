@@ -168,9 +168,12 @@ void HapticLoop::apply_corrections(Nanos now_ns) {
       continue;
     }
     Pose pose = t.pose();
-    Eigen::Vector3d spin = t.spin();
-    if (mailbox_.symmetry(s) == Symmetry::Axial) leave_spin_to_the_model(pose, spin, world_.body_pose(body));
-    if (world_.set_target(body, pose, t.velocity(), spin, age_s)) ++stats_.corrections_applied;
+    Eigen::Vector3d spin = t.spin(), axis = Eigen::Vector3d::Zero();
+    if (mailbox_.symmetry(s) == Symmetry::Axial) {
+      leave_spin_to_the_model(pose, spin, world_.body_pose(body));
+      axis = pose.orientation * Eigen::Vector3d::UnitZ();
+    }
+    if (world_.set_target(body, pose, t.velocity(), spin, age_s, axis)) ++stats_.corrections_applied;
     else ++stats_.corrections_refused;
   }
 }

@@ -317,6 +317,12 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
   w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();
+  // Bullet sizes each tree's traversal stack on the first pair test after a body left its padded AABB (a body
+  // pushed some centimetres): sized here, with room to double, so that never happens on the haptic thread.
+  for (btDbvt& tree : w.broadphase->m_sets) {
+    tree.m_stkStack.reserve(4 * btDbvt::DOUBLE_STACKSIZE);
+    tree.m_stkStack.resize(btDbvt::DOUBLE_STACKSIZE);
+  }
   w.solver = std::make_unique<ReservingSolver>();
   w.solver->reserve(config.max_bodies);
   w.world = std::make_unique<ReservingWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
@@ -533,9 +539,11 @@ Eigen::Vector3d PhysicsWorld::body_size(int index) const { return impl_->body(in
 // since: the model's own motion since then (a push, friction, a fall) carries the pose to the present. A capture
 // older than the history is carried forward at its velocity instead.
 bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
-                              const Eigen::Vector3d& angular_velocity, double age_s) {
+                              const Eigen::Vector3d& angular_velocity, double age_s,
+                              const Eigen::Vector3d& unobserved_axis) {
   PreparedBody::Impl& b = impl_->body(index);
-  if (!(valid_pose(target) && finite(linear_velocity) && finite(angular_velocity) && std::isfinite(age_s)))
+  if (!(valid_pose(target) && finite(linear_velocity) && finite(angular_velocity) && std::isfinite(age_s) &&
+        finite(unobserved_axis)))
     return false;
   const double age = std::max(0.0, age_s);
   const Eigen::Quaterniond q = target.orientation.normalized();
@@ -549,6 +557,11 @@ bool PhysicsWorld::set_target(int index, const Pose& target, const Eigen::Vector
     const double ahead = std::min(age, config_.max_extrapolation_s);
     b.error_position = target.position + linear_velocity * ahead - b.pose.position;
     b.error_rotation = so3_log(rotation_increment(angular_velocity, ahead) * q * b.pose.orientation.conjugate());
+  }
+  // A can's spin since the capture is the model's own (its contacts roll it): not an error the tracker can see.
+  if (unobserved_axis.squaredNorm() > 0.0) {
+    const Eigen::Vector3d a = unobserved_axis.normalized();
+    b.error_rotation -= a * a.dot(b.error_rotation);
   }
   if (b.face_age_s <= config_.face_fresh_s) {  // along the face's normal the slave's touch knows better
     const Eigen::Vector3d& n = b.face_normal;

@@ -167,9 +167,11 @@ class PhysicsWorld {
   //! A pose correction: from the next step() on, the body blends toward `target`, which is extrapolated by the
   //! velocities (world frame, m/s and rad/s), starting with `age_s` (capture to now, s; negative counts as 0) so
   //! a delayed pose is carried to the present. Before the first target a body stays put. A non-finite target,
-  //! velocity or age is refused (returns false, nothing changes).
+  //! velocity or age is refused (returns false, nothing changes). `unobserved_axis` (world, unit; zero: none): the
+  //! target says nothing of a turn about it (an axial body's spin), so that part of the error is left out.
   bool set_target(int index, const Pose& target, const Eigen::Vector3d& linear_velocity,
-                  const Eigen::Vector3d& angular_velocity, double age_s = 0.0);
+                  const Eigen::Vector3d& angular_velocity, double age_s = 0.0,
+                  const Eigen::Vector3d& unobserved_axis = Eigen::Vector3d::Zero());
   //! Where the slave met the body's face: `offset_m` along the outward unit `normal` (world) from where the model
   //! had that face `age_s` ago (s, >= 0, within the history). For face_fresh_s from now it decides the error
   //! along that normal (a tracked pose then corrects only across it, and the contact deadband leaves it alone):

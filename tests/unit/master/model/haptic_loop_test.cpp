@@ -102,12 +102,9 @@ TEST(HapticLoop, TickDoesNotAllocateAfterWarmUp) {
 // it) along +x into a box 1 mm ahead of it, so each tick sweeps the compound's parts, the bracket is dynamic, and
 // Bullet's compound-versus-box and compound-versus-floor contacts are solved; past the warm-up (contact made, both
 // moving), no tick allocates.
-// Disabled (issue 29): one allocation, 2071 bytes, once per world — btDbvtBroadphase::setAabb →
-// btDbvt::collideTTpersistentStack → m_stkStack.resize(DOUBLE_STACKSIZE = 128) in Bullet's broadphase, the first
-// a body's box leaves the padded volume Bullet's broadphase keeps for it, or a resting body leaves Bullet's fixed
-// set (setAabb's "docollide"); here after the bracket moved some centimetres, farther than the box tests move one. The fix belongs in PhysicsWorld's
-// constructor (size both broadphase trees' m_stkStack before the haptic thread runs); enable this with it.
-TEST(HapticLoop, DISABLED_TickDoesNotAllocateWhileACompoundIsPushedIntoAnotherBody) {
+// (Bullet sized its broadphase traversal stack, 2071 bytes, the first time the bracket had moved some centimetres,
+// until PhysicsWorld's constructor sized it.)
+TEST(HapticLoop, TickDoesNotAllocateWhileACompoundIsPushedIntoAnotherBody) {
   ProxyConfig pc{.static_friction = 0.3, .dynamic_friction = 0.2};
   PhysicsWorld world;
   GodObjectProxy proxy(pc);
@@ -148,12 +145,9 @@ TEST(HapticLoop, DISABLED_TickDoesNotAllocateWhileACompoundIsPushedIntoAnotherBo
 // spin it started with, as a tracker reports what it cannot see. Pushed along +x at a third of its height, the can
 // rolls on its own contacts: the corrections leave its spin to the model (HapticLoop, axial bodies), so its roll
 // is the distance over the radius and no correction moves the touched point.
-// Disabled (issue 29, item 3 not met): HapticLoop gives a pose the model's spin *now*, but PhysicsWorld compares
-// it with the model at the capture, so each correction adds the model's own roll over the lookback (50 ms here):
-// the can rolls 2.84 rad for 1.84 rad of distance and corrections step the force by 0.017 N. (Without the spin
-// handed to the model at all it does not roll: 0.00 rad, sliding 57 mm.) The fix belongs in
-// PhysicsWorld::set_target: drop the rotation error's part along an axial body's axis; enable this with it.
-TEST(HapticLoop, DISABLED_ACanOnItsSideRollsWhenPushedAndCorrectionsLeaveItsSpinAlone) {
+// (Compared with the model at the capture, a pose given the model's spin *now* added the model's own roll over the
+// lookback: 2.84 rad for 1.84 rad of distance, until set_target left the turn about the unobserved axis out.)
+TEST(HapticLoop, ACanOnItsSideRollsWhenPushedAndCorrectionsLeaveItsSpinAlone) {
   constexpr double kR = 0.033, kH = 0.115;
   std::vector<Eigen::Vector3d> hull;  // the 330 ml can as the master gets it: its hull, z along its axis
   for (int k = 0; k < 48; ++k)

@@ -49,10 +49,7 @@ void expect_both_worlds_agree(const PairRun& r, int i, double tolerance_m, doubl
   EXPECT_LE(o["model_error_final_deg"].get<double>(), final_deg) << "object " << i;
 }
 
-// Disabled (issue 29, left open): not robust yet — in one of three full-suite runs the second box, pushed by the
-// first, was tracked 3.06 mm off on average (this wants 3) and both models ended 3.5 mm from the truth (2 wanted);
-// the other two runs passed. A feature that holds only in some runs is not done.
-TEST(AnyObject, DISABLED_TheFirstBoxIsPushedIntoTheSecondInBothWorlds) {
+TEST(AnyObject, TheFirstBoxIsPushedIntoTheSecondInBothWorlds) {
   const PairRun r = run_pair("171", 22, {"--scenario", "teleop", "--object", "box:0.21x0.09x0.06,box:0.12x0.08x0.05"});
   ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
   ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
@@ -66,9 +63,7 @@ TEST(AnyObject, DISABLED_TheFirstBoxIsPushedIntoTheSecondInBothWorlds) {
 }
 
 // A standing can (the shared mesh; skipped without it), the only object: pushed, it slides, in both worlds alike.
-// Disabled (issue 29, left open): not robust yet — in one of three full-suite runs the can's model ended 2.65 mm
-// from the truth (2 wanted); the other runs passed.
-TEST(AnyObject, DISABLED_AStandingCanIsPushedInBothWorlds) {
+TEST(AnyObject, AStandingCanIsPushedInBothWorlds) {
   const std::string can = std::string(MMT_SHARED_DATA_DIR) + "/meshes/can_330ml.obj";
   if (!std::filesystem::exists(can)) GTEST_SKIP() << can << " is absent";
   const PairRun r = run_pair("172", 22, {"--scenario", "teleop", "--object", "mesh:" + can});
@@ -80,9 +75,7 @@ TEST(AnyObject, DISABLED_AStandingCanIsPushedInBothWorlds) {
 
 // The L bracket of teleop-clutter, the push script's target (--sim-target bracket): it stands half turned, so the
 // push along +x meets its inner corner (through its open side, inside its hull); it moves in both worlds alike.
-// Disabled (issue 29, left open): with the soft tool contact the local and remote pushes of the bracket differ by
-// 5.7 mm (this wants 3 mm); measured with the penalty contact that has since been taken out.
-TEST(AnyObject, DISABLED_TheBracketIsPushedAtItsInnerCornerWhenAimedAt) {
+TEST(AnyObject, TheBracketIsPushedAtItsInnerCornerWhenAimedAt) {
   const PairRun r = run_pair("173", 22, {"--scenario", "teleop-clutter"}, {"--sim-target", "bracket"});
   ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
   ASSERT_EQ(r.master.exit_code, 0) << r.master.output;

@@ -54,9 +54,13 @@ void Acquisition::process(Frame& frame) {
   if (slave_) p.tool = slave_->reading();
   p.frame = frame.cloud;
   p.object = std::make_shared<Cloud>();
+  // Empty (the whole frame) until tracked and while an object is lost; an unorganized frame is read whole anyway.
+  p.window = frame.cloud->isOrganized() ? window.for_frame(frame.seq) : PixelWindow{};
   StageTimes stages;
-  pre_.process(*frame.cloud, *p.object, stages);
+  pre_.process(*frame.cloud, p.window, *p.object, stages);
   preprocess_ns.record(mono_now_ns() - t0);
+  const std::int64_t image = static_cast<std::int64_t>(frame.cloud->width) * frame.cloud->height;
+  if (!p.window.empty() && image > 0) window_permille.record(std::int64_t{1000} * p.window.area() / image);
   roi_ns.record(stages.roi_ns);
   floor_ns.record(stages.floor_ns);
   voxel_ns.record(stages.voxel_ns);

@@ -11,6 +11,7 @@
 #include "common/latest.hpp"
 #include "common/signals.hpp"
 #include "domains/controlled/node/controlled_node.hpp"
+#include "domains/controlled/node/preprocess_window.hpp"
 #include "domains/controlled/node/tracked_scene.hpp"
 #include "domains/controlled/sensing/sources/pcd_sequence.hpp"
 
@@ -21,7 +22,8 @@ class Acquisition {
  public:
   Acquisition(const ControlledConfig& c, FrameSource& source, Preprocessor& pre, Recorder* recorder,
               const Slave* slave)
-      : c_(c), source_(source), pre_(pre), recorder_(recorder), slave_(slave),
+      : window(c.window_margin_m, source.intrinsics().fps), c_(c), source_(source), pre_(pre), recorder_(recorder),
+        slave_(slave),
         log_(c.common.log_dir, "acquisition", "frame,capture_ns,preprocess_ms,roi_ms,floor_ms,voxel_ms,object_points,"
                                               "replaced_unread") {}
 
@@ -33,10 +35,13 @@ class Acquisition {
   const std::string& error() const { return error_; }
   bool config_error() const { return config_error_; }
 
+  //! Where the tracking thread says the objects can be: each frame is preprocessed only there (see the class).
+  PreprocessWindow window;
   LatestSlot<Prepared> slot;
   std::atomic<std::uint64_t> acquired{0}, dropped{0};
   std::atomic<std::uint64_t> taken{0};      // --fast: the acquisition waits for the tracker
   Histogram preprocess_ns, roi_ns, floor_ns, voxel_ns;  // this thread only; read after join
+  Histogram window_permille;  // of the frames preprocessed in a window: its area, ‰ of the image; read after join
 
  private:
   bool stopping() const { return stop_requested() || abort_.load(); }

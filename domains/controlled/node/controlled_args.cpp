@@ -41,9 +41,14 @@ void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave,
              0.001, 1.0);
 }
 
-// The tracker's options: the voxel leaf, the filter and its particles, refinement and threads.
-void add_tracker_options(CliParser& cli, ControlledConfig& c, double& leaf_mm, double& covariance_mm) {
+// The tracker's options: the voxel leaf, the preprocessing window, the filter and its particles, refinement and
+// threads.
+void add_tracker_options(CliParser& cli, ControlledConfig& c, double& leaf_mm, double& covariance_mm,
+                         double& window_mm) {
   cli.option("leaf-mm", "MM", &leaf_mm, "voxel leaf for the scene and the model, mm", 2.0, 50.0);
+  cli.option("window-mm", "MM", &window_mm,
+             "preprocess only the tracked objects' image window, grown by MM (0 = the whole frame; the whole frame "
+             "anyway while an object is lost)", 0.0, 1000.0);
   cli.choice("filter", &c.tracker.filter, {"basic", "kld", "wa", "kld-wa", "kalman", "pcl-kld"},
              "tracker (default kalman; pcl-kld is PCL's KLD tracker, the thesis's baseline)");
   cli.option("particles", "N", &c.tracker.particles, "particles (the maximum for the KLD filters)", 10, 100000);
@@ -184,8 +189,8 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
              "environment origin (m, sensor frame, projected onto the floor; default: where the optical axis meets it)");
   cli.option("frames", "N", &frames, "stop after N frames (0 = no limit)", 0, 100000000);
   cli.option("seed", "N", &seed, "seed of the synthetic scene", 0, 2147483647);
-  double covariance_mm = c.tracker.covariance_m * 1e3;
-  add_tracker_options(cli, c, leaf_mm, covariance_mm);
+  double covariance_mm = c.tracker.covariance_m * 1e3, window_mm = c.window_margin_m * 1e3;
+  add_tracker_options(cli, c, leaf_mm, covariance_mm, window_mm);
   view::add_view_options(cli, c.view);
   if (!cli.parse(argc, argv)) {
     std::fputs(cli.help().c_str(), stdout);
@@ -207,6 +212,7 @@ std::optional<ControlledConfig> parse_controlled_args(int argc, const char* cons
     c.env_origin_in_sensor = Eigen::Vector3d(o[0], o[1], o[2]);
   }
   c.frames = static_cast<std::uint64_t>(frames);
+  c.window_margin_m = window_mm * 1e-3;
   view::validate(c.view, c.common.duration_s > 0 || c.frames > 0);
   c.synthetic.scenario = parse_scenario(scenario);
   c.slave_config.log_dir = c.common.log_dir;

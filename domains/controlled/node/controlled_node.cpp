@@ -66,7 +66,7 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
 
   // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
   // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.
-  TrackingStep step(st, in, out, c.tool_radius_m, slave.get(), c.common.log_dir);
+  TrackingStep step(st, in, out, c.tool_radius_m, slave.get(), c.common.log_dir, &acq.window);
   if (slave && c.slave_config.estimation) arm_deadbands(st, *world, c.deadband);
   Histogram track_ns, particles;
   std::uint64_t tracked = 0, status_seq = 0;

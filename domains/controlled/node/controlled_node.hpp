@@ -45,6 +45,9 @@ struct ControlledConfig {
   SyntheticConfig synthetic;
   FloorRemovalConfig floor;
   TrackerSettings tracker;
+  //! Preprocess each frame only in the tracked objects' image window, grown by this, m (0: the whole frame); the
+  //! whole frame anyway before the first tracked frame and while an object is lost.
+  double window_margin_m = 0.05;
   double status_period_s = 1.0;
   bool slave = false;                            //!< --slave sim: execute mmt/operator on the remote world
   double world_friction = -1.0;                  //!< --world-friction: box–floor μ of the remote world (< 0: the library's)

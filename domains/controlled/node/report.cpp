@@ -84,6 +84,10 @@ nlohmann::json summary_json(const ControlledConfig& c, const FrameSource& source
   j["preprocess_stages_ms"] = {{"roi", stats_json(acq.roi_ns, 1e-6)},
                                {"floor", stats_json(acq.floor_ns, 1e-6)},
                                {"voxel", stats_json(acq.voxel_ns, 1e-6)}};
+  // How many frames were preprocessed in the tracked objects' window, and its share of the image (‰).
+  j["preprocess_window"] = {{"margin_mm", c.window_margin_m * 1e3},
+                            {"frames", acq.window_permille.count()},
+                            {"image_permille", stats_json(acq.window_permille, 1.0)}};
   if (!st.detection.is_null()) j["detection"] = st.detection;
   if (recorder) j["recorded"] = {{"dir", c.record_dir}, {"frames", recorder->frames_written()}};
   j["particles"] = stats_json(particles, 1.0);

@@ -35,6 +35,7 @@ struct Prepared {
   Nanos capture_ns = 0;
   Cloud::Ptr frame;   // the organized frame, for trackers' visibility tests
   Cloud::Ptr object;
+  PixelWindow window;  // the image window `object` was preprocessed in; empty: the whole frame
   std::optional<Pose> truth_in_sensor;
   std::vector<Pose> more_truth_in_sensor;  // a live world's other objects (teleop), in order after the first
   std::optional<Slave::Reading> tool;  // the slave's tool at capture (its kinematics and its force sensor)

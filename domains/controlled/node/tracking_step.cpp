@@ -32,6 +32,7 @@ TrackResult TrackingStep::run(const Prepared& item, std::optional<double>& error
   // The slave's estimator learns only while the tracker sees one object slide: one that pushes another shares
   // the tool's force with it, and would be learned as their sum.
   if (slave_ && slides == 1) slave_->observe_motion(static_cast<int>(sliding), item.capture_ns);
+  if (window_) window_->update(*st_.set, in_, item.seq);  // where the next frames are preprocessed
   return first;
 }
 

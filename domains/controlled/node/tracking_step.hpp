@@ -7,16 +7,18 @@
 #include <string>
 
 #include "common/csv_log.hpp"
+#include "domains/controlled/node/preprocess_window.hpp"
 #include "domains/controlled/node/tracked_scene.hpp"
 
 namespace mmt::controlled::node {
 
-//! Stage 4: one tracking step over every object of a frame; publishes poses and (when known) the truth.
+//! Stage 4: one tracking step over every object of a frame; publishes poses and (when known) the truth, and
+//! tells the acquisition (`window`, when given) where to preprocess the next frames.
 class TrackingStep {
  public:
   TrackingStep(TrackedScene& st, const Intrinsics& in, Writers& out, double tool_radius_m, Slave* slave,
-               const std::string& log_dir)
-      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), slave_(slave),
+               const std::string& log_dir, PreprocessWindow* window = nullptr)
+      : st_(st), in_(in), out_(out), tool_radius_m_(tool_radius_m), slave_(slave), window_(window),
         log_(log_dir, "tracking",
              "frame,capture_ns,object_id,x,y,z,qw,qx,qy,qz,vx,vy,vz,quality,particles,points,track_ms,lost") {}
 
@@ -45,6 +47,7 @@ class TrackingStep {
   Writers& out_;
   double tool_radius_m_;
   Slave* slave_;
+  PreprocessWindow* window_;
   CsvLog log_;
   Cloud without_tool_;
 };

@@ -225,7 +225,7 @@ int error_budget(const Options& o) {
     TrackerSettings s;
     s.particles = o.particles;
     s.threads = 1;
-    const auto tracker = make_tracker(s);
+    std::unique_ptr<Tracker> tracker;  // made once the floor is known, as TrackSet does
     Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero(), rot_sum = Eigen::Vector3d::Zero();
     double mean_mm = 0, mean_deg = 0;
     Cloud object;
@@ -233,6 +233,8 @@ int error_budget(const Options& o) {
       const Frame f = scene.render(static_cast<std::uint64_t>(i));
       if (i == 0) {
         if (!pre.learn(*f.cloud)) throw mmt::RuntimeError("no floor in the first frame");
+        s.floor = pre.floor().floor();
+        tracker = make_tracker(s);
         tracker->reset(*f.truth_in_sensor);
       }
       StageTimes t;

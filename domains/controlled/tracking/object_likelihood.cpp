@@ -17,6 +17,11 @@ ObjectLikelihood::ObjectLikelihood(const ObjectLikelihoodConfig& c) : config_(c)
   w_ = static_cast<float>(c.coherence_weight);
   d_max_ = static_cast<float>(c.max_distance_m);
   log_c_max_ = -std::log1p(w_ * d_max_ * d_max_);
+  if (c.floor) {
+    floor_n_ = c.floor->normal.cast<float>();
+    floor_d_ = static_cast<float>(c.floor->d);
+    floor_band_ = static_cast<float>(c.floor_band_m);
+  }
   for (auto* v : {&xs_, &ys_, &zs_, &mask_}) v->reserve(c.max_scene_points + kBlock);
   for (auto* v : {&axs_, &ays_, &azs_, &amask_}) v->reserve(4 * c.max_scene_points + kBlock);
 
@@ -270,6 +275,10 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   const float r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0), r11 = r(1, 1), r12 = r(1, 2);
   const float r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2), tx = t.x(), ty = t.y(), tz = t.z();
   const float hx = half_.x(), hy = half_.y(), hz = half_.z(), w = w_;
+  // The camera centre in the box frame, Rᵀ(0 − t), and the floor's height function n·p + d (sensor frame).
+  const float cx = -(r00 * tx + r10 * ty + r20 * tz), cy = -(r01 * tx + r11 * ty + r21 * tz);
+  const float cz = -(r02 * tx + r12 * ty + r22 * tz);
+  const float fnx = floor_n_.x(), fny = floor_n_.y(), fnz = floor_n_.z(), fd = floor_d_, band = floor_band_;
   // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per lane of a block in float (vector adds,
   // no horizontal sum per block), the lanes at the end in double.
   alignas(64) float acc[27][kBlock] = {};
@@ -307,6 +316,25 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
         gz[k] = outside ? oz * sz * inv : (az ? sz : 0.0f);
       }
     }
+    alignas(64) float low[kBlock];  // 1: in the band above the floor the fit leaves out
+    for (std::size_t k = 0; k < kBlock; ++k) {
+      const float px = xs[b + k], py = ys[b + k], pz = zs[b + k];
+      // Where the camera's ray to the point enters the box: the slabs' latest entry t_in before their first exit
+      // t_out (t = 1 at the point, in the box frame c + t·(p − c)); min/max as (a + b ∓ |a − b|)/2, so the loop
+      // vectorises. A ray that misses the box: the point's own height.
+      const float bp[3] = {bx[k], by[k], bz[k]}, cc[3] = {cx, cy, cz}, hh[3] = {hx, hy, hz};
+      float t_in = 0.0f, t_out = 0.0f;
+      for (int a = 0; a < 3; ++a) {
+        const float d = bp[a] - cc[a];
+        const float inv = 1.0f / (std::abs(d) > 1e-9f ? d : 1e-9f);
+        const float t1 = (-hh[a] - cc[a]) * inv, t2 = (hh[a] - cc[a]) * inv;
+        const float near = 0.5f * (t1 + t2 - std::abs(t1 - t2)), far = 0.5f * (t1 + t2 + std::abs(t1 - t2));
+        t_in = a == 0 ? near : 0.5f * (t_in + near + std::abs(t_in - near));
+        t_out = a == 0 ? far : 0.5f * (t_out + far - std::abs(t_out - far));
+      }
+      const float t_entry = t_in <= t_out && t_in > 0.0f ? t_in : 1.0f;
+      low[k] = t_entry * (fnx * px + fny * py + fnz * pz) + fd < band ? 1.0f : 0.0f;
+    }
     alignas(64) float j[6][kBlock], wk[kBlock];
     for (std::size_t k = 0; k < kBlock; ++k) {
       // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame:
@@ -317,7 +345,8 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
       const float uz = r20 * gx[k] + r21 * gy[k] + r22 * gz[k];
       j[0][k] = -ux, j[1][k] = -uy, j[2][k] = -uz;
       j[3][k] = -(py * uz - pz * uy), j[4][k] = -(pz * ux - px * uz), j[5][k] = -(px * uy - py * ux);
-      const bool pulls = std::abs(s[k]) <= cutoff && (gx[k] != 0.0f || gy[k] != 0.0f || gz[k] != 0.0f);
+      const bool pulls = std::abs(s[k]) <= cutoff && (gx[k] != 0.0f || gy[k] != 0.0f || gz[k] != 0.0f) &&
+                         (mesh_ != nullptr || low[k] == 0.0f);
       wk[k] = pulls ? mask[b + k] / (1.0f + w * s[k] * s[k]) : 0.0f;  // outliers and padding do not pull
     }
     for (std::size_t k = 0; k < kBlock; ++k) {  // JᵀWJ as (√w·J)ᵀ(√w·J), JᵀWr as (√w·J)ᵀ(√w·r)

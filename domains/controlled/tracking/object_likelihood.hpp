@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "common/geometry.hpp"
@@ -50,6 +51,14 @@ struct ObjectLikelihoodConfig {
   int model_points_per_face = 9;                 //!< negative-evidence samples per face (3 x 3 grid)
   std::size_t max_scene_points = 192;            //!< particles are weighed on at most this many points (refine uses all)
   std::shared_ptr<const MeshShape> mesh;         //!< a mesh object; null: the box of box_size_m
+  //! The floor (sensor frame, normal towards the sensor) and the band above it a box's Gauss–Newton fit leaves out:
+  //! a point whose camera ray enters the box at the hypothesised pose less than `floor_band_m` above the floor (or,
+  //! when the ray misses the box, a point itself that low) does not pull. The floor cut removed the points its
+  //! noise (along the ray: down as it goes deeper) took below the cut and kept those it took above, so what is left
+  //! of a face near the floor is biased toward the camera; the ray's entry height has no noise, so leaving out a
+  //! band above the cut by it leaves the rest unbiased. No floor (the default): nothing left out.
+  std::optional<Plane> floor;
+  double floor_band_m = 0.015;  //!< above the range-aware floor cut at ~1 m (4σ of the noise along the normal ≈ 11 mm)
 };
 
 //! Unsigned distance from a point in the box frame to the surface of a box with half extents h: the float twin of
@@ -113,6 +122,8 @@ class ObjectLikelihood {
   const MeshShape* mesh_ = nullptr;  // config_.mesh.get()
   Eigen::Vector3f half_;
   float w_ = 0, d_max_ = 0, log_c_max_ = 0;
+  Eigen::Vector3f floor_n_ = Eigen::Vector3f::Zero();  // config_.floor; zero: none
+  float floor_d_ = 0, floor_band_ = -1e30f;
   static constexpr std::size_t kBlock = 16;  // points per vectorised block
   std::vector<float> xs_, ys_, zs_;  // the (subsampled) points the particles are weighed on, padded to kBlock
   std::vector<float> mask_;          // 1 for a point, 0 for padding

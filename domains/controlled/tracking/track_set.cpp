@@ -61,6 +61,7 @@ Track& TrackSet::add(const ObjectEntry& entry, const Pose& start_in_sensor, cons
     settings.symmetry = t.entry.symmetry;
   }
   settings.seed = config_.tracker.seed + index;
+  settings.floor = floor_;  // its fit leaves out the band above the floor cut
   t.tracker = make_tracker(settings);
   t.start_in_sensor = start_in_sensor;
   t.init = init;

@@ -28,6 +28,7 @@ std::unique_ptr<Tracker> make_tracker(const TrackerSettings& s) {
   c.threads = s.threads;
   c.likelihood.box_size_m = s.box_size_m;
   c.likelihood.mesh = s.mesh;
+  c.likelihood.floor = s.floor;
   c.symmetry = s.symmetry;
   return std::make_unique<ParticleFilterTracker>(c);
 }

@@ -3,6 +3,7 @@
 // the project's particle filters (basic|kld|wa|kld-wa|kalman) or PCL's baseline (pcl-kld).
 #include "domains/controlled/sensing/library_box.hpp"
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "domains/controlled/tracking/particle_filter.hpp"
@@ -21,6 +22,7 @@ struct TrackerSettings {
   int threads = 2;
   std::shared_ptr<const MeshShape> mesh;         //!< a mesh object (box_size_m is then its bounding box); null: the box
   Symmetry symmetry = Symmetry::Box;             //!< what of its pose cannot be seen
+  std::optional<Plane> floor;                    //!< the floor (sensor frame): a box's fit leaves out a band above it
 };
 
 inline constexpr const char* kFilterNames = "basic|kld|wa|kld-wa|kalman|pcl-kld";

@@ -71,6 +71,65 @@ TEST(ObjectLikelihood, DataTermIsTheSumOverPointsAndTheReachPullsInAFarStart) {
   EXPECT_LT(std::abs((truth.inverse() * l.refine(far, 8, 0.05)).position.z()), 0.002);  // the face's normal
 }
 
+// A box on the floor seen from above and in front, each point moved along its camera ray by the sensor's noise
+// (±4 mm, as many each way), then the floor cut (11 mm): what the cut leaves of the front face's bottom is what
+// the noise moved up, toward the camera. The fit leaves out the band above the floor by the ray's entry height
+// (noise-free), so it stays nearer the truth; without the floor it is pulled toward the camera and tilts.
+TEST(ObjectLikelihood, TheFitLeavesOutTheBandAboveTheFloorCut) {
+  const Eigen::Vector3d size(0.21, 0.09, 0.06), h = 0.5 * size;
+  const Eigen::Vector3d camera(0.05, -0.75, 0.65);  // world: the floor z = 0, the box's centre above the origin
+  Pose sensor_in_world;  // looking at the box: z along the view, y down the image
+  const Eigen::Vector3d zc = (Eigen::Vector3d(0, 0, h.z()) - camera).normalized();
+  const Eigen::Vector3d xc = zc.cross(Eigen::Vector3d::UnitZ()).normalized(), yc = zc.cross(xc);
+  Eigen::Matrix3d r;
+  r << xc, yc, zc;
+  sensor_in_world.orientation = Eigen::Quaterniond(r);
+  sensor_in_world.position = camera;
+  Pose box_in_world;
+  box_in_world.position = {0.0, 0.0, h.z()};
+  const Pose truth = sensor_in_world.inverse() * box_in_world;
+  constexpr double kCutM = 0.011, kNoiseM = 0.004;
+  Cloud scene;
+  int parity = 0;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = -1; side <= 1; side += 2) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      n[axis] = side;
+      const Eigen::Vector3d centre = box_in_world.position + n.cwiseProduct(h);
+      if (n.dot(camera - centre) <= 0.0) continue;  // a face the camera does not see
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      for (double u = -h[a]; u <= h[a]; u += 0.003)
+        for (double v = -h[b]; v <= h[b]; v += 0.003) {
+          Eigen::Vector3d p = centre;
+          p[a] += u, p[b] += v;
+          p += (++parity % 2 ? kNoiseM : -kNoiseM) * (p - camera).normalized();
+          if (p.z() < kCutM) continue;  // the floor cut, on the noisy point
+          const Eigen::Vector3d q = sensor_in_world.inverse() * p;
+          scene.push_back(pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())));
+        }
+    }
+  Plane floor;  // z = 0 in the sensor frame, its normal toward the sensor
+  floor.normal = sensor_in_world.orientation.conjugate() * Eigen::Vector3d::UnitZ();
+  floor.d = camera.z();
+  ObjectLikelihoodConfig c;
+  c.box_size_m = size;
+  c.max_scene_points = scene.size();
+  ObjectLikelihood without(c);
+  c.floor = floor;
+  ObjectLikelihood with(c);
+  without.set_frame(scene, nullptr, nullptr);
+  with.set_frame(scene, nullptr, nullptr);
+  const Pose fit = with.refine(truth, 10), biased = without.refine(truth, 10);
+  const auto deg = [&](const Pose& p) { return rotation_angle(p, truth) * 180.0 / M_PI; };
+  const double fit_mm = translation_distance(fit, truth) * 1e3, biased_mm = translation_distance(biased, truth) * 1e3;
+  // What stays with the floor is the nearest face's own bias at the edges (0.35 mm, 0.11° here); the band halves
+  // the offset and takes most of the tilt (0.73 mm, 0.38° without it).
+  EXPECT_LT(fit_mm, 0.5);
+  EXPECT_LT(deg(fit), 0.15);
+  EXPECT_LT(fit_mm, 0.6 * biased_mm) << "without the floor " << biased_mm << " mm";
+  EXPECT_LT(deg(fit), 0.4 * deg(biased)) << "without the floor " << deg(biased) << " deg";
+}
+
 TEST(BoxModel, PointsOutsideOthersKeepsEachBoxItsOwnPoints) {
   const Eigen::Vector3d a_size(0.21, 0.09, 0.06), b_size(0.12, 0.08, 0.05);
   Pose a_pose, b_pose;

@@ -96,6 +96,7 @@ Row run(const std::string& filter, int threads, const Options& o, const std::vec
   s.filter = filter;
   s.particles = o.particles;
   s.threads = threads;
+  if (pre) s.floor = pre->floor().floor();  // as TrackSet gives its trackers: the box fit's floor band
   const auto tracker = make_tracker(s);
   tracker->reset(*frames[0].truth_in_sensor);
   const auto* ours = dynamic_cast<const ParticleFilterTracker*>(tracker.get());

@@ -279,6 +279,7 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   const float cx = -(r00 * tx + r10 * ty + r20 * tz), cy = -(r01 * tx + r11 * ty + r21 * tz);
   const float cz = -(r02 * tx + r12 * ty + r22 * tz);
   const float fnx = floor_n_.x(), fny = floor_n_.y(), fnz = floor_n_.z(), fd = floor_d_, band = floor_band_;
+  const bool has_band = mesh_ == nullptr && config_.floor.has_value();
   // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per lane of a block in float (vector adds,
   // no horizontal sum per block), the lanes at the end in double.
   alignas(64) float acc[27][kBlock] = {};
@@ -316,24 +317,28 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
         gz[k] = outside ? oz * sz * inv : (az ? sz : 0.0f);
       }
     }
-    alignas(64) float low[kBlock];  // 1: in the band above the floor the fit leaves out
-    for (std::size_t k = 0; k < kBlock; ++k) {
-      const float px = xs[b + k], py = ys[b + k], pz = zs[b + k];
+    alignas(64) float low[kBlock] = {};  // 1: in the band above the floor the fit leaves out
+    if (has_band)
+      for (std::size_t k = 0; k < kBlock; ++k) {
       // Where the camera's ray to the point enters the box: the slabs' latest entry t_in before their first exit
-      // t_out (t = 1 at the point, in the box frame c + t·(p − c)); min/max as (a + b ∓ |a − b|)/2, so the loop
-      // vectorises. A ray that misses the box: the point's own height.
-      const float bp[3] = {bx[k], by[k], bz[k]}, cc[3] = {cx, cy, cz}, hh[3] = {hx, hy, hz};
-      float t_in = 0.0f, t_out = 0.0f;
-      for (int a = 0; a < 3; ++a) {
-        const float d = bp[a] - cc[a];
-        const float inv = 1.0f / (std::abs(d) > 1e-9f ? d : 1e-9f);
-        const float t1 = (-hh[a] - cc[a]) * inv, t2 = (hh[a] - cc[a]) * inv;
-        const float near = 0.5f * (t1 + t2 - std::abs(t1 - t2)), far = 0.5f * (t1 + t2 + std::abs(t1 - t2));
-        t_in = a == 0 ? near : 0.5f * (t_in + near + std::abs(t_in - near));
-        t_out = a == 0 ? far : 0.5f * (t_out + far - std::abs(t_out - far));
-      }
-      const float t_entry = t_in <= t_out && t_in > 0.0f ? t_in : 1.0f;
-      low[k] = t_entry * (fnx * px + fny * py + fnz * pz) + fd < band ? 1.0f : 0.0f;
+      // t_out (t = 1 at the point, in the box frame c + t·(p − c)); min/max as (a + b ∓ |a − b|)/2 and the three
+      // slabs written out, so the loop vectorises. A ray that misses the box: the point's own height.
+      const auto slab = [](float p, float c, float h, float& near, float& far) {
+        const float inv = 1.0f / (p - c);  // ±inf along a slab: NaN below, and the point's own height
+        const float t1 = (-h - c) * inv, t2 = (h - c) * inv;
+        near = 0.5f * (t1 + t2 - std::abs(t1 - t2));
+        far = 0.5f * (t1 + t2 + std::abs(t1 - t2));
+      };
+      float nx, fx, ny, fy, nz, fz;
+      slab(bx[k], cx, hx, nx, fx);
+      slab(by[k], cy, hy, ny, fy);
+      slab(bz[k], cz, hz, nz, fz);
+      const float nxy = 0.5f * (nx + ny + std::abs(nx - ny)), fxy = 0.5f * (fx + fy - std::abs(fx - fy));
+      const float t_in = 0.5f * (nxy + nz + std::abs(nxy - nz)), t_out = 0.5f * (fxy + fz - std::abs(fxy - fz));
+      const float hit = static_cast<float>((t_in <= t_out) & (t_in > 0.0f));
+      const float t_entry = 1.0f + hit * (t_in - 1.0f);
+      const float height = t_entry * (fnx * xs[b + k] + fny * ys[b + k] + fnz * zs[b + k]) + fd;
+      low[k] = static_cast<float>(height < band);
     }
     alignas(64) float j[6][kBlock], wk[kBlock];
     for (std::size_t k = 0; k < kBlock; ++k) {
@@ -346,7 +351,7 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
       j[0][k] = -ux, j[1][k] = -uy, j[2][k] = -uz;
       j[3][k] = -(py * uz - pz * uy), j[4][k] = -(pz * ux - px * uz), j[5][k] = -(px * uy - py * ux);
       const bool pulls = std::abs(s[k]) <= cutoff && (gx[k] != 0.0f || gy[k] != 0.0f || gz[k] != 0.0f) &&
-                         (mesh_ != nullptr || low[k] == 0.0f);
+                         low[k] == 0.0f;
       wk[k] = pulls ? mask[b + k] / (1.0f + w * s[k] * s[k]) : 0.0f;  // outliers and padding do not pull
     }
     for (std::size_t k = 0; k < kBlock; ++k) {  // JᵀWJ as (√w·J)ᵀ(√w·J), JᵀWr as (√w·J)ᵀ(√w·r)

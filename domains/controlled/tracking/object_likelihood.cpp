@@ -142,6 +142,35 @@ struct ToObject {
   }
 };
 
+// The floor band of a block of N points (object frame bx, by, bz; sensor frame xs, ys, zs): 1 where the camera's
+// ray to the point enters the box of half extents h less than floor[4] above the floor (n = floor[0..2], d = floor[3],
+// sensor frame), else 0. The ray's entry is the slabs' latest entry t_in before their first exit t_out (t = 1 at the
+// point, in the box frame c + t·(p − c)); a ray that misses the box: the point's own height. min/max as
+// (a + b ∓ |a − b|)/2, the three slabs written out and no branch, so the loop vectorises.
+template <std::size_t N>  // inlined into each of its caller's vector clones
+[[gnu::always_inline]] inline void mark_floor_band(const float* bx, const float* by, const float* bz, const float* xs,
+                                                   const float* ys, const float* zs, const float* camera,
+                                                   const Eigen::Vector3f& h, const float* floor, float* low) {
+  const auto slab = [](float p, float c, float half, float& near, float& far) {
+    const float inv = 1.0f / (p - c);  // ±inf along a slab: NaN below, and the point's own height
+    const float t1 = (-half - c) * inv, t2 = (half - c) * inv;
+    near = 0.5f * (t1 + t2 - std::abs(t1 - t2));
+    far = 0.5f * (t1 + t2 + std::abs(t1 - t2));
+  };
+  for (std::size_t k = 0; k < N; ++k) {
+    float nx, fx, ny, fy, nz, fz;
+    slab(bx[k], camera[0], h.x(), nx, fx);
+    slab(by[k], camera[1], h.y(), ny, fy);
+    slab(bz[k], camera[2], h.z(), nz, fz);
+    const float nxy = 0.5f * (nx + ny + std::abs(nx - ny)), fxy = 0.5f * (fx + fy - std::abs(fx - fy));
+    const float t_in = 0.5f * (nxy + nz + std::abs(nxy - nz)), t_out = 0.5f * (fxy + fz - std::abs(fxy - fz));
+    const float hit = static_cast<float>((t_in <= t_out) & (t_in > 0.0f));
+    const float t_entry = 1.0f + hit * (t_in - 1.0f);
+    const float height = t_entry * (floor[0] * xs[k] + floor[1] * ys[k] + floor[2] * zs[k]) + floor[3];
+    low[k] = static_cast<float>(height < floor[4]);
+  }
+}
+
 }  // namespace
 
 double ObjectLikelihood::box_data_term(const Eigen::Isometry3f& t) const {
@@ -278,7 +307,7 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   // The camera centre in the box frame, Rᵀ(0 − t), and the floor's height function n·p + d (sensor frame).
   const float cx = -(r00 * tx + r10 * ty + r20 * tz), cy = -(r01 * tx + r11 * ty + r21 * tz);
   const float cz = -(r02 * tx + r12 * ty + r22 * tz);
-  const float fnx = floor_n_.x(), fny = floor_n_.y(), fnz = floor_n_.z(), fd = floor_d_, band = floor_band_;
+  const float camera[3] = {cx, cy, cz}, floor[5] = {floor_n_.x(), floor_n_.y(), floor_n_.z(), floor_d_, floor_band_};
   const bool has_band = mesh_ == nullptr && config_.floor.has_value();
   // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per lane of a block in float (vector adds,
   // no horizontal sum per block), the lanes at the end in double.
@@ -318,28 +347,7 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
       }
     }
     alignas(64) float low[kBlock] = {};  // 1: in the band above the floor the fit leaves out
-    if (has_band)
-      for (std::size_t k = 0; k < kBlock; ++k) {
-      // Where the camera's ray to the point enters the box: the slabs' latest entry t_in before their first exit
-      // t_out (t = 1 at the point, in the box frame c + t·(p − c)); min/max as (a + b ∓ |a − b|)/2 and the three
-      // slabs written out, so the loop vectorises. A ray that misses the box: the point's own height.
-      const auto slab = [](float p, float c, float h, float& near, float& far) {
-        const float inv = 1.0f / (p - c);  // ±inf along a slab: NaN below, and the point's own height
-        const float t1 = (-h - c) * inv, t2 = (h - c) * inv;
-        near = 0.5f * (t1 + t2 - std::abs(t1 - t2));
-        far = 0.5f * (t1 + t2 + std::abs(t1 - t2));
-      };
-      float nx, fx, ny, fy, nz, fz;
-      slab(bx[k], cx, hx, nx, fx);
-      slab(by[k], cy, hy, ny, fy);
-      slab(bz[k], cz, hz, nz, fz);
-      const float nxy = 0.5f * (nx + ny + std::abs(nx - ny)), fxy = 0.5f * (fx + fy - std::abs(fx - fy));
-      const float t_in = 0.5f * (nxy + nz + std::abs(nxy - nz)), t_out = 0.5f * (fxy + fz - std::abs(fxy - fz));
-      const float hit = static_cast<float>((t_in <= t_out) & (t_in > 0.0f));
-      const float t_entry = 1.0f + hit * (t_in - 1.0f);
-      const float height = t_entry * (fnx * xs[b + k] + fny * ys[b + k] + fnz * zs[b + k]) + fd;
-      low[k] = static_cast<float>(height < band);
-    }
+    if (has_band) mark_floor_band<kBlock>(bx, by, bz, xs + b, ys + b, zs + b, camera, half_, floor, low);
     alignas(64) float j[6][kBlock], wk[kBlock];
     for (std::size_t k = 0; k < kBlock; ++k) {
       // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame:

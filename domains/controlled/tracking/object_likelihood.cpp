@@ -17,6 +17,11 @@ ObjectLikelihood::ObjectLikelihood(const ObjectLikelihoodConfig& c) : config_(c)
   w_ = static_cast<float>(c.coherence_weight);
   d_max_ = static_cast<float>(c.max_distance_m);
   log_c_max_ = -std::log1p(w_ * d_max_ * d_max_);
+  if (c.floor) {
+    floor_n_ = c.floor->normal.cast<float>();
+    floor_d_ = static_cast<float>(c.floor->d);
+    floor_band_ = static_cast<float>(c.floor_band_m);
+  }
   for (auto* v : {&xs_, &ys_, &zs_, &mask_}) v->reserve(c.max_scene_points + kBlock);
   for (auto* v : {&axs_, &ays_, &azs_, &amask_}) v->reserve(4 * c.max_scene_points + kBlock);
 
@@ -136,6 +141,35 @@ struct ToObject {
     r20 = rt(2, 0), r21 = rt(2, 1), r22 = rt(2, 2), ox = o.x(), oy = o.y(), oz = o.z();
   }
 };
+
+// The floor band of a block of N points (object frame bx, by, bz; sensor frame xs, ys, zs): 1 where the camera's
+// ray to the point enters the box of half extents h less than floor[4] above the floor (n = floor[0..2], d = floor[3],
+// sensor frame), else 0. The ray's entry is the slabs' latest entry t_in before their first exit t_out (t = 1 at the
+// point, in the box frame c + t·(p − c)); a ray that misses the box: the point's own height. min/max as
+// (a + b ∓ |a − b|)/2, the three slabs written out and no branch, so the loop vectorises.
+template <std::size_t N>  // inlined into each of its caller's vector clones
+[[gnu::always_inline]] inline void mark_floor_band(const float* bx, const float* by, const float* bz, const float* xs,
+                                                   const float* ys, const float* zs, const float* camera,
+                                                   const Eigen::Vector3f& h, const float* floor, float* low) {
+  const auto slab = [](float p, float c, float half, float& near, float& far) {
+    const float inv = 1.0f / (p - c);  // ±inf along a slab: NaN below, and the point's own height
+    const float t1 = (-half - c) * inv, t2 = (half - c) * inv;
+    near = 0.5f * (t1 + t2 - std::abs(t1 - t2));
+    far = 0.5f * (t1 + t2 + std::abs(t1 - t2));
+  };
+  for (std::size_t k = 0; k < N; ++k) {
+    float nx, fx, ny, fy, nz, fz;
+    slab(bx[k], camera[0], h.x(), nx, fx);
+    slab(by[k], camera[1], h.y(), ny, fy);
+    slab(bz[k], camera[2], h.z(), nz, fz);
+    const float nxy = 0.5f * (nx + ny + std::abs(nx - ny)), fxy = 0.5f * (fx + fy - std::abs(fx - fy));
+    const float t_in = 0.5f * (nxy + nz + std::abs(nxy - nz)), t_out = 0.5f * (fxy + fz - std::abs(fxy - fz));
+    const float hit = static_cast<float>((t_in <= t_out) & (t_in > 0.0f));
+    const float t_entry = 1.0f + hit * (t_in - 1.0f);
+    const float height = t_entry * (floor[0] * xs[k] + floor[1] * ys[k] + floor[2] * zs[k]) + floor[3];
+    low[k] = static_cast<float>(height < floor[4]);
+  }
+}
 
 }  // namespace
 
@@ -270,6 +304,11 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   const float r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0), r11 = r(1, 1), r12 = r(1, 2);
   const float r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2), tx = t.x(), ty = t.y(), tz = t.z();
   const float hx = half_.x(), hy = half_.y(), hz = half_.z(), w = w_;
+  // The camera centre in the box frame, Rᵀ(0 − t), and the floor's height function n·p + d (sensor frame).
+  const float cx = -(r00 * tx + r10 * ty + r20 * tz), cy = -(r01 * tx + r11 * ty + r21 * tz);
+  const float cz = -(r02 * tx + r12 * ty + r22 * tz);
+  const float camera[3] = {cx, cy, cz}, floor[5] = {floor_n_.x(), floor_n_.y(), floor_n_.z(), floor_d_, floor_band_};
+  const bool has_band = mesh_ == nullptr && config_.floor.has_value();
   // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per lane of a block in float (vector adds,
   // no horizontal sum per block), the lanes at the end in double.
   alignas(64) float acc[27][kBlock] = {};
@@ -307,6 +346,8 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
         gz[k] = outside ? oz * sz * inv : (az ? sz : 0.0f);
       }
     }
+    alignas(64) float low[kBlock] = {};  // 1: in the band above the floor the fit leaves out
+    if (has_band) mark_floor_band<kBlock>(bx, by, bz, xs + b, ys + b, zs + b, camera, half_, floor, low);
     alignas(64) float j[6][kBlock], wk[kBlock];
     for (std::size_t k = 0; k < kBlock; ++k) {
       // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame:
@@ -317,7 +358,8 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
       const float uz = r20 * gx[k] + r21 * gy[k] + r22 * gz[k];
       j[0][k] = -ux, j[1][k] = -uy, j[2][k] = -uz;
       j[3][k] = -(py * uz - pz * uy), j[4][k] = -(pz * ux - px * uz), j[5][k] = -(px * uy - py * ux);
-      const bool pulls = std::abs(s[k]) <= cutoff && (gx[k] != 0.0f || gy[k] != 0.0f || gz[k] != 0.0f);
+      const bool pulls = std::abs(s[k]) <= cutoff && (gx[k] != 0.0f || gy[k] != 0.0f || gz[k] != 0.0f) &&
+                         low[k] == 0.0f;
       wk[k] = pulls ? mask[b + k] / (1.0f + w * s[k] * s[k]) : 0.0f;  // outliers and padding do not pull
     }
     for (std::size_t k = 0; k < kBlock; ++k) {  // JᵀWJ as (√w·J)ᵀ(√w·J), JᵀWr as (√w·J)ᵀ(√w·r)

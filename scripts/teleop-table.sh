@@ -4,6 +4,7 @@
 # mismatch (world μ 0.8 against the model's 0.5), and a push aimed 3 cm beside the face's middle (the box yaws).
 # Each row is one 20 s run of the push script; prints a Markdown table. Environment: SECONDS_PER_RUN (default 20),
 # DELAYS (default "0 20 40 100 250 500"), CASES (default "0.5:0 0.8:0 0.5:0.03", world μ:push offset in m),
+# OBJECT (the library object, default the library's box), LOSS (packet loss each way, %, default 0),
 # DOMAIN (the first DDS domain, default 200), OUT_DIR.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,14 +23,20 @@ for delay in $DELAYS; do
     dir="$OUT/d${delay}-mu${mu}-off${offset}"
     mkdir -p "$dir"
     netem=()
-    if [ "$delay" -gt 0 ]; then netem=(--netem "delay ${delay}ms $((delay / 20 + 1))ms"); fi
+    loss=${LOSS:-0}
+    spec=""
+    if [ "$delay" -gt 0 ]; then spec="delay ${delay}ms $((delay / 20 + 1))ms"; fi
+    if [ "$loss" != 0 ]; then spec="$spec loss ${loss}%"; fi
+    if [ -n "$spec" ]; then netem=(--netem "${spec# }"); fi
+    object=()
+    if [ -n "${OBJECT:-}" ]; then object=(--object "$OBJECT"); fi
     # Poses arrive `delay` after capture: a body is stale only after that plus a second without news.
     stale=$(python3 -c "print(1.0 + $delay / 1000.0)")
     "$BIN/mmt-master" --duration $((RUN_S + 2)) --domain $domain --sim-script push --sim-push-offset "$offset" --evaluate "${netem[@]}" \
       --stale-after "$stale" --summary-json "$dir/master.json" >"$dir/master.log" 2>&1 &
     master=$!
     sleep 1
-    "$BIN/mmt-controlled" --duration "$RUN_S" --domain $domain --scenario teleop --world-friction "$mu" "${netem[@]}" \
+    "$BIN/mmt-controlled" --duration "$RUN_S" --domain $domain --scenario teleop "${object[@]}" --world-friction "$mu" "${netem[@]}" \
       --summary-json "$dir/controlled.json" >"$dir/controlled.log" 2>&1 || echo "controlled failed: $dir" >&2
     wait $master || echo "master failed: $dir" >&2
     python3 - "$dir" "$delay" "$mu" "$offset" <<'PY'

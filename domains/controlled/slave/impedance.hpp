@@ -24,13 +24,14 @@ struct ImpedanceConfig {
   double tool_mass_kg = 0.5;         //!< the tool's moving mass m, kg (> 0)
   //! M_d: the mass the tool behaves as with its force sensor fed back, kg (> 0, <= tool_mass_kg); 0 or the tool's
   //! mass = no force feedback (F = K·e + D·ė). The default damping is critical for it.
-  //! 0.05 kg: a tenth of the tool; the force error against the master 0.22 → 0.14 N at 40 ms each way (README).
-  double apparent_mass_kg = 0.05;
+  //! Off by default: a 0.05 kg tool with a 10 Hz command filter brings the force error against the master from
+  //! 0.22 to 0.14 N at 40 ms each way, but the slave's friction-and-mass estimator, built around the heavy tool's
+  //! dynamics, then diverged in one run of four (with 0.1 kg and 20 Hz in the first run): README, transparency.
+  double apparent_mass_kg = 0.0;
   //! Commands arrive at the master's operator rate with the device's quantisation and the hand's tremor; the
   //! reference follows them through a first-order low-pass of this cut-off (command interpolation), Hz; 0 = off.
-  //! 10 Hz: 16 ms of lag, and the device's 0.19 mm encoder steps (at the workspace scale) no longer make the
-  //! light tool ring against the object (README, transparency).
-  double command_filter_hz = 10.0;
+  //! 20 Hz: 8 ms of lag, and the force error against the master halves (README, transparency).
+  double command_filter_hz = 20.0;
 };
 
 class ImpedanceController {

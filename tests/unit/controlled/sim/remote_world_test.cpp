@@ -174,11 +174,11 @@ Press press_held_box(double apparent_mass_kg) {
   return p;
 }
 
-// With its force fed back the 0.5 kg tool presses as its 0.05 kg apparent mass would: the same spring force at
+// With its force fed back the 0.5 kg tool presses as a 0.1 kg one would: the same spring force at
 // rest (what the operator feels from the massless proxy), settled several times sooner, and steady (the loop
 // through the sensor's 200 Hz bandwidth is stable against the contact).
 TEST(RemoteWorld, AToolWithItsForceFedBackPressesAsItsApparentMass) {
-  const Press heavy = press_held_box(0.0), light = press_held_box(ImpedanceConfig{}.apparent_mass_kg);
+  const Press heavy = press_held_box(0.0), light = press_held_box(0.1);
   EXPECT_NEAR(heavy.final_n, heavy.spring_n, 0.01);
   EXPECT_NEAR(light.final_n, light.spring_n, 0.01);
   EXPECT_NEAR(light.final_n, heavy.final_n, 0.02);

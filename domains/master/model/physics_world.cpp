@@ -797,8 +797,13 @@ void PhysicsWorld::step_body(PreparedBody::Impl& b) {
     const Eigen::Vector3d com = from_bt(b.carrier->getWorldTransform().getOrigin());
     Eigen::Vector3d torque = (b.force_point - com).cross(b.force);
     // Bullet's contact solver lets a body under a tipping torque it resists walk (a steady 0.1 N·m moves a
-    // 10 cm box 7.5 mm/s): below the torque that tips it, only the yaw part acts.
-    if (!b.tipped_by(b.force, b.force_point, com, std::abs(config_.gravity))) torque.head<2>().setZero();
+    // 10 cm box 7.5 mm/s): below the torque that tips it, only the yaw part acts — and, for a push below the
+    // centre of mass, the part of its height below it, which holds the body up against the floor friction's
+    // tipping moment (applied at the centre's height a push tipped a standing can the remote world slides).
+    if (!b.tipped_by(b.force, b.force_point, com, std::abs(config_.gravity))) {
+      const double below = std::min(0.0, b.force_point.z() - com.z());
+      torque.head<2>() = Eigen::Vector3d(0.0, 0.0, below).cross(b.force).head<2>();
+    }
     b.carrier->applyCentralForce(to_bt(b.force));
     b.carrier->applyTorque(to_bt(torque));
   }

@@ -51,8 +51,9 @@ bool CommandChannel::on_slave_state(const SlaveSample& s) {
   return true;
 }
 
-// Pushing in the local model (PushMode::kWithSlave) follows command while a slave is there, and stays as it was
-// once the slave is gone.
+// Pushing in the local model (PushMode::kWithSlave) follows command while a slave is there, and stops once the
+// slave is gone: nothing remote would follow a push, and the model would run away from the scene it mirrors
+// (the push script went on 6 mm in the local model after the controlled side had stopped).
 void CommandChannel::update(bool slave_present) {
   const bool followed = writer_ && slave_present && followed_ == writer_id_;
   if (followed) commanded_s_ += 1.0 / c_.telemetry_rate_hz;
@@ -63,11 +64,12 @@ void CommandChannel::update(bool slave_present) {
     loop_.set_in_command(now);
     if (slave_present) log::info(now ? "the slave follows this station's commands" : "another station commands the slave");
   }
-  const bool pushable = slave_present ? in_command_ : push_enabled_;
+  const bool pushable = slave_present && in_command_;
   if (c_.push == PushMode::kWithSlave && pushable != push_enabled_) {
     loop_.request_pushable(pushable);
     push_enabled_ = pushable;
-    if (pushable) log::info("a slave is executing the operator's commands: pushing in the local model is on");
+    log::info(pushable ? "a slave is executing the operator's commands: pushing in the local model is on"
+                       : "no slave executes the operator's commands: pushing in the local model is off");
   }
 }
 

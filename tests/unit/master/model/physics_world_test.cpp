@@ -569,6 +569,27 @@ TEST(PhysicsWorldDynamics, AnOffCentrePushYawsTheBodyAndAHighPushTipsATallOne) {
   EXPECT_GT(tilt, 20.0 * M_PI / 180.0) << "a push near the top tips a tall body";
 }
 
+// A push below the centre of mass holds a tall body up against the floor friction's tipping moment, as in the
+// remote world: a can-sized box (6.6 x 6.6 x 11.5 cm, μ 0.55: friction's moment about the front edge is 96 % of
+// what tips it) pushed at 3 cm height beyond friction slides upright. (Applied at the centre of mass, the push's
+// own counter-moment was lost and a standing can tipped over in the local model while the remote one slid.)
+TEST(PhysicsWorldDynamics, APushBelowTheCentreOfMassSlidesATallBodyUpright) {
+  PhysicsWorld world;
+  world.add(PhysicsWorld::prepare_box(1, Eigen::Vector3d(0.066, 0.066, 0.115), 0.3, 0.55, 0.0, pose_at(0, 0, 0.0575)));
+  for (int i = 0; i < 100; ++i) world.step();
+  const double x0 = world.body_pose(0).position.x();
+  double tilt = 0.0;
+  for (int i = 0; i < 1500; ++i) {
+    const Pose p = world.body_pose(0);
+    const Eigen::Vector3d point = p.position + p.orientation * Eigen::Vector3d(-0.033, 0, 0.03 - 0.0575);
+    world.apply_force(1, Eigen::Vector3d(i < 1000 ? 2.0 : 0.0, 0, 0), point);
+    world.step();
+    tilt = std::max(tilt, rotation_angle(Pose{}, world.body_pose(0)));
+  }
+  EXPECT_GT(world.body_pose(0).position.x() - x0, 0.05) << "it slides";
+  EXPECT_LT(tilt, 2.0 * M_PI / 180.0) << "it stays upright";
+}
+
 // A delayed pose is compared with the model as it was at its capture: the model's own motion since (here a push)
 // is kept, and only the error at the capture is corrected.
 TEST(PhysicsWorldDynamics, ADelayedPoseCorrectsTheErrorAtItsCaptureNotTheMotionSince) {

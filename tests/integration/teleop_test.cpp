@@ -57,7 +57,10 @@ TEST(Teleop, TheOperatorPushesTheRemoteBoxTenCentimetresThroughDds) {
   EXPECT_EQ(c["slave"]["commands_rejected"].get<int>(), 0);
   EXPECT_LE(c["slave"]["max_actuation_n"].get<double>(), c["slave"]["max_force_n"].get<double>() + 1e-9);
   EXPECT_LE(c["slave"]["contact_force_n"]["p99"].get<double>(), c["slave"]["max_force_n"].get<double>());
-  EXPECT_TRUE(m["correction"]["pushable"].get<bool>()) << "the master did not notice the slave";
+  // Followed by the slave for most of its 12 s (pushing in the local model is on while it is, and off again once the
+  // controlled side has stopped, before the master does).
+  EXPECT_GT(m["commanded_slave_s"].get<double>(), 8.0) << "the master did not notice the slave";
+  EXPECT_FALSE(m["correction"]["pushable"].get<bool>()) << "pushing stayed on after the slave had gone";
   ASSERT_TRUE(m.contains("model_error_final_mm")) << m.dump(1);
   EXPECT_LE(m["model_error_final_mm"].get<double>(), 3.0);
   EXPECT_LE(m["model_error_final_deg"].get<double>(), 2.0);

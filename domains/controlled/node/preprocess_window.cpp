@@ -6,16 +6,13 @@ namespace mmt::controlled::node {
 void PreprocessWindow::update(const TrackSet& set, const Intrinsics& intrinsics, std::uint64_t seq) {
   if (margin_m_ <= 0.0) return;
   const PixelWindow w = set.window(intrinsics, static_cast<double>(kAheadFrames) / fps_, margin_m_);
-  std::lock_guard lock(mutex_);
-  window_ = w;
-  after_seq_ = seq;
-  known_ = true;
+  latest_.store({w, seq});
 }
 
 PixelWindow PreprocessWindow::for_frame(std::uint64_t seq) const {
-  std::lock_guard lock(mutex_);
-  if (!known_ || seq <= after_seq_ || seq - after_seq_ > kAheadFrames) return PixelWindow{};
-  return window_;
+  const std::optional<Latest> l = latest_.load();
+  if (!l || seq <= l->after_seq || seq - l->after_seq > kAheadFrames) return PixelWindow{};
+  return l->window;
 }
 
 }  // namespace mmt::controlled::node

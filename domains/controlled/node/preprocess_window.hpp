@@ -4,14 +4,15 @@
 // preprocesses only there. The whole frame before the first tracked frame, while an object is lost (re-detection
 // looks everywhere), with a zero margin, and for a frame further ahead than the window was swept for.
 #include <cstdint>
-#include <mutex>
+
+#include "common/lockfree.hpp"
 
 #include "domains/controlled/sensing/frame.hpp"
 #include "domains/controlled/tracking/track_set.hpp"
 
 namespace mmt::controlled::node {
 
-//! The window handed from the tracking thread to the acquisition thread (a mutex: neither is the haptic thread).
+//! The window handed from the tracking thread to the acquisition thread (a SeqLock copy: neither waits on the other).
 class PreprocessWindow {
  public:
   //! The acquisition preprocesses frame n + 1 while the tracker is on frame n (and, paced, frame n + 1 after it), so
@@ -31,10 +32,11 @@ class PreprocessWindow {
  private:
   const double margin_m_;
   const double fps_;
-  mutable std::mutex mutex_;
-  PixelWindow window_;           // guarded by mutex_
-  std::uint64_t after_seq_ = 0;  // the frame it was computed after; guarded by mutex_
-  bool known_ = false;           // guarded by mutex_
+  struct Latest {
+    PixelWindow window;
+    std::uint64_t after_seq = 0;  // the frame it was computed after
+  };
+  SeqLock<Latest> latest_;  // empty before the first tracked frame
 };
 
 }  // namespace mmt::controlled::node

@@ -7,11 +7,9 @@
 // mass_properties.hpp) and the world's own physical parameters (its object–floor Coulomb coefficient and mass,
 // which may differ from the master's model: the experiment's input); objects collide with one another. And the
 // slave's tool, a sphere driven by a force (no gravity: the robot carries its own weight).
-// The tool's contact is a compliant end effector's: a spring-damper on the penetration at each contact point,
-// along its normal (a frictionless sphere), applied at that point to the object and its reaction to the tool, so a
-// push off the object's centre line turns it. (Bullet's own soft contact, setContactStiffnessAndDamping, turned a
-// box under an off-centre push erratically or not at all: its error reduction acts on the constraint, not as a
-// force at the point.)
+// The tool's contact is a compliant end effector's (Bullet's soft contact, RemoteWorldConfig), frictionless, and
+// the floor's friction is Coulomb's cone for sliding contacts (bullet::ConeFrictionSolver, as in the master's
+// model), so a push off the object's centre line turns it.
 // Environment frame, SI units. Fixed step; step() never sleeps or reads a clock.
 // Threads: one thread (the slave's) calls step() and tool(); snapshot() may be called from any thread (a SeqLock
 // copy of the latest object and tool poses, which the synthetic Kinect renders).

@@ -119,7 +119,7 @@ RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<Remo
   bullet::use_holding_friction(w.world->getSolverInfo());
 
   // Friction combines as the product (Bullet's rule): the floor is 1, so an object's friction is the object–floor
-  // μ (and between two objects the product of theirs); the tool is frictionless (a polished sphere: its penalty
+  // μ (and between two objects the product of theirs); the tool is frictionless (a polished sphere: its
   // contact pushes along the contact normal only).
   Pose floor_pose;
   floor_pose.position = {0, 0, -0.05};

@@ -44,7 +44,8 @@ for i in range(max(len(p) for p in pushes.values())):
     for m in ('without', 'with'):
         p = pushes[m][i] if i < len(pushes[m]) else {}
         row.append((p.get('remote_push_mm', nan), p.get('mismatch_mm', nan), p.get('force_error_rms_n', nan)))
-    print(f"| {i} | {row[1][0]:.0f} | {row[0][1]:.1f} | {row[1][1]:.1f} | {row[0][2]:.2f} | {row[1][2]:.2f} |")
+    cut = any((pushes[m][i] if i < len(pushes[m]) else {}).get('cut_by_end') for m in pushes)
+    print(f"| {i}{' (cut by the end)' if cut else ''} | {row[1][0]:.0f} | {row[0][1]:.1f} | {row[1][1]:.1f} | {row[0][2]:.2f} | {row[1][2]:.2f} |")
 e = (runs['with'][0].get('estimation') or [{}])[0]
 print()
 print(f"learned: friction {e.get('friction', nan):.3f} (confidence {e.get('friction_confidence', nan):.2f}), "

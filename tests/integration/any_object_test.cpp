@@ -28,7 +28,7 @@ PairRun run_pair(const std::string& domain, int seconds, const std::vector<std::
   c.insert(c.end(), controlled_args.begin(), controlled_args.end());
   PairRun r;
   Process master(m);
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   r.controlled = run_process(c, 120);
   r.master = master.wait(60);
   r.cj = read_json(dir + "/controlled.json");

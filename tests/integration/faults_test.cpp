@@ -14,17 +14,18 @@
 namespace mmt::test {
 namespace {
 
-// The controlled node is killed -9 after 3 s and a new one starts at once: the master sees the new stream as a
+// The controlled node is killed -9 once the master has its object, and a new one starts at once: the master sees the new stream as a
 // restart (frame_seq starts again) and receives all of its poses but those of about the first second.
 TEST(Faults, ControlledKilledAndRestartedIsRediscoveredWithinASecond) {
   const auto dir = make_temp_dir("fault-controlled");
   const std::string domain = "198";
   Process master({MMT_MASTER_BIN, "--duration", "11", "--domain", domain, "--rt-priority", "0", "--summary-json",
                   dir + "/master.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   {
     Process first({MMT_CONTROLLED_BIN, "--duration", "20", "--domain", domain, "--scenario", "translate"});
-    std::this_thread::sleep_for(std::chrono::seconds(3));
+    // Killed once the master has its object: a node that was part of the session, not one still starting.
+    EXPECT_TRUE(master.wait_for_output("discovered object", 20)) << master.output_so_far();
     ASSERT_TRUE(first.signal(SIGKILL));
     first.wait(10);
   }
@@ -43,7 +44,7 @@ TEST(Faults, ControlledKilledAndRestartedIsRediscoveredWithinASecond) {
   // Whatever the first node delivered, the second's poses beyond its first ~1.3 s (40 poses at 30 Hz: 1 s plus
   // slack for a loaded 2-core machine) all arrived.
   EXPECT_GE(mj["poses_received"].get<double>(), published - 40) << m.output;
-  EXPECT_EQ(mj["objects"].get<int>(), 1);
+  EXPECT_EQ(mj["objects"].get<int>(), 1) << m.output;
 }
 
 // The master is killed -9 mid-run and a new one starts at once: it gets the scene and the object (reliable,
@@ -56,7 +57,7 @@ TEST(Faults, MasterKilledAndRestartedIsRediscoveredWithinASecond) {
                       "--summary-json", dir + "/controlled.json"});
   {
     Process first({MMT_MASTER_BIN, "--duration", "30", "--domain", domain, "--rt-priority", "0"});
-    std::this_thread::sleep_for(std::chrono::seconds(3));
+    EXPECT_TRUE(first.wait_for_output("discovered object", 20)) << first.output_so_far();  // part of the session
     ASSERT_TRUE(first.signal(SIGKILL));
     first.wait(10);
   }

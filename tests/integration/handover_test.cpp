@@ -42,7 +42,7 @@ TEST(Handover, AKilledStationsWriterIsSeenLosingLivelinessWithItsGuid) {
   auto reader = slave_side.make_reader<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorReader);
   Process standby(master(domain, 30, dir + "/b.json", {"--operator-strength", "5"}));
   Process station(master(domain, 30, dir + "/m.json", {}));
-  std::this_thread::sleep_for(seconds(2));
+  EXPECT_TRUE(station.wait_until_running()) << station.output_so_far();
   mmt::msg::OperatorState s;
   dds::EndpointId writer{};  // the owner's: the reader hands over only the stronger station's samples
   for (int i = 0; i < 400; ++i) {
@@ -67,12 +67,15 @@ TEST(Handover, AKilledStationsWriterIsSeenLosingLivelinessWithItsGuid) {
 TEST(Handover, TheStandbyTakesOverFromAKilledPrimaryAndTheObserverWritesNothing) {
   const std::string dir = make_temp_dir("handover"), domain = "151";
   Process primary(master(domain, 18, dir + "/a.json", {"--sim-script", "push", "--operator-strength", "10"}));
-  std::this_thread::sleep_for(seconds(1));
+  EXPECT_TRUE(primary.wait_until_running()) << primary.output_so_far();
   Process slave(controlled(domain, 15, dir + "/c.json"));
-  std::this_thread::sleep_for(seconds(1));  // the standby and the observer join a running session
+  // The standby and the observer join a running session: the slave follows the primary.
+  EXPECT_TRUE(primary.wait_for_output("the slave follows this station's commands", 20)) << primary.output_so_far();
   Process standby(master(domain, 16, dir + "/b.json", {"--sim-script", "push", "--operator-strength", "5"}));
   Process observer(master(domain, 16, dir + "/o.json", {"--observe"}));
-  std::this_thread::sleep_for(seconds(5));  // the primary's first push is under way
+  EXPECT_TRUE(standby.wait_until_running() && observer.wait_until_running()) << observer.output_so_far();
+  EXPECT_TRUE(primary.wait_for_output("pushing in the local model is on", 20)) << primary.output_so_far();
+  std::this_thread::sleep_for(seconds(3));  // the scenario: the primary's first push is under way
   ASSERT_TRUE(primary.signal(SIGKILL));
   const auto c = slave.wait(60);
   const auto b = standby.wait(30);
@@ -103,12 +106,14 @@ TEST(Handover, TheStandbyTakesOverFromAKilledPrimaryAndTheObserverWritesNothing)
 TEST(Handover, AStrongerStationTakesOverAndOneOfEqualStrengthDoesNot) {
   const std::string dir = make_temp_dir("handover-join"), domain = "152";
   Process first(master(domain, 14, dir + "/a.json", {"--sim-script", "push", "--operator-strength", "5"}));
-  std::this_thread::sleep_for(seconds(1));
+  EXPECT_TRUE(first.wait_until_running()) << first.output_so_far();
   Process slave(controlled(domain, 12, dir + "/c.json"));
-  std::this_thread::sleep_for(seconds(3));
+  EXPECT_TRUE(first.wait_for_output("the slave follows this station's commands", 20)) << first.output_so_far();
   Process equal(master(domain, 12, dir + "/e.json", {"--sim-script", "push", "--operator-strength", "5"}));
-  std::this_thread::sleep_for(seconds(3));
-  Process stronger(master(domain, 9, dir + "/s.json", {"--sim-script", "push", "--operator-strength", "10"}));
+  EXPECT_TRUE(equal.wait_until_running()) << equal.output_so_far();
+  std::this_thread::sleep_for(seconds(2));  // the scenario: the equal station stays a while without taking over
+  // It outlasts the slave (12 s from its start, before this one's): the slave ends following it.
+  Process stronger(master(domain, 12, dir + "/s.json", {"--sim-script", "push", "--operator-strength", "10"}));
   const auto c = slave.wait(60);
   for (Process* p : {&first, &equal, &stronger}) EXPECT_EQ(p->wait(30).exit_code, 0);
   ASSERT_EQ(c.exit_code, 0) << c.output;
@@ -129,7 +134,7 @@ TEST(Handover, AForeignWriterWithAHugeSeqChangesNothing) {
   dds::Participant peer(std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml", std::stoi(domain));
   auto foreign = peer.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorWriter);
   Process station(master(domain, 14, dir + "/m.json", {"--sim-script", "push", "--netem", "delay 40ms 2ms"}));
-  std::this_thread::sleep_for(seconds(1));
+  EXPECT_TRUE(station.wait_until_running()) << station.output_so_far();
   std::atomic<bool> stop{false};
   std::thread writer([&] {
     for (std::uint64_t k = 0; !stop; ++k) {

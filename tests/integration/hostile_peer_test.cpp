@@ -11,7 +11,9 @@
 #include "common/dds/names.hpp"
 #include "common/dds/participant.hpp"
 #include "common/time.hpp"
+#include "tests/support/host_margins.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/wait_for.hpp"
 #include "tests/support/wire_samples.hpp"
 
 namespace mmt::test {
@@ -47,9 +49,10 @@ TEST(HostilePeer, MasterKeepsItsLoopAndModelsTheRealBox) {
   dds::Participant peer(std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml", std::stoi(domain));
   auto objects = peer.make_writer<mmt::msg::ObjectDescriptor>(dds::topic::kObjects, dds::profile::kObjectsWriter);
   auto poses = peer.make_writer<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesWriter);
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  // Sequenced on discovery: the master's readers matched ours before the hostile samples go out.
+  ASSERT_TRUE(wait_for([&] { return objects->matched() > 0 && poses->matched() > 0; }, std::chrono::seconds(20)));
   for (const auto& d : malformed_objects()) objects->write(d);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_TRUE(master.wait_for_output("rejected", 10)) << master.output_so_far();  // they arrived
 
   std::atomic<bool> stop{false};
   std::thread flood([&] {  // 500 Hz of invalid poses for the real object, frame numbers far ahead of the real ones
@@ -76,7 +79,7 @@ TEST(HostilePeer, MasterKeepsItsLoopAndModelsTheRealBox) {
   EXPECT_GE(mj["objects_rejected"].get<int>(), 5);
   EXPECT_GT(mj["poses_rejected"].get<int>(), 1000);
   EXPECT_GT(mj["corrections_applied"].get<int>(), 150);  // the real stream kept coming through
-  EXPECT_NEAR(mj["haptic"]["rate_hz"].get<double>(), 1000.0, 20.0);
+  EXPECT_NEAR(mj["haptic"]["rate_hz"].get<double>(), 1000.0, kHapticRateToleranceHz);
   ASSERT_TRUE(mj.contains("model_error_mm"));
   EXPECT_LT(mj["model_error_mm"]["max"].get<double>(), 20.0);
   EXPECT_EQ(mj["init"], "detection");

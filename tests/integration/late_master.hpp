@@ -26,7 +26,7 @@ inline LateMasterRun run_late_master(const std::string& dir, const std::string& 
   m.insert(m.end(), extra_args.begin(), extra_args.end());
   LateMasterRun r;
   Process controlled(c);
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  EXPECT_TRUE(controlled.wait_until_running()) << controlled.output_so_far();
   r.master = run_process(m, 30);
   r.controlled = controlled.wait(30);
   r.mj = read_json(dir + "/master.json");

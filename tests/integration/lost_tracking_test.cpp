@@ -18,7 +18,7 @@ TEST(LostTracking, AHiddenBoxIsSaidLostHeldStillAndFoundAgain) {
   const std::string domain = "144";
   Process master({MMT_MASTER_BIN, "--duration", "8", "--domain", domain, "--rt-priority", "0", "--evaluate",
                   "--log", dir, "--summary-json", dir + "/master.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   const auto c = run_process({MMT_CONTROLLED_BIN, "--frames", "150", "--duration", "6", "--domain", domain,
                               "--scenario", "hidden", "--summary-json", dir + "/controlled.json"},
                              60);

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "tests/integration/late_master.hpp"
+#include "tests/support/host_margins.hpp"
 #include "tests/support/process.hpp"
 
 namespace mmt::test {
@@ -34,7 +35,7 @@ PairRun run_pair(const std::string& dir, const std::string& domain, double contr
   c.insert(c.end(), controlled_args.begin(), controlled_args.end());
   PairRun r;
   Process master(m);
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   r.controlled = run_process(c, controlled_s + 30);
   r.master = master.wait(30);
   r.cj = read_json(dir + "/controlled.json");
@@ -78,10 +79,11 @@ TEST(Network, PoseStreamRecoversAfterAPauseWhichShowsAsMissedDeadlinesAndLostLiv
   const std::string netem = "delay 20ms";
   Process master({MMT_MASTER_BIN, "--duration", "10", "--domain", domain, "--netem", netem, "--log", dir, "--evaluate",
                   "--summary-json", dir + "/master.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   Process controlled({MMT_CONTROLLED_BIN, "--duration", "8", "--domain", domain, "--summary-json",
                       dir + "/controlled.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  EXPECT_TRUE(master.wait_for_output("discovered object", 20)) << master.output_so_far();
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // a second of stream before the pause (the scenario's)
   ASSERT_TRUE(controlled.signal(SIGSTOP));
   std::this_thread::sleep_for(std::chrono::seconds(2));
   ASSERT_TRUE(controlled.signal(SIGCONT));
@@ -134,7 +136,7 @@ TEST(Network, HapticLoopIgnoresOneWayDelayWhileTheModelLagsByIt) {
   for (const Row& row : rows) {
     const auto& h = row.mj["haptic"];
     SCOPED_TRACE("delay " + std::to_string(row.delay_ms) + " ms");
-    EXPECT_NEAR(h["rate_hz"].get<double>(), 1000.0, 20.0);
+    EXPECT_NEAR(h["rate_hz"].get<double>(), 1000.0, kHapticRateToleranceHz);
     EXPECT_EQ(row.mj["objects"].get<int>(), 1);
     // A steady delay is not a loss of liveliness — as long as it is well below the 1 s lease: near the lease the
     // controlled side's clean exit (its goodbye arrives a delay late) can be seen as an expiry first.

@@ -45,7 +45,7 @@ Pair run_against_secured_master(const std::string& tag, const std::string& domai
   const auto dir = make_temp_dir(tag);
   Process master({MMT_MASTER_BIN, "--duration", "6", "--domain", domain, "--qos", kSecure + "/master.xml",
                   "--rt-priority", "0", "--summary-json", dir + "/master.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   Pair p;
   p.controlled = run_process({MMT_CONTROLLED_BIN, "--duration", "3", "--domain", domain, "--qos", controlled_qos,
                               "--scenario", "translate"},

@@ -11,6 +11,7 @@
 #include "common/dds/names.hpp"
 #include "common/dds/participant.hpp"
 #include "common/time.hpp"
+#include "tests/support/host_margins.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/wire_samples.hpp"
 
@@ -37,7 +38,7 @@ TeleopRun run_teleop(const std::string& domain, int seconds, const std::vector<s
   c.insert(c.end(), controlled_args.begin(), controlled_args.end());
   TeleopRun r;
   Process master(m);
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   r.controlled = run_process(c, 90);
   r.master = master.wait(60);
   r.cj = read_json(dir + "/controlled.json");
@@ -59,7 +60,7 @@ TEST(Teleop, TheOperatorPushesTheRemoteBoxTenCentimetresThroughDds) {
   EXPECT_LE(c["slave"]["contact_force_n"]["p99"].get<double>(), c["slave"]["max_force_n"].get<double>());
   // Followed by the slave for most of its 12 s (pushing in the local model is on while it is, and off again once the
   // controlled side has stopped, before the master does).
-  EXPECT_GT(m["commanded_slave_s"].get<double>(), 8.0) << "the master did not notice the slave";
+  EXPECT_GT(m["commanded_slave_s"].get<double>(), 4.0) << "the master did not notice the slave";  // ~11 s: 3x margin
   EXPECT_FALSE(m["correction"]["pushable"].get<bool>()) << "pushing stayed on after the slave had gone";
   ASSERT_TRUE(m.contains("model_error_final_mm")) << m.dump(1);
   EXPECT_LE(m["model_error_final_mm"].get<double>(), 3.0);
@@ -68,7 +69,7 @@ TEST(Teleop, TheOperatorPushesTheRemoteBoxTenCentimetresThroughDds) {
   EXPECT_GT(m["transparency"]["pairs"].get<int>(), 500);
   EXPECT_LT(m["transparency"]["force_error_n"]["rms"].get<double>(), 1.0);  // the README's table has the figure
   EXPECT_LE(m["transparency"]["correction_step_max_n"].get<double>(), 0.05);
-  EXPECT_NEAR(m["haptic"]["rate_hz"].get<double>(), 1000.0, 20.0);
+  EXPECT_NEAR(m["haptic"]["rate_hz"].get<double>(), 1000.0, kHapticRateToleranceHz);
 }
 
 // The master stops after 4 s while the controlled side runs on: the commands go stale and the slave holds still;
@@ -162,7 +163,8 @@ TEST(Teleop, AMismatchedWorldIsLearnedAndThePushesThenMatch) {
   double sum_rms = 0.0, sum_mismatch = 0.0;
   int after = 0;
   for (std::size_t i = 4; i < pushes.size(); ++i) {
-    if (!pushes[i].contains("mismatch_mm") || pushes[i]["duration_s"].get<double>() < 1.0) continue;  // cut by the end
+    // A push the run's end cut is part of a push: its figures are not a whole one's.
+    if (!pushes[i].contains("mismatch_mm") || pushes[i]["cut_by_end"].get<bool>()) continue;
     EXPECT_LE(pushes[i]["mismatch_mm"].get<double>(), 10.0) << pushes[i].dump();
     sum_mismatch += pushes[i]["mismatch_mm"].get<double>();
     sum_rms += pushes[i]["force_error_rms_n"].get<double>();

@@ -170,7 +170,7 @@ TEST(TrackEval, ASequenceWithoutTruthReportsRateQualityJitterAndDrift) {
 TEST(TrackEval, AStopSignalEndsTheRunWritesWhatWasDoneAndExitsNonZero) {
   const std::string dir = make_temp_dir("track-eval-stop");
   Process p({MMT_TRACK_EVAL_BIN, "--scenario", "translate", "--frames", "100000", "--json", dir + "/run.json"});
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // the scenario: a stop in the middle of a long run
   ASSERT_TRUE(p.signal(SIGTERM));
   const ProcessResult r = p.wait(10);
   EXPECT_FALSE(r.timed_out) << "did not stop within 10 s of SIGTERM";

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "tests/integration/late_master.hpp"
+#include "tests/support/host_margins.hpp"
 #include "tests/support/process.hpp"
 
 namespace mmt::test {
@@ -24,7 +25,7 @@ PairRun run_pair(const std::string& domain, const std::string& scenario, int sec
   const std::string dir = make_temp_dir("e2e-" + scenario);
   Process master({MMT_MASTER_BIN, "--duration", std::to_string(seconds + 2), "--domain", domain, "--summary-json",
                   dir + "/master.json", "--evaluate"});
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   PairRun r;
   std::vector<std::string> c = {MMT_CONTROLLED_BIN, "--duration", std::to_string(seconds), "--scenario", scenario,
                                 "--domain", domain, "--summary-json", dir + "/controlled.json"};
@@ -51,7 +52,7 @@ TEST(TwoDomains, TranslateScenarioEndToEnd) {
   EXPECT_GE(mj["poses_received"].get<double>(), 0.9 * published);
   ASSERT_TRUE(mj.contains("model_error_mm"));
   EXPECT_LT(mj["model_error_mm"]["max"].get<double>(), 20.0);
-  EXPECT_NEAR(mj["haptic"]["rate_hz"].get<double>(), 1000.0, 20.0);
+  EXPECT_NEAR(mj["haptic"]["rate_hz"].get<double>(), 1000.0, kHapticRateToleranceHz);
   EXPECT_GT(mj["contact_ticks"].get<double>(), 0);
   EXPECT_GT(mj["max_force_n"].get<double>(), 0.5);
   EXPECT_TRUE(mj["scene_received"].get<bool>());

@@ -107,7 +107,7 @@ TEST(View, MasterScreenshotShowsTheModelBox) {
   const std::string domain = "186";
   Process master(under_xvfb({MMT_MASTER_BIN, "--duration", "6", "--domain", domain, "--screenshot", dir + "/m.png",
                              "--summary-json", dir + "/m.json"}));
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(master.wait_until_running()) << master.output_so_far();
   const auto c = run_process({MMT_CONTROLLED_BIN, "--duration", "3", "--domain", domain}, 60);
   const auto m = master.wait(60);
   ASSERT_EQ(c.exit_code, 0) << c.output;

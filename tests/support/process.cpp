@@ -84,6 +84,25 @@ ProcessResult Process::wait(double timeout_s) {
   return r;
 }
 
+std::string Process::output_so_far() const {
+  std::ifstream in(log_path_);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool Process::wait_for_output(const std::string& text, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (output_so_far().find(text) != std::string::npos) return true;
+    siginfo_t info{};  // WNOWAIT: an exited child is seen but left for wait() to reap
+    if (pid_ <= 0 || (waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid != 0))
+      return output_so_far().find(text) != std::string::npos;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 ProcessResult run_process(std::vector<std::string> argv, double timeout_s, std::vector<std::string> env) {
   Process p(std::move(argv), std::move(env));
   return p.wait(timeout_s);

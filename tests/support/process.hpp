@@ -22,6 +22,13 @@ class Process {
   Process& operator=(const Process&) = delete;
   //! Waits up to `timeout_s`, then kills the child.
   ProcessResult wait(double timeout_s);
+  //! Waits up to `timeout_s` until the child's output holds `text` (true); false when it exited or the time
+  //! passed first. How tests sequence processes: on what a node says it has done, never on a guessed sleep.
+  bool wait_for_output(const std::string& text, double timeout_s);
+  //! Waits for the node's start line ("running on domain"): its participant is up and its loops started.
+  bool wait_until_running(double timeout_s = 20.0) { return wait_for_output("running on domain", timeout_s); }
+  //! The child's output so far.
+  std::string output_so_far() const;
   //! Sends `sig` to the running child (e.g. SIGSTOP/SIGCONT to freeze a node); false when it is not running.
   bool signal(int sig);
 

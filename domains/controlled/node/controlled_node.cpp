@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "common/dds/participant.hpp"
+#include "common/log.hpp"
 #include "domains/controlled/node/acquisition.hpp"
 #include "domains/controlled/node/report.hpp"
 #include "domains/controlled/node/startup.hpp"
@@ -63,6 +64,8 @@ nlohmann::json run_controlled(const ControlledConfig& c) {
   std::thread slave_thread;
   if (slave) slave_thread = std::thread([&] { slave->run(stop_slave); });
   std::thread acquisition([&] { acq.run(std::move(*st.first), end); });
+  // Scripts and tests start the other node on this line (an event, not a guessed sleep).
+  log::info("running on domain %d%s", c.common.domain, slave ? ": the slave executes the operator's commands" : "");
 
   // Tracking on this thread. An exception here must not leave the acquisition thread running (std::thread
   // would terminate the process): it is caught, the acquisition stopped, and the run ends with the reason.

@@ -1,9 +1,10 @@
 #pragma once
 // Ordering and time-stamp gate for poses from the network (master network thread, never the haptic tick): a pose
 // reaches the model only when its capture stamp is plausible (positive, at most kMaxFutureNs ahead of this
-// clock, at most kMaxAgeNs old) and it is newer than the last accepted pose of its object: a repeated frame_seq
-// (a duplicate) or an older capture stamp (overtaken, out of order) is rejected. A frame_seq that goes back with
-// a newer stamp is a restarted publisher (its counter starts again): accepted, and counted as a restart.
+// clock, at most kMaxAgeNs old) and it is newer than the last accepted pose of its object: a repeated sample (its
+// frame_seq with no newer stamp: a duplicate) or an older capture stamp (overtaken, out of order) is rejected. A
+// frame_seq that goes back, or comes again, with a newer stamp is a restarted publisher (its counter starts
+// again; a node killed after its first frames and started again repeats their numbers): accepted, and counted.
 #include <cstdint>
 #include <unordered_map>
 
@@ -28,8 +29,7 @@ class PoseGate {
       return Verdict::kAccept;
     }
     Last& l = it->second;
-    if (seq == l.seq) return Verdict::kDuplicate;
-    if (capture_ns <= l.capture_ns) return Verdict::kOutOfOrder;
+    if (capture_ns <= l.capture_ns) return seq == l.seq ? Verdict::kDuplicate : Verdict::kOutOfOrder;
     const Verdict v = seq > l.seq ? Verdict::kAccept : Verdict::kRestart;
     l = Last{seq, capture_ns};
     return v;

@@ -5,6 +5,7 @@
 
 #include "common/error.hpp"
 #include "common/rate_loop.hpp"
+#include "common/log.hpp"
 #include "common/signals.hpp"
 #include "common/thread.hpp"
 #include "domains/master/node/master_summary.hpp"
@@ -66,6 +67,8 @@ nlohmann::json run_master(const MasterConfig& c) {
   const Nanos start = mono_now_ns();
   std::thread net_thread([&] { network.run(stop); });
   std::thread haptic_thread([&] { loop.run(c.rate_hz, c.rt_priority, stop); });
+  // Scripts and tests start the other node on this line (an event, not a guessed sleep).
+  log::info("running on domain %d: haptic loop at %.0f Hz", c.common.domain, c.rate_hz);
 
   // Telemetry on this thread, until the duration, a signal, or a fault of any thread. An exception here must not
   // leave the haptic thread running (or std::thread would terminate): it is caught, and the threads stopped.

@@ -141,6 +141,7 @@ int PushMeter::on_sample(Nanos now_ns, int contact_id, ModelMailbox& mailbox, co
 }
 
 void PushMeter::finish(const TruthBoard* truth) {
+  if (active_ && count_ > 0) pushes_[static_cast<std::size_t>(count_ - 1)].cut = true;
   active_ = false;
   if (!truth) return;
   for (int i = 0; i < count_; ++i) {
@@ -155,7 +156,7 @@ void PushMeter::finish(const TruthBoard* truth) {
     // The remote side stopped (its truth with it) while the operator still pushed the model: both distances are
     // taken up to the last truth seen during the push.
     if (p.seen_last_ns <= p.start_ns) continue;
-    p.truncated = true;
+    p.truncated = p.cut = true;
     p.remote_m = distance(p.truth_start, p.truth_last);
   }
 }
@@ -182,7 +183,8 @@ nlohmann::json PushMeter::summary(const TransparencyMeter& transparency) const {
                         {"local_push_mm", local_mm},
                         {"force_error_rms_n", transparency.push_rms_n(i)},
                         {"pairs", transparency.push_pairs(i)},
-                        {"model_revision", p.revision}};
+                        {"model_revision", p.revision},
+                        {"cut_by_end", p.cut}};
     if (p.remote_m >= 0.0) {
       o["remote_push_mm"] = p.remote_m * 1e3;
       o["mismatch_mm"] = std::abs(compared_mm - p.remote_m * 1e3);

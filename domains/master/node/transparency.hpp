@@ -84,8 +84,9 @@ class PushMeter {
   void finish(const TruthBoard* truth);
   //! [{object_id, start_s, duration_s, local_push_mm, remote_push_mm (with truth), mismatch_mm,
   //!   force_error_rms_n, pairs, model_revision (0: the library's parameters; >= 1: a learned update had
-  //!   arrived by the push's end), observed_s (only for a push that outlived the remote side)}], times from the
-  //!   first push.
+  //!   arrived by the push's end), cut_by_end (touched within kGapS of the run's end, or the
+  //!   remote side stopped during it: its figures cover only part of a push and are not to be judged as a whole
+  //!   one's), observed_s (only for a push that outlived the remote side)}], times from the first push.
   nlohmann::json summary(const TransparencyMeter& transparency) const;
 
  private:
@@ -99,6 +100,7 @@ class PushMeter {
     std::array<double, 2> truth_last{}, model_at_truth_last{};
     Nanos truth_last_ns = 0, seen_last_ns = 0;
     bool truncated = false;  // the remote side stopped during it
+    bool cut = false;        // still touched when the run ended (or truncated)
     double remote_m = -1.0;  // set when the next push starts (the object rests between pushes)
     std::uint32_t revision = 0;  // the learned model revision the object had (received) while touched, latest
   };

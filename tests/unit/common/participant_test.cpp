@@ -22,12 +22,13 @@
 #include "common/dds/qos_check.hpp"
 #include "common/error.hpp"
 #include "tests/support/expect_error.hpp"
+#include "tests/support/unit_domains.hpp"
 #include "tests/support/wait_for.hpp"
 
 namespace mmt::dds {
 namespace {
 
-constexpr int kTestDomain = 91;  // away from the executables' default domain
+constexpr int kTestDomain = test::unit_domain::kProfileChecks;  // profile loading: no samples exchanged
 const std::string kRepoQos = std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml";
 
 std::string write_temp(const std::string& name, const std::string& text) {
@@ -150,8 +151,8 @@ TEST(QosLoading, EndpointProfilesComeFromBesideTheFileUnlessItHasItsOwn) {
 }
 
 TEST(Participant, TransientLocalObjectsReachALateReaderPerKey) {
-  Participant pub(kRepoQos, kTestDomain);
-  Participant sub(kRepoQos, kTestDomain);
+  Participant pub(kRepoQos, test::unit_domain::kTransientLocal);
+  Participant sub(kRepoQos, test::unit_domain::kTransientLocal);
   auto w = pub.make_writer<mmt::msg::ObjectDescriptor>(topic::kObjects, profile::kObjectsWriter);
   for (std::uint32_t id = 1; id <= 20; ++id) {  // more than Fast DDS's default max_instances of 10
     mmt::msg::ObjectDescriptor d;
@@ -205,10 +206,10 @@ TEST(Participant, ReannouncingRepairsAnEndpointAnnouncementThatIsAlwaysLost) {
   lossy.drop_if = [&](const unsigned char* b, std::size_t n) {
     return carries_data(b, n, kSedpSubscriptionsWriter, 1);
   };
-  Participant pub(kRepoQos, kTestDomain + 1, lossy);
+  Participant pub(kRepoQos, test::unit_domain::kReannouncing, lossy);
   ParticipantOptions plain;
   plain.netem = netem::parse_netem_spec("delay 0ms");
-  Participant sub(kRepoQos, kTestDomain + 1, plain);
+  Participant sub(kRepoQos, test::unit_domain::kReannouncing, plain);
   auto w = pub.make_writer<mmt::msg::ObjectPose>(topic::kPoses, profile::kPosesWriter);
   auto r = sub.make_reader<mmt::msg::ObjectPose>(topic::kPoses, profile::kPosesReader);
   EXPECT_TRUE(wait_for([&] { return w->matched() == 1; }, std::chrono::seconds(6)));

@@ -12,12 +12,12 @@
 
 #include "domains/controlled/node/acquisition.hpp"
 #include "domains/controlled/node/startup.hpp"
+#include "tests/support/unit_domains.hpp"
 #include "tests/support/wait_for.hpp"
 
 namespace mmt::controlled::node {
 namespace {
 
-constexpr int kDomain = 97;  // away from the executables' default domain and the other tests'
 const std::string kQos = std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml";
 
 using test::wait_for;
@@ -29,7 +29,7 @@ TEST(TrackingStep, EveryFramePublishesThePoseInTheEnvironmentFrameAndTheTruthApa
   Preprocessor pre(PreprocessConfig{c.tracker.leaf_m, c.roi, c.floor});
   TrackedScene st = initial_poses(c, *source, pre);
   ASSERT_EQ(st.tracks.size(), 1u);
-  dds::Participant participant(kQos, kDomain);
+  dds::Participant participant(kQos, test::unit_domain::kTrackingStepPoses);
   Writers out(participant);
   auto poses = participant.make_reader<mmt::msg::ObjectPose>(dds::topic::kPoses, dds::profile::kPosesReader);
   auto truth = participant.make_reader<mmt::msg::ObjectPose>(dds::topic::kGroundTruth, dds::profile::kPosesReader);
@@ -103,13 +103,13 @@ struct WindowRun {
   std::vector<double> error_mm;
 };
 
-WindowRun run_node(ControlledConfig c, int frames) {
+WindowRun run_node(ControlledConfig c, int frames, int domain) {
   c.fast = true;
   c.frames = static_cast<std::uint64_t>(frames);
   std::unique_ptr<FrameSource> source = make_source(c);
   Preprocessor pre(PreprocessConfig{c.tracker.leaf_m, c.roi, c.floor});
   TrackedScene st = initial_poses(c, *source, pre);
-  dds::Participant participant(kQos, kDomain);
+  dds::Participant participant(kQos, domain);
   Writers out(participant);
   Acquisition acq(c, *source, pre, nullptr, nullptr);
   WindowRun r;
@@ -143,7 +143,7 @@ WindowRun run_node(ControlledConfig c, int frames) {
 TEST(TrackingStep, TheNextFramesArePreprocessedInTheTrackedWindowAndWholeWhileLost) {
   ControlledConfig c;
   c.synthetic.scenario = parse_scenario("hidden");  // a panel hides the box from 2 to 3 s (frames 60 to 90)
-  const WindowRun r = run_node(c, 130);
+  const WindowRun r = run_node(c, 130, test::unit_domain::kTrackingStepWindow);
   const Intrinsics& in = r.in;
   ASSERT_EQ(r.windows.size(), 130u);
   EXPECT_TRUE(r.windows[0].empty()) << "the first frame: nothing tracked yet, the whole frame";
@@ -179,7 +179,7 @@ TEST(TrackingStep, AZeroWindowMarginPreprocessesEveryFrameWhole) {
   ControlledConfig c;
   c.synthetic.scenario = parse_scenario("translate");
   c.window_margin_m = 0.0;  // --window-mm 0
-  const WindowRun r = run_node(c, 12);
+  const WindowRun r = run_node(c, 12, test::unit_domain::kTrackingStepWhole);
   ASSERT_EQ(r.windows.size(), 12u);
   for (std::size_t n = 0; n < r.windows.size(); ++n) {
     EXPECT_TRUE(r.windows[n].empty()) << "frame " << n;

@@ -13,12 +13,13 @@
 
 #include "common/dds/names.hpp"
 #include "common/time.hpp"
+#include "tests/support/unit_domains.hpp"
 #include "tests/support/wire_samples.hpp"
 
 namespace mmt::controlled {
 namespace {
 
-constexpr int kTestDomain = 93;  // away from the executables' default domain and the participant tests'
+constexpr int kTestDomain = test::unit_domain::kSlave;
 const std::string kRepoQos = std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml";
 
 // A point-mass tool at 1 kHz (the plant's step is the slave's only clock-free work).

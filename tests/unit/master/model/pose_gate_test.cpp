@@ -20,7 +20,7 @@ TEST(PoseGate, RejectsDuplicatesAndOvertakenPoses) {
   PoseGate g;
   ASSERT_EQ(g.check(1, 10, kNow - 30 * kMs, kNow), V::kAccept);
   EXPECT_EQ(g.check(1, 10, kNow - 30 * kMs, kNow), V::kDuplicate);
-  EXPECT_EQ(g.check(1, 10, kNow - 20 * kMs, kNow), V::kDuplicate);
+  EXPECT_EQ(g.check(1, 10, kNow - 40 * kMs, kNow), V::kDuplicate);  // its number, no newer stamp
   EXPECT_EQ(g.check(1, 9, kNow - 60 * kMs, kNow), V::kOutOfOrder);   // older frame arrives late
   EXPECT_EQ(g.check(1, 11, kNow - 40 * kMs, kNow), V::kOutOfOrder);  // newer seq, older stamp: inconsistent
   EXPECT_EQ(g.check(1, 11, kNow - 10 * kMs, kNow), V::kAccept);      // a rejected pose leaves the state alone
@@ -47,6 +47,16 @@ TEST(PoseGate, ARestartedPublisherIsAcceptedAndCounted) {
   ASSERT_EQ(g.check(1, 500, kNow - 2000 * kMs, kNow), V::kAccept);
   EXPECT_EQ(g.check(1, 1, kNow - 30 * kMs, kNow), V::kRestart);  // counter starts again, newer stamp
   EXPECT_EQ(g.check(1, 2, kNow - 10 * kMs, kNow), V::kAccept);
+}
+
+// Killed after its first frames and started again, a publisher repeats their numbers with newer stamps: a
+// restart, not duplicates (the master had refused the new node's first poses).
+TEST(PoseGate, APublisherRestartedAtTheSameFrameNumberIsARestartNotADuplicate) {
+  PoseGate g;
+  ASSERT_EQ(g.check(1, 2, kNow - 900 * kMs, kNow), V::kAccept);
+  EXPECT_EQ(g.check(1, 2, kNow - 30 * kMs, kNow), V::kRestart);
+  EXPECT_EQ(g.check(1, 2, kNow - 30 * kMs, kNow), V::kDuplicate);  // that one delivered twice
+  EXPECT_EQ(g.check(1, 3, kNow - 10 * kMs, kNow), V::kAccept);
 }
 
 }  // namespace

@@ -114,6 +114,8 @@ TEST(PushMeter, CutsTheRunIntoPushesAndMeasuresLocalAndRemoteDistances) {
   EXPECT_NEAR(j[1]["remote_push_mm"].get<double>(), 20.0, 1e-9);
   EXPECT_EQ(j[0]["model_revision"].get<int>(), 0);  // felt with the library's parameters
   EXPECT_EQ(j[1]["model_revision"].get<int>(), 1);  // the learned ones had arrived
+  EXPECT_FALSE(j[0]["cut_by_end"].get<bool>());      // it had ended well before the run
+  EXPECT_TRUE(j[1]["cut_by_end"].get<bool>());       // still touched at the run's end: not a whole push
 }
 
 // A push still going on after the remote side stopped (its truth with it) and that saw no truth after its start
@@ -164,6 +166,7 @@ TEST(PushMeter, APushThatOutlivedTheRemoteSideIsComparedUpToTheLastTruthItSaw) {
   EXPECT_NEAR(j[0]["remote_push_mm"].get<double>(), 20.0, 1e-9);
   EXPECT_NEAR(j[0]["mismatch_mm"].get<double>(), 5.0, 1e-9);  // 25 mm of the model then against 20
   EXPECT_NEAR(j[0]["observed_s"].get<double>(), 0.9, 1e-9);
+  EXPECT_TRUE(j[0]["cut_by_end"].get<bool>());
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 # hand-offs, histograms, geometry and the environment frame, summaries, logging, threads. No DDS, no I/O beyond
 # logs: the master's model links only this.
 add_library(mmt_common_core STATIC
-  csv_log.cpp error.cpp geometry.cpp histogram.cpp log.cpp main_support.cpp rate_loop.cpp signals.cpp summary.cpp
+  csv_log.cpp error.cpp geometry.cpp histogram.cpp log.cpp main_support.cpp rate_loop.cpp realtime_loop.cpp signals.cpp
+  summary.cpp
   thread.cpp time.cpp worker_pool.cpp)
 add_library(mmt::common_core ALIAS mmt_common_core)
 target_include_directories(mmt_common_core PUBLIC ${PROJECT_SOURCE_DIR})

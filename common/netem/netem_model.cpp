@@ -11,8 +11,9 @@ const double kParetoMean = kParetoShape / (kParetoShape - 1.0);
 const double kParetoSigma = std::sqrt(kParetoShape / ((kParetoShape - 1.0) * (kParetoShape - 1.0) * (kParetoShape - 2.0)));
 }  // namespace
 
-NetemModel::NetemModel(const NetemSpec& spec)
+NetemModel::NetemModel(const NetemSpec& spec, Nanos start_ns)
     : spec_(spec),
+      start_ns_(start_ns),
       sigma_ns_(spec.distribution == Distribution::kUniform ? static_cast<double>(spec.jitter_ns) / std::sqrt(3.0)
                                                             : static_cast<double>(spec.jitter_ns)),
       rng_(static_cast<std::mt19937::result_type>(spec.seed)) {}
@@ -32,6 +33,15 @@ PacketFate NetemModel::next(Nanos now_ns, std::size_t bytes) {
   const double u_loss = uniform(), u_dup = uniform(), u_reorder = uniform(), u1 = uniform(), u2 = uniform();
   ++counts_.packets;
   PacketFate f;
+  const Nanos since_start = now_ns - start_ns_;
+  if (spec_.outage_ns > 0 && since_start >= spec_.outage_at_ns && since_start < spec_.outage_at_ns + spec_.outage_ns) {
+    ++counts_.dropped;
+    ++counts_.outage_dropped;
+    f.copies = 0;
+    f.due_ns = now_ns;
+    f.outage = true;
+    return f;
+  }
 
   const double rho = spec_.loss_correlation;
   const double p_loss = last_lost_ ? spec_.loss + rho * (1.0 - spec_.loss) : spec_.loss * (1.0 - rho);

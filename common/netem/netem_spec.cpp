@@ -13,7 +13,8 @@ namespace {
 
 const char* kForm =
     "expected tc-netem syntax: delay TIME [JITTER [CORR%]] [distribution normal|pareto], loss P% [CORR%], "
-    "duplicate P%, reorder P%, rate RATE, seed N (e.g. \"delay 50ms 5ms loss 1%\")";
+    "duplicate P%, reorder P%, rate RATE, seed N, outage AT DURATION (e.g. \"delay 50ms 5ms loss 1%\", "
+    "\"delay 40ms outage 8s 2s\")";
 
 class Tokens {
  public:
@@ -148,6 +149,10 @@ NetemSpec parse_netem_spec(std::string_view text) {
       s.reorder = parse_percent(t, t.take("a percentage"), 100.0);
     } else if (key == "rate") {
       s.rate_bps = parse_rate(t, t.take("a rate"));
+    } else if (key == "outage") {
+      s.outage_at_ns = parse_time(t, t.take("a start time (e.g. 8s)"));
+      s.outage_ns = parse_time(t, t.take("a duration (e.g. 2s)"));
+      if (s.outage_ns == 0) t.bad("outage", "its duration must be above 0");
     } else if (key == "seed") {
       const std::string_view v = t.take("a number");
       std::uint64_t seed = 0;
@@ -186,6 +191,7 @@ std::string NetemSpec::describe() const {
     part("rate " + r.str());
   }
   part("seed " + std::to_string(seed));
+  if (outage_ns > 0) part("outage " + format_time(outage_at_ns) + " " + format_time(outage_ns));
   return s.str();
 }
 

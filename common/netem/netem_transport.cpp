@@ -47,7 +47,7 @@ struct NetemDescriptor final : rtps::ChainingTransportDescriptor {
 class NetemTransport final : public rtps::ChainingTransport {
  public:
   explicit NetemTransport(const NetemDescriptor& d)
-      : ChainingTransport(d), descriptor_(d), model_(d.spec), worker_([this] { run(); }) {}
+      : ChainingTransport(d), descriptor_(d), model_(d.spec, steady_now_ns()), worker_([this] { run(); }) {}
 
   ~NetemTransport() override {
     {
@@ -82,6 +82,7 @@ class NetemTransport final : public rtps::ChainingTransport {
     const PacketFate fate = model_.next(steady_now_ns(), size);
     if (fate.copies == 0) {
       stats.dropped.fetch_add(1, std::memory_order_relaxed);
+      if (fate.outage) stats.outage_dropped.fetch_add(1, std::memory_order_relaxed);
       return;
     }
     if (fate.copies > 1) stats.duplicated.fetch_add(1, std::memory_order_relaxed);
@@ -172,7 +173,7 @@ nlohmann::json netem_json(const NetemSpec& spec, const NetemStats& stats) {
   return {{"spec", spec.describe()},          {"received", stats.received.load()},
           {"dropped", stats.dropped.load()},   {"duplicated", stats.duplicated.load()},
           {"reordered", stats.reordered.load()}, {"delivered", stats.delivered.load()},
-          {"purged", stats.purged.load()}};
+          {"purged", stats.purged.load()}, {"outage_dropped", stats.outage_dropped.load()}};
 }
 
 std::shared_ptr<rtps::TransportDescriptorInterface> make_netem_transport(const NetemSpec& spec,

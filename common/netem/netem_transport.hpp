@@ -33,6 +33,7 @@ struct NetemStats {
   std::atomic<std::uint64_t> reordered{0};
   std::atomic<std::uint64_t> delivered{0};   //!< handed to Fast DDS (duplicates count twice)
   std::atomic<std::uint64_t> purged{0};      //!< queued when their channel closed
+  std::atomic<std::uint64_t> outage_dropped{0};  //!< of `dropped`: arrived during the spec's outage
   //! Optional wire tap: sees every received datagram's bytes as they arrived (before any fate), on the receive
   //! thread. Set before the participant is created and never changed after (the tests' plaintext check).
   std::function<void(const unsigned char* bytes, std::size_t size)> tap;
@@ -41,7 +42,8 @@ struct NetemStats {
   std::function<bool(const unsigned char* bytes, std::size_t size)> drop_if;
 };
 
-//! The summary-JSON object of an emulator: {spec, received, dropped, duplicated, reordered, delivered, purged}.
+//! The summary-JSON object of an emulator: {spec, received, dropped, duplicated, reordered, delivered, purged,
+//! outage_dropped}.
 nlohmann::json netem_json(const NetemSpec& spec, const NetemStats& stats);
 
 //! A transport descriptor for DomainParticipantQos::transport().user_transports.

@@ -3,10 +3,14 @@
 # side's receive path. Samples both processes' resident memory every SAMPLE_S seconds and reports, from the two
 # summaries and the samples: the RSS trend after a warm-up (least-squares slope, KiB/min) and its growth, the
 # haptic loop's worst gap against GAP_BOUND_MS, overruns, poses received/published, rejections and DDS health.
+# With TELEOP=1 it is the teleoperation soak (issue 39; 30 minutes is the figure asked for): the remote world and
+# its slave, the push script pushing alternately (the box goes back and forth, so it never leaves the reach), and
+# per push: did it arrive, and the model's error after it — first and last ten minutes compared (no growth).
 # A figure, not a test: it prints verdicts and writes soak.json, and exits non-zero only if a process failed.
 #
 #   tests/bench/soak.sh [MINUTES]        env: OUT_DIR, SAMPLE_S (5), WARMUP_S (60), GAP_BOUND_MS (5),
-#                                             NETEM ("loss 1%"), DOMAIN (140), BUILD_DIR (build)
+#                                             NETEM ("loss 1%"; with TELEOP "delay 40ms 2ms"), DOMAIN (140),
+#                                             BUILD_DIR (build), TELEOP (0)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 if [[ "${1:-}" == -h || "${1:-}" == --help ]]; then sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
@@ -17,16 +21,22 @@ BIN=${BUILD_DIR:-build}/bin
 OUT=${OUT_DIR:-$(mktemp -d /tmp/mmt-soak.XXXXXX)}
 mkdir -p "$OUT"
 SAMPLE_S=${SAMPLE_S:-5}
-NETEM=${NETEM:-loss 1%}
+TELEOP=${TELEOP:-0}
+if [ "$TELEOP" = 1 ]; then NETEM=${NETEM:-delay 40ms 2ms}; else NETEM=${NETEM:-loss 1%}; fi
+master_args=(); controlled_args=(--scenario combined)
+if [ "$TELEOP" = 1 ]; then
+  master_args=(--sim-script push --sim-push-pattern alternate --workspace-scale 4)
+  controlled_args=(--scenario teleop)
+fi
 DOMAIN=${DOMAIN:-140}
 SECONDS_TOTAL=$(python3 -c "print(max(1, round($MINUTES * 60)))")
 
 echo "soak: ${SECONDS_TOTAL} s, --netem \"$NETEM\" on both sides, domain $DOMAIN; output in $OUT"
 "$BIN/mmt-master" --evaluate --duration $((SECONDS_TOTAL + 3)) --domain "$DOMAIN" --netem "$NETEM seed 11" \
-  --summary-json "$OUT/master.json" >"$OUT/master.log" 2>&1 &
+  "${master_args[@]}" --summary-json "$OUT/master.json" >"$OUT/master.log" 2>&1 &
 master=$!
-sleep 1
-"$BIN/mmt-controlled" --duration "$SECONDS_TOTAL" --domain "$DOMAIN" --scenario combined --netem "$NETEM seed 12" \
+until grep -q "running on domain" "$OUT/master.log" 2>/dev/null; do kill -0 $master 2>/dev/null || break; sleep 0.1; done
+"$BIN/mmt-controlled" --duration "$SECONDS_TOTAL" --domain "$DOMAIN" "${controlled_args[@]}" --netem "$NETEM seed 12" \
   --summary-json "$OUT/controlled.json" >"$OUT/controlled.log" 2>&1 &
 controlled=$!
 trap 'kill "$master" "$controlled" 2>/dev/null' EXIT INT TERM
@@ -74,6 +84,15 @@ report = {
     "model_error_mm": m.get("model_error_mm"), "tracking_error_mm": c.get("error_mm"),
     "netem": {"master": m.get("netem"), "controlled": c.get("netem")},
 }
+pushes = [p for p in m.get("pushes", []) if not p.get("cut_by_end")]
+if pushes:
+    arrived = [p for p in pushes if p.get("remote_push_mm", 0) >= 5.0]
+    third = max(1, len(pushes) // 3)
+    first = [p["mismatch_mm"] for p in pushes[:third] if "mismatch_mm" in p]
+    last = [p["mismatch_mm"] for p in pushes[-third:] if "mismatch_mm" in p]
+    mean = lambda v: sum(v) / len(v) if v else float("nan")
+    report["pushes"] = {"count": len(pushes), "arrived": len(arrived), "mismatch_first_third_mm": mean(first),
+                        "mismatch_last_third_mm": mean(last)}
 json.dump(report, open(f"{out}/soak.json", "w"), indent=1)
 print(f"soak over {report['minutes']:.1f} min at {report['netem_spec']}:")
 for name, t in report["rss"].items():
@@ -92,5 +111,9 @@ print(f"  poses: {p['received']}/{p['published']} received, {p['rejected']} reje
 if m.get("model_error_mm") and c.get("error_mm"):
     print(f"  model error {m['model_error_mm']['mean']:.1f} mm mean / {m['model_error_mm']['max']:.1f} mm max; "
           f"tracking error {c['error_mm']['mean']:.2f} mm mean")
+if "pushes" in report:
+    q = report["pushes"]
+    print(f"  pushes: {q['arrived']} of {q['count']} arrived (>= 5 mm); mismatch model vs remote "
+          f"{q['mismatch_first_third_mm']:.2f} mm in the first third, {q['mismatch_last_third_mm']:.2f} mm in the last")
 print(f"  written: {out}/soak.json, {out}/rss.csv")
 PY

@@ -3,7 +3,7 @@
 find_package(PNG REQUIRED)  # view_test reads the screenshots
 add_executable(integration_tests exit_codes_test.cpp network_test.cpp track_eval_test.cpp two_domains_test.cpp faults_test.cpp
   view_test.cpp hostile_peer_test.cpp teleop_test.cpp lost_tracking_test.cpp
-  handover_test.cpp any_object_test.cpp)
+  handover_test.cpp any_object_test.cpp push_faults_test.cpp)
 target_link_libraries(integration_tests PRIVATE mmt_test_support mmt::common nlohmann_json::nlohmann_json PNG::PNG
                                                 mmt::warnings)
 target_compile_definitions(integration_tests PRIVATE

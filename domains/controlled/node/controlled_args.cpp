@@ -38,6 +38,8 @@ void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave,
   cli.option("slave-handover-speed", "M/S", &c.slave_config.handover_speed_m_s,
              "after command passes to another operator station, the tool moves at most this fast until it reached "
              "the new station's command", 0.001, 1.0);
+  cli.option("slave-rt-priority", "P", &c.slave_config.rt_priority,
+             "SCHED_FIFO priority of the slave's 1 kHz control thread where the host permits it (0 = off)", 0, 99);
   cli.flag("no-estimation", &no_estimation,
            "do not learn the pushed box's friction and mass at the slave (estimation is on with the slave)");
   cli.option("estimation-deadband", "FRACTION", &c.deadband.fraction,
@@ -114,8 +116,7 @@ void refuse_inapplicable(const CliParser& cli, const ControlledConfig& c, bool n
   for (const char* o : {"world-friction", "world-mass-scale"})
     cli.only_with(o, world, "--scenario teleop (the simulated remote world)");
   for (const char* o : {"slave-max-force", "slave-stiffness", "slave-command-filter", "slave-apparent-mass",
-                        "slave-command-timeout",
-                        "slave-handover-speed", "no-estimation"})
+                        "slave-command-timeout", "slave-handover-speed", "slave-rt-priority", "no-estimation"})
     cli.only_with(o, c.slave, "the simulated slave (--scenario teleop, or --slave sim)");
   cli.only_with("estimation-deadband", c.slave && !no_estimation,
                 "the slave's estimation (--scenario teleop, without --no-estimation)");

@@ -4,7 +4,7 @@
 
 #include "common/dds/convert.hpp"
 #include "common/dds/names.hpp"
-#include "common/rate_loop.hpp"
+#include "common/realtime_loop.hpp"
 #include "common/summary.hpp"
 #include "common/thread.hpp"
 
@@ -36,14 +36,13 @@ void Slave::run(const std::atomic<bool>& stop) {
   std::thread io;
   try {
     io = std::thread([this, &stop] { run_io(stop); });
-    set_thread_name("mmt-slave");
     MonotonicClock clock;
-    RateLoop loop(clock, from_seconds(1.0 / control_.config().rate_hz));
-    loop.start();
-    while (!stop.load() && !io_failed_.load(std::memory_order_acquire)) {
-      control_.tick(wall_now_ns());
-      loop.wait();
-    }
+    realtime_ = run_realtime("mmt-slave", clock, wall_now_ns() - clock.now_ns(), control_.config().rate_hz,
+                             control_.config().rt_priority, stop, [this](Nanos stamp) {
+                               control_.tick(stamp);
+                               return !io_failed_.load(std::memory_order_acquire);
+                             });
+    if (!realtime_.fault.empty()) error_ = "slave: " + realtime_.fault;
   } catch (const std::exception& e) {
     error_ = std::string("slave: ") + e.what();
   }
@@ -148,6 +147,7 @@ nlohmann::json Slave::summary() const {
                       {"max_force_n", config.impedance.max_force_n},
                       {"max_actuation_n", st.max_actuation_n},
                       {"saturated_ticks", st.saturated_ticks}};
+  j.update(realtime_json(realtime_));  // rate, period error, overruns, scheduling: the master's keys
   j["contact_force_n"] = stats_json(control_.contact_force_mn(), 1e-3);
   j["tracking_error_mm"] = stats_json(control_.tracking_error_um(), 1e-3);
   return j;

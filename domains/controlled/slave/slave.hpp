@@ -23,6 +23,7 @@
 
 #include "common/csv_log.hpp"
 #include "common/dds/participant.hpp"
+#include "common/realtime_loop.hpp"
 #include "domains/controlled/slave/plant.hpp"
 #include "domains/controlled/slave/slave_control.hpp"
 
@@ -75,6 +76,7 @@ class Slave {
   std::atomic<bool> io_failed_{false};
   std::string io_error_;  // written before io_failed_ (release)
   std::string error_;
+  RealtimeRun realtime_{.realtime_status = "not started"};  // the control thread's, after run()
 };
 
 }  // namespace mmt::controlled

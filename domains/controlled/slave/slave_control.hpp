@@ -37,6 +37,7 @@ struct SlaveConfig {
   double command_timeout_s = 0.1;  //!< --slave-command-timeout: hold still after this long without a command
   double handover_speed_m_s = 0.1;  //!< --slave-handover-speed: the tool's top speed until it reached a new owner's command
   double rate_hz = 1000.0;         //!< control and world rate
+  int rt_priority = 80;            //!< --slave-rt-priority: SCHED_FIFO of the control thread where permitted; 0 = off
   int publish_every = 2;           //!< mmt/slave every this many ticks (500 Hz)
   std::string log_dir;             //!< --log DIR: slave.csv, one row per published state; estimation.csv
   bool estimation = true;          //!< --no-estimation: learn nothing

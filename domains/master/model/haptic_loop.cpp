@@ -1,11 +1,9 @@
 #include "domains/master/model/haptic_loop.hpp"
 
-#include <sys/mman.h>
-
 #include <cmath>
 
 #include "common/error.hpp"
-#include "common/thread.hpp"
+#include "common/realtime_loop.hpp"
 
 namespace mmt::master {
 namespace {
@@ -62,6 +60,9 @@ bool HapticLoop::tick(Nanos now_ns) {
   apply_parameters();
   if (const int push = push_request_.exchange(-1, std::memory_order_relaxed); push >= 0) {
     world_.set_pushable(push == 1);
+    // Turned off while the operator touches a body: the robot no longer follows, the touch is let go.
+    if (push == 0 && pushable_.load(std::memory_order_relaxed) && last_force_.squaredNorm() > 0.0) releasing_ = true;
+    if (push == 1) releasing_ = false;
     pushable_.store(push == 1, std::memory_order_relaxed);
   }
 
@@ -81,7 +82,8 @@ bool HapticLoop::tick(Nanos now_ns) {
 
   const Eigen::Vector3d device_env = mapping_.to_environment(state_.position);
   const Eigen::Vector3d device_velocity_env = mapping_.scale * (mapping_.rotation * state_.velocity);
-  const ProxyOutput out = proxy_.update(world_, device_env, device_velocity_env);
+  ProxyOutput out = proxy_.update(world_, device_env, device_velocity_env);
+  out.force = shape_force(out.force, out.in_contact);
   if (!device_.write(mapping_.force_to_device(out.force))) {
     ++stats_.device_faults;
     device_.write(Eigen::Vector3d::Zero());
@@ -131,6 +133,18 @@ bool HapticLoop::tick(Nanos now_ns) {
   t.correction_step_n = correction_step;
   if (!telemetry_.push(t)) ++stats_.telemetry_dropped;
   return true;
+}
+
+Eigen::Vector3d HapticLoop::shape_force(const Eigen::Vector3d& rendered, bool in_contact) {
+  if (releasing_ && !in_contact) releasing_ = false;  // the operator left the contact: render in full again
+  const double step = 1.0 / kReleaseTicks;
+  release_gain_ = releasing_ ? std::max(0.0, release_gain_ - step) : std::min(1.0, release_gain_ + step);
+  if (!in_contact && !releasing_) release_gain_ = 1.0;  // a new contact starts in full
+  Eigen::Vector3d f = release_gain_ * rendered;
+  const Eigen::Vector3d change = f - last_force_;
+  const double n = change.norm();
+  if (n > kMaxForceStepN) f = last_force_ + change * (kMaxForceStepN / n);
+  return f;
 }
 
 // Where the operator looks: the aimed-at body's centre and its axis-aligned half extents (device frame).
@@ -224,30 +238,17 @@ void HapticLoop::run(double rate_hz, int rt_priority, const std::atomic<bool>& s
 void HapticLoop::run(Clock& clock, Nanos wall_offset_ns, double rate_hz, int rt_priority,
                      const std::atomic<bool>& stop) {
   MMT_THROW_UNLESS(rate_hz > 0.0 && std::isfinite(rate_hz), "HapticLoop::run: rate_hz must be > 0");
-  set_thread_name("mmt-haptic");
-  realtime_status_ = rt_priority > 0 ? try_realtime_priority(rt_priority) : "disabled by configuration";
-  // Resident memory: a first touch of a page (the telemetry ring, the histograms) would fault, and a fault waits
-  // while another thread maps memory (Fast DDS maps a shared-memory segment per discovered peer): measured
-  // 100 ms stalls without this.
-  memory_locked_ = rt_priority > 0 && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-  RateLoop loop(clock, from_seconds(1.0 / rate_hz));
-  loop.start();
-  try {
-    while (!stop.load(std::memory_order_relaxed)) {
-      if (!tick(clock.now_ns() + wall_offset_ns)) {
-        // A faulty device gets zero force and the loop stops cleanly rather than rendering blind.
-        fail("the haptic device reported a fault; the force was zeroed and the loop stopped", true);
-        break;
-      }
-      loop.wait();
-    }
-  } catch (const std::exception& e) {
-    fail(std::string("haptic loop: ") + e.what() + "; the force was zeroed and the loop stopped", false);
-  } catch (...) {
-    fail("haptic loop: unknown exception; the force was zeroed and the loop stopped", false);
-  }
+  // Resident memory matters here: a first touch of a page (the telemetry ring, the histograms) would fault, and
+  // a fault waits while another thread maps memory (Fast DDS maps a segment per discovered peer): measured 100 ms
+  // stalls without it.
+  realtime_ = run_realtime("mmt-haptic", clock, wall_offset_ns, rate_hz, rt_priority, stop,
+                                     [this](Nanos stamp) { return tick(stamp); });
+  // A faulty device gets zero force and the loop stops cleanly rather than rendering blind.
+  if (realtime_.stopped_by_tick)
+    fail("the haptic device reported a fault; the force was zeroed and the loop stopped", true);
+  if (!realtime_.fault.empty())
+    fail("haptic loop: " + realtime_.fault + "; the force was zeroed and the loop stopped", false);
   device_.write(Eigen::Vector3d::Zero());
-  loop_stats_ = loop.stats();
 }
 
 void HapticLoop::fail(std::string reason, bool device) {

@@ -8,6 +8,12 @@
 // axial body (a can, the mailbox's symmetry) only the axis and the position are corrected: its spin about the axis
 // is unobservable to the tracker, so the target keeps the model's (a can rolling on its side rolls on its own
 // contacts, not on the tracker's guess).
+// The force the hand gets is shaped last, so that nothing upstream can jolt it: it changes by at most
+// kMaxForceStepN per tick (500 N/s at 1 kHz: a contact at any speed a hand moves renders unchanged, a step — a
+// proxy popping free, a body that vanished, a saturated push let go — becomes a ramp), and when pushing in the
+// model turns off while the operator touches a body (the slave or the remote side left mid-push) the force ramps
+// out over kReleaseTicks and stays out until the operator leaves that contact: the proxy lets go rather than
+// press the hand against a model no robot follows any more. Pushing back on mid-contact ramps it in again.
 // tick() never allocates, locks, sleeps or touches DDS (a unit test counts allocations); run() owns the timing
 // (absolute deadlines, SCHED_FIFO when permitted). Telemetry leaves through a lock-free ring.
 #include <atomic>
@@ -17,6 +23,7 @@
 #include "common/histogram.hpp"
 #include "common/lockfree.hpp"
 #include "common/rate_loop.hpp"
+#include "common/realtime_loop.hpp"
 #include "domains/master/devices/haptic_device.hpp"
 #include "domains/master/model/haptic_proxy.hpp"
 #include "domains/master/model/model_mailbox.hpp"
@@ -79,6 +86,10 @@ class HapticLoop {
   static constexpr int kSeqLockAttempts = 16;
   //! A tracked pose with lower quality says "lost": the body is held still and goes stale.
   static constexpr float kMinQuality = 0.05f;
+  //! The most the felt force changes in one tick, N.
+  static constexpr double kMaxForceStepN = 0.5;
+  //! Ticks over which the force ramps out (or back in) when pushing in the model turns off (on) in contact.
+  static constexpr int kReleaseTicks = 500;
 
   HapticLoop(PhysicsWorld& world, GodObjectProxy& proxy, HapticDevice& device, ModelMailbox& mailbox,
              const WorkspaceMapping& mapping);
@@ -95,11 +106,13 @@ class HapticLoop {
 
   const HapticStats& stats() const { return stats_; }
   //! Valid after run(): period and compute statistics of the loop.
-  const RateLoopStats& loop_stats() const { return loop_stats_; }
+  const RateLoopStats& loop_stats() const { return realtime_.loop; }
+  //! Valid after run(): the real-time loop's report (scheduling, memory lock, period statistics).
+  const RealtimeRun& realtime_run() const { return realtime_; }
   //! Empty when SCHED_FIFO was granted, else why not.
-  const std::string& realtime_status() const { return realtime_status_; }
+  const std::string& realtime_status() const { return realtime_.realtime_status; }
   //! Valid after run() started: the process memory was locked resident (mlockall), as real time asks.
-  bool memory_locked() const { return memory_locked_; }
+  bool memory_locked() const { return realtime_.memory_locked; }
   SpscRing<TelemetrySample, 4096>& telemetry() { return telemetry_; }
   //! run() stopped by itself: a device fault or an exception (any thread). The force was zeroed.
   bool failed() const { return failed_.load(std::memory_order_acquire); }
@@ -150,13 +163,14 @@ class HapticLoop {
   bool device_fault_ = false;  // written before failed_ (release), read after it (acquire)
   std::string fault_reason_;
   Eigen::Vector3d last_force_ = Eigen::Vector3d::Zero();
+  double release_gain_ = 1.0;   // 1: rendered in full; ramps to 0 while a contact is let go
+  bool releasing_ = false;      // pushing turned off during the current contact
+  Eigen::Vector3d shape_force(const Eigen::Vector3d& rendered, bool in_contact);
   int slots_ = 0;
   DeviceState state_{};
   Nanos last_tick_ns_ = 0;
   HapticStats stats_;
-  RateLoopStats loop_stats_;
-  std::string realtime_status_ = "not started";
-  bool memory_locked_ = false;
+  RealtimeRun realtime_{.realtime_status = "not started"};
   SpscRing<TelemetrySample, 4096> telemetry_;
 };
 

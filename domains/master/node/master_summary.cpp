@@ -53,28 +53,19 @@ void add_model_error(nlohmann::json& j, const ModelErrorMeter& m) {
 // The haptic loop's figures (summary `haptic`).
 nlohmann::json haptic_json(const MasterConfig& c, const HapticLoop& loop, const PhysicsWorld& world) {
   const HapticStats& hs = loop.stats();
-  const RateLoopStats& ls = loop.loop_stats();
-  nlohmann::json j;
-  j = {{"ticks", hs.ticks},
-                 {"rate_hz", ls.rate_hz()},
+  nlohmann::json j = realtime_json(loop.realtime_run());
+  j.update(nlohmann::json{{"ticks", hs.ticks},
                  {"target_rate_hz", c.rate_hz},
                  {"period_us", stats_json(hs.period_ns, 1e-3)},
                  {"gaps_over_ms",  // ticks that came this long after the previous one (loop stalls)
                   {{"2", hs.period_ns.count_above(2'000'000)},
                    {"5", hs.period_ns.count_above(5'000'000)},
                    {"20", hs.period_ns.count_above(20'000'000)}}},
-                 {"period_error_us", stats_json(ls.wake_late_ns, 1e-3)},
-                 {"compute_us", stats_json(ls.compute_ns, 1e-3)},
-                 {"overruns", ls.overruns},
-                 {"skipped", ls.skipped},
-                 {"realtime", loop.realtime_status().empty()},
-                 {"realtime_note", loop.realtime_status().empty() ? "SCHED_FIFO" : loop.realtime_status()},
-                 {"memory_locked", loop.memory_locked()},
                  {"dropped_substeps", world.dropped_substeps()},
                  {"device_faults", hs.device_faults},
                  {"bodies_refused", hs.bodies_refused},
                  {"seqlock_gave_up", hs.seqlock_gave_up},
-                 {"telemetry_dropped", hs.telemetry_dropped}};
+                 {"telemetry_dropped", hs.telemetry_dropped}});
   return j;
 }
 

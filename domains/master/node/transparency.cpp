@@ -79,7 +79,11 @@ nlohmann::json TransparencyMeter::summary() const {
                         {"pairs", phase_pairs_[p]},
                         {"share", sum_sq_ > 0.0 ? phase_sum_sq_[p] / sum_sq_ : 0.0}};
   }
+  // In just-noticeable differences: a hand tells forces apart from ~10 % of the force it holds (Pang, Tan &
+  // Durlach 1991; Allin, Matsuoka & Klatzky 2002), so 1 JND is the error the operator cannot feel.
+  const double jnd_n = kJndFraction * felt_sum_ / n;
   return {{"force_error_n", e},
+          {"force_error_jnd", pairs_ > 0 && jnd_n > 0.0 ? rms_n() / jnd_n : 0.0},
           {"force_error_phases", phases},
           {"pairs", pairs_},
           {"unmatched", unmatched_},

@@ -33,7 +33,10 @@ class TransparencyMeter {
 
   std::uint64_t pairs() const { return pairs_; }
   double rms_n() const;
-  //! {force_error_n {rms, p99, max, count}, force_error_phases {onset, steady, release: {rms_n, pairs,
+  //! The force just-noticeable difference as a fraction of the force held.
+  static constexpr double kJndFraction = 0.10;
+  //! {force_error_n {rms, p99, max, count}, force_error_jnd (rms over kJndFraction of the mean felt force in
+  //! contact; 0 without pairs), force_error_phases {onset, steady, release: {rms_n, pairs,
   //! share (of the squared error)}}, pairs, unmatched, felt_force_mean_n, slave_force_mean_n}
   nlohmann::json summary() const;
   static constexpr int kMaxPushes = 256;

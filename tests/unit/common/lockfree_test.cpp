@@ -27,11 +27,17 @@ TEST(SeqLock, ReaderNeverSeesATornValue) {
   SeqLock<Triple> s;
   std::atomic<bool> done{false};
   std::thread writer([&] {
-    for (std::uint64_t n = 1; !done; ++n) s.store({n, 2 * n, 3 * n});
+    for (std::uint64_t n = 1; !done; ++n) {
+      s.store({n, 2 * n, 3 * n});
+      if (n % 16 == 0) std::this_thread::yield();
+    }
   });
   std::uint64_t torn = 0, distinct = 0, last = 0;
-  // Read until many different values were seen, so the reads really overlapped the writes.
-  for (std::uint64_t reads = 0; distinct < 10000 && reads < 500'000'000; ++reads) {
+  // Read until many different values were seen, so the reads really overlapped the writes. Both threads yield
+  // now and then: on a loaded host that leaves them one core between them, they still interleave thousands of
+  // times (without, a busy 2-core CI host gave 783 distinct values in 4.5 s).
+  for (std::uint64_t reads = 0; distinct < 10000 && reads < 2'000'000'000; ++reads) {
+    if (reads % 256 == 0) std::this_thread::yield();
     if (auto v = s.load()) {
       torn += (v->b != 2 * v->a || v->c != 3 * v->a);
       distinct += v->a != last;

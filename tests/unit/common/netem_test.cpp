@@ -101,6 +101,9 @@ TEST(NetemSpec, BadTokenIsNamedInTheError) {
       {"delay 10ms delay 20ms", "'delay'"},      // twice
       {"delay -5ms", "'-5ms'"},
       {"seed x", "'x'"},
+      {"outage 8s", "'8s' needs a duration"},   // the duration is missing
+      {"outage 8 2s", "'8'"},                   // no unit
+      {"outage 8s 0s", "'outage'"},             // an outage of no length
   };
   for (const auto& [spec, token] : cases) {
     try {
@@ -179,6 +182,30 @@ TEST(NetemModel, SameSeedSameFate) {
   EXPECT_EQ(a.dropped, b.dropped);
   EXPECT_EQ(a.due, b.due);
   EXPECT_NE(a.dropped, c.dropped);
+}
+
+// An outage drops everything that arrives in [start + AT, start + AT + DURATION) on the emulator's clock, and
+// the link is as before after it (delay kept, nothing else dropped); it round-trips through describe().
+TEST(NetemModel, AnOutageDropsEverythingInItsWindowOnly) {
+  const NetemSpec spec = parse_netem_spec("delay 40ms outage 8s 2s");
+  EXPECT_EQ(spec.outage_at_ns, 8'000'000'000);
+  EXPECT_EQ(spec.outage_ns, 2'000'000'000);
+  EXPECT_EQ(parse_netem_spec(spec.describe()).outage_ns, spec.outage_ns) << spec.describe();
+  constexpr Nanos kStart = 5'000'000'000;  // the emulator's creation, on the caller's clock
+  NetemModel m(spec, kStart);
+  int dropped_inside = 0, dropped_outside = 0, inside = 0;
+  for (Nanos t = 0; t < 12'000'000'000; t += 10 * kMs) {
+    const PacketFate f = m.next(kStart + t, 100);
+    const bool in_window = t >= 8'000'000'000 && t < 10'000'000'000;
+    inside += in_window;
+    if (f.copies == 0) (in_window ? dropped_inside : dropped_outside)++;
+    EXPECT_EQ(f.outage, in_window) << t;
+    if (f.copies > 0) EXPECT_EQ(f.due_ns, kStart + t + 40 * kMs) << t;
+  }
+  EXPECT_EQ(inside, 200);
+  EXPECT_EQ(dropped_inside, inside);
+  EXPECT_EQ(dropped_outside, 0);
+  EXPECT_EQ(m.counts().outage_dropped, 200u);
 }
 
 // Packet N's fate depends on the seed and N only: arrival times change due times, never which packets drop.

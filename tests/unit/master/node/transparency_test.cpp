@@ -44,6 +44,8 @@ TEST(TransparencyMeter, PairsBySeqAndSplitsOnsetSteadyAndRelease) {
   const double total = 1.0 + 0.04 + 0.25;
   EXPECT_NEAR(p["onset"]["share"].get<double>(), 1.0 / total, 1e-9);
   EXPECT_NEAR(j["force_error_n"]["rms"].get<double>(), std::sqrt(total / 4.0), 1e-6);
+  // In JNDs: the rms over 10 % of the mean felt force in contact ((1 + 1 + 1.2 + 0) / 4 = 0.8 N).
+  EXPECT_NEAR(j["force_error_jnd"].get<double>(), std::sqrt(total / 4.0) / (0.1 * 0.8), 1e-6);
 }
 
 TEST(TransparencyMeter, HoldingStatesAndUnsentSeqsAreNotPaired) {

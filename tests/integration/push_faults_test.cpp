@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
@@ -28,6 +29,7 @@ const std::vector<std::string> kNetem = {"--netem", "delay 40ms 2ms"};
 
 std::vector<std::string> controlled(const std::string& domain, int duration_s, const std::string& dir,
                                     const std::vector<std::string>& extra = kNetem) {
+  std::filesystem::create_directories(dir);
   std::vector<std::string> c = {MMT_CONTROLLED_BIN, "--duration", std::to_string(duration_s), "--domain", domain,
                                 "--scenario", "teleop", "--log", dir, "--summary-json", dir + "/controlled.json"};
   c.insert(c.end(), extra.begin(), extra.end());
@@ -36,6 +38,7 @@ std::vector<std::string> controlled(const std::string& domain, int duration_s, c
 
 std::vector<std::string> master(const std::string& domain, int duration_s, const std::string& dir,
                                 const std::vector<std::string>& extra = kNetem) {
+  std::filesystem::create_directories(dir);
   std::vector<std::string> m = {MMT_MASTER_BIN, "--duration", std::to_string(duration_s), "--domain", domain,
                                 "--sim-script", "push", "--evaluate", "--rt-priority", "0", "--log", dir,
                                 "--summary-json", dir + "/master.json"};

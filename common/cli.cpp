@@ -56,6 +56,22 @@ std::string with_default(std::string help, const T& value) {
   return help + " (default " + s.str() + ")";
 }
 
+// Levenshtein distance: how many one-character edits turn `a` into `b`.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
 }  // namespace
 
 CliParser::CliParser(std::string program, std::string description)
@@ -139,7 +155,11 @@ bool CliParser::parse(int argc, const char* const* argv) {
       break;
     }
     const Option* o = find(arg);
-    if (o == nullptr) throw ConfigError("unknown option --" + std::string(arg) + "; see " + program_ + " --help");
+    if (o == nullptr) throw ConfigError("unknown option --" + std::string(arg) + nearest(arg) + "; see " + program_ +
+                                        " --help");
+    // A second value would silently replace the first: the user meant one of them, so ask which.
+    if (given(o->name))
+      throw ConfigError("--" + o->name + " is given twice; give it once (with the value you mean)");
     given_.emplace_back(o->name);
     if (o->metavar.empty()) {
       if (has_value) throw ConfigError("--" + std::string(arg) + " takes no value");
@@ -153,6 +173,18 @@ bool CliParser::parse(int argc, const char* const* argv) {
     o->set(value);
   }
   return true;
+}
+
+std::string CliParser::nearest(std::string_view typed) const {
+  // Close enough to be a typo: a third of the name's length (at least one edit), e.g. --scenarioo, --duraton.
+  const std::size_t limit = std::max<std::size_t>(1, typed.size() / 3);
+  std::string best;
+  std::size_t best_distance = limit + 1;
+  for (const auto& o : options_) {
+    const std::size_t d = edit_distance(typed, o.name);
+    if (d < best_distance) best_distance = d, best = o.name;
+  }
+  return best.empty() ? "" : " (did you mean --" + best + "?)";
 }
 
 bool CliParser::given(std::string_view name) const {
@@ -180,7 +212,8 @@ std::string CliParser::help() const {
     s << o.help << "\n";
   }
   s << "  -h, --help                  show this help\n"
-    << "\nexit codes: 0 ok, 2 bad usage or configuration, 1 runtime failure\n";
+    << "\neach option at most once (a repeated one is refused, not last-wins)\n"
+    << "exit codes: 0 ok, 2 bad usage or configuration, 1 runtime failure\n";
   return s.str();
 }
 
@@ -212,8 +245,12 @@ void add_common_options(CliParser& cli, CommonOptions& o) {
     int port = 0;
     const auto port_text = colon == std::string_view::npos ? std::string_view{} : v.substr(colon + 1);
     const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
-    bool ok = q.size() == 4 && ec == std::errc() && end == port_text.data() + port_text.size() && port > 0 && port < 65536;
+    const bool port_ok = ec == std::errc() && end == port_text.data() + port_text.size() && port > 0 && port < 65536;
+    bool ok = q.size() == 4;
     for (const double x : q) ok = ok && x >= 0 && x <= 255 && x == std::floor(x);
+    if (ok && !port_ok)  // a good address with a bad port: say which part is wrong
+      throw ConfigError("--discovery-server '" + std::string(v) + "': the port '" + std::string(port_text) +
+                        "' is not one of 1-65535; give the port the server listens on, e.g. " + addr + ":11811");
     if (!ok)
       throw ConfigError("--discovery-server '" + std::string(v) +
                         "': use ADDR:PORT with an IPv4 address, e.g. 203.0.113.7:11811 (where `fastdds discovery -i 0 "

@@ -32,7 +32,8 @@ class CliParser {
   //! Custom option: `set` parses the value and throws ConfigError when it is bad.
   void custom(std::string name, std::string metavar, std::function<void(std::string_view)> set, std::string help);
 
-  //! Parses argv. Returns false when -h/--help was given (print help()); throws ConfigError on bad usage.
+  //! Parses argv. Returns false when -h/--help was given (print help()); throws ConfigError on bad usage: an
+  //! unknown option (naming the nearest valid one), a missing or bad value, an option given twice.
   bool parse(int argc, const char* const* argv);
   std::string help() const;
 
@@ -52,6 +53,8 @@ class CliParser {
     std::function<void(std::string_view)> set;
   };
   const Option* find(std::string_view name) const;
+  //! " (did you mean --NAME?)" for the option nearest to `typed` by edit distance, or "" when none is close.
+  std::string nearest(std::string_view typed) const;
 
   std::string program_;
   std::string description_;

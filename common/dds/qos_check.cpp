@@ -57,8 +57,20 @@ bool defines_endpoint_profiles(const std::string& path) {
 
 void check_qos_elements(const std::string& path) {
   tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) return;  // the loader says what is wrong
+  const tinyxml2::XMLError loaded = doc.LoadFile(path.c_str());
+  // A missing file is the loader's to name; a file that is there but not XML made Fast DDS say "Error opening".
+  if (loaded == tinyxml2::XML_ERROR_FILE_NOT_FOUND || loaded == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED) return;
+  if (loaded != tinyxml2::XML_SUCCESS)
+    throw ConfigError("QoS file '" + path + "' is not well-formed XML (" + (doc.ErrorStr() ? doc.ErrorStr() : "?") +
+                      "); mend it (is it cut short?) or give another --qos file");
   const tinyxml2::XMLElement* root = doc.RootElement();
+  // qos/secure.xml itself is a template: its certificate paths read @SECURITY_DIR@ until make-security.sh fills them.
+  tinyxml2::XMLPrinter text;
+  doc.Print(&text);
+  if (std::string_view(text.CStr()).find("file://@SECURITY_DIR@") != std::string_view::npos)
+    throw ConfigError("QoS file '" + path + "' is the secured profile's template (its certificates are "
+                      "@SECURITY_DIR@/...): run scripts/make-security.sh DIR, then give --qos DIR/master.xml, "
+                      "DIR/controlled.xml or DIR/observer.xml");
   const tinyxml2::XMLElement* profiles = first_profiles(doc);
   for (; profiles != nullptr; profiles = profiles->NextSiblingElement("profiles")) {
     for (const tinyxml2::XMLElement* p = profiles->FirstChildElement("participant"); p != nullptr;

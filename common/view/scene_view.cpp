@@ -24,6 +24,7 @@
 
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "common/summary.hpp"
 #include "common/thread.hpp"
 #include "common/view/x_display.hpp"
 
@@ -116,6 +117,12 @@ void add_view_options(CliParser& cli, ViewOptions& options) {
 
 void validate(const ViewOptions& o, bool run_is_limited) {
   if (!o.enabled()) return;
+  // The file is written at the end: what can be known of it is checked first, before the run and the display.
+  if (!o.screenshot.empty() && !run_is_limited)
+    throw ConfigError("--screenshot: the image is written at the end of the run; give --duration S");
+  if (!o.screenshot.empty() && std::filesystem::path(o.screenshot).extension() != ".png")
+    throw ConfigError("--screenshot '" + o.screenshot + "': the file must end in .png");
+  check_writable_file("--screenshot", o.screenshot);
   const char* display = std::getenv("DISPLAY");
   if (display == nullptr || *display == '\0')
     throw ConfigError(std::string(o.window ? "--view" : "--screenshot") +
@@ -126,10 +133,6 @@ void validate(const ViewOptions& o, bool run_is_limited) {
     throw ConfigError(std::string(o.window ? "--view" : "--screenshot") + ": the X display DISPLAY=" + display +
                       " does not answer (no X server there, or no access to it); start one, or run headless "
                       "under Xvfb: xvfb-run -a <command> (off-screen rendering needs an X display too)");
-  if (!o.screenshot.empty() && !run_is_limited)
-    throw ConfigError("--screenshot: the image is written at the end of the run; give --duration S");
-  if (!o.screenshot.empty() && std::filesystem::path(o.screenshot).extension() != ".png")
-    throw ConfigError("--screenshot '" + o.screenshot + "': the file must end in .png");
 }
 
 SceneView::SceneView(ViewConfig config, SceneSource source)

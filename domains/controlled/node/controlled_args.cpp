@@ -31,8 +31,8 @@ void add_teleop_options(CliParser& cli, ControlledConfig& c, std::string& slave,
   cli.option("slave-command-filter", "HZ", &c.slave_config.impedance.command_filter_hz,
              "cut-off of the low-pass the slave's reference follows the commands through (0 = off)", 0.0, 500.0);
   cli.option("slave-apparent-mass", "KG", &c.slave_config.impedance.apparent_mass_kg,
-             "the mass the slave's tool behaves as with its wrist force sensor fed back (at most the tool's 0.5 kg; "
-             "0 = no force feedback)", 0.0, 100.0);
+             "the mass the slave's tool behaves as with its wrist force sensor fed back (at most the tool's mass; "
+             "0 = no force feedback)", 0.0, c.slave_config.impedance.tool_mass_kg);
   cli.option("slave-command-timeout", "S", &c.slave_config.command_timeout_s,
              "hold still when no operator command arrived for S seconds", 0.001, 60.0);
   cli.option("slave-handover-speed", "M/S", &c.slave_config.handover_speed_m_s,
@@ -72,6 +72,11 @@ std::vector<ObjectEntry> object_entries(const ControlledConfig& c, const std::st
   for (std::string spec : split_object_list(c.object)) {
     const bool on_side = spec.size() > kOnSide.size() && spec.ends_with(kOnSide);
     if (on_side) spec.resize(spec.size() - kOnSide.size());
+    // Any other @word was read as part of the file name ("use an .obj" for mesh:can.obj@top): name it instead.
+    if (const auto at = spec.rfind('@'); at != std::string::npos && at + 1 < spec.size() &&
+        spec.find_first_not_of("abcdefghijklmnopqrstuvwxyz", at + 1) == std::string::npos)
+      throw ConfigError("--object '" + spec + "': unknown placement '" + spec.substr(at) + "'; the one placement is " +
+                        std::string(kOnSide) + " (a mesh laid on its side, --scenario teleop); else leave it out");
     ObjectEntry e = resolve_object(spec, library, symmetry);
     if (on_side && !e.geometry)
       throw ConfigError("--object '" + spec + "@side': @side lays a mesh object on its side; a box rests on its "
@@ -161,6 +166,7 @@ void check_outputs(ControlledConfig& c) {
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
   dds::check_qos_elements(c.common.qos_file);  // what Fast DDS ignores or refuses without naming it
   check_writable_file("--summary-json", c.common.summary_json);
+  check_writable_dir("--log", c.common.log_dir);  // else the run went on and wrote no logs
   check_interface_address(c.common);
   // A library given with --objects is read now, even when no entry of it is named: a bad file is an error.
   if (!c.objects_file.empty()) (void)ObjectLibrary::load(c.objects_file);

@@ -35,7 +35,12 @@ int main(int argc, char** argv) {
                     sl["handover_gap_s"].get<double>(), sl["handover_tool_jump_mm"].get<double>());
       std::printf("\n");
       std::fflush(stdout);  // the warning after the line it explains
-      if (!sl["master_found"].get<bool>())
+      // A master that reads mmt/slave but sends nothing is an observer (mmt-master --observe): it was found.
+      if (!sl["master_found"].get<bool>() && sl["state_readers"].get<int>() > 0)
+        mmt::log::warn("no commanding master found: a master reads mmt/slave but no operator command (mmt/operator) "
+                       "arrived (an --observe station sends none), so the slave held still all run; start an "
+                       "mmt-master without --observe on the same --domain and QoS");
+      else if (!sl["master_found"].get<bool>())
         mmt::log::warn("no master found: no operator command (mmt/operator) arrived, so the slave held still all "
                        "run; start mmt-master on the same --domain and QoS (see README, Teleoperation)");
     }

@@ -39,7 +39,13 @@ TrackedScene initial_poses(const ControlledConfig& c, FrameSource& source, Prepr
   st.first = source.next();
   if (!st.first) throw RuntimeError("the source " + source.description() + " delivered no frame");
   const Frame& first = *st.first;
-  if (!pre.learn(*first.cloud)) throw RuntimeError("no floor plane found in the first frame; the floor must be visible");
+  if (!pre.learn(*first.cloud)) {
+    // A crop that cut the floor away is the user's input: name it and its fix.
+    if (c.roi.min.array().isFinite().any() || c.roi.max.array().isFinite().any())
+      throw ConfigError("--roi: no floor plane found in the first frame inside the crop; the floor must be inside "
+                        "it: widen --roi (ZMAX beyond the floor's distance, sensor frame) or leave it out");
+    throw RuntimeError("no floor plane found in the first frame; the floor must be visible");
+  }
   const FloorRemoval& floor = pre.floor();
   st.sensor_in_env = sensor_in_environment(floor.floor(), c.env_origin_in_sensor);
   if (c.init == InitMode::Truth && !first.truth_in_sensor)

@@ -1,5 +1,6 @@
 #include "domains/controlled/slave/slave.hpp"
 
+#include <algorithm>
 #include <thread>
 
 #include "common/dds/convert.hpp"
@@ -61,6 +62,7 @@ void Slave::run_io(const std::atomic<bool>& stop) {
       restart_reader_if_owner_lapsed();
       take_commands();
       drain_outputs();
+      state_readers_ = std::max(state_readers_, states_->matched());
     }
     while (!control_done_.load(std::memory_order_acquire)) std::this_thread::yield();
     drain_outputs();
@@ -141,6 +143,7 @@ nlohmann::json Slave::summary() const {
                       {"hold_ticks", st.hold_ticks},
                       {"ticks", st.ticks},
                       {"states_published", published_},
+                      {"state_readers", state_readers_},
                       {"handoff_dropped", channels_.commands_dropped.load() + channels_.states_dropped.load() +
                                               channels_.estimation_dropped.load()},
                       {"stiffness_n_per_m", config.impedance.stiffness_n_per_m},

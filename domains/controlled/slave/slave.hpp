@@ -71,6 +71,7 @@ class Slave {
   CsvLog log_;
   CsvLog estimation_log_;
   std::uint64_t seen_liveliness_losses_ = 0, reader_restarts_ = 0, published_ = 0;
+  int state_readers_ = 0;  // the most mmt/slave readers matched at once: masters, observers included (I/O thread)
   std::atomic<bool> control_done_{false};  // the control thread stopped: the I/O thread drains and ends
   std::atomic<bool> io_failed_{false};
   std::string io_error_;  // written before io_failed_ (release)

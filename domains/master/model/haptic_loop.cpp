@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "common/error.hpp"
 #include "common/thread.hpp"
@@ -28,14 +29,21 @@ void validate(const WorkspaceMapping& m, const ProxyConfig& proxy, const DeviceS
   MMT_THROW_UNLESS(m.offset_m.allFinite(), "workspace offset must be finite");
   if (!spec.force_output) return;  // an input-only device renders nothing: its stiffness limits do not apply
   const double felt = proxy.stiffness_n_per_m * m.scale;
-  if (felt > spec.max_stiffness_n_per_m)
-    throw ConfigError("stiffness " + std::to_string(proxy.stiffness_n_per_m) + " N/m at workspace scale " +
-                      std::to_string(m.scale) + " is felt as " + std::to_string(felt) + " N/m, above the " +
-                      spec.name + "'s maximum of " + std::to_string(spec.max_stiffness_n_per_m) +
-                      " N/m; lower --stiffness or --workspace-scale");
-  if (proxy.max_force_n > spec.max_force_n)
-    throw ConfigError("--max-force " + std::to_string(proxy.max_force_n) + " N exceeds the " + spec.name +
-                      "'s maximum of " + std::to_string(spec.max_force_n) + " N");
+  // %g: "1000", not std::to_string's "1000.000000"; each message names the option and the value that fits.
+  char text[400];
+  if (felt > spec.max_stiffness_n_per_m) {
+    std::snprintf(text, sizeof text,
+                  "--stiffness %g N/m at --workspace-scale %g is felt as %g N/m, above the %s device's maximum of "
+                  "%g N/m; give --stiffness %g or less (or a smaller --workspace-scale)",
+                  proxy.stiffness_n_per_m, m.scale, felt, spec.name.c_str(), spec.max_stiffness_n_per_m,
+                  std::floor(spec.max_stiffness_n_per_m / m.scale));
+    throw ConfigError(text);
+  }
+  if (proxy.max_force_n > spec.max_force_n) {
+    std::snprintf(text, sizeof text, "--max-force %g N exceeds the %s device's maximum of %g N; give --max-force %g "
+                  "or less", proxy.max_force_n, spec.name.c_str(), spec.max_force_n, spec.max_force_n);
+    throw ConfigError(text);
+  }
 }
 
 HapticLoop::HapticLoop(PhysicsWorld& world, GodObjectProxy& proxy, HapticDevice& device, ModelMailbox& mailbox,

@@ -7,7 +7,10 @@ add_library(mmt::master ALIAS mmt_master)
 target_include_directories(mmt_master PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mmt_master
   PUBLIC mmt::master_model mmt::common mmt::view mmt::devices
-  PRIVATE mmt::warnings)
+  PRIVATE mmt::warnings yaml-cpp)
+# --sim-target NAME is checked against the default object library's names (the controlled side's --object NAME).
+set_source_files_properties(master_args.cpp PROPERTIES COMPILE_DEFINITIONS
+  MMT_OBJECT_LIBRARY_FILE="${PROJECT_SOURCE_DIR}/domains/controlled/sensing/objects.yaml")
 
 add_executable(mmt-master main.cpp)
 target_link_libraries(mmt-master PRIVATE mmt::master mmt::warnings)

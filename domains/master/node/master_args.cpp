@@ -1,6 +1,9 @@
 // mmt-master's command line: every option, its units and range, and what follows from them (derived values are
 // set here once, so no other code copies them), validated once; a bad value throws ConfigError (exit 2).
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -46,6 +49,26 @@ void add_sim_options(CliParser& cli, SimArgs& a) {
              "fault drill: the sim device fails from this tick on (0 = never)", 0, 2147483647);
 }
 
+// A --sim-target name the controlled side can publish: a name of the default object library, a built-in mesh of
+// teleop-clutter (can, bracket) or a box:LxWxH spec. Anything else was waited for in vain while the push script
+// pushed the first object; a mesh:FILE object is aimed at by its index, which needs no name.
+void check_target_name(const std::string& name) {
+  if (name.empty() || name.rfind("box:", 0) == 0) return;
+  std::vector<std::string> known = {"can", "bracket"};
+  try {
+    for (const YAML::Node& entry : YAML::LoadFile(MMT_OBJECT_LIBRARY_FILE)["objects"])
+      known.push_back(entry["name"].as<std::string>());
+  } catch (const YAML::Exception&) {
+    // the library is the controlled side's to check; the built-in names still stand
+  }
+  if (std::find(known.begin(), known.end(), name) != known.end()) return;
+  std::string list;
+  for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+  throw ConfigError("--sim-target " + name + ": no object of that name; give one of " + list +
+                    ", a box:LxWxH spec, or the object's place in the controlled side's --object list (0 = the first, "
+                    "also for a mesh:FILE object)");
+}
+
 // The simulated hand works in device metres: environment figures are divided by the workspace scale.
 void apply_sim_args(const SimArgs& a, MasterConfig& c) {
   c.sim.seed = static_cast<std::uint64_t>(a.seed);
@@ -58,10 +81,13 @@ void apply_sim_args(const SimArgs& a, MasterConfig& c) {
   c.sim.push_gap_m = 0.02 / c.mapping.scale;
   c.sim.push_height_m = 0.03 / c.mapping.scale;
   c.sim_target = a.target;
-  if (!a.target.empty() && a.target.find_first_not_of("0123456789") == std::string::npos &&
-      (a.target.size() > 3 || std::stoul(a.target) >= static_cast<unsigned long>(ModelMailbox::kMaxObjects)))
-    throw ConfigError("--sim-target " + a.target + ": an index must be below " +
-                      std::to_string(ModelMailbox::kMaxObjects) + " (its place in the --object list), or give a name");
+  if (!a.target.empty() && a.target.find_first_not_of("0123456789") == std::string::npos) {
+    if (a.target.size() > 3 || std::stoul(a.target) >= static_cast<unsigned long>(ModelMailbox::kMaxObjects))
+      throw ConfigError("--sim-target " + a.target + ": an index must be below " +
+                        std::to_string(ModelMailbox::kMaxObjects) + " (its place in the --object list), or give a name");
+    return;
+  }
+  check_target_name(a.target);
 }
 
 // Options that would have no effect with the chosen device or script are refused (the user would believe they
@@ -72,6 +98,8 @@ void refuse_inapplicable(const CliParser& cli, const MasterConfig& c, const std:
   for (const char* o : {"sim-script", "sim-fault-after"}) cli.only_with(o, c.device == "sim", "--device sim");
   for (const char* o : {"sim-push-pattern", "sim-push-distance", "sim-push-offset", "sim-target"})
     cli.only_with(o, c.device == "sim" && script == "push", "--sim-script push");
+  // An observer writes no mmt/operator: it owns nothing, so a strength would rank nothing.
+  cli.only_with("operator-strength", !c.observe, "a commanding station (an --observe station sends no commands)");
   if (c.device != "falcon" || c.falcon.firmware_file.empty()) return;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(c.falcon.firmware_file, ec))
@@ -181,6 +209,7 @@ std::optional<MasterConfig> parse_master_args(int argc, const char* const* argv)
   c.common.qos_file = dds::resolve_qos_file(c.common.qos_file, MMT_DEFAULT_QOS_FILE);
   dds::check_qos_elements(c.common.qos_file);  // what Fast DDS ignores or refuses without naming it
   check_writable_file("--summary-json", c.common.summary_json);
+  check_writable_dir("--log", c.common.log_dir);  // else the run went on and wrote no logs
   check_interface_address(c.common);
   return c;
 }

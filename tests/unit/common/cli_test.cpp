@@ -69,7 +69,11 @@ TEST(CliParser, InterfaceAndDiscoveryServerAreCheckedAddresses) {
     Parsed q;
     test::expect_config_error([&] { parse(q, {"--interface", bad}); }, "--interface");
   }
-  for (const char* bad : {"203.0.113.7", "203.0.113.7:0", "203.0.113.7:70000", "host:11811"}) {
+  for (const char* bad : {"203.0.113.7:0", "203.0.113.7:99999", "203.0.113.7:port"}) {
+    Parsed q;
+    test::expect_config_error([&] { parse(q, {"--discovery-server", bad}); }, "' is not one of 1-65535");
+  }
+  for (const char* bad : {"203.0.113.7", "host:11811", "1.2.3:11811"}) {
     Parsed q;
     test::expect_config_error([&] { parse(q, {"--discovery-server", bad}); }, "use ADDR:PORT");
   }
@@ -90,6 +94,30 @@ TEST(CliParser, BadInputNamesTheOptionAndTheFix) {
   expect_error({"--count"}, "needs a value");
   expect_error({"stray"}, "unexpected argument 'stray'");
   expect_error({"--verbose=1"}, "takes no value");
+}
+
+// A misspelt option is answered with the nearest valid name; one far from every name gets no guess.
+TEST(CliParser, AMisspeltOptionNamesTheNearestValidOne) {
+  expect_error({"--cuont", "3"}, "unknown option --cuont (did you mean --count?)");
+  expect_error({"--duraton", "3"}, "(did you mean --duration?)");
+  expect_error({"--verbos"}, "(did you mean --verbose?)");
+  Parsed p;
+  try {
+    parse(p, {"--zzzzzz"});
+    ADD_FAILURE() << "--zzzzzz accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).find("did you mean"), std::string::npos) << e.what();
+  }
+}
+
+// A repeated option was silently last-wins; it is refused, naming it (and the help says so).
+TEST(CliParser, AnOptionGivenTwiceIsRefused) {
+  expect_error({"--count", "3", "--count=4"}, "--count is given twice; give it once");
+  expect_error({"--verbose", "--verbose"}, "--verbose is given twice");
+  Parsed p;
+  CliParser cli("prog", "desc");
+  add_common_options(cli, p.common);
+  EXPECT_NE(cli.help().find("a repeated one is refused"), std::string::npos);
 }
 
 TEST(CliParser, BadValueLeavesTheFieldUntouched) {
@@ -135,6 +163,13 @@ TEST(CliParser, ADeprecatedSpellingStillWorksWithANote) {
   EXPECT_DOUBLE_EQ(leaf, 7);
   EXPECT_TRUE(cli.given("leaf-mm"));
   EXPECT_NE(said.find("--leaf is deprecated: use --leaf-mm"), std::string::npos) << said;
+  CliParser fresh("prog", "test program");  // the old and the new spelling together are one option twice
+  fresh.option("leaf-mm", "MM", &leaf, "leaf", 2, 50);
+  fresh.alias("leaf", "leaf-mm");
+  const char* both[] = {"prog", "--leaf", "7", "--leaf-mm", "8"};
+  ::testing::internal::CaptureStderr();
+  test::expect_config_error([&] { fresh.parse(5, both); }, "--leaf-mm is given twice");
+  ::testing::internal::GetCapturedStderr();
 }
 
 // --interface must name an address of this host: 192.0.2.1 (TEST-NET-1) and 0.0.0.0 are refused, listing them.

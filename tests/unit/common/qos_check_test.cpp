@@ -35,11 +35,23 @@ TEST(QosCheck, UnknownElementsInAParticipantAreNamedWithTheirLine) {
       "<participant profile_name=\"mmt_participant\">'s <rtps> has an unknown element <nmae>");
 }
 
-TEST(QosCheck, TheShippedProfilesPassAndBrokenFilesAreLeftToTheLoader) {
-  for (const char* f : {"mmt.xml", "lan.xml", "wan.xml", "compose.xml", "secure.xml"})
+TEST(QosCheck, TheShippedProfilesPassAndAMissingFileIsLeftToTheLoader) {
+  for (const char* f : {"mmt.xml", "lan.xml", "wan.xml", "compose.xml"})
     EXPECT_NO_THROW(check_qos_elements(std::string(MMT_SOURCE_DIR) + "/qos/" + f)) << f;
   EXPECT_NO_THROW(check_qos_elements("/nonexistent/q.xml"));
-  EXPECT_NO_THROW(check_qos_elements(write("malformed", "<dds><profiles><participant profile_name=")));
+}
+
+// A file cut short made Fast DDS say "Error opening" of a file that is there: it is named as not well-formed.
+TEST(QosCheck, ACutShortFileIsNamedAsNotWellFormed) {
+  const std::string cut = write("malformed", "<dds><profiles><participant profile_name=");
+  test::expect_config_error([&] { check_qos_elements(cut); }, "QoS file '" + cut + "' is not well-formed XML");
+  test::expect_config_error([&] { check_qos_elements(cut); }, "is it cut short?");
+}
+
+// qos/secure.xml is make-security.sh's template: given as it is, the fix is named, not "cannot read @SECURITY_DIR@".
+TEST(QosCheck, TheSecuredTemplateItselfNamesMakeSecurity) {
+  test::expect_config_error([] { check_qos_elements(std::string(MMT_SOURCE_DIR) + "/qos/secure.xml"); },
+                            "run scripts/make-security.sh DIR, then give --qos DIR/master.xml");
 }
 
 }  // namespace

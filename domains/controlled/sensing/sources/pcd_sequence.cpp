@@ -140,6 +140,10 @@ std::vector<fs::path> numbered_files(const fs::path& dir, const std::regex& patt
 PcdSource::PcdSource(const PcdSourceConfig& config) : config_(config) {
   const std::string where = config.option + config.dir.string();
   std::error_code ec;
+  if (fs::exists(config.dir, ec) && !fs::is_directory(config.dir, ec))  // pcd:FILE: the folder was meant
+    throw ConfigError(where + ": is a file, not a folder; pcd: replays a folder of frames (depth_NNNNNN.png or "
+                      "frame_NNNNNN.pcd, as --record DIR writes them): give pcd:" +
+                      (config.dir.has_parent_path() ? config.dir.parent_path().string() : std::string(".")));
   if (!fs::is_directory(config.dir, ec)) throw ConfigError(where + ": no such directory");
   files_ = numbered_files(config.dir, std::regex(R"(depth_(\d{6})\.png)"), where, png_frame_name);
   png_ = !files_.empty();

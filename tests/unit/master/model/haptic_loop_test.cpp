@@ -12,6 +12,7 @@
 
 #include "common/error.hpp"
 #include "tests/support/alloc_counter.hpp"
+#include "tests/support/expect_error.hpp"
 
 namespace mmt::master {
 namespace {
@@ -413,11 +414,13 @@ TEST(HapticLoop, ValidateChecksFeltStiffnessAndForceAgainstTheDevice) {
   proxy.stiffness_n_per_m = 500.0;
   m.scale = 3.0;
   EXPECT_NO_THROW(validate(m, proxy, falcon));
-  m.scale = 7.0;  // felt 3500 N/m
-  EXPECT_THROW(validate(m, proxy, falcon), ConfigError);
+  m.scale = 7.0;  // felt 3500 N/m: the message names the option and the most that fits (3000 / 7 = 428.6)
+  test::expect_config_error([&] { validate(m, proxy, falcon); },
+                            "--stiffness 500 N/m at --workspace-scale 7 is felt as 3500 N/m");
+  test::expect_config_error([&] { validate(m, proxy, falcon); }, "maximum of 3000 N/m; give --stiffness 428 or less");
   m.scale = 3.0;
   proxy.max_force_n = 9.0;
-  EXPECT_THROW(validate(m, proxy, falcon), ConfigError);
+  test::expect_config_error([&] { validate(m, proxy, falcon); }, "maximum of 8 N; give --max-force 8 or less");
   DeviceSpec input_only;
   input_only.force_output = false;
   input_only.max_force_n = 0.0;

@@ -3,9 +3,11 @@
 // master) checks that the node says what it missed.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <thread>
 
 #include "tests/support/process.hpp"
 
@@ -116,6 +118,70 @@ TEST(FirstUse, TeleopWithoutAMasterSaysNoMasterWasFound) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("no master found: no operator command"), std::string::npos) << r.output;
   EXPECT_FALSE(read_json(dir + "/c.json")["slave"]["master_found"].get<bool>());
+}
+
+// The probe run of issue 41: each small mistake is refused at once (exit 2, before DDS), naming the option and
+// the fix. Without --sim-target's check the push script pushed the first box; without --log's, the run went on and
+// exited 0 with no logs; without the folder check, --screenshot failed only at the end of the run.
+TEST(FirstUse, TheProbeRunsSmallMistakesAreRefusedNamingTheOption) {
+  const std::string dir = make_temp_dir("probe");
+  std::ofstream(dir + "/cut.xml") << "<dds><profiles><participant profile_name=";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{kMaster, "--sim-script", "push", "--sim-target", "nosuch"}, "--sim-target nosuch: no object of that name"},
+      {{kMaster, "--observe", "--operator-strength", "20"}, "--operator-strength applies only with a commanding"},
+      {{kControlled, "--scenario", "teleop", "--slave-apparent-mass", "5"},
+       "--slave-apparent-mass: 5 is out of range [0, 0.5]"},
+      {{kControlled, "--scenarioo", "translate"}, "unknown option --scenarioo (did you mean --scenario?)"},
+      {{kMaster, "--stifness", "400"}, "(did you mean --stiffness?)"},
+      {{kControlled, "--scenario", "teleop", "--scenario", "static"}, "--scenario is given twice"},
+      {{kControlled, "--log", "/proc/forbidden"}, "--log '/proc/forbidden': cannot create or write"},
+      {{kMaster, "--log", "/proc/forbidden"}, "--log '/proc/forbidden': cannot create or write"},
+      {{kControlled, "--screenshot", dir + "/none/shot.png"}, "the folder '" + dir + "/none' does not exist"},
+      {{kMaster, "--stiffness", "5000"}, "is felt as 15000 N/m, above the falcon-like device's maximum of 3000 N/m; "
+                                         "give --stiffness 1000 or less"},
+      {{kMaster, "--max-force", "20"}, "give --max-force 8 or less"},
+      {{kMaster, "--discovery-server", "127.0.0.1:99999"}, "the port '99999' is not one of 1-65535"},
+      {{kControlled, "--qos", std::string(MMT_SOURCE_DIR) + "/qos/secure.xml"}, "run scripts/make-security.sh DIR"},
+      {{kMaster, "--qos", dir + "/cut.xml"}, "cut.xml' is not well-formed XML"},
+      {{kControlled, "--object", "mesh:can.obj@top"}, "unknown placement '@top'; the one placement is @side"},
+      {{kControlled, "--source", "pcd:" + dir + "/cut.xml"}, "is a file, not a folder; pcd: replays a folder"},
+  };
+  for (auto [args, fragment] : cases) {
+    args.insert(args.end(), {"--duration", "1", "--domain", "212"});
+    const auto t0 = std::chrono::steady_clock::now();
+    expect_refused(run_process(args, 15), fragment);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5)) << args[1] << ": not refused up front";
+  }
+}
+
+// An --roi that leaves no floor names --roi (it said only "no floor plane found").
+TEST(FirstUse, AnRoiThatLeavesNoFloorIsNamed) {
+  expect_refused(run_process({kControlled, "--roi", "-0.1,0.1,-0.1,0.1,0.3,0.5", "--duration", "2", "--domain", "212"},
+                             20),
+                 "--roi: no floor plane found in the first frame inside the crop");
+}
+
+// One commanding station never hears "another station commands the slave" (the slave's first states follow no
+// writer yet: that counted two command changes); an observer alone is said to be one, not "no master found".
+TEST(FirstUse, OneStationCommandsAndAnObserverIsNotMistakenForNoMaster) {
+  const std::string dir = make_temp_dir("one-station");
+  for (const bool observe : {false, true}) {
+    std::vector<std::string> m = {kMaster, "--duration", "7", "--domain", "213", "--summary-json", dir + "/m.json"};
+    if (observe) m.push_back("--observe");
+    Process master(m);
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    const auto c = run_process({kControlled, "--scenario", "teleop", "--duration", "5", "--domain", "213"}, 30);
+    const auto r = master.wait(30);
+    ASSERT_EQ(c.exit_code, 0) << c.output;
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.output.find("another station commands the slave"), std::string::npos) << r.output;
+    if (observe) {
+      EXPECT_NE(c.output.find("no commanding master found: a master reads mmt/slave"), std::string::npos) << c.output;
+    } else {
+      EXPECT_LE(read_json(dir + "/m.json")["command_changes"].get<int>(), 1) << r.output;
+      EXPECT_EQ(c.output.find("master found"), std::string::npos) << c.output;
+    }
+  }
 }
 
 // One name per option across the programs; mmt-track-eval's old spellings still work, with a note.

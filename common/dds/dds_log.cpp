@@ -26,8 +26,7 @@ std::deque<std::string>& recent() {
   return r;
 }
 
-// Fast DDS repeats some warnings many times a second (a re-announced endpoint: "Attempting to add existing
-// reader"): each distinct message is printed the 1st, 10th, 100th, ... time, with its count.
+// Fast DDS repeats some warnings many times a second: each distinct message is printed the 1st, 10th, 100th, ... time, with its count.
 bool worth_printing(const std::string& line, std::uint64_t& count) {
   static std::map<std::string, std::uint64_t> seen;
   if (seen.size() > 256) seen.clear();
@@ -37,9 +36,18 @@ bool worth_printing(const std::string& line, std::uint64_t& count) {
   return p == count;
 }
 
+// "Attempting to add existing reader, updating information." is a remote writer's answer to our own
+// re-announcement (Participant::Reannouncer sends a fresh DATA(r) of every reader a few times after each
+// discovery, to repair lost endpoint discovery early): the writer already has the reader and updates it, as
+// meant. Nothing a user can act on, and it came in nearly every run: not shown.
+bool is_reannouncement_echo(const flog::Log::Entry& e) {
+  return e.kind == flog::Log::Kind::Warning && e.message.rfind("Attempting to add existing reader", 0) == 0;
+}
+
 class Consumer final : public flog::LogConsumer {
  public:
   void Consume(const flog::Log::Entry& e) override {
+    if (is_reannouncement_echo(e)) return;
     const char* category = e.context.category != nullptr ? e.context.category : "?";
     const std::string line = std::string(category) + ": " + e.message;
     std::uint64_t count = 0;

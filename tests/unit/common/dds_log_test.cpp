@@ -29,5 +29,20 @@ TEST(DdsLog, ARepeatedWarningIsPrintedOnceAndThenAtPowersOfTen) {
   EXPECT_EQ(count_of(err, "mmt-test-other warning"), 1) << err;
 }
 
+// The remote writers' answer to our re-announced readers (Participant's Reannouncer), printed in nearly every run
+// of issue 41's probe, is not shown: the writer already has the reader and updates it, as meant.
+TEST(DdsLog, TheEchoOfOurReannouncedReadersIsNotShown) {
+  install_dds_log();
+  namespace flog = eprosima::fastdds::dds;
+  testing::internal::CaptureStderr();
+  flog::Log::QueueLog("Attempting to add existing reader, updating information.",
+                      flog::Log::Context{"f", 1, "fn", "RTPS_WRITER"}, flog::Log::Kind::Warning);
+  flog::Log::QueueLog("mmt-test-after-echo warning", flog::Log::Context{"f", 1, "fn", "TEST"}, flog::Log::Kind::Warning);
+  flog::Log::Flush();
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(count_of(err, "Attempting to add existing reader"), 0) << err;
+  EXPECT_EQ(count_of(err, "mmt-test-after-echo warning"), 1) << err;  // other warnings still shown
+}
+
 }  // namespace
 }  // namespace mmt::dds

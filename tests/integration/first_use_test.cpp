@@ -161,6 +161,19 @@ TEST(FirstUse, AnRoiThatLeavesNoFloorIsNamed) {
                  "--roi: no floor plane found in the first frame inside the crop");
 }
 
+// A further object detection does not find names the clusters it saw (it named none), like the first's mismatch.
+TEST(FirstUse, ASecondObjectNotFoundNamesTheClosestClusters) {
+  const std::string dir = make_temp_dir("second-object");
+  const auto rec = run_process({kControlled, "--scenario", "two-objects", "--frames", "2", "--record", dir + "/rec",
+                                "--domain", "212"}, 60);
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  const auto bad = run_process({kControlled, "--source", "pcd:" + dir + "/rec", "--object",
+                                "box:0.21x0.09x0.06,box:0.20x0.15x0.05", "--domain", "212"}, 60);
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("no box like 'box:0.20x0.15x0.05' (0.200 x 0.150 x 0.050 m) beside the objects before "
+                            "it in the first frame; the closest: 0.1"), std::string::npos) << bad.output;
+}
+
 // One commanding station never hears "another station commands the slave" (the slave's first states follow no
 // writer yet: that counted two command changes); an observer alone is said to be one, not "no master found".
 TEST(FirstUse, OneStationCommandsAndAnObserverIsNotMistakenForNoMaster) {

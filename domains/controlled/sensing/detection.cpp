@@ -162,18 +162,23 @@ std::string Detection::describe() const {
   return buf;
 }
 
-std::string Detection::mismatch(const std::string& name, const Eigen::Vector3d& expected) const {
+std::string Detection::closest() const {
   char line[200];
-  std::snprintf(line, sizeof line, "no cluster in the first frame is like '%s' (%.3f x %.3f x %.3f m); the closest: ",
-                name.c_str(), expected.x(), expected.y(), expected.z());
-  std::string text = line;
+  std::string text = "the closest: ";
   for (std::size_t i = 0; i < best.size(); ++i) {
     const DetectionCandidate& k = best[i];
     std::snprintf(line, sizeof line, "%s%.3f x %.3f x %.3f m at [%.2f %.2f %.2f] (%zu points)", i ? "; " : "",
                   k.size.x(), k.size.y(), k.size.z(), k.position.x(), k.position.y(), k.position.z(), k.points);
     text += line;
   }
-  return text + ". Give the object's size (--object box:LxWxH or a library entry), aim the camera, or pass "
+  return text;
+}
+
+std::string Detection::mismatch(const std::string& name, const Eigen::Vector3d& expected) const {
+  char line[200];
+  std::snprintf(line, sizeof line, "no cluster in the first frame is like '%s' (%.3f x %.3f x %.3f m); ",
+                name.c_str(), expected.x(), expected.y(), expected.z());
+  return line + closest() + ". Give the object's size (--object box:LxWxH or a library entry), aim the camera, or pass "
                 "--accept-size-mismatch to track the closest anyway";
 }
 

@@ -61,6 +61,8 @@ struct Detection {
   bool size_matches = true;       //!< size_error_m <= size_tolerance_m
   std::vector<DetectionCandidate> best;  //!< the best three clusters, best first
   std::string describe() const;   //!< one line for the log
+  //! "the closest: L x W x H m at [X Y Z] (N points); ..." of the best candidates.
+  std::string closest() const;
   //! Why this is not the object `name` of edges `expected`: the best candidates and their sizes, and the fixes.
   std::string mismatch(const std::string& name, const Eigen::Vector3d& expected) const;
 };

@@ -1,6 +1,7 @@
 #include "domains/controlled/tracking/track_set.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <functional>
 
 #include "common/time.hpp"
@@ -71,6 +72,15 @@ Track& TrackSet::add(const ObjectEntry& entry, const Pose& start_in_sensor, cons
   return t;
 }
 
+namespace {
+std::string edges_text(const Eigen::Vector3d& dimensions) {
+  const Eigen::Vector3d e = sorted_edges(dimensions);
+  char text[80];
+  std::snprintf(text, sizeof text, "%.3f x %.3f x %.3f m", e.x(), e.y(), e.z());
+  return text;
+}
+}  // namespace
+
 ObjectDetection TrackSet::detect_start(const ObjectEntry& entry, const Cloud& frame, const Intrinsics& intrinsics) {
   const bool first = tracks_.empty();
   Cloud rest;  // a further object: among the points not inside an object placed before it
@@ -84,7 +94,9 @@ ObjectDetection TrackSet::detect_start(const ObjectEntry& entry, const Cloud& fr
   const Detection& det = found->detection;
   log::info("detected %s: %s", entry.name.c_str(), det.describe().c_str());
   if (!det.size_matches && !first)
-    throw RuntimeError("detection found no box like '" + entry.name + "' beside the objects before it in the first frame");
+    throw RuntimeError("detection found no box like '" + entry.name + "' (" + edges_text(entry.dimensions_m) +
+                       ") beside the objects before it in the first frame; " + det.closest() +
+                       ". Give its size (--object box:LxWxH or a library entry) or move it apart from the others");
   if (!det.size_matches && !config_.detection.accept_size_mismatch)
     throw RuntimeError(det.mismatch(entry.name, sorted_edges(entry.dimensions_m)));
   if (!det.size_matches) {

@@ -174,6 +174,23 @@ TEST(FirstUse, ASecondObjectNotFoundNamesTheClosestClusters) {
                             "it in the first frame; the closest: 0.1"), std::string::npos) << bad.output;
 }
 
+// scripts/session-plot.sh on a master's log without a slave (transparency.csv: a header only) failed half way in
+// gnuplot; it plots the model's panels and says the force panel is empty.
+TEST(FirstUse, SessionPlotOfAMasterWithoutASlaveDrawsTheModel) {
+  if (run_process({"/bin/sh", "-c", "command -v gnuplot"}, 10).exit_code != 0) GTEST_SKIP() << "no gnuplot";
+  const std::string dir = make_temp_dir("session-plot");
+  std::ofstream(dir + "/model.csv") << "stamp_ns,object_id,model_x,model_y,model_z,truth_x,truth_y,truth_z,error_mm,"
+                                       "quality,pose_age_ms\n1000000000,1,0,0,0.03,0,0,0.03,1.0,1,4\n"
+                                       "2000000000,1,0.001,0,0.03,0,0,0.03,1.2,1,4\n";
+  std::ofstream(dir + "/haptic.csv") << "tick,stamp_ns,gap_us\n1,1000000000,0\n2,1001000000,0\n";
+  std::ofstream(dir + "/transparency.csv") << "command_seq,felt_x,felt_y,felt_z,felt_contact,slave_x,slave_y,slave_z,"
+                                              "slave_contact,error_n\n";
+  const auto r = run_process({std::string(MMT_SOURCE_DIR) + "/scripts/session-plot.sh", dir}, 30);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("the force panel is empty"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::file_size(dir + "/session.png") > 0) << r.output;
+}
+
 // One commanding station never hears "another station commands the slave" (the slave's first states follow no
 // writer yet: that counted two command changes); an observer alone is said to be one, not "no master found".
 TEST(FirstUse, OneStationCommandsAndAnObserverIsNotMistakenForNoMaster) {

@@ -112,6 +112,14 @@ TEST(ControlledArgs, MisleadingInputsGetMessagesThatSayWhatIsWrong) {
   EXPECT_NE(refusal({"--objects", dir.c_str()}).find("is a directory"), std::string::npos)
       << refusal({"--objects", dir.c_str()});
   EXPECT_NE(refusal({"--interface", "192.0.2.1"}).find("not an address of this host"), std::string::npos);
+  // Issue 41's probe: the range the help gives, a placement that is not @side, a --log folder that cannot be made.
+  EXPECT_NE(refusal({"--scenario", "teleop", "--slave-apparent-mass", "5"})
+                .find("--slave-apparent-mass: 5 is out of range [0, 0.5]"), std::string::npos);
+  EXPECT_NE(refusal({"--object", "mesh:can.obj@top"}).find("unknown placement '@top'"), std::string::npos)
+      << refusal({"--object", "mesh:can.obj@top"});
+  EXPECT_NE(refusal({"--log", "/proc/forbidden"}).find("--log '/proc/forbidden'"), std::string::npos);
+  EXPECT_NE(refusal({"--scenario", "teleop", "--scenario", "static"}).find("--scenario is given twice"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -57,16 +57,21 @@ bool CommandChannel::on_slave_state(const SlaveSample& s) {
 void CommandChannel::update(bool slave_present) {
   const bool followed = writer_ && slave_present && followed_ == writer_id_;
   if (followed) commanded_s_ += 1.0 / c_.telemetry_rate_hz;
-  // A slave that follows no writer yet (its first states, before our first command) is not commanded by another
-  // station: with one station that said "another station commands the slave" and counted two changes.
-  const bool another = slave_present && followed_ != dds::EndpointId{} && followed_ != writer_id_;
-  const bool now = writer_ && !another;
+  const bool now = writer_ && (!slave_present || followed);
+  // A slave that follows no writer yet (its first states) pauses this station, but no other station commands it:
+  // with one station that said "another station commands the slave" and counted two changes. Such a wait is no
+  // change of command; another station's being followed after it is.
+  const bool waiting = slave_present && !now && followed_ == dds::EndpointId{};
   if (now != in_command_) {
     in_command_ = now;
-    ++command_changes_;
     loop_.set_in_command(now);
-    if (slave_present) log::info(now ? "the slave follows this station's commands" : "another station commands the slave");
+    if (!waiting && !(now && waiting_)) ++command_changes_;
+    if (slave_present && !waiting) log::info(now ? "the slave follows this station's commands" : "another station commands the slave");
+  } else if (!now && waiting_ && slave_present && followed_ != dds::EndpointId{}) {  // after the wait, another
+    ++command_changes_;
+    log::info("another station commands the slave");
   }
+  waiting_ = waiting;
   const bool pushable = followed;
   if (c_.push == PushMode::kWithSlave && pushable != push_enabled_) {
     loop_.request_pushable(pushable);

@@ -45,6 +45,7 @@ class CommandChannel {
   const dds::EndpointId writer_id_;
   dds::EndpointId followed_{};  // the writer the slave said it follows, latest
   bool in_command_ = true, push_enabled_ = false;
+  bool waiting_ = false;  // the slave follows no writer yet (see update)
   std::uint64_t published_ = 0, command_changes_ = 0;
   double commanded_s_ = 0.0, command_delay_s_ = 0.0;
   struct Sent {

@@ -23,6 +23,13 @@ struct RealtimeRun {
   bool stopped_by_tick = false; //!< tick() returned false
 };
 
+//! A report for a loop that has not run yet (its scheduling says so).
+inline RealtimeRun not_started() {
+  RealtimeRun r;
+  r.realtime_status = "not started";
+  return r;
+}
+
 //! The summary's fragment of a real-time loop, the same keys for both sides: {rate_hz, period_error_us,
 //! compute_us, overruns, skipped, realtime, realtime_note, memory_locked}.
 nlohmann::json realtime_json(const RealtimeRun& run);

@@ -128,13 +128,18 @@ TEST(Handover, AStrongerStationTakesOverAndOneOfEqualStrengthDoesNot) {
 
 // A foreign writer beside the real station (weaker, as any participant without --operator-strength is): one
 // command with a seq near 2^64, then wild ones. With one seq across writers this froze the slave; now nothing of
-// it reaches the slave's commands, and the operator pushes the box as without it.
+// it reaches the slave's commands, and the operator pushes the box as without it. It starts writing once the slave
+// follows the station: before the station's writer is matched (its discovery answers 40 ms late through the
+// emulator) exclusive ownership would rightly hand the slave the only writer it knows, and the hand-over that
+// follows is the start-up race Handover.AStrongerStation… covers, not what this test is about.
 TEST(Handover, AForeignWriterWithAHugeSeqChangesNothing) {
   const std::string dir = make_temp_dir("handover-foreign"), domain = "153";
   dds::Participant peer(std::string(MMT_SOURCE_DIR) + "/qos/mmt.xml", std::stoi(domain));
   auto foreign = peer.make_writer<mmt::msg::OperatorState>(dds::topic::kOperator, dds::profile::kOperatorWriter);
   Process station(master(domain, 14, dir + "/m.json", {"--sim-script", "push", "--netem", "delay 40ms 2ms"}));
   EXPECT_TRUE(station.wait_until_running()) << station.output_so_far();
+  Process slave(controlled(domain, 12, dir + "/c.json"));
+  ASSERT_TRUE(station.wait_for_output("the slave follows this station's commands", 20)) << station.output_so_far();
   std::atomic<bool> stop{false};
   std::thread writer([&] {
     for (std::uint64_t k = 0; !stop; ++k) {
@@ -144,7 +149,7 @@ TEST(Handover, AForeignWriterWithAHugeSeqChangesNothing) {
       std::this_thread::sleep_for(milliseconds(2));
     }
   });
-  const auto c = run_process(controlled(domain, 12, dir + "/c.json"), 60);
+  const auto c = slave.wait(60);
   stop = true;
   writer.join();
   const auto m = station.wait(30);

@@ -77,7 +77,7 @@ class Slave {
   std::atomic<bool> io_failed_{false};
   std::string io_error_;  // written before io_failed_ (release)
   std::string error_;
-  RealtimeRun realtime_{.realtime_status = "not started"};  // the control thread's, after run()
+  RealtimeRun realtime_ = not_started();  // the control thread's, after run()
 };
 
 }  // namespace mmt::controlled

@@ -170,7 +170,7 @@ class HapticLoop {
   DeviceState state_{};
   Nanos last_tick_ns_ = 0;
   HapticStats stats_;
-  RealtimeRun realtime_{.realtime_status = "not started"};
+  RealtimeRun realtime_ = not_started();
   SpscRing<TelemetrySample, 4096> telemetry_;
 };
 

@@ -59,7 +59,8 @@ TEST_P(ExitCodes, MalformedQosFileExitsTwo) {
   std::ofstream(dir + "/bad.xml") << "<dds><profiles><participant profile_name=";
   const auto r = run_process({GetParam(), "--duration", "1", "--qos", dir + "/bad.xml"}, 20);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("is not valid Fast DDS"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("is not well-formed XML"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.xml"), std::string::npos) << r.output;
 }
 
 TEST_P(ExitCodes, QosFileWithoutOurProfilesExitsTwo) {

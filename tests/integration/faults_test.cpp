@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -77,18 +78,18 @@ TEST(Faults, MasterKilledAndRestartedIsRediscoveredWithinASecond) {
   EXPECT_GE(mj["poses_received"].get<double>(), rate * (7.0 - 1.3)) << m.output;
 }
 
-TEST(Faults, UnwritableLogDirectoryIsAClearErrorAndTheRunContinues) {
+// A --log folder that cannot be written is refused before the run (exit 2, naming --log): a run that went on
+// without its logs left the user with nothing (issue 41). A stream that fails mid-run still never stops it.
+TEST(Faults, UnwritableLogDirectoryIsRefusedBeforeTheRun) {
   const auto dir = make_temp_dir("fault-log");
   std::ofstream(dir + "/a-file") << "x";  // a directory under a regular file cannot exist, even for root
   const auto m = run_process({MMT_MASTER_BIN, "--duration", "2", "--domain", "190", "--rt-priority", "0", "--log",
                               dir + "/a-file/logs", "--summary-json", dir + "/master.json"},
                              30);
-  EXPECT_EQ(m.exit_code, 0) << m.output;
-  EXPECT_NE(m.output.find("cannot write"), std::string::npos) << m.output;
-  EXPECT_NE(m.output.find("the run continues"), std::string::npos) << m.output;
-  const auto mj = read_json(dir + "/master.json");
-  ASSERT_TRUE(mj.is_object());
-  EXPECT_GT(mj["haptic"]["ticks"].get<double>(), 1000);
+  EXPECT_EQ(m.exit_code, 2) << m.output;
+  EXPECT_NE(m.output.find("--log"), std::string::npos) << m.output;
+  EXPECT_NE(m.output.find("choose another path"), std::string::npos) << m.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/master.json")) << "the run started";
 }
 
 // A device fault 0.5 s into a 5 s run: the loop stops at once, the device is sent zero force, and the master

@@ -37,10 +37,10 @@ std::vector<std::string> controlled(const std::string& domain, int duration_s, c
 }
 
 std::vector<std::string> master(const std::string& domain, int duration_s, const std::string& dir,
-                                const std::vector<std::string>& extra = kNetem) {
+                                const std::vector<std::string>& extra = kNetem, const std::string& rt_priority = "0") {
   std::filesystem::create_directories(dir);
   std::vector<std::string> m = {MMT_MASTER_BIN, "--duration", std::to_string(duration_s), "--domain", domain,
-                                "--sim-script", "push", "--evaluate", "--rt-priority", "0", "--log", dir,
+                                "--sim-script", "push", "--evaluate", "--rt-priority", rt_priority, "--log", dir,
                                 "--summary-json", dir + "/master.json"};
   m.insert(m.end(), extra.begin(), extra.end());
   return m;
@@ -197,7 +197,7 @@ TEST(PushFaults, ALinkOutageMidPushIsHeldThroughAndThePushGoesOn) {
 // and neither 1 kHz loop loses its rate (real-time priority where the host allows it: the summaries say which).
 TEST(PushFaults, CpuStarvationOfTheControlledNodeDropsFramesButNotTheLoops) {
   const std::string dir = make_temp_dir("fault-starved"), domain = "164";
-  Process station(master(domain, 16, dir + "/m", {"--netem", "delay 40ms 2ms", "--rt-priority", "80"}));
+  Process station(master(domain, 16, dir + "/m", kNetem, "80"));
   ASSERT_TRUE(station.wait_until_running()) << station.output_so_far();
   std::vector<pid_t> stress;
   for (int k = 0; k < 2 * static_cast<int>(std::thread::hardware_concurrency()); ++k) {

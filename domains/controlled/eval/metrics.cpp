@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include <pcl/kdtree/kdtree_flann.h>
+
 #include "common/error.hpp"
 #include "domains/controlled/tracking/tracker.hpp"
 
@@ -14,10 +16,15 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 // Per-frame accuracy: RMS and mean errors (over the box's symmetries), success rate, ADD-S AUC.
 void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, const Eigen::Vector3d& box_size,
               Symmetry symmetry, TrackingMetrics& m) {
-  // Model points for ADD-S: the box surface at ~1 cm.
+  // Model points for ADD-S: the box surface at ~1 cm; the closest true model point of each estimated one is found
+  // in the model's own frame by a k-d tree (all pairs cost 10 s over a thousand frames: a stopped run waited).
   const auto model_cloud = sample_box_surface(box_size, 0.01);
   std::vector<Eigen::Vector3d> model;
   for (const auto& p : model_cloud->points) model.emplace_back(p.x, p.y, p.z);
+  pcl::KdTreeFLANN<pcl::PointXYZ> nearest;
+  nearest.setInputCloud(model_cloud);
+  std::vector<int> index(1);
+  std::vector<float> sq_distance(1);
 
   Eigen::Vector3d t2 = Eigen::Vector3d::Zero(), r2 = Eigen::Vector3d::Zero();
   double t_sum = 0, r_sum = 0;
@@ -39,11 +46,11 @@ void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, cons
     success += terr < 0.05 && rerr * kRadToDeg < 5.0;
     // ADD-S: mean distance from each estimated model point to the closest true model point.
     double s = 0;
+    const Pose to_truth_frame = truth[i].inverse();
     for (const auto& x : model) {
-      const Eigen::Vector3d xe = est[i] * x;
-      double best = 1e9;
-      for (const auto& y : model) best = std::min(best, (xe - truth[i] * y).squaredNorm());
-      s += std::sqrt(best);
+      const Eigen::Vector3f q = (to_truth_frame * (est[i] * x)).cast<float>();
+      nearest.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, index, sq_distance);
+      s += std::sqrt(static_cast<double>(sq_distance[0]));
     }
     adds[i] = s / static_cast<double>(model.size());
   }

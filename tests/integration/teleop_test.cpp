@@ -137,6 +137,25 @@ TEST(Teleop, AnOffCentrePushYawsBothWorldsAlike) {
   EXPECT_LE(r.mj["model_error_final_deg"].get<double>(), 2.0);
 }
 
+// Every box of the object library (the default one is the test above) is placed where the push script reaches
+// its face (the cracker box, taller than the operator's rest point and 21 cm long, once stood out of reach and
+// was never touched): at 40 ms each way the push arrives and both worlds end within 2 mm of each other.
+TEST(Teleop, EveryLibraryBoxIsPushedAndBothWorldsAgree) {
+  int domain = 170;
+  for (const char* object : {"ycb-cracker-box", "ycb-sugar-box", "ycb-gelatin-box"}) {
+    SCOPED_TRACE(object);
+    const TeleopRun r = run_teleop(std::to_string(domain++), 12, {"--netem", "delay 40ms 2ms"}, {"--object", object});
+    ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+    ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+    EXPECT_GE(r.cj["world"]["objects"][0]["displacement_m"].get<double>(), 0.08) << r.cj["world"].dump();
+    ASSERT_TRUE(r.mj.contains("model_error_final_mm")) << r.mj.dump(1);
+    EXPECT_LE(r.mj["model_error_final_mm"].get<double>(), 2.0);
+    std::printf("%s: pushed %.0f mm, model %.2f mm from the truth after, force error %.3f N rms\n", object,
+                r.cj["world"]["objects"][0]["displacement_m"].get<double>() * 1e3,
+                r.mj["model_error_final_mm"].get<double>(), r.mj["transparency"]["force_error_n"]["rms"].get<double>());
+  }
+}
+
 // Estimation (issue: the model learns the remote world): the remote box has μ 0.8 and twice the library's mass;
 // the slave learns them from its pushes, the master applies them, and the pushes after that feel and go alike.
 TEST(Teleop, AMismatchedWorldIsLearnedAndThePushesThenMatch) {

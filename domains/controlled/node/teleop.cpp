@@ -27,6 +27,10 @@ constexpr double kBesideSlots[3][3] = {{-0.08, 0.12, 0.0}, {0.08, 0.13, 180.0}, 
 constexpr double kRestHeightM = 0.075;
 constexpr double kRestClearanceM = 0.02;  // in front of it
 constexpr double kRestAboveM = 0.01;      // below it: the tool's radius and some
+// The push script's reach along x (the default workspace's ±0.05 m times its scale 3) and the gap it starts a
+// push from, before the face (environment frame, m).
+constexpr double kReachM = 0.15;
+constexpr double kPushStartGapM = 0.02;
 constexpr double kToolParkHeightM = 0.25;  // above every object the scene holds
 
 // How the object rests before its yaw: upright, or on its side (its z axis turned onto −y: a can lying along y
@@ -64,6 +68,17 @@ std::pair<double, double> x_extent(const ObjectEntry& e) {
   return {b.min().x(), b.max().x()};
 }
 
+// Where the first object stands along x. Lower than the operator's rest point: at the origin, under it. Taller:
+// in front of it (−x), unless the push, which starts from its −x face, could not be reached from there (the
+// cracker box, 21 cm long, was never touched): then behind it (+x), its −x face just past the rest point.
+double first_object_x(const ObjectEntry& e) {
+  if (top(e) < kRestHeightM - kRestAboveM) return 0.0;
+  const auto [back, front] = x_extent(e);
+  const double in_front = -front - kRestClearanceM;
+  if (in_front + back - kPushStartGapM >= -kReachM) return in_front;
+  return -back + kRestClearanceM;
+}
+
 }  // namespace
 
 std::vector<ObjectEntry> teleop_objects(const ControlledConfig& c) {
@@ -75,10 +90,8 @@ std::vector<ObjectEntry> teleop_objects(const ControlledConfig& c) {
 std::vector<Pose> teleop_layout(const std::vector<ObjectEntry>& objects) {
   std::vector<Pose> poses;
   for (std::size_t k = 0; k < objects.size(); ++k) {
-    if (k == 0) {  // at the origin; one taller than the operator's rest point stands in front of it (−x)
-      const double x = top(objects[0]) < kRestHeightM - kRestAboveM ? 0.0
-                                                                        : -x_extent(objects[0]).second - kRestClearanceM;
-      poses.push_back(resting(objects[0], x, 0.0, 0.0));
+    if (k == 0) {  // at the origin; one taller than the operator's rest point stands clear of it
+      poses.push_back(resting(objects[0], first_object_x(objects[0]), 0.0, 0.0));
     } else if (k == 1) {  // its back kPushedGapM ahead of the first's front
       const double x = poses[0].position.x() + x_extent(objects[0]).second + kPushedGapM - x_extent(objects[1]).first;
       poses.push_back(resting(objects[1], x, 0.0, 0.0));

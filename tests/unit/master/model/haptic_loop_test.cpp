@@ -407,6 +407,55 @@ TEST(HapticLoop, DeviceFaultZeroesTheForceAndStopsTheLoop) {
   EXPECT_EQ(rig.device.last_force, Eigen::Vector3d::Zero());
 }
 
+// A device that jumps 2 cm into the box in one tick (a proxy popping free does the same to the force): the felt
+// force changes by at most kMaxForceStepN a tick, and gets to the rendered one in a few ticks.
+TEST(HapticLoop, ForceStepsBecomeRampsOfAtMostHalfANewtonATick) {
+  Rig rig(ProxyConfig{}, PhysicsConfig{.pushable = false});
+  const ProxyConfig& pc = rig.proxy.config();
+  const double surface = 0.06 + pc.radius_m + pc.epsilon_m;
+  rig.device.position = Eigen::Vector3d(0.05, 0.0, surface + 0.01);
+  for (int i = 0; i < 10; ++i) rig.tick();
+  rig.device.position.z() = surface - 4.0 / pc.stiffness_n_per_m;  // 4 N of push-back at once
+  Eigen::Vector3d previous = rig.device.last_force;
+  int ticks = 0;
+  for (; ticks < 50 && std::abs(rig.device.last_force.norm() - 4.0) > 1e-6; ++ticks) {
+    rig.tick();
+    EXPECT_LE((rig.device.last_force - previous).norm(), HapticLoop::kMaxForceStepN + 1e-9) << ticks;
+    previous = rig.device.last_force;
+  }
+  EXPECT_EQ(ticks, 8) << "4 N in 0.5 N steps";
+  EXPECT_LE(rig.loop.stats().max_force_step_n, HapticLoop::kMaxForceStepN + 1e-9);
+}
+
+// Pushing in the model turns off while the operator presses on a body (the slave left mid-push): the force ramps
+// out over kReleaseTicks and stays out while the contact lasts; once the operator has let go, a new contact is
+// rendered in full again.
+TEST(HapticLoop, PushingTurnedOffMidContactRampsTheForceOutUntilTheOperatorLetsGo) {
+  Rig rig(ProxyConfig{}, PhysicsConfig{.pushable = false});
+  const ProxyConfig& pc = rig.proxy.config();
+  const double surface = 0.06 + pc.radius_m + pc.epsilon_m;
+  rig.loop.request_pushable(true);
+  rig.device.position = Eigen::Vector3d(0.05, 0.0, surface - 3.0 / pc.stiffness_n_per_m);
+  for (int i = 0; i < 200; ++i) rig.tick();
+  ASSERT_NEAR(rig.device.last_force.norm(), 3.0, 0.05);
+  rig.loop.request_pushable(false);
+  double previous = rig.device.last_force.norm();
+  for (int i = 0; i < HapticLoop::kReleaseTicks; ++i) {
+    rig.tick();
+    EXPECT_LE(rig.device.last_force.norm(), previous + 1e-9) << "tick " << i << ": the force must only go down";
+    EXPECT_LE(previous - rig.device.last_force.norm(), 3.0 / HapticLoop::kReleaseTicks + 0.01) << "a ramp, not a step";
+    previous = rig.device.last_force.norm();
+  }
+  EXPECT_LT(rig.device.last_force.norm(), 1e-6);
+  for (int i = 0; i < 300; ++i) rig.tick();  // still pressing: still nothing
+  EXPECT_LT(rig.device.last_force.norm(), 1e-6);
+  rig.device.position.z() = surface + 0.01;  // lets go
+  for (int i = 0; i < 5; ++i) rig.tick();
+  rig.device.position.z() = surface - 2.0 / pc.stiffness_n_per_m;  // a new touch
+  for (int i = 0; i < 50; ++i) rig.tick();
+  EXPECT_NEAR(rig.device.last_force.norm(), 2.0, 0.05);
+}
+
 TEST(HapticLoop, ValidateChecksFeltStiffnessAndForceAgainstTheDevice) {
   ProxyConfig proxy;
   WorkspaceMapping m;

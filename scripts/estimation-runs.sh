@@ -5,7 +5,8 @@
 # friction force (pushes[i].model_revision >= 1) and which the learned split of μ and m (>= the controlled
 # summary's estimation[0].split_revision), and the last push's force error; then how many runs met the contract
 # (the confident split at the master within the first three pushes, μ within 10 %, mass within 15 %).
-# Environment: RUNS, SECONDS_PER_RUN (default 40), OUT_DIR.
+# Environment: RUNS, SECONDS_PER_RUN (default 40), OUT_DIR, CONTROLLED_ARGS and MASTER_ARGS (further options for
+# every run's nodes, e.g. CONTROLLED_ARGS="--object ycb-sugar-box").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/build.sh >/tmp/mmt-build.log 2>&1 || { tail -30 /tmp/mmt-build.log; echo "build failed"; exit 1; }
@@ -22,11 +23,11 @@ for run in $(seq 1 "$RUNS"); do
   domain=$((160 + run % 60))
   netem=(--netem "delay 40ms 2ms")
   "$BIN/mmt-master" --duration $((RUN_S + 2)) --domain $domain --sim-script push --evaluate "${netem[@]}" \
-    --summary-json "$dir/master.json" >"$dir/master.log" 2>&1 &
+    ${MASTER_ARGS:-} --summary-json "$dir/master.json" >"$dir/master.log" 2>&1 &
   master=$!
   sleep 1
   "$BIN/mmt-controlled" --duration "$RUN_S" --domain $domain --scenario teleop --world-friction 0.8 \
-    --world-mass-scale 2 "${netem[@]}" --summary-json "$dir/controlled.json" >"$dir/controlled.log" 2>&1 ||
+    --world-mass-scale 2 "${netem[@]}" ${CONTROLLED_ARGS:-} --summary-json "$dir/controlled.json" >"$dir/controlled.log" 2>&1 ||
     echo "controlled failed: $dir" >&2
   wait $master || echo "master failed: $dir" >&2
   python3 - "$dir" "$run" <<'PY'

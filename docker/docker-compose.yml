@@ -5,7 +5,7 @@
 #   CONTROLLED_NETEM="delay 200ms 10ms" DURATION=30 docker-compose -f docker/docker-compose.yml up --build
 # Environment: CONTROLLED_NETEM, MASTER_NETEM (tc-netem specs), DURATION (controlled, s, default 30),
 # MASTER_DURATION (master, s, default 32: a little longer, so it sees the whole stream), SCENARIO.
-# Summaries land in docker/out/. The in-process equivalent is `--netem` on the receiving side (README
+# Summaries land in docker/out/. The in-process equivalent is `--netem` on the receiving side (docs/network.md,
 # "Delay experiments").
 x-mmt: &mmt
   build:

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The any-object experiment (README "Any object in a cluttered scene"): at 40 ms each way (5 % jitter), one 20 s run
-# of the push script per scene, one row per object of each run: the remote world's displacement and yaw of each
-# object against the local model's, the model's error against the truth 0.5 s after the object rested, and the force
-# error while the operator or the slave touched it. Scenes: two boxes (the first pushed into the second), a can
-# (mesh file of ../shared/data, skipped when absent), and teleop-clutter pushed at each of its box, can and bracket.
+# The any-object experiment (docs/teleoperation.md, "Any object in a cluttered scene"): at 40 ms each way (5 %
+# jitter), one 20 s run of the push script per scene, one row per object of each run: the remote world's displacement
+# and yaw of each object against the local model's, the model's error against the truth 0.5 s after the object
+# rested, and the force error while the operator or the slave touched it. Scenes: two boxes (the first pushed into
+# the second), a can (mesh file of ../shared/data, skipped when absent), and teleop-clutter pushed at each of its
+# box, can and bracket.
 # Environment: SECONDS_PER_RUN (default 20), OUT_DIR, DELAY_MS (default 40).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The estimation experiment repeated (README "Estimation"): RUNS runs (default 10) of 40 s of forward pushes at
+# The estimation experiment repeated (docs/estimation.md): RUNS runs (default 10) of 40 s of forward pushes at
 # 40 ms each way against a mismatched remote world (μ 0.8 and twice the library's mass: 0.60 kg), each on its own
 # DDS domain. Per run: the estimate at the end, when it first was confident, which push first felt the learned
 # friction force (pushes[i].model_revision >= 1) and which the learned split of μ and m (>= the controlled

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The estimation experiment (README "Estimation"): the remote world has μ 0.8 and twice the library's mass
+# The estimation experiment (docs/estimation.md): the remote world has μ 0.8 and twice the library's mass
 # (0.5 and 0.30 kg for the default box); the simulated operator pushes the box 10 cm at a time along ±x
 # (--sim-push-pattern alternate: the first push goes 5 cm, then the box shuttles; --workspace-scale 4 puts both
 # faces in reach), 40 ms each way. One run

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The fault table (README "Faults"): each fault injected mid-push by the PushFaults integration tests (the master
-# killed, the controlled node killed, a 2 s link outage, CPU starvation), run here and printed as Markdown with
-# their figures. Environment: BUILD_DIR (default build). Exit status: that of the tests.
+# The fault table (docs/security.md, "Faults mid-push"): each fault injected mid-push by the PushFaults integration
+# tests (the master killed, the controlled node killed, a 2 s link outage, CPU starvation), run here and printed as
+# Markdown with their figures. Environment: BUILD_DIR (default build). Exit status: that of the tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/build.sh >/tmp/mmt-build.log 2>&1 || { tail -30 /tmp/mmt-build.log; echo "build failed"; exit 1; }

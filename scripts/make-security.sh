@@ -63,7 +63,7 @@ cat >governance.xml <<'EOF'
 </dds>
 EOF
 
-# Each node may publish only what it sends and subscribe only to what it reads (README "DDS topics and QoS");
+# Each node may publish only what it sends and subscribe only to what it reads (docs/network.md, "DDS topics and QoS");
 # anything else is denied.
 topics() { local t; for t in "$@"; do printf '          <topic>mmt/%s</topic>\n' "$t"; done; }
 grant() {  # NODE "PUBLISHED..." "SUBSCRIBED..."

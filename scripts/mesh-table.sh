@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Reproduces the README's mesh results: the can, the L bracket and the YCB cracker box (../shared/data) tracked by
-# mmt-track-eval from detection on translate and combined (one thread, 2000 particles, seed 1); then each mesh
-# against the box primitive of its bounding box in the same pose (mmt-bench-tracker --mesh-vs-box, a ratio within
-# one run). Prints Markdown; per-run JSON goes to ${OUT:-/tmp/mmt-mesh-table}.
+# Reproduces the mesh results (docs/tracking.md): the can, the L bracket and the YCB cracker box (../shared/data)
+# tracked by mmt-track-eval from detection on translate and combined (one thread, 2000 particles, seed 1); then each
+# mesh against the box primitive of its bounding box in the same pose (mmt-bench-tracker --mesh-vs-box, a ratio
+# within one run). Prints Markdown; per-run JSON goes to ${OUT:-/tmp/mmt-mesh-table}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${BUILD_DIR:-build}/bin

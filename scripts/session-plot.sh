@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A picture of one teleoperation session, from the master's --log DIR (README "Teleoperation"): what a user looks
+# A picture of one teleoperation session, from the master's --log DIR (docs/teleoperation.md): what a user looks
 # at first when transparency is in doubt. Writes DIR/session.png with three panels over the run:
 #   1. the force the operator felt against the force the slave met for the same command (transparency.csv, paired
 #      by command: the x axis is the command's tick, s), along the push (x) and in magnitude;

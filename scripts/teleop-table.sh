@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The teleoperation experiment (README "Teleoperation"): one-way delays of 0, 20, 40, 100, 250 and 500 ms on both
+# The teleoperation experiment (docs/teleoperation.md): one-way delays of 0, 20, 40, 100, 250 and 500 ms on both
 # sides (the in-process emulator, 5 % jitter), with the remote world matching the model and with a friction
 # mismatch (world μ 0.8 against the model's 0.5), and a push aimed 3 cm beside the face's middle (the box yaws).
 # Each row is one 20 s run of the push script; prints a Markdown table. Environment: SECONDS_PER_RUN (default 20),

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reproduces the README's tracking results table: every filter on every scenario, 2000 particles, seed 1.
+# Reproduces the tracking results table (docs/tracking.md): every filter on every scenario, 2000 particles, seed 1.
 # Prints a Markdown table; per-run JSON goes to ${OUT:-/tmp/mmt-tracking-table}.
 set -euo pipefail
 cd "$(dirname "$0")/.."

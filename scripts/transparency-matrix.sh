@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The transparency benchmark (README "Teleoperation"): does the hand feel what the robot meets, for every object
+# The transparency benchmark (docs/teleoperation.md): does the hand feel what the robot meets, for every object
 # and every delay MMT is for. One push-script run per row; a Markdown table with, per row: the force error RMS
 # (felt against met, paired by command), the same in just-noticeable differences (summary
 # transparency.force_error_jnd: RMS over 10 % of the mean felt force), the onset / steady / release split, the

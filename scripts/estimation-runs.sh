@@ -38,7 +38,8 @@ def load(n):
     except Exception: return {}
 c, m = load('controlled.json'), load('master.json')
 e = (c.get('estimation') or [{}])[0]
-mu, mass, conf = e.get('friction', float('nan')), e.get('mass_kg', float('nan')), e.get('converged_after_s', -1)
+mu, mass, conf = e.get('friction', float('nan')), e.get('mass_kg', float('nan')), e.get('converged_after_s')
+conf = -1.0 if conf is None else conf  # never confident
 pushes = m.get('pushes') or []
 split = e.get('split_revision', 0) or 10**9
 first = next((i + 1 for i, p in enumerate(pushes) if p.get('model_revision', 0) >= 1), None)

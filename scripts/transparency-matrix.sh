@@ -25,8 +25,8 @@ DELAYS=${DELAYS:-0 40 100 250 500 1000}
 WORLDS=${WORLDS:-matched mismatched}
 domain=${DOMAIN:-200}
 mkdir -p "$OUT"
-"$BIN/mmt-track-eval" --export-mesh "can:$OUT/can.obj" >/dev/null
-"$BIN/mmt-track-eval" --export-mesh "bracket:$OUT/bracket.obj" >/dev/null
+"$BIN/mmt-track-eval" --export-mesh "can:$OUT/can.obj" >/dev/null 2>&1
+"$BIN/mmt-track-eval" --export-mesh "bracket:$OUT/bracket.obj" >/dev/null 2>&1
 
 scene_args() {  # OBJECT -> "controlled arguments|master arguments"
   case "$1" in
@@ -82,8 +82,9 @@ mism = max((p['mismatch_mm'] for p in whole if 'mismatch_mm' in p), default=nan)
 try: pushed = c['world']['objects'][0]['displacement_m'] * 1e3
 except Exception: pushed = nan
 me, md = m.get('model_error_final_mm', nan), m.get('model_error_final_deg', nan)
+late_rms = f"{after:.3f}" if world == 'mismatched' else '–'
 print(f"| {obj} | {world} | {delay} | {fe:.3f} | {t.get('force_error_jnd', nan):.1f} | {phases} | "
-      f"{after:.3f} | {m.get('max_force_step_n', nan):.2f} | {t.get('correction_step_max_n', nan):.3f} | "
+      f"{late_rms} | {m.get('max_force_step_n', nan):.2f} | {t.get('correction_step_max_n', nan):.3f} | "
       f"{pushed:.0f} | {me:.2f} / {md:.2f} | {mism:.1f} |")
 PY
     done

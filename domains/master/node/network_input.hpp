@@ -15,7 +15,7 @@
 #include "common/lockfree.hpp"
 
 #include "domains/master/model/model_mailbox.hpp"
-#include "domains/master/model/pose_gate.hpp"
+#include "domains/master/node/pose_gate.hpp"
 #include "domains/master/node/truth_board.hpp"
 #include "mmt_types.h"
 

@@ -1,4 +1,4 @@
-#include "domains/master/model/pose_gate.hpp"
+#include "domains/master/node/pose_gate.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,6 @@
 #pragma once
-// Ordering and time-stamp gate for poses from the network (master network thread, never the haptic tick): a pose
+// Ordering and time-stamp gate for poses from the network (the node's network thread; never the haptic tick,
+// which is why it lives with the node and may use a hash map): a pose
 // reaches the model only when its capture stamp is plausible (positive, at most kMaxFutureNs ahead of this
 // clock, at most kMaxAgeNs old) and it is newer than the last accepted pose of its object: a repeated sample (its
 // frame_seq with no newer stamp: a duplicate) or an older capture stamp (overtaken, out of order) is rejected. A

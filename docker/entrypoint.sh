@@ -17,6 +17,11 @@ run() {
 }
 
 if [ -n "${NETEM:-}" ]; then
+  case " $NETEM " in
+    *" outage "*|*" seed "*)
+      echo "entrypoint: NETEM='$NETEM': 'outage' and 'seed' are the in-process emulator's (--netem), not tc's; leave them out here" >&2
+      exit 2 ;;
+  esac
   # shellcheck disable=SC2086
   run tc qdisc add dev "$dev" root netem $NETEM
 fi

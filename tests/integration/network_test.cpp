@@ -192,6 +192,12 @@ TEST(Docker, EntrypointAppliesNetemFromTheEnvironment) {
                                  MMT_SOURCE_DIR "/docker/entrypoint.sh", "true"},
                                 10);
   EXPECT_EQ(glob.output, "tc qdisc add dev eth1 root netem delay *\nexec true\n");
+  // The in-process emulator's own keywords are not tc's: refused before tc would fail on them.
+  const auto outage = run_process({"/usr/bin/env", "NETEM=delay 40ms outage 8s 2s", "MMT_DRY_RUN=1",
+                                   MMT_SOURCE_DIR "/docker/entrypoint.sh", "true"},
+                                  10);
+  EXPECT_EQ(outage.exit_code, 2) << outage.output;
+  EXPECT_NE(outage.output.find("'outage'"), std::string::npos) << outage.output;
 }
 
 // qos/compose.xml, qos/lan.xml and qos/wan.xml are parsed only (a participant from them would send off this host): UDPv4

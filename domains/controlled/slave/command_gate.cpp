@@ -20,7 +20,7 @@ CommandGate::Verdict CommandGate::offer(const mmt::msg::OperatorState& s, const 
       candidate_ = writer;
       candidate_ns_ = now_ns;
     }
-    if (now_ns - candidate_ns_ < settle_ns_) {
+    if (now_ns - candidate_ns_ < (last_ ? settle_ns_ : start_settle_ns_)) {
       ++settling_;
       return Verdict::kSettling;
     }

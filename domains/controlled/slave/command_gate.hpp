@@ -4,9 +4,12 @@
 // checked (dds::check), then
 //   owned    a writer other than the one followed is taken on only once the followed one has been silent for
 //            `timeout_s` (the slave held still meanwhile): a hand-over, never an interleaving of two stations,
-//            and a stray sample of another writer moves nothing and blocks nothing. With none followed (at start,
-//            or after a lapse) a writer is taken on once its samples came alone for `settle_s`: DDS may hand
-//            over the first matched writer's samples before it matched a stronger one;
+//            and a stray sample of another writer moves nothing and blocks nothing. With none followed a writer
+//            is taken on once its samples came alone for a while: DDS may hand over the first matched writer's
+//            samples before it matched a stronger one. At start that is `start_settle_s` (the slave's reader
+//            matches the stations one by one as discovery runs: a 30 ms settle followed a standby first in
+//            most runs of three stations, then handed over to the primary); after a lapse `settle_s`, short, as
+//            it adds to the hand-over's gap;
 //   ordered  per writer: its seq must be newer than the last accepted one of the same writer (a replayed or
 //            overtaken command is refused; another writer's seq, however large, changes nothing);
 //   bounded  its position must lie in the slave's workspace.
@@ -54,8 +57,11 @@ class CommandGate {
  public:
   enum class Verdict { kAccepted, kSettling, kInvalid, kNotOwner, kOutOfOrder, kOutOfWorkspace };
 
-  CommandGate(const Workspace& workspace, double timeout_s, double settle_s = 0.03)
-      : workspace_(workspace), timeout_ns_(from_seconds(timeout_s)), settle_ns_(from_seconds(settle_s)) {}
+  CommandGate(const Workspace& workspace, double timeout_s, double settle_s = 0.03, double start_settle_s = 0.3)
+      : workspace_(workspace),
+        timeout_ns_(from_seconds(timeout_s)),
+        settle_ns_(from_seconds(settle_s)),
+        start_settle_ns_(from_seconds(start_settle_s)) {}
 
   Verdict offer(const mmt::msg::OperatorState& s, const WriterId& writer, Nanos now_ns);
   //! The command to execute at `now_ns`, or nothing: hold still.
@@ -78,7 +84,7 @@ class CommandGate {
 
  private:
   Workspace workspace_;
-  Nanos timeout_ns_, settle_ns_;
+  Nanos timeout_ns_, settle_ns_, start_settle_ns_;
   WriterId candidate_{};      // with none followed: the writer whose samples have come alone since candidate_ns_
   Nanos candidate_ns_ = 0;
   std::optional<Command> last_;

@@ -17,7 +17,7 @@ const WriterId kStandby{1, 15, 2};
 const WriterId kForeign{1, 15, 9};
 
 TEST(CommandGate, HoldsUntilTheFirstCommandAndAfterTheTimeout) {
-  CommandGate g(Workspace{}, 0.1, 0.0);
+  CommandGate g(Workspace{}, 0.1, 0.0, 0.0);  // no settling: the rules alone
   EXPECT_FALSE(g.current(kT0).has_value());  // none yet: hold
   ASSERT_EQ(g.offer(test::valid_operator(1, kT0), kPrimary, kT0), V::kAccepted);
   ASSERT_TRUE(g.current(kT0 + 50 * kMs).has_value());
@@ -28,7 +28,7 @@ TEST(CommandGate, HoldsUntilTheFirstCommandAndAfterTheTimeout) {
 }
 
 TEST(CommandGate, RefusesInvalidReplayedAndOutOfWorkspaceCommands) {
-  CommandGate g(Workspace{}, 0.1, 0.0);
+  CommandGate g(Workspace{}, 0.1, 0.0, 0.0);  // no settling: the rules alone
   ASSERT_EQ(g.offer(test::valid_operator(10, kT0), kPrimary, kT0), V::kAccepted);
   EXPECT_EQ(g.offer(test::valid_operator(10, kT0), kPrimary, kT0), V::kOutOfOrder);
   EXPECT_EQ(g.offer(test::valid_operator(9, kT0), kPrimary, kT0), V::kOutOfOrder);
@@ -44,7 +44,7 @@ TEST(CommandGate, RefusesInvalidReplayedAndOutOfWorkspaceCommands) {
 }
 
 TEST(CommandGate, AnotherWritersHugeSeqNeitherMovesNorBlocksTheOwner) {
-  CommandGate g(Workspace{}, 0.1, 0.0);
+  CommandGate g(Workspace{}, 0.1, 0.0, 0.0);  // no settling: the rules alone
   ASSERT_EQ(g.offer(test::valid_operator(5, kT0), kPrimary, kT0), V::kAccepted);
   auto wild = test::valid_operator(std::numeric_limits<std::uint64_t>::max() - 1, kT0);
   wild.device_position(test::vec(0.4, 0.4, 0.4));  // in the workspace, far from the operator's hand
@@ -57,7 +57,7 @@ TEST(CommandGate, AnotherWritersHugeSeqNeitherMovesNorBlocksTheOwner) {
 }
 
 TEST(CommandGate, HandsOverOnlyOnceTheOwnerFellSilentAndOrdersEachWriterApart) {
-  CommandGate g(Workspace{}, 0.1, 0.0);
+  CommandGate g(Workspace{}, 0.1, 0.0, 0.0);  // no settling: the rules alone
   ASSERT_EQ(g.offer(test::valid_operator(1000, kT0), kPrimary, kT0), V::kAccepted);
   EXPECT_EQ(g.offer(test::valid_operator(3, kT0), kStandby, kT0 + 100 * kMs), V::kNotOwner);  // owner still live
   EXPECT_FALSE(g.current(kT0 + 101 * kMs).has_value());  // the owner fell silent: hold
@@ -74,7 +74,7 @@ TEST(CommandGate, HandsOverOnlyOnceTheOwnerFellSilentAndOrdersEachWriterApart) {
 }
 
 TEST(CommandGate, AnInvalidSampleOfAnotherWriterIsInvalidNotAHandover) {
-  CommandGate g(Workspace{}, 0.1, 0.0);
+  CommandGate g(Workspace{}, 0.1, 0.0, 0.0);  // no settling: the rules alone
   ASSERT_EQ(g.offer(test::valid_operator(1, kT0), kPrimary, kT0), V::kAccepted);
   auto nan = test::valid_operator(2, kT0);
   nan.device_position(test::vec(std::numeric_limits<double>::quiet_NaN(), 0, 0));
@@ -89,7 +89,7 @@ TEST(CommandGate, AnInvalidSampleOfAnotherWriterIsInvalidNotAHandover) {
 // At start DDS may hand over a weaker station's first samples before it matched the stronger one: a writer is
 // followed only once its samples came alone for the settle time, so the stronger one's arrival is no hand-over.
 TEST(CommandGate, SettlesOnOneWriterBeforeFollowingAny) {
-  CommandGate g(Workspace{}, 0.1, 0.03);
+  CommandGate g(Workspace{}, 0.1, 0.03, 0.03);
   EXPECT_EQ(g.offer(test::valid_operator(1, kT0), kStandby, kT0), V::kSettling);
   EXPECT_EQ(g.offer(test::valid_operator(2, kT0), kStandby, kT0 + 10 * kMs), V::kSettling);
   EXPECT_EQ(g.offer(test::valid_operator(7, kT0), kPrimary, kT0 + 12 * kMs), V::kSettling);  // DDS switched
@@ -103,6 +103,19 @@ TEST(CommandGate, SettlesOnOneWriterBeforeFollowingAny) {
   EXPECT_EQ(g.offer(test::valid_operator(3, kT0), kStandby, kT0 + 200 * kMs), V::kSettling);
   EXPECT_EQ(g.offer(test::valid_operator(4, kT0), kStandby, kT0 + 240 * kMs), V::kAccepted);
   EXPECT_EQ(g.handovers(), 1u);
+}
+
+// At start the stations' writers are matched one by one as discovery runs, here the primary 150 ms after the
+// standby: the first settle is long enough that the slave follows the primary from the start, no hand-over.
+TEST(CommandGate, AtStartAStrongerWriterMatchedLaterIsFollowedWithoutAHandover) {
+  CommandGate g(Workspace{}, 0.1);  // the defaults: 30 ms after a lapse, 0.3 s at start
+  for (int ms = 0; ms < 150; ms += 4)
+    EXPECT_EQ(g.offer(test::valid_operator(1 + ms, kT0), kStandby, kT0 + ms * kMs), V::kSettling) << ms;
+  for (int ms = 150; ms < 450; ms += 4)
+    EXPECT_EQ(g.offer(test::valid_operator(1 + ms, kT0), kPrimary, kT0 + ms * kMs), V::kSettling) << ms;
+  EXPECT_EQ(g.offer(test::valid_operator(500, kT0), kPrimary, kT0 + 452 * kMs), V::kAccepted);
+  EXPECT_EQ(g.owner(), kPrimary);
+  EXPECT_EQ(g.handovers(), 0u);
 }
 
 }  // namespace

@@ -171,6 +171,10 @@ void SimOperatorDevice::z_force_control(double dt) {
 
 void SimOperatorDevice::run_script(double dt) {
   if (config_.script == SimScript::Push) return run_push_script(dt);
+  // An operator looks before pressing: until the master shows the first object (or, in a scene without one,
+  // for kTargetWaitS), the hand stays put. Pressing at once went down through where the box was about to appear:
+  // its model then sprang up around the proxy, which met its side, and the slave pressed the real top at its limit.
+  if (!target_shown_ && (waited_s_ += dt) < kTargetWaitS) return;
   phase_time_s_ += dt;
   const double floor_z = std::max(approach_point().z() - config_.press_travel_m, set_point_min_.z());
   auto enter = [this](SimPhase next) {

@@ -9,7 +9,8 @@
 //   m·a = k_h·(set_point − x) + b_h·(set_point_velocity − v) + F_rendered      (semi-implicit Euler).
 // The script cycles forever (small seeded variations per cycle: approach offset, press force, press speed,
 // slide distance):
-//   Approach  set-point moves to approach_height above the target (show_target; default: workspace centre-bottom)
+//   Approach  set-point moves to approach_height above the target (show_target; it waits up to 3 s for one to be
+//             shown, then takes the workspace centre-bottom)
 //   Press     descends at press_speed until the felt upward force F_z reaches the cycle's press force
 //   Hold      keeps that force for hold_s (z force controller: set-point velocity ∝ force error)
 //   Slide     moves slide_distance along +x, still under the z force controller
@@ -140,6 +141,8 @@ class SimOperatorDevice final : public HapticDevice {
 
   Eigen::Vector3d half_extent_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   bool target_shown_ = false;
+  double waited_s_ = 0.0;  // press script: time waited for a target
+  static constexpr double kTargetWaitS = 3.0;
   bool in_command_ = true;
   double push_start_ = 0.0;      // the face's coordinate along the push when Push began
   double push_set_start_ = 0.0;  // the set-point's coordinate along the push when Push began

@@ -93,6 +93,7 @@ TEST(SimOperatorDevice, ReadIsQuantisedClampedAndDoesNotAdvance) {
   SimOperatorConfig cfg;
   cfg.position_noise_m = 0.0;
   SimOperatorDevice dev(cfg);
+  dev.show_target(Eigen::Vector3d(0.0, 0.0, dev.spec().workspace_min.z()));  // the script heads down to it
   const double q = dev.spec().position_resolution_m;
   DeviceState a;
   DeviceState b;
@@ -158,6 +159,31 @@ TEST(SimOperatorDevice, ConfigIsValidated) {
 }
 
 // The full loop of the haptic thread: device (device frame) → world = device + offset → proxy → force → device.
+// The press script waits to see what it presses on: the hand stays put until a target is shown (the master
+// shows its first object), then approaches it; with nothing shown it starts after 3 s (a scene without objects).
+TEST(SimOperatorDevice, ThePressScriptWaitsForATargetBeforeItMoves) {
+  SimOperatorDevice shown{SimOperatorConfig{}}, none{SimOperatorConfig{}};
+  DeviceState s;
+  ASSERT_TRUE(shown.read(s));
+  const Eigen::Vector3d start = s.position;
+  for (int i = 0; i < 1000; ++i) {  // 1 s without a target: still
+    ASSERT_TRUE(shown.read(s));
+    ASSERT_TRUE(shown.write(Eigen::Vector3d::Zero()));
+  }
+  EXPECT_LT((s.position - start).norm(), 1e-4) << "moved before anything was shown";
+  shown.show_target(Eigen::Vector3d(0.02, 0.0, -0.03));
+  for (int i = 0; i < 500; ++i) {
+    ASSERT_TRUE(shown.read(s));
+    ASSERT_TRUE(shown.write(Eigen::Vector3d::Zero()));
+  }
+  EXPECT_GT(s.position.x(), start.x() + 0.005) << "did not approach the shown target";
+  for (int i = 0; i < 3500; ++i) {
+    ASSERT_TRUE(none.read(s));
+    ASSERT_TRUE(none.write(Eigen::Vector3d::Zero()));
+  }
+  EXPECT_LT(s.position.z(), start.z() - 0.005) << "with nothing shown it starts after the wait";
+}
+
 TEST(SimOperatorDevice, PressesUntilTargetForce) {
   PhysicsWorld world;
   // Box top at z = 0.02 in the world, i.e. −0.03 in the device frame.

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "tests/support/csv.hpp"
 #include "tests/support/process.hpp"
 
 namespace mmt::test {
@@ -159,7 +160,13 @@ TEST(TrackEval, ASequenceWithoutTruthReportsRateQualityJitterAndDrift) {
   EXPECT_LT(t["jitter_mm"].get<double>(), 3.0);  // a still box
   EXPECT_GT(t["quality_mean"].get<double>(), 0.3);
   EXPECT_EQ(t["frames_lost"].get<int>(), 0);
-  EXPECT_NEAR(j["rate_hz"].get<double>(), 30.0, 3.0);  // the recorded capture stamps
+  // The rate is the recorded capture stamps' (frames.csv), whatever this host's load made of them: (n − 1) over
+  // the first to last stamp (under load a 30 Hz recording was stamped at 21.8 Hz, so 30 ± 3 Hz was the host's).
+  const CsvTable stamps = read_csv(dir + "/rec/frames.csv");
+  ASSERT_EQ(stamps.rows.size(), 20u);
+  const double span_s = (stamps.at(19, "capture_ns") - stamps.at(0, "capture_ns")) * 1e-9;
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 19.0 / span_s, 1e-3 * 19.0 / span_s);
+  EXPECT_GT(j["rate_hz"].get<double>(), 5.0);  // stamps, not frame numbers
   const auto truth_start = run_process({MMT_TRACK_EVAL_BIN, "--sequence", dir + "/rec", "--init", "truth"}, 60);
   EXPECT_EQ(truth_start.exit_code, 2) << truth_start.output;
   EXPECT_NE(truth_start.output.find("use --init detect"), std::string::npos) << truth_start.output;

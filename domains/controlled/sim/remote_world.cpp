@@ -2,11 +2,13 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/bullet/convert.hpp"
 #include "common/bullet/hull.hpp"
 #include "common/bullet/mass_properties.hpp"
+#include "common/bullet/reserved_world.hpp"
 #include "common/bullet/solver.hpp"
 #include "common/error.hpp"
 
@@ -41,8 +43,8 @@ struct RemoteWorld::Impl {
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
-  std::unique_ptr<bullet::ConeFrictionSolver> solver;
-  std::unique_ptr<btDiscreteDynamicsWorld> world;
+  std::unique_ptr<bullet::ReservingSolver> solver;
+  std::unique_ptr<bullet::ReservingWorld> world;
   Body floor, tool;
   std::vector<Body> objects;
 
@@ -112,9 +114,15 @@ RemoteWorld::RemoteWorld(const RemoteWorldConfig& config, const std::vector<Remo
   w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();
-  w.solver = std::make_unique<bullet::ConeFrictionSolver>();
-  w.world = std::make_unique<btDiscreteDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
-                                                      w.collision_config.get());
+  // Sized before the first step, as the master's model is: the slave's tick steps this world at 1 kHz.
+  bullet::reserve_broadphase(*w.broadphase);
+  std::size_t collision_objects = 2;  // the floor and the tool
+  for (const RemoteObject& o : objects) collision_objects += std::max<std::size_t>(1, o.parts.size());
+  w.solver = std::make_unique<bullet::ReservingSolver>();
+  w.solver->reserve(static_cast<int>(collision_objects));
+  w.world = std::make_unique<bullet::ReservingWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
+                                                     w.collision_config.get());
+  w.world->reserve(static_cast<int>(collision_objects));
   w.world->setGravity(btVector3(0, 0, config.gravity));
   bullet::use_holding_friction(w.world->getSolverInfo());
 
@@ -156,12 +164,21 @@ RemoteWorld::~RemoteWorld() = default;
 
 int RemoteWorld::object_count() const { return static_cast<int>(impl_->objects.size()); }
 
+// The object index is an invariant of the caller (0 ≤ i < object_count()), not input: it aborts, never throws, so
+// the slave's tick, which reads the poses every step, has no throwing call on it.
+namespace {
+const Body& body_at(const std::vector<Body>& objects, int i) {
+  MMT_DEMAND(i >= 0 && i < static_cast<int>(objects.size()), "RemoteWorld: object index out of range");
+  return objects[static_cast<std::size_t>(i)];
+}
+}  // namespace
+
 std::uint32_t RemoteWorld::object_id(int i) const {
-  return static_cast<std::uint32_t>(impl_->objects.at(static_cast<std::size_t>(i)).body->getUserIndex());
+  return static_cast<std::uint32_t>(body_at(impl_->objects, i).body->getUserIndex());
 }
 
 Pose RemoteWorld::object_pose(int i) const {
-  const Body& b = impl_->objects.at(static_cast<std::size_t>(i));
+  const Body& b = body_at(impl_->objects, i);
   btTransform t;
   b.motion->getWorldTransform(t);
   return from_bt(t) * b.principal.inverse();

@@ -12,6 +12,7 @@
 #include "common/bullet/convert.hpp"
 #include "common/bullet/hull.hpp"
 #include "common/bullet/mass_properties.hpp"
+#include "common/bullet/reserved_world.hpp"
 #include "common/bullet/solver.hpp"
 #include "common/error.hpp"
 
@@ -64,32 +65,6 @@ bool skipped(std::span<const Surface> ignore, const btBroadphaseProxy* proxy) {
 
 // Rotation by angular velocity w over dt (world frame), as a unit quaternion.
 Eigen::Quaterniond rotation_increment(const Eigen::Vector3d& w, double dt) { return so3_exp(w * dt); }
-
-// Exposes the protected arrays so the constructor can reserve them (no reallocation when bodies are added).
-class ReservingWorld final : public btDiscreteDynamicsWorld {
- public:
-  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
-  void reserve(int bodies) {
-    m_nonStaticRigidBodies.reserve(kMaxParts * bodies);
-    m_collisionObjects.reserve(kMaxParts * bodies + 1);
-  }
-};
-
-// Reserves the solver's pools so that contacts beyond the most seen so far (a body tipping onto an edge, a second
-// body touching) do not grow them on the haptic thread: room for kContacts contact points, two friction
-// directions each.
-class ReservingSolver final : public bullet::ConeFrictionSolver {
- public:
-  void reserve(int bodies) {
-    constexpr int kContacts = 1024;
-    m_tmpSolverBodyPool.reserve(kMaxParts * bodies + 2);
-    m_tmpSolverContactConstraintPool.reserve(kContacts);
-    m_tmpSolverContactFrictionConstraintPool.reserve(2 * kContacts);
-    m_tmpSolverContactRollingFrictionConstraintPool.reserve(2 * kContacts);
-    m_orderTmpConstraintPool.reserve(kContacts);
-    m_orderFrictionConstraintPool.reserve(2 * kContacts);
-  }
-};
 
 // Closest hit, skipping ignored contact ids.
 class ClosestSweep final : public btCollisionWorld::ClosestConvexResultCallback {
@@ -259,8 +234,8 @@ struct PhysicsWorld::Impl {
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
-  std::unique_ptr<ReservingSolver> solver;
-  std::unique_ptr<ReservingWorld> world;
+  std::unique_ptr<bullet::ReservingSolver> solver;
+  std::unique_ptr<bullet::ReservingWorld> world;
   std::unique_ptr<btBoxShape> floor_shape;
   std::unique_ptr<btRigidBody> floor_body;
   std::unique_ptr<btSphereShape> query_sphere;  // radius set per query; never in the world
@@ -317,22 +292,16 @@ PhysicsWorld::PhysicsWorld(const PhysicsConfig& config) : config_(config), impl_
   w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();
-  // Bullet sizes each tree's traversal stack on the first pair test after a body left its padded AABB (a body
-  // pushed some centimetres): sized here, with room to double, so that never happens on the haptic thread.
-  for (btDbvt& tree : w.broadphase->m_sets) {
-    tree.m_stkStack.reserve(4 * btDbvt::DOUBLE_STACKSIZE);
-    tree.m_stkStack.resize(btDbvt::DOUBLE_STACKSIZE);
-  }
-  w.solver = std::make_unique<ReservingSolver>();
-  w.solver->reserve(config.max_bodies);
-  w.world = std::make_unique<ReservingWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
-                                             w.collision_config.get());
+  bullet::reserve_broadphase(*w.broadphase);  // nothing grows on the haptic thread (common/bullet/reserved_world)
+  w.solver = std::make_unique<bullet::ReservingSolver>();
+  w.solver->reserve(kMaxParts * config.max_bodies);
+  w.world = std::make_unique<bullet::ReservingWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
+                                                     w.collision_config.get());
   w.world->setGravity(btVector3(0, 0, static_cast<btScalar>(config.gravity)));
   bullet::use_holding_friction(w.world->getSolverInfo());  // as the remote world's
   // The floor is static and tracked bodies never deactivate, so only active objects need new AABBs.
   w.world->setForceUpdateAllAabbs(false);
-  w.world->reserve(config.max_bodies);
-  w.world->getSimulationIslandManager()->getUnionFind().allocate(kMaxParts * config.max_bodies + 2);
+  w.world->reserve(kMaxParts * config.max_bodies);
   w.bodies.reserve(static_cast<std::size_t>(config.max_bodies));
 
   constexpr double kFloorHalfThickness = 0.05;

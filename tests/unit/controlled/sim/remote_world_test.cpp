@@ -5,6 +5,9 @@
 #include "domains/controlled/sensing/convex_parts.hpp"
 #include "domains/controlled/sensing/mesh.hpp"
 #include "domains/controlled/slave/impedance.hpp"
+#include "domains/controlled/slave/slave_control.hpp"
+#include "tests/support/alloc_counter.hpp"
+#include "tests/support/wire_samples.hpp"
 
 namespace mmt::controlled {
 namespace {
@@ -248,5 +251,43 @@ TEST(RemoteWorld, TheBracketIsPushedAtItsInnerCornerNotAtItsHull) {
   EXPECT_LT(early_n, 0.01);  // nothing met inside the L
   EXPECT_LT(w.object_pose(0).position.x(), -0.03);
 }
+// The slave's 1 kHz tick over the simulated plant it runs on (the remote world with a box, a can's hull and the
+// bracket's convex parts), commands pushing the box along +x: after a warm-up neither the control nor the world's
+// step allocates, while the tool pushes and every object rests on the floor.
+TEST(RemoteWorld, TheSlavesTickOverItDoesNotAllocateWithABoxAHullAndACompound) {
+  RemoteWorldConfig c;
+  c.tool_start_m = {-0.105 - c.tool_radius_m - 0.01, 0.0, 0.03};
+  RemoteObject can = mesh_object(can_mesh());
+  can.id = 2;
+  can.pose.position += Eigen::Vector3d(0.0, 0.2, 0.0);
+  RemoteObject bracket = mesh_object(bracket_mesh());
+  bracket.id = 3;
+  bracket.pose.position += Eigen::Vector3d(0.0, -0.2, 0.0);
+  RemoteWorld world(c, {box_at_origin(), can, bracket});
+  SlaveConfig config;
+  config.estimation = false;
+  SlaveChannels channels;
+  SlaveControl control(config, world, channels);
+  constexpr Nanos kT0 = 1'800'000'000'000'000'000, kMs = 1'000'000;
+  const WriterId writer{1, 15, 1};
+  Nanos now = kT0;
+  std::uint64_t seq = 0;
+  const auto tick = [&](double x) {
+    mmt::msg::OperatorState s = mmt::test::valid_operator(++seq, kT0);
+    s.device_position(mmt::test::vec(x, 0.0, 0.03));
+    ASSERT_TRUE(channels.commands.push({s, writer}));
+    control.tick(now);
+    now += kMs;
+    while (channels.states.pop()) {
+    }
+  };
+  double x = c.tool_start_m.x();
+  for (int i = 0; i < 1000; ++i) tick(x);  // warm-up: the gate settles, the tool rests against the face
+  mmt::test::AllocationCounter allocations;
+  for (int i = 0; i < 3000; ++i) tick(x += 0.00003);  // 3 cm/s for 3 s: the box slides 9 cm
+  EXPECT_EQ(allocations.count(), 0u);
+  EXPECT_GT(world.object_pose(0).position.x(), 0.03) << "the box was not pushed";
+}
+
 }  // namespace
 }  // namespace mmt::controlled

@@ -61,6 +61,18 @@ double box_rotation_angle(const Pose& a, const Pose& b) {
   return best;
 }
 
+Pose closest_symmetric(const Pose& estimate, const Pose& reference, Symmetry symmetry, const Pose& frame) {
+  return closest_symmetric(estimate * frame, reference * frame, symmetry) * frame.inverse();
+}
+
+double symmetric_rotation_angle(const Pose& a, const Pose& b, Symmetry symmetry, const Pose& frame) {
+  return symmetric_rotation_angle(a * frame, b * frame, symmetry);
+}
+
+double symmetric_translation_distance(const Pose& a, const Pose& b, Symmetry symmetry, const Pose& frame) {
+  return translation_distance(closest_symmetric(a, b, symmetry, frame), b);
+}
+
 Plane Plane::facing(const Eigen::Vector3d& viewpoint) const {
   if (signed_distance(viewpoint) >= 0.0) return *this;
   return Plane{-normal, -d};

@@ -41,6 +41,15 @@ double symmetric_rotation_angle(const Pose& a, const Pose& b, Symmetry symmetry)
 //! rotation that takes its axis onto the estimate's as a line (the spin and the end-for-end flip are the
 //! reference's); for none, the estimate.
 Pose closest_symmetric(const Pose& estimate, const Pose& reference, Symmetry symmetry = Symmetry::Box);
+//! The same for a symmetry about `frame`, the symmetry's frame in the object's (its origin the centre the
+//! half-turns or the axis pass through, its axes the box's axes or z the axis): a mesh whose origin is not its
+//! centre, or whose principal axes are turned in its frame. The equivalents of pose P are P·F·S·F⁻¹ (S the
+//! symmetry's turns), so the position changes with the turn when F's origin is off the object's.
+Pose closest_symmetric(const Pose& estimate, const Pose& reference, Symmetry symmetry, const Pose& frame);
+double symmetric_rotation_angle(const Pose& a, const Pose& b, Symmetry symmetry, const Pose& frame);
+//! The distance between the positions of `a`'s equivalent closest to `b` and `b`, m: what a symmetry about an
+//! off-centre `frame` hides of the translation left out.
+double symmetric_translation_distance(const Pose& a, const Pose& b, Symmetry symmetry, const Pose& frame);
 
 //! SO(3) exponential: the unit quaternion of rotation vector `v` (axis × angle, rad); first order below 1e-12.
 Eigen::Quaterniond so3_exp(const Eigen::Vector3d& v);

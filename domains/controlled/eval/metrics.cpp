@@ -15,12 +15,16 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 
 // Per-frame accuracy: RMS and mean errors (over the box's symmetries), success rate, ADD-S AUC.
 void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, const Eigen::Vector3d& box_size,
-              Symmetry symmetry, TrackingMetrics& m) {
+              const Eigen::Vector3d& box_centre, Symmetry symmetry, const Pose& frame, TrackingMetrics& m) {
   // Model points for ADD-S: the box surface at ~1 cm; the closest true model point of each estimated one is found
   // in the model's own frame by a k-d tree (all pairs cost 10 s over a thousand frames: a stopped run waited).
   const auto model_cloud = sample_box_surface(box_size, 0.01);
   std::vector<Eigen::Vector3d> model;
-  for (const auto& p : model_cloud->points) model.emplace_back(p.x, p.y, p.z);
+  for (auto& p : model_cloud->points) {
+    p.x += static_cast<float>(box_centre.x()), p.y += static_cast<float>(box_centre.y());
+    p.z += static_cast<float>(box_centre.z());
+    model.emplace_back(p.x, p.y, p.z);
+  }
   pcl::KdTreeFLANN<pcl::PointXYZ> nearest;
   nearest.setInputCloud(model_cloud);
   std::vector<int> index(1);
@@ -31,7 +35,7 @@ void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, cons
   int success = 0;
   std::vector<double> adds(est.size());
   for (std::size_t i = 0; i < est.size(); ++i) {
-    const Pose e = closest_symmetric(est[i], truth[i], symmetry);
+    const Pose e = closest_symmetric(est[i], truth[i], symmetry, frame);
     const Eigen::Vector3d dt = e.position - truth[i].position;
     t2 += dt.cwiseAbs2();
     const Eigen::Matrix3d re = truth[i].orientation.toRotationMatrix().transpose() * e.orientation.toRotationMatrix();
@@ -72,20 +76,20 @@ void accuracy(const std::vector<Pose>& est, const std::vector<Pose>& truth, cons
 
 // Static jitter over consecutive frames whose truth did not move; returns the frames where it moved.
 // The rotation between two poses of an object with `symmetry`, its unobservable part left out.
-double symmetric_angle(const Pose& a, const Pose& b, Symmetry symmetry) {
-  return rotation_angle(closest_symmetric(a, b, symmetry), b);
+double symmetric_angle(const Pose& a, const Pose& b, Symmetry symmetry, const Pose& frame) {
+  return rotation_angle(closest_symmetric(a, b, symmetry, frame), b);
 }
 
 std::vector<std::size_t> static_jitter(const std::vector<Pose>& est, const std::vector<Pose>& truth,
-                                       Symmetry symmetry, TrackingMetrics& m) {
+                                       Symmetry symmetry, const Pose& frame, TrackingMetrics& m) {
   // Static jitter: consecutive frames whose truth did not move.
   double jt = 0, jr = 0;
   std::vector<std::size_t> moving;
   for (std::size_t i = 1; i < est.size(); ++i) {
     const bool still = translation_distance(truth[i], truth[i - 1]) < 1e-7 && rotation_angle(truth[i], truth[i - 1]) < 1e-7;
     if (still) {
-      jt += translation_distance(est[i], est[i - 1]);
-      jr += symmetric_angle(est[i], est[i - 1], symmetry);
+      jt += symmetric_translation_distance(est[i], est[i - 1], symmetry, frame);
+      jr += symmetric_angle(est[i], est[i - 1], symmetry, frame);
       ++m.static_pairs;
     } else {
       moving.push_back(i);
@@ -103,7 +107,7 @@ std::vector<std::size_t> static_jitter(const std::vector<Pose>& est, const std::
 // Filtering delay: the lag L (0..10 frames, refined by a parabola) minimising the estimate's distance to the
 // truth L frames earlier, over moving frames; the pose distance combines position and rotation (1° ~ 1 mm).
 void filter_delay(const std::vector<Pose>& est, const std::vector<Pose>& truth,
-                  const std::vector<std::size_t>& moving, Symmetry symmetry, TrackingMetrics& m) {
+                  const std::vector<std::size_t>& moving, Symmetry symmetry, const Pose& frame, TrackingMetrics& m) {
   if (moving.size() >= 10) {
     std::array<double, 11> cost{};
     for (int lag = 0; lag <= 10; ++lag) {
@@ -112,8 +116,8 @@ void filter_delay(const std::vector<Pose>& est, const std::vector<Pose>& truth,
       for (const auto i : moving) {
         if (i < static_cast<std::size_t>(lag)) continue;
         const Pose& tl = truth[i - static_cast<std::size_t>(lag)];
-        const double dp = translation_distance(est[i], tl) * 1e3;
-        const double dr = symmetric_angle(est[i], tl, symmetry) * kRadToDeg;
+        const double dp = symmetric_translation_distance(est[i], tl, symmetry, frame) * 1e3;
+        const double dr = symmetric_angle(est[i], tl, symmetry, frame) * kRadToDeg;
         c += dp * dp + dr * dr;
         ++used;
       }
@@ -134,13 +138,14 @@ void filter_delay(const std::vector<Pose>& est, const std::vector<Pose>& truth,
 }  // namespace
 
 TrackingMetrics compute_metrics(const std::vector<Pose>& est, const std::vector<Pose>& truth,
-                                const Eigen::Vector3d& box_size, Symmetry symmetry) {
+                                const Eigen::Vector3d& box_size, Symmetry symmetry, const Pose& frame,
+                                const Eigen::Vector3d& box_centre) {
   MMT_THROW_UNLESS(est.size() == truth.size(), "metrics: one estimate per truth");
   TrackingMetrics m;
   m.frames = static_cast<int>(est.size());
   if (est.empty()) return m;
-  accuracy(est, truth, box_size, symmetry, m);
-  filter_delay(est, truth, static_jitter(est, truth, symmetry, m), symmetry, m);
+  accuracy(est, truth, box_size, box_centre, symmetry, frame, m);
+  filter_delay(est, truth, static_jitter(est, truth, symmetry, frame, m), symmetry, frame, m);
   return m;
 }
 

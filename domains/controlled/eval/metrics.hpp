@@ -24,9 +24,13 @@ struct TrackingMetrics {
 };
 
 //! Metrics of `estimates` against `truths` (same length, one per frame) for an object of bounding-box edges
-//! `box_size_m` (the ADD-S model) and `symmetry`.
+//! `box_size_m` (the ADD-S model, centred on `box_centre_m` in the object frame: a mesh's bounding box) and
+//! `symmetry` about `symmetry_frame` (in the object frame: a mesh's centre and principal axes). Errors are of the
+//! estimate's equivalent closest to the truth, position included.
 TrackingMetrics compute_metrics(const std::vector<Pose>& estimates, const std::vector<Pose>& truths,
-                                const Eigen::Vector3d& box_size_m, Symmetry symmetry = Symmetry::Box);
+                                const Eigen::Vector3d& box_size_m, Symmetry symmetry = Symmetry::Box,
+                                const Pose& symmetry_frame = Pose{},
+                                const Eigen::Vector3d& box_centre_m = Eigen::Vector3d::Zero());
 
 //! Magnitude spectrum (single-sided, DFT) of a signal sampled at `rate_hz`: pairs (frequency Hz, magnitude).
 std::vector<std::pair<double, double>> magnitude_spectrum(const std::vector<double>& signal, double rate_hz);

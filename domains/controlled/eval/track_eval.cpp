@@ -58,6 +58,7 @@ TrackSet start_track(const Frame& first, const std::string& source, Preprocessor
   object.dimensions_m = config.tracker.box_size_m;
   if (config.tracker.mesh) object.geometry = config.tracker.mesh->mesh;
   object.symmetry = config.tracker.symmetry;
+  object.symmetry_frame = config.tracker.symmetry_frame;
   if (!config.init_detect) {
     tracks.add(object, *first.truth_in_sensor, "truth");
     return tracks;
@@ -70,8 +71,9 @@ TrackSet start_track(const Frame& first, const std::string& source, Preprocessor
   }
   if (first.truth_in_sensor) {
     const Pose& truth = *first.truth_in_sensor;
-    run.detection_error_mm = translation_distance(initial, truth) * 1e3;
-    run.detection_error_deg = rotation_angle(closest_symmetric(initial, truth, config.tracker.symmetry), truth) * 180.0 / M_PI;
+    const Pose found = closest_symmetric(initial, truth, config.tracker.symmetry, config.tracker.symmetry_frame);
+    run.detection_error_mm = translation_distance(found, truth) * 1e3;
+    run.detection_error_deg = rotation_angle(found, truth) * 180.0 / M_PI;
   }
   return tracks;
 }
@@ -130,7 +132,10 @@ EvalRun run_eval(FrameSource& source, const EvalConfig& config) {
   }
   if (run.estimates.empty()) throw RuntimeError(source.description() + " delivered no frames");
   if (with_truth)
-    run.metrics = compute_metrics(run.estimates, run.truths, config.tracker.box_size_m, config.tracker.symmetry);
+    run.metrics = compute_metrics(run.estimates, run.truths, config.tracker.box_size_m, config.tracker.symmetry,
+                                  config.tracker.symmetry_frame,
+                                  config.tracker.mesh ? Eigen::Vector3d(config.tracker.mesh->mesh->bounds().center())
+                                                      : Eigen::Vector3d::Zero());
   run.truthless = truthless_metrics(run.estimates, run.qualities, tracks->tracks().front().loss);
   return run;
 }

@@ -53,6 +53,7 @@ void set_object(Options& o) {
     o.mesh = e.geometry;
     o.tracker.mesh = mc::MeshShape::build(*o.mesh);
     o.tracker.symmetry = e.symmetry_auto ? o.tracker.mesh->symmetry : e.symmetry;
+    o.tracker.symmetry_frame = e.symmetry_auto ? o.tracker.mesh->symmetry_frame : e.symmetry_frame;
   } else {
     o.tracker.symmetry = mmt::parse_symmetry(o.symmetry.empty() ? "box" : o.symmetry);
   }

@@ -1,5 +1,6 @@
 #include "domains/controlled/sensing/mesh.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -72,6 +73,39 @@ Eigen::Vector3d TriangleMesh::face_normal(std::size_t face) const {
   const auto& t = faces[face];
   const Eigen::Vector3d& a = vertices[static_cast<std::size_t>(t[0])];
   return (vertices[static_cast<std::size_t>(t[1])] - a).cross(vertices[static_cast<std::size_t>(t[2])] - a).normalized();
+}
+
+Pose principal_frame(const TriangleMesh& m) {
+  // Volume, first and second moments by tetrahedra from the origin: ∫ x xᵀ dV = V/20 (Σ pᵢpᵢᵀ + s sᵀ), s = Σ pᵢ.
+  double volume = 0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (const auto& t : m.faces) {
+    const Eigen::Vector3d& a = m.vertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3d& b = m.vertices[static_cast<std::size_t>(t[1])];
+    const Eigen::Vector3d& c = m.vertices[static_cast<std::size_t>(t[2])];
+    const double v = a.dot(b.cross(c)) / 6.0;
+    const Eigen::Vector3d s = a + b + c;
+    volume += v;
+    first += v * s / 4.0;
+    second += v / 20.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  }
+  Pose frame;
+  if (!(std::abs(volume) > 1e-15)) return frame;
+  frame.position = first / volume;
+  const Eigen::Matrix3d cov = second / volume - frame.position * frame.position.transpose();
+  const double off = std::abs(cov(0, 1)) + std::abs(cov(0, 2)) + std::abs(cov(1, 2));
+  if (off <= 1e-3 * cov.trace()) return frame;  // its own axes are principal
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d l = eig.eigenvalues();  // ascending
+  // z: the smallest or the largest moment, whichever stands farther from the middle one.
+  const int z = (l(1) - l(0)) > (l(2) - l(1)) ? 0 : 2, x = z == 0 ? 2 : 1;
+  Eigen::Matrix3d r;
+  r.col(0) = eig.eigenvectors().col(x);
+  r.col(2) = eig.eigenvectors().col(z);
+  r.col(1) = r.col(2).cross(r.col(0));
+  frame.orientation = Eigen::Quaterniond(r).normalized();
+  return frame;
 }
 
 std::string mesh_fault(const TriangleMesh& m) {

@@ -27,6 +27,12 @@ struct TriangleMesh {
   Eigen::Vector3d face_normal(std::size_t face) const;  //!< unit, outward
 };
 
+//! The mesh's principal frame in its own: the origin at the centroid of its volume, the axes the principal axes
+//! of that volume — z the one whose second moment is farthest from the other two (a body of revolution's axis),
+//! x the larger of the other two — or the mesh's own axes when they are principal already (a centred, aligned
+//! mesh: identity). What a shape's symmetry is found about, whatever the mesh's origin and axes.
+Pose principal_frame(const TriangleMesh& mesh);
+
 //! Loads `path` (.obj or .ply) and validates it (validate_mesh); ConfigError naming the file and the fault.
 TriangleMesh load_mesh(const std::filesystem::path& path);
 

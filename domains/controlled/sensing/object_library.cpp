@@ -254,6 +254,7 @@ namespace {
 void make_mesh_object(ObjectEntry& e, const std::string& symmetry) {
   e.geometry = std::make_shared<TriangleMesh>(load_mesh(e.mesh));
   e.dimensions_m = e.geometry->bounds().sizes();
+  e.symmetry_frame = principal_frame(*e.geometry);
   e.symmetry_auto = symmetry == "auto";
   e.symmetry = e.symmetry_auto ? Symmetry::None : parse_symmetry(symmetry);
 }

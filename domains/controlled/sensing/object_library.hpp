@@ -30,6 +30,9 @@ struct ObjectEntry {
   std::shared_ptr<const TriangleMesh> geometry;
   Symmetry symmetry = Symmetry::Box;  //!< a mesh's: --symmetry's, or the library entry's `symmetry`
   bool symmetry_auto = false;         //!< a mesh's symmetry is what its shape hides (found when it is tracked)
+  //! Where a mesh's symmetry lies in its frame: its centre and principal axes (principal_frame), or what the
+  //! shape's search found (auto). Identity for a box. The object's pose is always its mesh frame's.
+  Pose symmetry_frame;
   std::string library_symmetry = "auto";  //!< the library entry's `symmetry` (auto|none|box|axial)
   //! `--object SPEC@side` (a mesh, --scenario teleop): the remote world lays it on its side, its z axis along the
   //! floor's y (a can then rolls under a push along x). Not the library's: where the object rests in the scene.

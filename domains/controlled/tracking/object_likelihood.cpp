@@ -1,6 +1,7 @@
 #include "domains/controlled/tracking/object_likelihood.hpp"
 
 #include <Eigen/Cholesky>
+#include <array>
 #include <algorithm>
 #include <cmath>
 
@@ -103,29 +104,54 @@ std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, doub
       sample_spacing_m > 0.0 ? sample_spacing_m : std::sqrt(mesh.area() / MeshShape::kVisibilitySamples);
   const SurfaceSamples samples = sample_mesh_surface(mesh, spacing);
   auto shape = std::make_shared<MeshShape>(MeshShape{DistanceField(mesh, cell_m, band_m), {}, {}, mesh.bounds().sizes(),
-                                                     std::make_shared<TriangleMesh>(mesh)});
+                                                     std::make_shared<TriangleMesh>(mesh), Symmetry::None, Pose{}});
   for (std::size_t i = 0; i < samples.points.size(); ++i) {
     shape->visibility_points.push_back(samples.points[i].cast<float>());
     shape->visibility_normals.push_back(samples.normals[i].cast<float>());
   }
   const SurfaceSamples dense = sample_mesh_surface(mesh, 0.005, 7);
-  // Turned, 99 % of the samples stay within 1 mm of the surface (the field's interpolation rounds its edges).
-  const auto invariant = [&](const Eigen::Quaterniond& q) {
+  // Turned about `frame`, all but `share` of the samples stay within `tol` of the surface. An axial mesh must be
+  // one to 1 mm (99 %: the field's interpolation rounds its edges); a box-shaped scan is a box to the tracker
+  // when 95 % stay within 3 % of its largest extent (the YCB boxes' bulges and rounded edges: 4 to 6 mm, below
+  // what the depth noise on their faces tells apart; the L bracket turned is centimetres off).
+  const auto invariant = [&](const Pose& frame, double deg, const Eigen::Vector3d& axis, double tol, double share) {
+    Pose turn;
+    turn.orientation = Eigen::AngleAxisd(deg * M_PI / 180.0, axis);
+    const Pose moved = frame * turn * frame.inverse();
     std::size_t off = 0;
     for (const auto& p : dense.points) {
-      const Eigen::Vector3f r = (q * p).cast<float>();
-      off += std::abs(shape->field.signed_distance(r.x(), r.y(), r.z())) > 1e-3f;
+      const Eigen::Vector3f r = (moved * p).cast<float>();
+      off += std::abs(shape->field.signed_distance(r.x(), r.y(), r.z())) > static_cast<float>(tol);
     }
-    return off <= dense.points.size() / 100;
-  };
-  const auto turn = [](double deg, const Eigen::Vector3d& axis) {
-    return Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180.0, axis));
+    return static_cast<double>(off) <= share * static_cast<double>(dense.points.size());
   };
   const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
-  if (invariant(turn(17, z)) && invariant(turn(41, z)) && invariant(turn(97, z)))
-    shape->symmetry = Symmetry::Axial;
-  else if (invariant(turn(180, x)) && invariant(turn(180, y)) && invariant(turn(180, z)))
-    shape->symmetry = Symmetry::Box;
+  const Pose principal = principal_frame(mesh);
+  Pose own_axes;  // the mesh's own axes through its centre
+  own_axes.position = principal.position;
+  // Axial about a principal axis (each tried as z), else a box's half-turns about the own or principal axes.
+  const std::array<Eigen::Quaterniond, 3> as_z = {Eigen::Quaterniond::Identity(),
+                                                  Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, y)),
+                                                  Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, x))};
+  for (const Pose& base : {own_axes, principal})
+    for (const auto& q : as_z) {
+      Pose f = base;
+      f.orientation = (base.orientation * q).normalized();
+      if (invariant(f, 17, z, 1e-3, 0.01) && invariant(f, 41, z, 1e-3, 0.01) && invariant(f, 97, z, 1e-3, 0.01)) {
+        shape->symmetry = Symmetry::Axial;
+        shape->symmetry_frame = f;
+        return shape;
+      }
+    }
+  const double box_tol = std::max(1e-3, 0.03 * shape->extent_m.maxCoeff());
+  for (const Pose& f : {own_axes, principal})
+    if (invariant(f, 180, x, box_tol, 0.05) && invariant(f, 180, y, box_tol, 0.05) &&
+        invariant(f, 180, z, box_tol, 0.05)) {
+      shape->symmetry = Symmetry::Box;
+      shape->symmetry_frame = f;
+      return shape;
+    }
+  shape->symmetry_frame = principal;
   return shape;
 }
 

@@ -33,9 +33,12 @@ struct MeshShape {
   Eigen::Vector3d extent_m;  //!< of the mesh's axis-aligned bounding box in its frame
   std::shared_ptr<const TriangleMesh> mesh;
   //! What the mesh itself hides, found by turning its surface samples and reading the field: axial when turns
-  //! about z (17°, 41°, 97°) leave 99 % of the samples within 1 mm of the surface, box when the half-turns about
-  //! x, y and z do, else none.
+  //! about an axis (17°, 41°, 97°) leave 99 % of the samples within 1 mm of the surface, box when the half-turns
+  //! about three axes do, else none. The turns are about the mesh's centre and principal axes (principal_frame),
+  //! or its own axes through its centre, whatever its origin: `symmetry_frame` is the one found (z the axis of an
+  //! axial mesh), in the mesh's frame.
   Symmetry symmetry = Symmetry::None;
+  Pose symmetry_frame;
   //! `sample_spacing_m` of the visibility samples; 0: as many as a box's negative evidence has (kVisibilitySamples,
   //! 6 faces × 3 × 3), spread over the surface by area, so a mesh weighs its views at a box's cost.
   static constexpr int kVisibilitySamples = 54;

@@ -156,7 +156,7 @@ void ParticleFilterTracker::reset(const Pose& initial) {
 
 Eigen::Vector3d ParticleFilterTracker::observable(const Eigen::Vector3d& dr, const Eigen::Quaterniond& q) const {
   if (config_.symmetry != Symmetry::Axial) return dr;
-  const Eigen::Vector3d axis = q * Eigen::Vector3d::UnitZ();  // a spin about the object's axis is not seen
+  const Eigen::Vector3d axis = q * (config_.symmetry_axes * Eigen::Vector3d::UnitZ());  // its spin is not seen
   return dr - dr.dot(axis) * axis;
 }
 

@@ -73,7 +73,8 @@ struct ParticleFilterConfig {
   //! fit draws max_particles around it. false: min_particles are weighed about it as before.
   bool early_out = true;
   ObjectLikelihoodConfig likelihood;
-  Symmetry symmetry = Symmetry::Box;       //!< axial: no particle is spent on the unobservable spin about z
+  Symmetry symmetry = Symmetry::Box;       //!< axial: no particle is spent on the unobservable spin about its axis
+  Eigen::Quaterniond symmetry_axes = Eigen::Quaterniond::Identity();  //!< the axis is their z, in the object frame
   std::uint64_t seed = 1;
   int threads = 2;
 };

@@ -58,8 +58,12 @@ Track& TrackSet::add(const ObjectEntry& entry, const Pose& start_in_sensor, cons
   if (t.entry.geometry) {
     t.shape = shape_of(t.entry.geometry);
     settings.mesh = t.shape;
-    if (t.entry.symmetry_auto) t.entry.symmetry = t.shape->symmetry;  // what its shape hides
+    if (t.entry.symmetry_auto) {  // what its shape hides, and where
+      t.entry.symmetry = t.shape->symmetry;
+      t.entry.symmetry_frame = t.shape->symmetry_frame;
+    }
     settings.symmetry = t.entry.symmetry;
+    settings.symmetry_frame = t.entry.symmetry_frame;
   }
   settings.seed = config_.tracker.seed + index;
   settings.floor = floor_;  // its fit leaves out the band above the floor cut

@@ -56,6 +56,8 @@ struct Track {
   Cloud input;                              //!< its share of the frame (capacity reused)
   //! What its rotation error leaves out: a box's half-turns, a mesh's own symmetry.
   Symmetry symmetry() const { return entry.geometry ? entry.symmetry : Symmetry::Box; }
+  //! Where that symmetry lies in the object's frame (identity for a box).
+  Pose symmetry_frame() const { return entry.geometry ? entry.symmetry_frame : Pose{}; }
 };
 
 struct TrackSetConfig {

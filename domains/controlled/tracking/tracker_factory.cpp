@@ -30,6 +30,7 @@ std::unique_ptr<Tracker> make_tracker(const TrackerSettings& s) {
   c.likelihood.mesh = s.mesh;
   c.likelihood.floor = s.floor;
   c.symmetry = s.symmetry;
+  c.symmetry_axes = s.symmetry_frame.orientation;
   return std::make_unique<ParticleFilterTracker>(c);
 }
 

@@ -22,6 +22,7 @@ struct TrackerSettings {
   int threads = 2;
   std::shared_ptr<const MeshShape> mesh;         //!< a mesh object (box_size_m is then its bounding box); null: the box
   Symmetry symmetry = Symmetry::Box;             //!< what of its pose cannot be seen
+  Pose symmetry_frame;                           //!< where that symmetry lies in the object's frame
   std::optional<Plane> floor;                    //!< the floor (sensor frame): a box's fit leaves out a band above it
 };
 

@@ -40,6 +40,13 @@ inline Pose from_wire(const mmt::msg::Transform& t) {
   return p;
 }
 
+//! A descriptor's symmetry frame; an all-zero quaternion (a writer that leaves it unset) is the identity.
+inline Pose symmetry_frame_from_wire(const mmt::msg::Transform& t) {
+  const auto& q = t.orientation();
+  if (q.w() == 0 && q.x() == 0 && q.y() == 0 && q.z() == 0) return Pose{};
+  return from_wire(t);
+}
+
 inline mmt::msg::Plane to_wire(const Plane& p) {
   mmt::msg::Plane w;
   w.normal(to_wire(p.normal));

@@ -73,6 +73,10 @@ const char* check(const mmt::msg::ObjectDescriptor& d) {
   if (!(d.mass() > 0.0) || !in(d.mass(), 0.0, limits::kMaxMassKg)) return "mass not in (0, 1000] kg";
   if (!in(d.friction(), 0.0, limits::kMaxFriction)) return "friction not in [0, 10]";
   if (!in(d.restitution(), 0.0, 1.0)) return "restitution not in [0, 1]";
+  const auto& q = d.symmetry_frame().orientation();
+  const bool unset = q.w() == 0 && q.x() == 0 && q.y() == 0 && q.z() == 0;  // an older writer's: the identity
+  if (!unset)
+    if (const char* why = check_transform(d.symmetry_frame())) return why;
   return check_transform(d.initial_pose());
 }
 

@@ -19,15 +19,17 @@ std::string format_box(const Eigen::Vector3d& s) {
   return o.str();
 }
 
-nlohmann::json detection_json(const ObjectDetection& found, Symmetry symmetry, const std::optional<Pose>& truth) {
+nlohmann::json detection_json(const ObjectDetection& found, Symmetry symmetry, const Pose& frame,
+                              const std::optional<Pose>& truth) {
   const Detection& det = found.detection;
   nlohmann::json j = {{"size_m", {det.box.size.x(), det.box.size.y(), det.box.size.z()}},
                       {"size_error_mm", det.size_error_m * 1e3},
                       {"size_matches", det.size_matches},
                       {"clusters", det.candidates}};
   if (truth) {  // evaluation only: how far detection (a mesh: its fit) was from the truth
-    j["position_error_mm"] = translation_distance(found.pose, *truth) * 1e3;
-    j["rotation_error_deg"] = symmetric_rotation_angle(found.pose, *truth, symmetry) * 180.0 / M_PI;
+    const Pose same = closest_symmetric(found.pose, *truth, symmetry, frame);  // up to what looks the same
+    j["position_error_mm"] = translation_distance(same, *truth) * 1e3;
+    j["rotation_error_deg"] = rotation_angle(same, *truth) * 180.0 / M_PI;
   }
   return j;
 }
@@ -65,7 +67,8 @@ TrackedScene initial_poses(const ControlledConfig& c, FrameSource& source, Prepr
     set.add(c.object_entry, *first.truth_in_sensor, "truth");
   } else {
     const ObjectDetection found = set.detect_start(c.object_entry, *first.cloud, in);
-    st.detection = detection_json(found, set.tracks().back().symmetry(), first.truth_in_sensor);
+    st.detection = detection_json(found, set.tracks().back().symmetry(), set.tracks().back().symmetry_frame(),
+                                  first.truth_in_sensor);
   }
   added(std::nullopt);
   for (std::size_t k = 0; k < c.more_objects.size(); ++k) {

@@ -80,9 +80,11 @@ void TrackingStep::evaluate(const Track& t, NodeTrack& n, const Prepared& item, 
   out_.truth->write(make_pose_sample(t.id, item.seq, item.capture_ns, truth_env, n.truth_velocity.linear(),
                                      n.truth_velocity.angular(), 1.0));
   if (!record) return;
-  const double err_mm = translation_distance(pose_env, truth_env) * 1e3;
+  // Of the estimate's equivalent closest to the truth: a mesh's half-turn about its own centre moves its origin.
+  const Pose same = closest_symmetric(pose_env, truth_env, t.symmetry(), t.symmetry_frame());
+  const double err_mm = translation_distance(same, truth_env) * 1e3;
   n.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
-  const double err_deg = symmetric_rotation_angle(pose_env, truth_env, t.symmetry()) * 180.0 / M_PI;
+  const double err_deg = rotation_angle(same, truth_env) * 180.0 / M_PI;
   n.error_udeg.record(static_cast<std::int64_t>(err_deg * 1e6));
   if (error_mm) *error_mm = err_mm;
 }

@@ -35,6 +35,7 @@ mmt::msg::ObjectDescriptor descriptor(const Track& t, const NodeTrack& n, const 
   d.initial_pose_source(t.init);
   d.model_revision(n.model_revision);
   d.symmetry(dds::to_wire(t.symmetry()));
+  d.symmetry_frame(dds::to_wire(t.symmetry_frame()));
   return d;
 }
 

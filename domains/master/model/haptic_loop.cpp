@@ -14,10 +14,20 @@ std::array<double, 3> arr(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z(
 // own: the target takes the model's spin and end (the axis and the position stay the tracker's), and its angular
 // velocity loses its part along the axis. A rolling can's corrections and dead reckoning then move only its axis
 // and its position, never its roll, which the model's own contacts decide.
-void leave_spin_to_the_model(Pose& target, Eigen::Vector3d& angular_velocity, const Pose& model) {
-  target = closest_symmetric(target, model, Symmetry::Axial);
-  const Eigen::Vector3d axis = target.orientation * Eigen::Vector3d::UnitZ();
+void leave_spin_to_the_model(Pose& target, Eigen::Vector3d& angular_velocity, const Pose& model, const Pose& frame) {
+  target = closest_symmetric(target, model, Symmetry::Axial, frame);
+  const Eigen::Vector3d axis = target.orientation * (frame.orientation * Eigen::Vector3d::UnitZ());
   angular_velocity -= axis * axis.dot(angular_velocity);
+}
+
+// A box-shaped object's target among the poses that look the same (its half-turns about `frame`), the closest
+// to the model: the tracker may report either, and the other would turn the body half a turn. The velocity is
+// of the object frame's origin, which the turn may move: v + ω × (new − old).
+void closest_to_the_model(Pose& target, Eigen::Vector3d& velocity, const Eigen::Vector3d& angular_velocity,
+                          const Pose& model, const Pose& frame) {
+  const Pose same = closest_symmetric(target, model, Symmetry::Box, frame);
+  velocity += angular_velocity.cross(same.position - target.position);
+  target = same;
 }
 }  // namespace
 
@@ -190,12 +200,15 @@ void HapticLoop::apply_corrections(Nanos now_ns) {
       continue;
     }
     Pose pose = t.pose();
-    Eigen::Vector3d spin = t.spin(), axis = Eigen::Vector3d::Zero();
+    Eigen::Vector3d spin = t.spin(), axis = Eigen::Vector3d::Zero(), velocity = t.velocity();
+    const Pose& frame = mailbox_.symmetry_frame(s);
     if (mailbox_.symmetry(s) == Symmetry::Axial) {
-      leave_spin_to_the_model(pose, spin, world_.body_pose(body));
-      axis = pose.orientation * Eigen::Vector3d::UnitZ();
+      leave_spin_to_the_model(pose, spin, world_.body_pose(body), frame);
+      axis = pose.orientation * (frame.orientation * Eigen::Vector3d::UnitZ());
+    } else if (mailbox_.symmetry(s) == Symmetry::Box) {
+      closest_to_the_model(pose, velocity, spin, world_.body_pose(body), frame);
     }
-    if (world_.set_target(body, pose, t.velocity(), spin, age_s, axis)) ++stats_.corrections_applied;
+    if (world_.set_target(body, pose, velocity, spin, age_s, axis)) ++stats_.corrections_applied;
     else ++stats_.corrections_refused;
   }
 }

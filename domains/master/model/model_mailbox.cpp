@@ -30,12 +30,13 @@ std::optional<int> ModelMailbox::slot_of(std::uint32_t object_id) const {
 
 std::optional<int> ModelMailbox::add_object(std::uint32_t object_id, std::unique_ptr<PreparedBody> body,
                                             const std::array<double, 3>& box_size, Symmetry symmetry,
-                                            const DrawnShape& drawn) {
+                                            const DrawnShape& drawn, const Pose& symmetry_frame) {
   const int slot = count_.load(std::memory_order_relaxed);
   if (slot >= kMaxObjects) return std::nullopt;
   ids_[static_cast<std::size_t>(slot)] = object_id;
   sizes_[static_cast<std::size_t>(slot)] = box_size;
   symmetries_[static_cast<std::size_t>(slot)] = symmetry;
+  symmetry_frames_[static_cast<std::size_t>(slot)] = symmetry_frame;
   drawn_[static_cast<std::size_t>(slot)] = drawn;
   if (!new_bodies_.push(NewBody{slot, std::move(body)})) return std::nullopt;
   count_.store(slot + 1, std::memory_order_release);

@@ -74,10 +74,11 @@ class ModelMailbox {
   std::optional<int> slot_of(std::uint32_t object_id) const;
   //! Registers a new object and queues its body for the haptic thread; nothing when the table is full.
   //! `box_size` (full edges, m) and `drawn` are only for readers that draw the model (mmt-master --view).
-  //! `symmetry`: what of its pose the evaluation leaves out.
+  //! `symmetry`: what of its pose the evaluation leaves out, and which of the tracker's poses the haptic loop
+  //! takes as the same (about `symmetry_frame`, in the object frame: a mesh's centre and principal axes).
   std::optional<int> add_object(std::uint32_t object_id, std::unique_ptr<PreparedBody> body,
                                 const std::array<double, 3>& box_size = {}, Symmetry symmetry = Symmetry::Box,
-                                const DrawnShape& drawn = {});
+                                const DrawnShape& drawn = {}, const Pose& symmetry_frame = Pose{});
 
   // --- haptic thread ---
   std::optional<NewBody> take_new_body() { return new_bodies_.pop(); }
@@ -87,6 +88,7 @@ class ModelMailbox {
   std::uint32_t object_id(int slot) const { return ids_[static_cast<std::size_t>(slot)]; }
   const std::array<double, 3>& box_size(int slot) const { return sizes_[static_cast<std::size_t>(slot)]; }
   Symmetry symmetry(int slot) const { return symmetries_[static_cast<std::size_t>(slot)]; }
+  const Pose& symmetry_frame(int slot) const { return symmetry_frames_[static_cast<std::size_t>(slot)]; }
   const DrawnShape& drawn(int slot) const { return drawn_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& target(int slot) { return target_[static_cast<std::size_t>(slot)]; }
   SeqLock<PoseSample>& model(int slot) { return model_[static_cast<std::size_t>(slot)]; }
@@ -99,6 +101,7 @@ class ModelMailbox {
   std::array<std::uint32_t, kMaxObjects> ids_{};
   std::array<std::array<double, 3>, kMaxObjects> sizes_{};
   std::array<Symmetry, kMaxObjects> symmetries_{};
+  std::array<Pose, kMaxObjects> symmetry_frames_{};
   std::array<DrawnShape, kMaxObjects> drawn_{};
   std::atomic<int> count_{0};
   SpscRing<NewBody, kMaxObjects> new_bodies_;

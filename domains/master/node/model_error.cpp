@@ -40,12 +40,15 @@ void ModelErrorMeter::measure(const ModelMailbox& mailbox, const TruthBoard& tru
     }
     Pose truth_now = truth->pose();
     truth_now.position += truth->velocity() * truth_age_s;
-    const double err = translation_distance(truth_now, model->pose());
     const Symmetry symmetry = mailbox.symmetry(slot);
-    track_rest(i, truth_now, model->pose(), symmetry, now);
+    const Pose& frame = mailbox.symmetry_frame(slot);
+    // The model's pose among those that look the same, closest to the truth (a mesh's about its own centre).
+    const Pose model_pose = closest_symmetric(model->pose(), truth_now, symmetry, frame);
+    const double err = translation_distance(truth_now, model_pose);
+    track_rest(i, truth_now, model_pose, now);
     if (touching > 0 && static_cast<std::uint32_t>(touching) == mailbox.object_id(slot))
       contact_error_mdeg_.record(
-          static_cast<std::int64_t>(symmetric_rotation_angle(truth_now, model->pose(), symmetry) * 180.0 / M_PI * 1e3));
+          static_cast<std::int64_t>(rotation_angle(truth_now, model_pose) * 180.0 / M_PI * 1e3));
     error_um_.record(static_cast<std::int64_t>(err * 1e6));
     log_.row("%lld,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.3f,%.2f", static_cast<long long>(now),
              mailbox.object_id(slot), model->position[0], model->position[1], model->position[2],
@@ -54,7 +57,7 @@ void ModelErrorMeter::measure(const ModelMailbox& mailbox, const TruthBoard& tru
   }
 }
 
-void ModelErrorMeter::track_rest(std::size_t i, const Pose& truth, const Pose& model, Symmetry symmetry, Nanos now) {
+void ModelErrorMeter::track_rest(std::size_t i, const Pose& truth, const Pose& model, Nanos now) {
   if (rest_since_[i] == 0 || (truth.position - rest_anchor_[i].position).norm() > kRestTolM ||
       rotation_angle(rest_anchor_[i], truth) > 0.2 * M_PI / 180.0) {
     rest_anchor_[i] = truth;
@@ -63,7 +66,7 @@ void ModelErrorMeter::track_rest(std::size_t i, const Pose& truth, const Pose& m
   }
   if (to_seconds(now - rest_since_[i]) < kRestS) return;
   final_[i] = {true, translation_distance(truth, model) * 1e3,
-               symmetric_rotation_angle(truth, model, symmetry) * 180.0 / M_PI};
+               rotation_angle(truth, model) * 180.0 / M_PI};
 }
 
 }  // namespace mmt::master

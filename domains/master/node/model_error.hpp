@@ -43,7 +43,7 @@ class ModelErrorMeter {
   std::uint64_t stale() const { return stale_; }
 
  private:
-  void track_rest(std::size_t i, const Pose& truth, const Pose& model, Symmetry symmetry, Nanos now);
+  void track_rest(std::size_t i, const Pose& truth, const Pose& model, Nanos now);  // model: closest to truth
 
   static constexpr double kMaxTruthGapS = 0.1;  // the truth stream is live: a new sample within this
   static constexpr double kRestS = 0.5;         // the true object at rest this long (within kRestTolM) ...

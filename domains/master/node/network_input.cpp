@@ -68,7 +68,8 @@ void NetworkInput::on_object(const mmt::msg::ObjectDescriptor& d) {
   }
   const Symmetry symmetry = dds::from_wire(d.symmetry());
   const auto slot =
-      mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()}, symmetry, drawn);
+      mailbox_.add_object(d.object_id(), std::move(body), {size.x(), size.y(), size.z()}, symmetry, drawn,
+                          dds::symmetry_frame_from_wire(d.symmetry_frame()));
   if (!slot) return reject_object(d, "the model is full");
   revision_[static_cast<std::size_t>(*slot)] = d.model_revision();  // a late joiner starts with the latest
   shape_[static_cast<std::size_t>(*slot)] = static_cast<int>(d.shape());

@@ -170,7 +170,7 @@ void HapticLoop::show_target(int body) {
   const Pose pose = world_.body_pose(body);
   const Eigen::Vector3d half = 0.5 * world_.body_size(body);
   const Eigen::Vector3d half_env = pose.orientation.toRotationMatrix().cwiseAbs() * half;
-  device_.show_target(mapping_.to_device(pose.position));
+  device_.show_target(mapping_.to_device(world_.body_centre(body)));  // a mesh's origin may be off its centre
   if (mapping_.scale > 0.0)
     device_.show_extent(mapping_.rotation.conjugate().toRotationMatrix().cwiseAbs() * half_env / mapping_.scale);
 }

@@ -534,6 +534,10 @@ int PhysicsWorld::find(std::uint32_t object_id) const {
 std::uint32_t PhysicsWorld::object_id(int index) const { return impl_->body(index).object_id; }
 Pose PhysicsWorld::body_pose(int index) const { return impl_->body(index).pose; }
 Eigen::Vector3d PhysicsWorld::body_size(int index) const { return impl_->body(index).size; }
+Eigen::Vector3d PhysicsWorld::body_centre(int index) const {
+  const auto& b = impl_->body(index);
+  return b.pose * b.principal.position;
+}
 
 // The error is measured against the model as it was at the capture (its history), less the corrections applied
 // since: the model's own motion since then (a push, friction, a fall) carries the pose to the present. A capture

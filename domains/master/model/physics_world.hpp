@@ -163,6 +163,9 @@ class PhysicsWorld {
   Pose body_pose(int index) const;
   //! Full edge lengths, m.
   Eigen::Vector3d body_size(int index) const;
+  //! Its centre of mass, world frame: where a mesh whose origin is off its centre is aimed at (its pose is the
+  //! mesh frame's; the centre of mass and principal axes stay inside the world).
+  Eigen::Vector3d body_centre(int index) const;
 
   //! A pose correction: from the next step() on, the body blends toward `target`, which is extrapolated by the
   //! velocities (world frame, m/s and rad/s), starting with `age_s` (capture to now, s; negative counts as 0) so

@@ -88,6 +88,30 @@ TEST(Geometry, BoxRotationErrorIgnoresTheBoxSymmetries) {
   EXPECT_NEAR(box_rotation_angle(a, turned), 0.1, 1e-9);
 }
 
+// A half-turn about a frame off the object's origin moves the origin: the equivalent pose is P·F·S·F⁻¹, and the
+// errors up to the symmetry about F are zero for it (38 mm and 180 deg without F), a small real error stays.
+TEST(Geometry, SymmetryAboutAnOffCentreFrameMovesThePositionWithTheTurn) {
+  Pose truth;
+  truth.position = {0.3, -0.1, 0.02};
+  truth.orientation = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, -1, 2).normalized());
+  Pose frame;  // the centre 23, 8, 15 mm from the origin, the axes turned
+  frame.position = {0.023, 0.008, 0.015};
+  frame.orientation = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 2, 3).normalized());
+  Pose half;
+  half.orientation = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY());
+  const Pose other = truth * frame * half * frame.inverse();
+  EXPECT_GT(translation_distance(other, truth), 0.03);
+  EXPECT_NEAR(rotation_angle(other, truth), M_PI, 1e-9);
+  EXPECT_LT(symmetric_translation_distance(other, truth, Symmetry::Box, frame), 1e-9);
+  EXPECT_LT(symmetric_rotation_angle(other, truth, Symmetry::Box, frame), 1e-6);
+  EXPECT_GT(symmetric_translation_distance(other, truth, Symmetry::Box, Pose{}), 0.03);  // about the origin: no
+  Pose off = other;
+  off.position.x() += 0.002;
+  EXPECT_NEAR(symmetric_translation_distance(off, truth, Symmetry::Box, frame), 0.002, 1e-9);
+  const Pose same = closest_symmetric(off, truth, Symmetry::Box, frame);
+  EXPECT_NEAR(rotation_angle(same, truth), 0.0, 1e-6);
+}
+
 TEST(Geometry, RejectsNonUnitFloorNormal) {
   EXPECT_THROW(sensor_in_environment(Plane{Eigen::Vector3d(0, 0, 2), 1.0}), ConfigError);
 }

@@ -272,6 +272,9 @@ ObjectEntry resolve_object(const std::string& spec, const fs::path& library, con
     e.mesh = spec.substr(5);
     e.name = e.mesh.stem().string().substr(0, 64);  // the IDL's bound on a name
     make_mesh_object(e, symmetry);
+    // Its mass from its volume (a library entry gives its own): a 0.3 kg default made the YCB gelatin box's mesh
+    // three times its 97 g, and its push three times as hard to render.
+    e.mass_kg = std::clamp(kMeshDensityKgM3 * e.geometry->volume(), 0.01, 10.0);
     return e;
   }
   e = ObjectLibrary::load(library).at(spec);

@@ -71,6 +71,10 @@ std::vector<std::string> split_object_list(const std::string& list);
 //! bounding box within 5 mm; a .pcd model is a cloud, not a closed surface: the entry stays its box).
 //! `symmetry` applies to meshes: "auto" (found from the shape when it is tracked), "none", "box" or "axial"; a
 //! library entry's own `symmetry` field is used when `symmetry` is "auto". ConfigError naming the fault.
+//! The density a `mesh:FILE` object's mass is its volume at, kg/m³: a packed food box's (the YCB boxes 185 to
+//! 710); a can of 330 ml, 0.2 kg. A library entry with a mesh gives its own mass.
+constexpr double kMeshDensityKgM3 = 500.0;
+
 ObjectEntry resolve_object(const std::string& spec, const std::filesystem::path& library,
                            const std::string& symmetry = "auto");
 

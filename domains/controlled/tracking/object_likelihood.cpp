@@ -98,6 +98,63 @@ void ObjectLikelihood::set_frame(const Cloud& points, const Cloud* organized, co
   image_h_ = static_cast<int>(organized->height);
 }
 
+namespace {
+
+// The frame about which `turns` (rotations in the frame) map the mesh best onto itself, from `frame`: a few
+// Levenberg–Marquardt steps on the samples' distances to the surface once turned, F updated as F·(exp ω, t). A
+// scanned box's centroid and principal axes sit a millimetre or two off the centre its faces are symmetric
+// about (a bulge moves the centroid, not the faces), which would make the other of two equivalent poses look
+// millimetres off.
+Pose refine_symmetry_frame(const DistanceField& field, const std::vector<Eigen::Vector3d>& points,
+                           const std::vector<Eigen::Quaterniond>& turns, Pose frame) {
+  const auto residuals = [&](const Pose& f, Eigen::VectorXd& r) {
+    r.resize(static_cast<Eigen::Index>(points.size() * turns.size()));
+    Eigen::Index k = 0;
+    for (const auto& q : turns) {
+      Pose t;
+      t.orientation = q;
+      const Pose moved = f * t * f.inverse();
+      for (const auto& p : points) {
+        const Eigen::Vector3f m = (moved * p).cast<float>();
+        r(k++) = field.signed_distance(m.x(), m.y(), m.z());
+      }
+    }
+  };
+  const auto step = [](const Pose& f, const Eigen::Matrix<double, 6, 1>& d) {
+    Pose g = f;
+    g.position += f.orientation * d.tail<3>();
+    g.orientation = (f.orientation * so3_exp(d.head<3>())).normalized();
+    return g;
+  };
+  Eigen::VectorXd r, rh;
+  residuals(frame, r);
+  double cost = r.squaredNorm(), lambda = 1e-3;
+  for (int it = 0; it < 15; ++it) {
+    Eigen::MatrixXd j(r.size(), 6);
+    for (int a = 0; a < 6; ++a) {
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      d(a) = a < 3 ? 1e-3 : 1e-4;  // rad, m
+      residuals(step(frame, d), rh);
+      j.col(a) = (rh - r) / d(a);
+    }
+    const Eigen::Matrix<double, 6, 6> jtj = j.transpose() * j;
+    const Eigen::Matrix<double, 6, 1> jtr = j.transpose() * r;
+    const Eigen::Matrix<double, 6, 6> damped = jtj + lambda * Eigen::Matrix<double, 6, 6>(jtj.diagonal().asDiagonal());
+    const Eigen::Matrix<double, 6, 1> d = -damped.ldlt().solve(jtr);
+    const Pose next = step(frame, d);
+    residuals(next, rh);
+    if (rh.squaredNorm() < cost) {
+      frame = next, r = rh, cost = rh.squaredNorm(), lambda *= 0.3;
+      if (d.norm() < 1e-6) break;
+    } else {
+      lambda *= 10;
+    }
+  }
+  return frame;
+}
+
+}  // namespace
+
 std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, double cell_m, double band_m,
                                                   double sample_spacing_m) {
   const double spacing =
@@ -144,8 +201,13 @@ std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, doub
       }
     }
   const double box_tol = std::max(1e-3, 0.03 * shape->extent_m.maxCoeff());
-  for (const Pose& f : {own_axes, principal})
-    if (invariant(f, 180, x, box_tol, 0.05) && invariant(f, 180, y, box_tol, 0.05) &&
+  std::vector<Eigen::Vector3d> some;  // every 4th sample: the frame's 6 parameters need no more
+  for (std::size_t i = 0; i < dense.points.size(); i += 4) some.push_back(dense.points[i]);
+  const std::vector<Eigen::Quaterniond> half_turns = {Eigen::Quaterniond(0, 1, 0, 0), Eigen::Quaterniond(0, 0, 1, 0),
+                                                      Eigen::Quaterniond(0, 0, 0, 1)};
+  for (const Pose& start : {own_axes, principal})
+    if (const Pose f = refine_symmetry_frame(shape->field, some, half_turns, start);
+        invariant(f, 180, x, box_tol, 0.05) && invariant(f, 180, y, box_tol, 0.05) &&
         invariant(f, 180, z, box_tol, 0.05)) {
       shape->symmetry = Symmetry::Box;
       shape->symmetry_frame = f;

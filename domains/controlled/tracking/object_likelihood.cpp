@@ -33,6 +33,7 @@ ObjectLikelihood::ObjectLikelihood(const ObjectLikelihoodConfig& c) : config_(c)
     model_points_ = mesh_->visibility_points;
     model_normals_ = mesh_->visibility_normals;
     half_ = (0.5 * mesh_->extent_m).cast<float>();
+    centre_ = mesh_->mesh->bounds().center().cast<float>();
     return;
   }
   const int g = static_cast<int>(std::lround(std::sqrt(static_cast<double>(c.model_points_per_face))));
@@ -395,8 +396,10 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   // The camera centre in the box frame, Rᵀ(0 − t), and the floor's height function n·p + d (sensor frame).
   const float cx = -(r00 * tx + r10 * ty + r20 * tz), cy = -(r01 * tx + r11 * ty + r21 * tz);
   const float cz = -(r02 * tx + r12 * ty + r22 * tz);
-  const float camera[3] = {cx, cy, cz}, floor[5] = {floor_n_.x(), floor_n_.y(), floor_n_.z(), floor_d_, floor_band_};
-  const bool has_band = mesh_ == nullptr && config_.floor.has_value();
+  // A mesh's band is its bounding box's (centred on centre_, wherever the mesh's origin is).
+  const float camera[3] = {cx - centre_.x(), cy - centre_.y(), cz - centre_.z()};
+  const float floor[5] = {floor_n_.x(), floor_n_.y(), floor_n_.z(), floor_d_, floor_band_};
+  const bool has_band = config_.floor.has_value();
   // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per lane of a block in float (vector adds,
   // no horizontal sum per block), the lanes at the end in double.
   alignas(64) float acc[27][kBlock] = {};
@@ -435,7 +438,11 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
       }
     }
     alignas(64) float low[kBlock] = {};  // 1: in the band above the floor the fit leaves out
-    if (has_band) mark_floor_band<kBlock>(bx, by, bz, xs + b, ys + b, zs + b, camera, half_, floor, low);
+    if (has_band) {
+      alignas(64) float ox[kBlock], oy[kBlock], oz[kBlock];  // about the band's box centre
+      for (std::size_t k = 0; k < kBlock; ++k) ox[k] = bx[k] - centre_.x(), oy[k] = by[k] - centre_.y(), oz[k] = bz[k] - centre_.z();
+      mark_floor_band<kBlock>(ox, oy, oz, xs + b, ys + b, zs + b, camera, half_, floor, low);
+    }
     alignas(64) float j[6][kBlock], wk[kBlock];
     for (std::size_t k = 0; k < kBlock; ++k) {
       // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame:

@@ -3,6 +3,8 @@
 // --sim-target, pushes the L bracket of the teleop-clutter scene at its inner corner; a standing can is pushed.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <thread>
 
@@ -71,6 +73,38 @@ TEST(AnyObject, AStandingCanIsPushedInBothWorlds) {
   ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
   EXPECT_GE(remote_displacement(r, 0), 0.08) << "the can was not pushed";
   expect_both_worlds_agree(r, 0, 0.003, 2.0, 2.0);
+}
+
+// A gelatin-box-sized box (94 x 73 x 29 mm) as a mesh whose origin is 23, 8 and 15 mm from its centre and whose
+// axes are turned 6 deg about z in its frame (as the YCB meshes are), written as an OBJ into `dir`.
+std::string write_off_centre_box(const std::string& dir) {
+  const std::string path = dir + "/off_centre_box.obj";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  const double h[3] = {0.047, 0.0365, 0.0145}, c = std::cos(0.1), s = std::sin(0.1);
+  for (int i = 0; i < 8; ++i) {
+    const double x = (i & 1 ? 1 : -1) * h[0], y = (i & 2 ? 1 : -1) * h[1], z = (i & 4 ? 1 : -1) * h[2];
+    std::fprintf(f, "v %.9f %.9f %.9f\n", c * x - s * y + 0.023, s * x + c * y + 0.008, z + 0.015);
+  }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads)
+    std::fprintf(f, "f %d %d %d\nf %d %d %d\n", q[0] + 1, q[1] + 1, q[2] + 1, q[0] + 1, q[2] + 1, q[3] + 1);
+  std::fclose(f);
+  return path;
+}
+
+// That mesh teleoperated as a centred one is (issue 40: the gelatin box's mesh tracked 47.8 mm from the truth,
+// its model half a turn off): its pose is its own frame's in both worlds, tracked and evaluated up to its
+// half-turns about its centre, pushed straight at its centre, and the master's body never turned half a turn.
+TEST(AnyObject, AMeshAwayFromItsOriginIsTrackedPushedAndModelledAsACentredOne) {
+  const std::string mesh = write_off_centre_box(make_temp_dir("off-centre-mesh"));
+  const PairRun r = run_pair("174", 22, {"--scenario", "teleop", "--object", "mesh:" + mesh});
+  ASSERT_EQ(r.controlled.exit_code, 0) << r.controlled.output;
+  ASSERT_EQ(r.master.exit_code, 0) << r.master.output;
+  EXPECT_GE(remote_displacement(r, 0), 0.08) << "the box was not pushed";
+  EXPECT_LE(r.cj["objects"][0]["error_mm"]["mean"].get<double>(), 3.0) << "tracking against the truth";
+  EXPECT_LE(r.cj["objects"][0]["error_deg"]["mean"].get<double>(), 3.0);
+  expect_both_worlds_agree(r, 0, 0.003, 2.0, 2.0);
+  EXPECT_LE(r.mj["transparency"]["force_error_n"]["rms"].get<double>(), 0.15);
 }
 
 // The L bracket of teleop-clutter, the push script's target (--sim-target bracket): it stands half turned, so the

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/log.hpp"
 #include "common/signals.hpp"
 #include "domains/controlled/sensing/mesh_file.hpp"
 
@@ -127,7 +128,8 @@ std::string mesh_fault(const TriangleMesh& m) {
   for (const auto& [edge, count] : directed)
     if (directed.find({edge.second, edge.first}) == directed.end()) ++open;
   if (open > 0)
-    return std::to_string(open) + " edges are open (each must be shared by two faces: the mesh is not closed)";
+    return std::to_string(open) + " edges are open (each must be shared by two faces: the mesh is not closed); close "
+           "its holes (e.g. MeshLab's Close Holes) and export it watertight";
   const Eigen::Vector3d extent = m.bounds().sizes();
   std::ostringstream size;
   size.precision(3);
@@ -178,6 +180,12 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
     }
   }
   TriangleMesh mesh = weld(raw, faces);
+  if (mesh.volume() < 0 && mesh_fault(mesh).find("inwards") != std::string::npos) {
+    // Every face listed clockwise (a mirrored export): repaired by turning them all, and said so.
+    for (auto& f : mesh.faces) std::swap(f[1], f[2]);
+    log::warn("mesh %s: its faces all pointed inwards; turned them outwards (list them counter-clockwise seen from "
+              "outside to load it as it is)", path.string().c_str());
+  }
   const std::string fault = mesh_fault(mesh);
   if (!fault.empty()) throw ConfigError("mesh " + path.string() + " is refused: " + fault);
   return mesh;

@@ -64,15 +64,24 @@ TEST(Mesh, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   flat.faces[3] = {flat.faces[3][0], flat.faces[3][0], flat.faces[3][1]};
   EXPECT_NE(refusal(temp_obj("degenerate", flat)).find("degenerate"), std::string::npos);
 
-  TriangleMesh inside_out = box_mesh({0.2, 0.1, 0.05});
-  for (auto& f : inside_out.faces) std::swap(f[1], f[2]);
-  EXPECT_NE(refusal(temp_obj("inverted", inside_out)).find("inwards"), std::string::npos);
+  EXPECT_NE(refusal(p).find("close its holes"), std::string::npos) << refusal(p);  // and the fix
 
   EXPECT_NE(refusal("/nonexistent/thing.obj").find("does not exist"), std::string::npos);
   EXPECT_NE(refusal("/tmp/thing.stl").find("use a Wavefront .obj or a .ply"), std::string::npos);
   const fs::path junk = fs::temp_directory_path() / "mmt_mesh_test_junk.obj";
   std::ofstream(junk) << "this is not a mesh\n";
   EXPECT_NE(refusal(junk).find("no faces"), std::string::npos) << refusal(junk);
+}
+
+// A mesh whose faces all point inwards (listed clockwise, as a mirrored export writes them) is repaired on load:
+// turned outwards, the volume positive, the same faces otherwise; mesh_fault still names it.
+TEST(Mesh, AnInsideOutMeshIsTurnedOutwardsOnLoad) {
+  TriangleMesh inside_out = box_mesh({0.2, 0.1, 0.05});
+  for (auto& f : inside_out.faces) std::swap(f[1], f[2]);
+  EXPECT_NE(mesh_fault(inside_out).find("inwards"), std::string::npos);
+  const TriangleMesh m = load_mesh(temp_obj("inverted", inside_out));
+  EXPECT_NEAR(m.volume(), 0.2 * 0.1 * 0.05, 1e-9);
+  EXPECT_EQ(mesh_fault(m), "");
 }
 
 TEST(Mesh, SurfaceSamplesLieOnTheSurfaceWithOutwardNormals) {

@@ -30,6 +30,19 @@ TEST(ContactFusion, TouchesPullTheTrackedFaceOntoTheTouchedOneAndFadeAfterReleas
   EXPECT_LT(offset.norm(), 0.002 * 0.2);  // 3 s after release, two fade time constants
 }
 
+// The same box as a mesh whose origin is 23 mm behind its centre along x (its bounding box centred on +23 mm in
+// its frame, the pose the origin's): the touched face is met where it is, and the tracked pose is only pulled the
+// 2 mm it was off (taken as centred on the origin, the face was 23 mm off: the offset ran to its bound).
+TEST(ContactFusion, AMeshWhoseOriginIsOffItsCentreIsPulledOnlyAsFarAsItWasOff) {
+  ContactFusion f;
+  const Eigen::Vector3d tool(-0.105 - 0.005, 0.0, 0.03), push_back(-1.5, 0.0, 0.0), centre(0.023, 0.0, 0.0);
+  Eigen::Vector3d offset;
+  Nanos t = 1'000'000'000;
+  for (int i = 0; i < 30; ++i)
+    offset = f.update(tool, push_back, 1, 1, at_x(-0.002 - 0.023), kSize, 0.005, t += kFrame, centre);
+  EXPECT_NEAR(offset.x(), 0.002, 1e-4);
+}
+
 TEST(ContactFusion, IgnoresOtherObjectsWeakTouchesAndBoundsTheOffset) {
   ContactFusion f;
   const Eigen::Vector3d far_tool(-0.105 - 0.005 + 0.05, 0.0, 0.03);  // 5 cm inside the estimate: absurd

@@ -50,9 +50,7 @@ TrackResult TrackingStep::track_one(std::size_t k, const Prepared& item, const C
   Pose pose_env = st_.sensor_in_env * tr.pose_in_sensor;
   if (item.tool)
     pose_env.position += n.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
-                                          t.id, pose_env, t.entry.dimensions_m, tool_radius_m_, item.capture_ns,
-                                          t.entry.geometry ? Eigen::Vector3d(t.entry.geometry->bounds().center())
-                                                           : Eigen::Vector3d::Zero());
+                                          t.id, pose_env, t.box.size_m, tool_radius_m_, item.capture_ns, t.box.pose);
   // The tracker's own motion state, turned into the environment frame; none while lost.
   const bool lost = step.lost;
   const Eigen::Quaterniond& r = st_.sensor_in_env.orientation;

@@ -109,6 +109,18 @@ Pose principal_frame(const TriangleMesh& m) {
   return frame;
 }
 
+PrincipalBox principal_box(const TriangleMesh& m) {
+  PrincipalBox box;
+  box.pose.orientation = principal_frame(m).orientation;
+  Eigen::AlignedBox3d b;
+  const Eigen::Quaterniond to = box.pose.orientation.conjugate();
+  for (const auto& v : m.vertices) b.extend(to * v);
+  if (b.isEmpty()) return box;
+  box.pose.position = box.pose.orientation * Eigen::Vector3d(b.center());
+  box.size_m = b.sizes();
+  return box;
+}
+
 std::string mesh_fault(const TriangleMesh& m) {
   if (m.faces.size() < 4) return "it has " + std::to_string(m.faces.size()) + " faces (a closed mesh has 4 or more)";
   for (std::size_t f = 0; f < m.faces.size(); ++f) {

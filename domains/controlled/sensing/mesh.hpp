@@ -32,6 +32,14 @@ struct TriangleMesh {
 //! x the larger of the other two — or the mesh's own axes when they are principal already (a centred, aligned
 //! mesh: identity). What a shape's symmetry is found about, whatever the mesh's origin and axes.
 Pose principal_frame(const TriangleMesh& mesh);
+//! The box around the mesh along its principal axes: its centre and axes in the mesh's frame, and its full edges
+//! along them. A box-shaped mesh whose axes are turned in its frame (the YCB gelatin box's: its axis-aligned box
+//! is 89 x 101 mm, the box itself 94 x 73 mm) is this box; for a centred, aligned mesh it is its bounding box.
+struct PrincipalBox {
+  Pose pose;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+};
+PrincipalBox principal_box(const TriangleMesh& mesh);
 
 //! Loads `path` (.obj or .ply) and validates it (validate_mesh); ConfigError naming the file and the fault.
 TriangleMesh load_mesh(const std::filesystem::path& path);

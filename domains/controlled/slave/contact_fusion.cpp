@@ -6,7 +6,7 @@ namespace mmt::controlled {
 
 Eigen::Vector3d ContactFusion::update(const Eigen::Vector3d& tool_m, const Eigen::Vector3d& force_n, int touching,
                                       std::uint32_t id, const Pose& tracked, const Eigen::Vector3d& size_m,
-                                      double radius_m, Nanos stamp_ns, const Eigen::Vector3d& centre_m) {
+                                      double radius_m, Nanos stamp_ns, const Pose& box_in_object) {
   const double dt = last_ns_ > 0 && stamp_ns > last_ns_ ? to_seconds(stamp_ns - last_ns_) : 0.0;
   last_ns_ = stamp_ns;
   const double f = force_n.norm();
@@ -19,7 +19,7 @@ Eigen::Vector3d ContactFusion::update(const Eigen::Vector3d& tool_m, const Eigen
   const Eigen::Vector3d touched = tool_m - radius_m * n;  // on the true surface
   Pose corrected = tracked;
   corrected.position += offset_;
-  const double d = signed_box_distance(corrected.inverse() * touched - centre_m, 0.5 * size_m);
+  const double d = signed_box_distance((corrected * box_in_object).inverse() * touched, 0.5 * size_m);
   offset_ += config_.gain * d * n;  // d > 0: the true face is d further toward the tool than the estimate's
   if (offset_.norm() > config_.max_offset_m) offset_ *= config_.max_offset_m / offset_.norm();
   ++contact_frames_;

@@ -25,12 +25,12 @@ class ContactFusion {
  public:
   explicit ContactFusion(const ContactFusionConfig& config = {}) : config_(config) {}
   //! One frame: the tool (centre `tool_m`, sensed force on it `force_n`, touching object `touching`, radius
-  //! `radius_m`, all environment frame) against object `id`'s tracked pose (box of full edges `size_m` centred
-  //! on `centre_m` in the object's frame: a mesh's bounding box, wherever its origin is).
+  //! `radius_m`, all environment frame) against object `id`'s tracked pose (box of full edges `size_m` at
+  //! `box_in_object` in the object's frame: a mesh's principal box, wherever its origin is and however turned).
   //! Returns the offset to add to the tracked position, m.
   Eigen::Vector3d update(const Eigen::Vector3d& tool_m, const Eigen::Vector3d& force_n, int touching,
                          std::uint32_t id, const Pose& tracked, const Eigen::Vector3d& size_m, double radius_m,
-                         Nanos stamp_ns, const Eigen::Vector3d& centre_m = Eigen::Vector3d::Zero());
+                         Nanos stamp_ns, const Pose& box_in_object = Pose{});
   const Eigen::Vector3d& offset() const { return offset_; }
   //! A touch this fusion trusts: the tool's sensed force above min_force_n.
   bool trusts(const Eigen::Vector3d& force_n) const { return force_n.norm() > config_.min_force_n; }

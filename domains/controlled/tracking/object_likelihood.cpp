@@ -32,8 +32,10 @@ ObjectLikelihood::ObjectLikelihood(const ObjectLikelihoodConfig& c) : config_(c)
                      "object likelihood: the mesh's distance field must reach the maximum distance");
     model_points_ = mesh_->visibility_points;
     model_normals_ = mesh_->visibility_normals;
-    half_ = (0.5 * mesh_->extent_m).cast<float>();
-    centre_ = mesh_->mesh->bounds().center().cast<float>();
+    const PrincipalBox box = principal_box(*mesh_->mesh);  // the floor band's box, however the mesh is turned
+    half_ = (0.5 * box.size_m).cast<float>();
+    centre_ = box.pose.position.cast<float>();
+    box_axes_ = box.pose.orientation.toRotationMatrix().cast<float>();
     return;
   }
   const int g = static_cast<int>(std::lround(std::sqrt(static_cast<double>(c.model_points_per_face))));
@@ -397,7 +399,9 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   const float cx = -(r00 * tx + r10 * ty + r20 * tz), cy = -(r01 * tx + r11 * ty + r21 * tz);
   const float cz = -(r02 * tx + r12 * ty + r22 * tz);
   // A mesh's band is its bounding box's (centred on centre_, wherever the mesh's origin is).
-  const float camera[3] = {cx - centre_.x(), cy - centre_.y(), cz - centre_.z()};
+  const Eigen::Vector3f cam = box_axes_.transpose() * (Eigen::Vector3f(cx, cy, cz) - centre_);
+  const float camera[3] = {cam.x(), cam.y(), cam.z()};
+  const Eigen::Matrix3f& a = box_axes_;
   const float floor[5] = {floor_n_.x(), floor_n_.y(), floor_n_.z(), floor_d_, floor_band_};
   const bool has_band = config_.floor.has_value();
   // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per lane of a block in float (vector adds,
@@ -440,7 +444,12 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
     alignas(64) float low[kBlock] = {};  // 1: in the band above the floor the fit leaves out
     if (has_band) {
       alignas(64) float ox[kBlock], oy[kBlock], oz[kBlock];  // about the band's box centre
-      for (std::size_t k = 0; k < kBlock; ++k) ox[k] = bx[k] - centre_.x(), oy[k] = by[k] - centre_.y(), oz[k] = bz[k] - centre_.z();
+      for (std::size_t k = 0; k < kBlock; ++k) {  // into the box's frame: Aᵀ(p − c)
+        const float dx = bx[k] - centre_.x(), dy = by[k] - centre_.y(), dz = bz[k] - centre_.z();
+        ox[k] = a(0, 0) * dx + a(1, 0) * dy + a(2, 0) * dz;
+        oy[k] = a(0, 1) * dx + a(1, 1) * dy + a(2, 1) * dz;
+        oz[k] = a(0, 2) * dx + a(1, 2) * dy + a(2, 2) * dz;
+      }
       mark_floor_band<kBlock>(ox, oy, oz, xs + b, ys + b, zs + b, camera, half_, floor, low);
     }
     alignas(64) float j[6][kBlock], wk[kBlock];

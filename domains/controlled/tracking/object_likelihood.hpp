@@ -124,7 +124,8 @@ class ObjectLikelihood {
   ObjectLikelihoodConfig config_;
   const MeshShape* mesh_ = nullptr;  // config_.mesh.get()
   Eigen::Vector3f half_;
-  Eigen::Vector3f centre_ = Eigen::Vector3f::Zero();  // of a mesh's bounding box, its frame; zero for a box
+  Eigen::Vector3f centre_ = Eigen::Vector3f::Zero();  // of a mesh's principal box, its frame; zero for a box
+  Eigen::Matrix3f box_axes_ = Eigen::Matrix3f::Identity();  // that box's axes in the object frame
   float w_ = 0, d_max_ = 0, log_c_max_ = 0;
   Eigen::Vector3f floor_n_ = Eigen::Vector3f::Zero();  // config_.floor; zero: none
   float floor_d_ = 0, floor_band_ = -1e30f;

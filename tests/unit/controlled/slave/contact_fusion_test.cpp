@@ -35,7 +35,9 @@ TEST(ContactFusion, TouchesPullTheTrackedFaceOntoTheTouchedOneAndFadeAfterReleas
 // 2 mm it was off (taken as centred on the origin, the face was 23 mm off: the offset ran to its bound).
 TEST(ContactFusion, AMeshWhoseOriginIsOffItsCentreIsPulledOnlyAsFarAsItWasOff) {
   ContactFusion f;
-  const Eigen::Vector3d tool(-0.105 - 0.005, 0.0, 0.03), push_back(-1.5, 0.0, 0.0), centre(0.023, 0.0, 0.0);
+  const Eigen::Vector3d tool(-0.105 - 0.005, 0.0, 0.03), push_back(-1.5, 0.0, 0.0);
+  Pose centre;
+  centre.position = {0.023, 0.0, 0.0};
   Eigen::Vector3d offset;
   Nanos t = 1'000'000'000;
   for (int i = 0; i < 30; ++i)

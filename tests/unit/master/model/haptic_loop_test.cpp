@@ -191,6 +191,45 @@ TEST(HapticLoop, ACanOnItsSideRollsWhenPushedAndCorrectionsLeaveItsSpinAlone) {
   EXPECT_LT(loop.stats().max_correction_step_n, 0.01) << "corrections moved the touched point";
 }
 
+// A box-shaped mesh whose origin is 23, 8 and 15 mm from its centre (issue 40): the tracker reports the other of
+// its two equivalent poses, half a turn about its vertical axis through its centre (its origin then 49 mm away).
+// The master takes the equivalent closest to its body: the body neither turns nor moves (it turned half a turn
+// toward the target, and its origin with it, before).
+TEST(HapticLoop, TheOtherOfTwoEquivalentPosesOfAnOffCentreMeshNeverTurnsTheBody) {
+  const Eigen::Vector3d centre(0.023, 0.008, 0.015), half(0.047, 0.0365, 0.0145);
+  std::vector<Eigen::Vector3d> hull;
+  for (int i = 0; i < 8; ++i)
+    hull.push_back(centre + Eigen::Vector3d((i & 1 ? 1 : -1) * half.x(), (i & 2 ? 1 : -1) * half.y(),
+                                            (i & 4 ? 1 : -1) * half.z()));
+  const Pose start = at(0.0, 0.0, half.z() - centre.z());  // resting on the floor
+  Pose frame;
+  frame.position = centre;
+  Pose turn;
+  turn.orientation = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ());
+  const Pose other = start * frame * turn * frame.inverse();
+  ASSERT_GT(translation_distance(other, start), 0.04);
+  PhysicsWorld world;
+  GodObjectProxy proxy(ProxyConfig{});
+  HeldDevice device;
+  device.position = Eigen::Vector3d(0.0, 0.0, 0.3);  // far above: no contact
+  ModelMailbox mailbox;
+  mailbox.add_object(1, PhysicsWorld::prepare_hull(1, hull, 0.1, 0.5, 0.0, start), {0.094, 0.073, 0.029},
+                     Symmetry::Box, {}, frame);
+  HapticLoop loop{world, proxy, device, mailbox, identity()};
+  Nanos now = kStart;
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 1000; ++i) {
+    if (i % 33 == 0)
+      mailbox.target(0).store(PoseSample::from(other, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), now, ++seq));
+    now += kPeriod;
+    ASSERT_TRUE(loop.tick(now));
+  }
+  const Pose end = world.body_pose(0);
+  EXPECT_GT(loop.stats().corrections_applied, 20u);
+  EXPECT_LT(rotation_angle(end, start) * 180.0 / M_PI, 1.0) << "the body turned toward the other equivalent";
+  EXPECT_LT(translation_distance(end, start), 0.001);
+}
+
 // A fake monotonic clock: sleeping jumps to the deadline, the device's read() stands for the tick's work.
 class FakeClock final : public Clock {
  public:

@@ -121,6 +121,15 @@ PrincipalBox principal_box(const TriangleMesh& m) {
   return box;
 }
 
+PrincipalBox object_box(const TriangleMesh& m) {
+  const PrincipalBox box = principal_box(m);
+  if (m.volume() >= 0.8 * box.size_m.prod()) return box;  // the YCB boxes 0.86-0.89, a can 0.78
+  PrincipalBox aligned;
+  aligned.pose.position = m.bounds().center();
+  aligned.size_m = m.bounds().sizes();
+  return aligned;
+}
+
 std::string mesh_fault(const TriangleMesh& m) {
   if (m.faces.size() < 4) return "it has " + std::to_string(m.faces.size()) + " faces (a closed mesh has 4 or more)";
   for (std::size_t f = 0; f < m.faces.size(); ++f) {

@@ -40,6 +40,10 @@ struct PrincipalBox {
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
 };
 PrincipalBox principal_box(const TriangleMesh& mesh);
+//! The box that stands for the mesh where a box is needed (contact fusion, the fit's floor band): its principal
+//! box when it fills 80 % of it (a box-shaped mesh, however turned in its frame), else its axis-aligned bounding
+//! box in its frame (an L bracket's principal box is turned off its arms).
+PrincipalBox object_box(const TriangleMesh& mesh);
 
 //! Loads `path` (.obj or .ply) and validates it (validate_mesh); ConfigError naming the file and the fault.
 TriangleMesh load_mesh(const std::filesystem::path& path);

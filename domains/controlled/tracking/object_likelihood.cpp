@@ -32,7 +32,7 @@ ObjectLikelihood::ObjectLikelihood(const ObjectLikelihoodConfig& c) : config_(c)
                      "object likelihood: the mesh's distance field must reach the maximum distance");
     model_points_ = mesh_->visibility_points;
     model_normals_ = mesh_->visibility_normals;
-    const PrincipalBox box = principal_box(*mesh_->mesh);  // the floor band's box, however the mesh is turned
+    const PrincipalBox box = object_box(*mesh_->mesh);  // the floor band's box, however the mesh is turned
     half_ = (0.5 * box.size_m).cast<float>();
     centre_ = box.pose.position.cast<float>();
     box_axes_ = box.pose.orientation.toRotationMatrix().cast<float>();

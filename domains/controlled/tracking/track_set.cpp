@@ -52,7 +52,7 @@ Track& TrackSet::add(const ObjectEntry& entry, const Pose& start_in_sensor, cons
   Track& t = tracks_.emplace_back();
   t.id = config_.first_id + static_cast<std::uint32_t>(index);
   t.entry = entry;
-  t.box = entry.geometry ? principal_box(*entry.geometry) : PrincipalBox{Pose{}, entry.dimensions_m};
+  t.box = entry.geometry ? object_box(*entry.geometry) : PrincipalBox{Pose{}, entry.dimensions_m};
   TrackerSettings settings = config_.tracker;
   settings.box_size_m = entry.dimensions_m;
   settings.mesh = nullptr;

@@ -54,7 +54,7 @@ struct Track {
   Pose held_in_sensor;                      //!< the last pose tracked with support
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  //!< the tracker's latest, m/s (zero while lost)
   Cloud input;                              //!< its share of the frame (capacity reused)
-  PrincipalBox box;                         //!< its box in its frame: a mesh's principal box, else its edges
+  PrincipalBox box;                         //!< its box in its frame: a mesh's object_box, else its edges
   //! What its rotation error leaves out: a box's half-turns, a mesh's own symmetry.
   Symmetry symmetry() const { return entry.geometry ? entry.symmetry : Symmetry::Box; }
   //! Where that symmetry lies in the object's frame (identity for a box).

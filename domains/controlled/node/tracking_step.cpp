@@ -50,7 +50,7 @@ TrackResult TrackingStep::track_one(std::size_t k, const Prepared& item, const C
   Pose pose_env = st_.sensor_in_env * tr.pose_in_sensor;
   if (item.tool)
     pose_env.position += n.contact.update(item.tool->position, item.tool->contact_force, item.tool->contact_id,
-                                          t.id, pose_env, t.entry.dimensions_m, tool_radius_m_, item.capture_ns);
+                                          t.id, pose_env, t.box.size_m, tool_radius_m_, item.capture_ns, t.box.pose);
   // The tracker's own motion state, turned into the environment frame; none while lost.
   const bool lost = step.lost;
   const Eigen::Quaterniond& r = st_.sensor_in_env.orientation;
@@ -80,9 +80,11 @@ void TrackingStep::evaluate(const Track& t, NodeTrack& n, const Prepared& item, 
   out_.truth->write(make_pose_sample(t.id, item.seq, item.capture_ns, truth_env, n.truth_velocity.linear(),
                                      n.truth_velocity.angular(), 1.0));
   if (!record) return;
-  const double err_mm = translation_distance(pose_env, truth_env) * 1e3;
+  // Of the estimate's equivalent closest to the truth: a mesh's half-turn about its own centre moves its origin.
+  const Pose same = closest_symmetric(pose_env, truth_env, t.symmetry(), t.symmetry_frame());
+  const double err_mm = translation_distance(same, truth_env) * 1e3;
   n.error_um.record(static_cast<std::int64_t>(err_mm * 1e3));
-  const double err_deg = symmetric_rotation_angle(pose_env, truth_env, t.symmetry()) * 180.0 / M_PI;
+  const double err_deg = rotation_angle(same, truth_env) * 180.0 / M_PI;
   n.error_udeg.record(static_cast<std::int64_t>(err_deg * 1e6));
   if (error_mm) *error_mm = err_mm;
 }

@@ -1,5 +1,6 @@
 #include "domains/controlled/sensing/mesh.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/log.hpp"
 #include "common/signals.hpp"
 #include "domains/controlled/sensing/mesh_file.hpp"
 
@@ -74,6 +76,60 @@ Eigen::Vector3d TriangleMesh::face_normal(std::size_t face) const {
   return (vertices[static_cast<std::size_t>(t[1])] - a).cross(vertices[static_cast<std::size_t>(t[2])] - a).normalized();
 }
 
+Pose principal_frame(const TriangleMesh& m) {
+  // Volume, first and second moments by tetrahedra from the origin: ∫ x xᵀ dV = V/20 (Σ pᵢpᵢᵀ + s sᵀ), s = Σ pᵢ.
+  double volume = 0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (const auto& t : m.faces) {
+    const Eigen::Vector3d& a = m.vertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3d& b = m.vertices[static_cast<std::size_t>(t[1])];
+    const Eigen::Vector3d& c = m.vertices[static_cast<std::size_t>(t[2])];
+    const double v = a.dot(b.cross(c)) / 6.0;
+    const Eigen::Vector3d s = a + b + c;
+    volume += v;
+    first += v * s / 4.0;
+    second += v / 20.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  }
+  Pose frame;
+  if (!(std::abs(volume) > 1e-15)) return frame;
+  frame.position = first / volume;
+  const Eigen::Matrix3d cov = second / volume - frame.position * frame.position.transpose();
+  const double off = std::abs(cov(0, 1)) + std::abs(cov(0, 2)) + std::abs(cov(1, 2));
+  if (off <= 1e-3 * cov.trace()) return frame;  // its own axes are principal
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d l = eig.eigenvalues();  // ascending
+  // z: the smallest or the largest moment, whichever stands farther from the middle one.
+  const int z = (l(1) - l(0)) > (l(2) - l(1)) ? 0 : 2, x = z == 0 ? 2 : 1;
+  Eigen::Matrix3d r;
+  r.col(0) = eig.eigenvectors().col(x);
+  r.col(2) = eig.eigenvectors().col(z);
+  r.col(1) = r.col(2).cross(r.col(0));
+  frame.orientation = Eigen::Quaterniond(r).normalized();
+  return frame;
+}
+
+PrincipalBox principal_box(const TriangleMesh& m) {
+  PrincipalBox box;
+  box.pose.orientation = principal_frame(m).orientation;
+  Eigen::AlignedBox3d b;
+  const Eigen::Quaterniond to = box.pose.orientation.conjugate();
+  for (const auto& v : m.vertices) b.extend(to * v);
+  if (b.isEmpty()) return box;
+  box.pose.position = box.pose.orientation * Eigen::Vector3d(b.center());
+  box.size_m = b.sizes();
+  return box;
+}
+
+PrincipalBox object_box(const TriangleMesh& m) {
+  const PrincipalBox box = principal_box(m);
+  if (m.volume() >= 0.8 * box.size_m.prod()) return box;  // the YCB boxes 0.86-0.89, a can 0.78
+  PrincipalBox aligned;
+  aligned.pose.position = m.bounds().center();
+  aligned.size_m = m.bounds().sizes();
+  return aligned;
+}
+
 std::string mesh_fault(const TriangleMesh& m) {
   if (m.faces.size() < 4) return "it has " + std::to_string(m.faces.size()) + " faces (a closed mesh has 4 or more)";
   for (std::size_t f = 0; f < m.faces.size(); ++f) {
@@ -93,7 +149,8 @@ std::string mesh_fault(const TriangleMesh& m) {
   for (const auto& [edge, count] : directed)
     if (directed.find({edge.second, edge.first}) == directed.end()) ++open;
   if (open > 0)
-    return std::to_string(open) + " edges are open (each must be shared by two faces: the mesh is not closed)";
+    return std::to_string(open) + " edges are open (each must be shared by two faces: the mesh is not closed); close "
+           "its holes (e.g. MeshLab's Close Holes) and export it watertight";
   const Eigen::Vector3d extent = m.bounds().sizes();
   std::ostringstream size;
   size.precision(3);
@@ -144,6 +201,12 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
     }
   }
   TriangleMesh mesh = weld(raw, faces);
+  if (mesh.volume() < 0 && mesh_fault(mesh).find("inwards") != std::string::npos) {
+    // Every face listed clockwise (a mirrored export): repaired by turning them all, and said so.
+    for (auto& f : mesh.faces) std::swap(f[1], f[2]);
+    log::warn("mesh %s: its faces all pointed inwards; turned them outwards (list them counter-clockwise seen from "
+              "outside to load it as it is)", path.string().c_str());
+  }
   const std::string fault = mesh_fault(mesh);
   if (!fault.empty()) throw ConfigError("mesh " + path.string() + " is refused: " + fault);
   return mesh;

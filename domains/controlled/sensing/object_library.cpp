@@ -254,6 +254,7 @@ namespace {
 void make_mesh_object(ObjectEntry& e, const std::string& symmetry) {
   e.geometry = std::make_shared<TriangleMesh>(load_mesh(e.mesh));
   e.dimensions_m = e.geometry->bounds().sizes();
+  e.symmetry_frame = principal_frame(*e.geometry);
   e.symmetry_auto = symmetry == "auto";
   e.symmetry = e.symmetry_auto ? Symmetry::None : parse_symmetry(symmetry);
 }
@@ -271,6 +272,9 @@ ObjectEntry resolve_object(const std::string& spec, const fs::path& library, con
     e.mesh = spec.substr(5);
     e.name = e.mesh.stem().string().substr(0, 64);  // the IDL's bound on a name
     make_mesh_object(e, symmetry);
+    // Its mass from its volume (a library entry gives its own): a 0.3 kg default made the YCB gelatin box's mesh
+    // three times its 97 g, and its push three times as hard to render.
+    e.mass_kg = std::clamp(kMeshDensityKgM3 * e.geometry->volume(), 0.01, 10.0);
     return e;
   }
   e = ObjectLibrary::load(library).at(spec);

@@ -30,6 +30,9 @@ struct ObjectEntry {
   std::shared_ptr<const TriangleMesh> geometry;
   Symmetry symmetry = Symmetry::Box;  //!< a mesh's: --symmetry's, or the library entry's `symmetry`
   bool symmetry_auto = false;         //!< a mesh's symmetry is what its shape hides (found when it is tracked)
+  //! Where a mesh's symmetry lies in its frame: its centre and principal axes (principal_frame), or what the
+  //! shape's search found (auto). Identity for a box. The object's pose is always its mesh frame's.
+  Pose symmetry_frame;
   std::string library_symmetry = "auto";  //!< the library entry's `symmetry` (auto|none|box|axial)
   //! `--object SPEC@side` (a mesh, --scenario teleop): the remote world lays it on its side, its z axis along the
   //! floor's y (a can then rolls under a push along x). Not the library's: where the object rests in the scene.
@@ -68,6 +71,10 @@ std::vector<std::string> split_object_list(const std::string& list);
 //! bounding box within 5 mm; a .pcd model is a cloud, not a closed surface: the entry stays its box).
 //! `symmetry` applies to meshes: "auto" (found from the shape when it is tracked), "none", "box" or "axial"; a
 //! library entry's own `symmetry` field is used when `symmetry` is "auto". ConfigError naming the fault.
+//! The density a `mesh:FILE` object's mass is its volume at, kg/m³: a packed food box's (the YCB boxes 185 to
+//! 710); a can of 330 ml, 0.2 kg. A library entry with a mesh gives its own mass.
+constexpr double kMeshDensityKgM3 = 500.0;
+
 ObjectEntry resolve_object(const std::string& spec, const std::filesystem::path& library,
                            const std::string& symmetry = "auto");
 

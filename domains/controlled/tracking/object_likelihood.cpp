@@ -1,6 +1,7 @@
 #include "domains/controlled/tracking/object_likelihood.hpp"
 
 #include <Eigen/Cholesky>
+#include <array>
 #include <algorithm>
 #include <cmath>
 
@@ -31,7 +32,10 @@ ObjectLikelihood::ObjectLikelihood(const ObjectLikelihoodConfig& c) : config_(c)
                      "object likelihood: the mesh's distance field must reach the maximum distance");
     model_points_ = mesh_->visibility_points;
     model_normals_ = mesh_->visibility_normals;
-    half_ = (0.5 * mesh_->extent_m).cast<float>();
+    const PrincipalBox box = object_box(*mesh_->mesh);  // the floor band's box, however the mesh is turned
+    half_ = (0.5 * box.size_m).cast<float>();
+    centre_ = box.pose.position.cast<float>();
+    box_axes_ = box.pose.orientation.toRotationMatrix().cast<float>();
     return;
   }
   const int g = static_cast<int>(std::lround(std::sqrt(static_cast<double>(c.model_points_per_face))));
@@ -97,35 +101,122 @@ void ObjectLikelihood::set_frame(const Cloud& points, const Cloud* organized, co
   image_h_ = static_cast<int>(organized->height);
 }
 
+namespace {
+
+// The frame about which `turns` (rotations in the frame) map the mesh best onto itself, from `frame`: a few
+// Levenberg–Marquardt steps on the samples' distances to the surface once turned, F updated as F·(exp ω, t). A
+// scanned box's centroid and principal axes sit a millimetre or two off the centre its faces are symmetric
+// about (a bulge moves the centroid, not the faces), which would make the other of two equivalent poses look
+// millimetres off.
+Pose refine_symmetry_frame(const DistanceField& field, const std::vector<Eigen::Vector3d>& points,
+                           const std::vector<Eigen::Quaterniond>& turns, Pose frame) {
+  const auto residuals = [&](const Pose& f, Eigen::VectorXd& r) {
+    r.resize(static_cast<Eigen::Index>(points.size() * turns.size()));
+    Eigen::Index k = 0;
+    for (const auto& q : turns) {
+      Pose t;
+      t.orientation = q;
+      const Pose moved = f * t * f.inverse();
+      for (const auto& p : points) {
+        const Eigen::Vector3f m = (moved * p).cast<float>();
+        r(k++) = field.signed_distance(m.x(), m.y(), m.z());
+      }
+    }
+  };
+  const auto step = [](const Pose& f, const Eigen::Matrix<double, 6, 1>& d) {
+    Pose g = f;
+    g.position += f.orientation * d.tail<3>();
+    g.orientation = (f.orientation * so3_exp(d.head<3>())).normalized();
+    return g;
+  };
+  Eigen::VectorXd r, rh;
+  residuals(frame, r);
+  double cost = r.squaredNorm(), lambda = 1e-3;
+  for (int it = 0; it < 15; ++it) {
+    Eigen::MatrixXd j(r.size(), 6);
+    for (int a = 0; a < 6; ++a) {
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      d(a) = a < 3 ? 1e-3 : 1e-4;  // rad, m
+      residuals(step(frame, d), rh);
+      j.col(a) = (rh - r) / d(a);
+    }
+    const Eigen::Matrix<double, 6, 6> jtj = j.transpose() * j;
+    const Eigen::Matrix<double, 6, 1> jtr = j.transpose() * r;
+    const Eigen::Matrix<double, 6, 6> damped = jtj + lambda * Eigen::Matrix<double, 6, 6>(jtj.diagonal().asDiagonal());
+    const Eigen::Matrix<double, 6, 1> d = -damped.ldlt().solve(jtr);
+    const Pose next = step(frame, d);
+    residuals(next, rh);
+    if (rh.squaredNorm() < cost) {
+      frame = next, r = rh, cost = rh.squaredNorm(), lambda *= 0.3;
+      if (d.norm() < 1e-6) break;
+    } else {
+      lambda *= 10;
+    }
+  }
+  return frame;
+}
+
+}  // namespace
+
 std::shared_ptr<const MeshShape> MeshShape::build(const TriangleMesh& mesh, double cell_m, double band_m,
                                                   double sample_spacing_m) {
   const double spacing =
       sample_spacing_m > 0.0 ? sample_spacing_m : std::sqrt(mesh.area() / MeshShape::kVisibilitySamples);
   const SurfaceSamples samples = sample_mesh_surface(mesh, spacing);
   auto shape = std::make_shared<MeshShape>(MeshShape{DistanceField(mesh, cell_m, band_m), {}, {}, mesh.bounds().sizes(),
-                                                     std::make_shared<TriangleMesh>(mesh)});
+                                                     std::make_shared<TriangleMesh>(mesh), Symmetry::None, Pose{}});
   for (std::size_t i = 0; i < samples.points.size(); ++i) {
     shape->visibility_points.push_back(samples.points[i].cast<float>());
     shape->visibility_normals.push_back(samples.normals[i].cast<float>());
   }
   const SurfaceSamples dense = sample_mesh_surface(mesh, 0.005, 7);
-  // Turned, 99 % of the samples stay within 1 mm of the surface (the field's interpolation rounds its edges).
-  const auto invariant = [&](const Eigen::Quaterniond& q) {
+  // Turned about `frame`, all but `share` of the samples stay within `tol` of the surface. An axial mesh must be
+  // one to 1 mm (99 %: the field's interpolation rounds its edges); a box-shaped scan is a box to the tracker
+  // when 95 % stay within 3 % of its largest extent (the YCB boxes' bulges and rounded edges: 4 to 6 mm, below
+  // what the depth noise on their faces tells apart; the L bracket turned is centimetres off).
+  const auto invariant = [&](const Pose& frame, double deg, const Eigen::Vector3d& axis, double tol, double share) {
+    Pose turn;
+    turn.orientation = Eigen::AngleAxisd(deg * M_PI / 180.0, axis);
+    const Pose moved = frame * turn * frame.inverse();
     std::size_t off = 0;
     for (const auto& p : dense.points) {
-      const Eigen::Vector3f r = (q * p).cast<float>();
-      off += std::abs(shape->field.signed_distance(r.x(), r.y(), r.z())) > 1e-3f;
+      const Eigen::Vector3f r = (moved * p).cast<float>();
+      off += std::abs(shape->field.signed_distance(r.x(), r.y(), r.z())) > static_cast<float>(tol);
     }
-    return off <= dense.points.size() / 100;
-  };
-  const auto turn = [](double deg, const Eigen::Vector3d& axis) {
-    return Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180.0, axis));
+    return static_cast<double>(off) <= share * static_cast<double>(dense.points.size());
   };
   const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
-  if (invariant(turn(17, z)) && invariant(turn(41, z)) && invariant(turn(97, z)))
-    shape->symmetry = Symmetry::Axial;
-  else if (invariant(turn(180, x)) && invariant(turn(180, y)) && invariant(turn(180, z)))
-    shape->symmetry = Symmetry::Box;
+  const Pose principal = principal_frame(mesh);
+  Pose own_axes;  // the mesh's own axes through its centre
+  own_axes.position = principal.position;
+  // Axial about a principal axis (each tried as z), else a box's half-turns about the own or principal axes.
+  const std::array<Eigen::Quaterniond, 3> as_z = {Eigen::Quaterniond::Identity(),
+                                                  Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, y)),
+                                                  Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, x))};
+  for (const Pose& base : {own_axes, principal})
+    for (const auto& q : as_z) {
+      Pose f = base;
+      f.orientation = (base.orientation * q).normalized();
+      if (invariant(f, 17, z, 1e-3, 0.01) && invariant(f, 41, z, 1e-3, 0.01) && invariant(f, 97, z, 1e-3, 0.01)) {
+        shape->symmetry = Symmetry::Axial;
+        shape->symmetry_frame = f;
+        return shape;
+      }
+    }
+  const double box_tol = std::max(1e-3, 0.03 * shape->extent_m.maxCoeff());
+  std::vector<Eigen::Vector3d> some;  // every 4th sample: the frame's 6 parameters need no more
+  for (std::size_t i = 0; i < dense.points.size(); i += 4) some.push_back(dense.points[i]);
+  const std::vector<Eigen::Quaterniond> half_turns = {Eigen::Quaterniond(0, 1, 0, 0), Eigen::Quaterniond(0, 0, 1, 0),
+                                                      Eigen::Quaterniond(0, 0, 0, 1)};
+  for (const Pose& start : {own_axes, principal})
+    if (const Pose f = refine_symmetry_frame(shape->field, some, half_turns, start);
+        invariant(f, 180, x, box_tol, 0.05) && invariant(f, 180, y, box_tol, 0.05) &&
+        invariant(f, 180, z, box_tol, 0.05)) {
+      shape->symmetry = Symmetry::Box;
+      shape->symmetry_frame = f;
+      return shape;
+    }
+  shape->symmetry_frame = principal;
   return shape;
 }
 
@@ -307,8 +398,12 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   // The camera centre in the box frame, Rᵀ(0 − t), and the floor's height function n·p + d (sensor frame).
   const float cx = -(r00 * tx + r10 * ty + r20 * tz), cy = -(r01 * tx + r11 * ty + r21 * tz);
   const float cz = -(r02 * tx + r12 * ty + r22 * tz);
-  const float camera[3] = {cx, cy, cz}, floor[5] = {floor_n_.x(), floor_n_.y(), floor_n_.z(), floor_d_, floor_band_};
-  const bool has_band = mesh_ == nullptr && config_.floor.has_value();
+  // A mesh's band is its bounding box's (centred on centre_, wherever the mesh's origin is).
+  const Eigen::Vector3f cam = box_axes_.transpose() * (Eigen::Vector3f(cx, cy, cz) - centre_);
+  const float camera[3] = {cam.x(), cam.y(), cam.z()};
+  const Eigen::Matrix3f& a = box_axes_;
+  const float floor[5] = {floor_n_.x(), floor_n_.y(), floor_n_.z(), floor_d_, floor_band_};
+  const bool has_band = config_.floor.has_value();
   // The 21 entries of JᵀWJ's upper triangle and the 6 of JᵀWr, summed per lane of a block in float (vector adds,
   // no horizontal sum per block), the lanes at the end in double.
   alignas(64) float acc[27][kBlock] = {};
@@ -347,7 +442,16 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
       }
     }
     alignas(64) float low[kBlock] = {};  // 1: in the band above the floor the fit leaves out
-    if (has_band) mark_floor_band<kBlock>(bx, by, bz, xs + b, ys + b, zs + b, camera, half_, floor, low);
+    if (has_band) {
+      alignas(64) float ox[kBlock], oy[kBlock], oz[kBlock];  // about the band's box centre
+      for (std::size_t k = 0; k < kBlock; ++k) {  // into the box's frame: Aᵀ(p − c)
+        const float dx = bx[k] - centre_.x(), dy = by[k] - centre_.y(), dz = bz[k] - centre_.z();
+        ox[k] = a(0, 0) * dx + a(1, 0) * dy + a(2, 0) * dz;
+        oy[k] = a(0, 1) * dx + a(1, 1) * dy + a(2, 1) * dz;
+        oz[k] = a(0, 2) * dx + a(1, 2) * dy + a(2, 2) * dz;
+      }
+      mark_floor_band<kBlock>(ox, oy, oz, xs + b, ys + b, zs + b, camera, half_, floor, low);
+    }
     alignas(64) float j[6][kBlock], wk[kBlock];
     for (std::size_t k = 0; k < kBlock; ++k) {
       // p_box(ξ) = Rᵀ(p − t − δt + [p]× δθ) for a perturbation ξ = (δt, δθ) applied in the sensor frame:

@@ -386,6 +386,35 @@ double ObjectLikelihood::local_fit(const Pose& pose, double tol, double near_m, 
   return near >= min_near && near > 0 ? static_cast<double>(in) / static_cast<double>(near) : 0.0;
 }
 
+namespace {
+
+// One block's signed distances to the box of half edges `half` (its frame) and their unit gradients, branch-free
+// so that the loop vectorises.
+template <std::size_t N>
+[[gnu::always_inline]] inline void box_distance_block(const float* bx, const float* by, const float* bz,
+                                                      const Eigen::Vector3f& half, float* s, float* gx, float* gy,
+                                                      float* gz) {
+  const float hx = half.x(), hy = half.y(), hz = half.z();
+  for (std::size_t k = 0; k < N; ++k) {
+    const float sx = bx[k] < 0.0f ? -1.0f : 1.0f, sy = by[k] < 0.0f ? -1.0f : 1.0f, sz = bz[k] < 0.0f ? -1.0f : 1.0f;
+    const float qx = std::abs(bx[k]) - hx, qy = std::abs(by[k]) - hy, qz = std::abs(bz[k]) - hz;
+    const float ox = 0.5f * (qx + std::abs(qx)), oy = 0.5f * (qy + std::abs(qy)), oz = 0.5f * (qz + std::abs(qz));
+    const float out2 = ox * ox + oy * oy + oz * oz;
+    const bool outside = out2 > 0.0f;
+    const float out = std::sqrt(out2);
+    const float inv = 1.0f / (outside ? out : 1.0f);
+    // Inside: the nearest face is the axis of the largest q (ties to x, then y, as Eigen's maxCoeff).
+    const bool ax = qx >= qy && qx >= qz, ay = !ax && qy >= qz, az = !ax && !ay;
+    const float inside = ax ? qx : (ay ? qy : qz);
+    s[k] = outside ? out : inside;
+    gx[k] = outside ? ox * sx * inv : (ax ? sx : 0.0f);
+    gy[k] = outside ? oy * sy * inv : (ay ? sy : 0.0f);
+    gz[k] = outside ? oz * sz * inv : (az ? sz : 0.0f);
+  }
+}
+
+}  // namespace
+
 void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float* ys, const float* zs,
                                                    const float* mask, std::size_t n, const Pose& pose, float cutoff,
                                                    Eigen::Matrix<double, 6, 6>& jtj,
@@ -394,7 +423,7 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
   const Eigen::Vector3f t = pose.position.cast<float>();
   const float r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0), r11 = r(1, 1), r12 = r(1, 2);
   const float r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2), tx = t.x(), ty = t.y(), tz = t.z();
-  const float hx = half_.x(), hy = half_.y(), hz = half_.z(), w = w_;
+  const float w = w_;
   // The camera centre in the box frame, Rᵀ(0 − t), and the floor's height function n·p + d (sensor frame).
   const float cx = -(r00 * tx + r10 * ty + r20 * tz), cy = -(r01 * tx + r11 * ty + r21 * tz);
   const float cz = -(r02 * tx + r12 * ty + r22 * tz);
@@ -424,22 +453,7 @@ void ObjectLikelihood::accumulate_normal_equations(const float* xs, const float*
         gx[k] = g.x() * inv, gy[k] = g.y() * inv, gz[k] = g.z() * inv;
       }
     } else {
-      for (std::size_t k = 0; k < kBlock; ++k) {  // the box's signed distance and unit gradient, branch-free
-        const float sx = bx[k] < 0.0f ? -1.0f : 1.0f, sy = by[k] < 0.0f ? -1.0f : 1.0f, sz = bz[k] < 0.0f ? -1.0f : 1.0f;
-        const float qx = std::abs(bx[k]) - hx, qy = std::abs(by[k]) - hy, qz = std::abs(bz[k]) - hz;
-        const float ox = 0.5f * (qx + std::abs(qx)), oy = 0.5f * (qy + std::abs(qy)), oz = 0.5f * (qz + std::abs(qz));
-        const float out2 = ox * ox + oy * oy + oz * oz;
-        const bool outside = out2 > 0.0f;
-        const float out = std::sqrt(out2);
-        const float inv = 1.0f / (outside ? out : 1.0f);
-        // Inside: the nearest face is the axis of the largest q (ties to x, then y, as Eigen's maxCoeff).
-        const bool ax = qx >= qy && qx >= qz, ay = !ax && qy >= qz, az = !ax && !ay;
-        const float inside = ax ? qx : (ay ? qy : qz);
-        s[k] = outside ? out : inside;
-        gx[k] = outside ? ox * sx * inv : (ax ? sx : 0.0f);
-        gy[k] = outside ? oy * sy * inv : (ay ? sy : 0.0f);
-        gz[k] = outside ? oz * sz * inv : (az ? sz : 0.0f);
-      }
+      box_distance_block<kBlock>(bx, by, bz, half_, s, gx, gy, gz);
     }
     alignas(64) float low[kBlock] = {};  // 1: in the band above the floor the fit leaves out
     if (has_band) {
